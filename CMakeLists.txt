@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(skelgi LANGUAGES C CXX)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+set(SKELGI_SANITIZE "" CACHE STRING "Sanitizers: address (ASan+UBSan), thread (TSan) or empty")
+
+# Warnings for our own targets only (third-party headers are included as SYSTEM).
+add_library(skelgi_warnings INTERFACE)
+target_compile_options(skelgi_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+if(SKELGI_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(SKELGI_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
+# Real scenes live beside the project; tests skip (visibly) when the folder is absent.
+set(SKELGI_SHARED_SCENES "${CMAKE_SOURCE_DIR}/../shared/scenes" CACHE PATH "Folder with the shared test scenes")
+
+find_package(glm REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+enable_testing()
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_subdirectory(skeleton)
+add_subdirectory(engine)
+add_subdirectory(shaders)
+add_subdirectory(tools)
+add_subdirectory(tests)

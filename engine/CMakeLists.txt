@@ -1,0 +1,6 @@
+# Scene loading (no Vulkan): used by the skeleton job, the renderer and the reference tracer.
+add_subdirectory(scene)
+# Vulkan and the real-time side.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vk/CMakeLists.txt)
+  add_subdirectory(vk)
+endif()

@@ -1,0 +1,90 @@
+// A loaded scene: world-space triangle meshes, diffuse materials, lights and cameras.
+// Pure C++ (no Vulkan): the skeleton, the renderer and the reference path tracer all read it.
+//
+// Units (see docs/units.md): lengths in scene units (metres-like), point/spot intensity in W/sr (RGB),
+// emitted radiance in W/(sr m^2) (RGB), irradiance in W/m^2. Albedo is linear RGB in [0, 1].
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "skeleton/grid.h"
+#include "skeleton/result.h"
+
+namespace skelgi {
+
+struct Texture {
+    std::string name;
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> rgba8;  // sRGB-encoded, row 0 at the top (v = 0)
+};
+
+struct Material {
+    std::string name;
+    glm::vec3 albedo{0.8f};     // linear diffuse reflectance (multiplied by the texture when present)
+    int albedo_texture = -1;    // index into Scene::textures, or -1
+    glm::vec3 emission{0.0f};   // emitted radiance W/(sr m^2), one-sided (front = counter-clockwise)
+    bool emissive() const { return emission.x > 0.f || emission.y > 0.f || emission.z > 0.f; }
+};
+
+// Triangles in world space (node transforms already applied).
+struct Mesh {
+    std::string name;
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;  // per vertex, unit; same size as positions (computed when absent)
+    std::vector<glm::vec2> uvs;      // per vertex, or empty
+    std::vector<std::uint32_t> indices;  // 3 per triangle
+    std::uint32_t material = 0;      // index into Scene::materials
+    std::size_t triangle_count() const { return indices.size() / 3; }
+};
+
+enum class LightType { Point, Spot, Area };
+
+struct Light {
+    std::string name;
+    LightType type = LightType::Point;
+    glm::vec3 position{0.0f};   // point, spot
+    glm::vec3 intensity{0.0f};  // point, spot: W/sr (RGB)
+    glm::vec3 direction{0.0f, -1.0f, 0.0f};  // spot: unit axis
+    float inner_cone = 0.0f;    // spot: radians, full intensity inside
+    float outer_cone = 0.7853982f;  // spot: radians, zero outside
+    // Area light: the emissive mesh it is made of (its material's emission is the radiance).
+    std::uint32_t mesh = 0;
+};
+
+struct Camera {
+    std::string name;
+    glm::vec3 eye{0.0f, 0.0f, 5.0f};
+    glm::vec3 target{0.0f};
+    glm::vec3 up{0.0f, 1.0f, 0.0f};
+    float fov_y_deg = 45.0f;
+};
+
+struct Scene {
+    std::string source;  // what was loaded ("builtin:cornell", a path)
+    std::vector<Mesh> meshes;
+    std::vector<Material> materials;
+    std::vector<Texture> textures;
+    std::vector<Light> lights;
+    std::vector<Camera> cameras;
+
+    std::size_t triangle_count() const;
+    Aabb bounds() const;  // geometry and point/spot light positions
+};
+
+struct LoadOptions {
+    // Paths (glTF URIs, JSON mesh paths, MTL textures) may not leave the scene file's folder unless allowed.
+    bool allow_outside_paths = false;
+    // Root for "shared:..." paths in JSON scene files (the project's ../shared/scenes by default).
+    std::filesystem::path shared_root;
+    std::size_t max_triangles = 50'000'000;
+    int max_texture_size = 16384;  // per side
+};
+
+// spec: "builtin:<name>" or a path to .gltf, .glb, .obj or .json (a skelgi scene file).
+Result<Scene> load_scene(const std::string& spec, const LoadOptions& options = {});
+
+}  // namespace skelgi

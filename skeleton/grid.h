@@ -1,0 +1,43 @@
+// The voxel grid: a box around the scene, cubic voxels, 1 solid bit per voxel.
+// This layout is a contract: the CPU and GPU voxelizers must produce identical bits.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "result.h"
+
+namespace skelgi {
+
+struct Aabb {
+    glm::dvec3 min{0.0};
+    glm::dvec3 max{0.0};
+    bool empty() const { return !(min.x <= max.x && min.y <= max.y && min.z <= max.z); }
+};
+
+// Voxel (x, y, z) covers [origin + voxel_size * (x,y,z), origin + voxel_size * (x+1,y+1,z+1)].
+// Linear index: x + dims.x * (y + dims.y * z). Bit i lives in word i / 64 at bit i % 64.
+struct VoxelGrid {
+    glm::ivec3 dims{0};
+    glm::dvec3 origin{0.0};
+    double voxel_size = 0.0;
+    std::vector<std::uint64_t> solid_bits;
+
+    std::size_t voxel_count() const { return std::size_t(dims.x) * std::size_t(dims.y) * std::size_t(dims.z); }
+    std::size_t index(int x, int y, int z) const {
+        return std::size_t(x) + std::size_t(dims.x) * (std::size_t(y) + std::size_t(dims.y) * std::size_t(z));
+    }
+    bool inside(glm::ivec3 v) const {
+        return v.x >= 0 && v.y >= 0 && v.z >= 0 && v.x < dims.x && v.y < dims.y && v.z < dims.z;
+    }
+    bool solid(std::size_t i) const { return (solid_bits[i >> 6] >> (i & 63)) & 1u; }
+    bool solid(int x, int y, int z) const { return solid(index(x, y, z)); }
+    void set_solid(std::size_t i) { solid_bits[i >> 6] |= std::uint64_t(1) << (i & 63); }
+    glm::dvec3 voxel_center(glm::ivec3 v) const { return origin + voxel_size * (glm::dvec3(v) + 0.5); }
+    // The voxel containing a world point (may be outside the grid; check with inside()).
+    glm::ivec3 voxel_of(glm::dvec3 p) const { return glm::ivec3(glm::floor((p - origin) / voxel_size)); }
+};
+
+}  // namespace skelgi

@@ -1,0 +1,36 @@
+// skelgi: coarse diffuse irradiance from a curvilinear skeleton of a scene's void.
+#include <cstdio>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "commands.h"
+
+namespace skelgi::cli {
+
+int fail(const Error& error) { return fail(error.message); }
+int fail(const std::string& message) {
+    fmt::print(stderr, "skelgi: error: {}\n", message);
+    return 1;
+}
+
+}  // namespace skelgi::cli
+
+int main(int argc, char** argv) {
+    using namespace skelgi::cli;
+    CLI::App app{"skelgi: coarse irradiance from a curvilinear skeleton of the void"};
+    app.require_subcommand(1);
+    std::vector<Command> commands;
+    // Subcommands, in the order a user meets them.
+    // (each add_*_command lives in cmd_<name>.cpp)
+    //@commands
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? 0 : 1;
+    }
+    for (const Command& c : commands)
+        if (c.app->parsed()) return c.run();
+    return fail("no subcommand given");
+}
