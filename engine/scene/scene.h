@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -15,6 +16,9 @@
 #include "skeleton/result.h"
 
 namespace skelgi {
+
+// Albedo of a material a file names but does not define (a missing MTL, an OBJ without materials).
+inline constexpr float kDefaultAlbedo = 0.75f;
 
 struct Texture {
     std::string name;
@@ -78,7 +82,8 @@ struct Scene {
 struct LoadOptions {
     // Paths (glTF URIs, JSON mesh paths, MTL textures) may not leave the scene file's folder unless allowed.
     bool allow_outside_paths = false;
-    // Root for "shared:..." paths in JSON scene files (the project's ../shared/scenes by default).
+    // Root for "shared:..." paths in JSON scene files; empty means the project's ../shared/scenes (the
+    // compile definition SKELGI_DEFAULT_SHARED_SCENES).
     std::filesystem::path shared_root;
     std::size_t max_triangles = 50'000'000;
     int max_texture_size = 16384;  // per side
@@ -86,5 +91,8 @@ struct LoadOptions {
 
 // spec: "builtin:<name>" or a path to .gltf, .glb, .obj or .json (a skelgi scene file).
 Result<Scene> load_scene(const std::string& spec, const LoadOptions& options = {});
+
+// The camera of that name, or nullptr. cameras[0] is a scene's default camera.
+const Camera* find_camera(const Scene& scene, std::string_view name);
 
 }  // namespace skelgi

@@ -1,0 +1,87 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "scene/geometry.h"
+#include "scene/scene.h"
+
+namespace skelgi {
+namespace {
+
+// Signed volume enclosed by a mesh (divergence theorem): positive and equal to the enclosed volume only
+// when the surface is closed and its normals face out.
+double signed_volume(const Mesh& m) {
+    double v = 0.0;
+    for (std::size_t t = 0; t < m.indices.size(); t += 3) {
+        const glm::dvec3 a = m.positions[m.indices[t]], b = m.positions[m.indices[t + 1]],
+                         c = m.positions[m.indices[t + 2]];
+        v += glm::dot(a, glm::cross(b, c)) / 6.0;
+    }
+    return v;
+}
+
+bool inside_box(glm::dvec3 p, const Aabb& b) {
+    return p.x > b.min.x && p.y > b.min.y && p.z > b.min.z && p.x < b.max.x && p.y < b.max.y && p.z < b.max.z;
+}
+
+TEST(Builtin, BoxIsClosedWithOutwardNormals) {
+    Mesh m;
+    add_box(m, {1, 2, 3}, {0.5f, 1.0f, 2.0f}, 30.0f);
+    EXPECT_EQ(m.triangle_count(), 12u);
+    EXPECT_NEAR(signed_volume(m), 1.0 * 2.0 * 4.0, 1e-4);
+    for (std::size_t t = 0; t < m.indices.size(); t += 3) {
+        const glm::vec3 n = face_normal(m.positions[m.indices[t]], m.positions[m.indices[t + 1]], m.positions[m.indices[t + 2]]);
+        EXPECT_GT(glm::dot(n, m.normals[m.indices[t]]), 0.999f);  // winding agrees with the stored normal
+    }
+}
+
+TEST(Builtin, AllScenesLoadWithLightsAndCameras) {
+    for (const char* spec : {"builtin:cornell", "builtin:two-rooms", "builtin:two-rooms?door=closed", "builtin:corridor"}) {
+        SCOPED_TRACE(spec);
+        Result<Scene> s = load_scene(spec);
+        ASSERT_TRUE(s) << s.error().message;
+        EXPECT_EQ(s->source, spec);
+        EXPECT_GT(s->triangle_count(), 12u);
+        ASSERT_EQ(s->lights.size(), 1u);
+        ASSERT_FALSE(s->cameras.empty());
+        EXPECT_EQ(s->cameras[0].name, "default");
+        const Aabb b = s->bounds();
+        // Every closed wall box is a positive volume, and the light and cameras sit inside the shell.
+        for (const Mesh& m : s->meshes) EXPECT_GT(signed_volume(m), 0.0) << m.name;
+        EXPECT_TRUE(inside_box(s->lights[0].position, b));
+        for (const Camera& c : s->cameras) EXPECT_TRUE(inside_box(c.eye, b)) << c.name;
+        EXPECT_GT(b.max.y - b.min.y, 1.5);
+        EXPECT_LT(b.max.x - b.min.x, 20.0);  // metres-like, rooms a few metres
+    }
+}
+
+TEST(Builtin, SecondCameraInTheDarkPart) {
+    for (const char* spec : {"builtin:two-rooms", "builtin:corridor"}) {
+        Result<Scene> s = load_scene(spec);
+        ASSERT_TRUE(s) << s.error().message;
+        const Camera* dark = find_camera(*s, "dark");
+        ASSERT_NE(dark, nullptr) << spec;
+        EXPECT_GT(glm::distance(dark->eye, s->lights[0].position), 5.0f) << spec;
+    }
+}
+
+TEST(Builtin, ClosedDoorAddsOneDoorMesh) {
+    Result<Scene> open = load_scene("builtin:two-rooms");
+    Result<Scene> closed = load_scene("builtin:two-rooms?door=closed");
+    ASSERT_TRUE(open && closed);
+    EXPECT_EQ(closed->meshes.size(), open->meshes.size() + 1);
+    EXPECT_EQ(closed->meshes.back().name, "door");
+    EXPECT_EQ(closed->triangle_count(), open->triangle_count() + 12);
+}
+
+TEST(Builtin, UnknownNamesAndOptionsAreErrors) {
+    for (const char* spec : {"builtin:nope", "builtin:two-rooms?door=ajar", "builtin:cornell?x=1", "builtin:"}) {
+        Result<Scene> s = load_scene(spec);
+        ASSERT_FALSE(s) << spec;
+        EXPECT_NE(s.error().message.find(spec), std::string::npos) << s.error().message;
+        EXPECT_EQ(s.error().message.find('\n'), std::string::npos);
+    }
+}
+
+}  // namespace
+}  // namespace skelgi
