@@ -1,0 +1,71 @@
+// Irradiance heuristics on the skeleton (METHOD.md step 8), per light and per node. Formulas, their
+// physical reasons and how area and spot lights enter: docs/heuristics.md.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "graph.h"
+#include "grid.h"
+#include "light_table.h"
+#include "reflectivity.h"
+
+namespace skelgi {
+
+enum class Heuristic { Backward, Forward, Reflective };
+
+std::string_view heuristic_name(Heuristic h);  // "backward", "forward", "reflective"
+std::optional<Heuristic> parse_heuristic(std::string_view name);
+
+// Per node, for one light.
+struct NodeIrradiance {
+    std::vector<glm::vec3> irradiance;  // RGB W/m^2 on a surface facing the arriving light; 0 where none
+    // Unit direction light arrives from (pointing toward where it comes from). The zero vector where no
+    // light arrives or the direction is undefined (the light exactly on the node).
+    std::vector<glm::vec3> direction;
+};
+
+// The light itself as the last vertex of every path: BackwardChain::farthest_visible holds it when the
+// node sees the light directly.
+inline constexpr std::uint32_t kLightVertex = kNoNode - 1;
+
+// The backward search's answer per node: n_e, the farthest vertex on the node's shortest path to the
+// light that is still visible from it (a node, or kLightVertex), kNoNode for unreachable nodes.
+// Built in one outward pass reusing the predecessor's answer (not a re-walk of every path).
+struct BackwardChain {
+    std::vector<std::uint32_t> farthest_visible;
+    std::uint64_t visibility_tests = 0;  // DDA segments traced (for benchmarks)
+};
+
+BackwardChain backward_chain(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table);
+
+// Backward: d_all = d(l, n_e) + |n_c - n_e|, E = I(toward the path) / max(d_all, maxball(n_c))^2.
+// A node seeing a point light at d >= its maxball gets exactly I/d^2.
+NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
+                                   const BackwardChain& chain);
+NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
+                                   const LightSource& light);
+
+struct ForwardOptions {
+    // Share a node's flux among its children in proportion to their cross-sections (maxball^2). Without
+    // it only narrowing passages lose flux.
+    bool split_at_branches = true;
+    // A widening smaller than this many voxels does not spread the flux over the wider section, so the
+    // +-1 voxel noise of maxball radii along a uniform corridor costs nothing.
+    double hysteresis_voxels = 1.0;
+};
+
+// Forward: transmission tau dispatched outward from the light's node along the shortest-path tree,
+// E = I(toward the node) * tau / max(d, maxball)^2 (tau = 1 in open space: the 1/d^2 already spreads it).
+NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
+                                  const LightSource& light, const ForwardOptions& options = {});
+
+// Reflective: the backward estimate attenuated, at every bounce of the visibility chain (each n_e that is
+// not the light), by the oriented reflectivity of the surfaces at n_e that face the arriving light.
+NodeIrradiance reflective_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
+                                     const BackwardChain& chain, const NodeReflectivity& reflectivity);
+
+}  // namespace skelgi

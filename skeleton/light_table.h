@@ -1,0 +1,76 @@
+// Light tables (METHOD.md step 7): per light, shortest paths along the skeleton from the light's node.
+// A table depends on one light and the skeleton only, so moving a light rebuilds only its own table.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "graph.h"
+#include "grid.h"
+#include "result.h"
+
+namespace skelgi {
+
+enum class LightKind { Point, Spot, Area };
+
+// The skeleton's view of a light, in world units. Units as in engine/scene/scene.h.
+struct LightSource {
+    std::string name;
+    LightKind kind = LightKind::Point;
+    // Point, spot: the light's position. Area: the emitter's centre.
+    glm::dvec3 position{0.0};
+    // Point, spot: radiant intensity W/sr (RGB).
+    glm::dvec3 intensity{0.0};
+    // Spot: unit axis and cone half-angles in radians (glTF KHR_lights_punctual convention).
+    glm::dvec3 spot_axis{0.0, -1.0, 0.0};
+    double spot_inner = 0.0;
+    double spot_outer = 0.7853981633974483;
+    // Area: a flat one-sided Lambertian emitter; `normal` is the emitting side, unit.
+    glm::dvec3 normal{0.0, -1.0, 0.0};
+    double area = 0.0;             // m^2
+    glm::dvec3 radiance{0.0};      // W/(sr m^2) (RGB)
+};
+
+// Radiant intensity (W/sr, RGB) the light sends in unit direction `dir` (from the light outward).
+// Spot: I * s^2 with s = clamp((cos a - cos outer) / (cos inner - cos outer), 0, 1) (glTF's smooth cone).
+// Area: the far-field intensity of a Lambertian emitter, L * A * max(0, n . dir).
+glm::dvec3 intensity_toward(const LightSource& light, glm::dvec3 dir);
+
+// Total emitted flux (W, RGB): 4 pi I for a point light, the cone's integral for a spot, pi L A for an area.
+glm::dvec3 emitted_flux(const LightSource& light);
+
+// Rejects what would make the heuristics produce NaN or inf: non-finite or negative values, a zero
+// spot axis or area normal, a negative area. "<light name>: <problem>".
+Status validate_light(const LightSource& light);
+
+inline constexpr double kUnreachable = 1e300;  // distance of a node no path from the light reaches
+
+struct LightTable {
+    std::uint32_t light_node = kNoNode;  // nearest node reachable through the void from the light
+    glm::dvec3 light_position{0.0};      // where the table places the light (moved out of solid if needed)
+    double light_to_node = 0.0;          // Euclidean |light_position - position[light_node]|
+    std::string warning;                 // non-empty when the light was moved (one line)
+    // Per node. distance: light_to_node + the shortest path length along the skeleton from light_node,
+    // kUnreachable where no path exists. predecessor: the next node toward the light, kNoNode for the
+    // light node and for unreachable nodes.
+    std::vector<double> distance;
+    std::vector<std::uint32_t> predecessor;
+    // Reachable nodes in the order Dijkstra settled them (light_node first): every node comes after its
+    // predecessor, so heuristics can walk the tree outward in one pass.
+    std::vector<std::uint32_t> order;
+};
+
+struct LightTableOptions {
+    // A light in a solid voxel or outside the grid is moved to the nearest void voxel (with a warning);
+    // when false such a light is refused with an error instead.
+    bool move_out_of_solid = true;
+};
+
+// Errors: empty graph, grid/map mismatch, invalid light, a light whose void region reaches no node
+// (sealed hollow interior), or one that must move while moving is disallowed.
+Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid& grid, const VoxelNodeMap& map,
+                                     const LightSource& light, const LightTableOptions& options = {});
+
+}  // namespace skelgi

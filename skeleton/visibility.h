@@ -1,0 +1,15 @@
+// Straight-line visibility through the voxel grid (a 3-D DDA), used by the backward heuristic and by the
+// exact direct term of point queries.
+#pragma once
+#include <glm/glm.hpp>
+
+#include "grid.h"
+
+namespace skelgi {
+
+// True when the segment a-b touches no solid voxel. Conservative about grazing: a segment running exactly
+// along a voxel face, edge or corner must find every voxel it touches void. Parts of the segment outside
+// the grid count as void (the grid border is not a wall, METHOD.md pitfalls on open scenes).
+bool segment_visible(const VoxelGrid& grid, glm::dvec3 a, glm::dvec3 b);
+
+}  // namespace skelgi

@@ -1,0 +1,24 @@
+// From a loaded Scene to what the skeleton side needs: its lights as LightSources and, for the
+// reflective heuristic, surface samples mapped to nodes.
+#pragma once
+#include <vector>
+
+#include "engine/scene/scene.h"
+#include "skeleton/graph.h"
+#include "skeleton/grid.h"
+#include "skeleton/light_table.h"
+#include "skeleton/reflectivity.h"
+
+namespace skelgi {
+
+// One LightSource per Scene light, in scene order. Area lights: centre = area-weighted centroid of the
+// emitter mesh, normal = its area-weighted mean normal, radiance = its material's emission.
+std::vector<LightSource> light_sources(const Scene& scene);
+
+// Average oriented reflectivity per node: every triangle is sampled (about `samples_per_voxel_area`
+// points per voxel face of area, at least one), each sample mapped to a node with node_for_surface_point
+// and weighted by the area it stands for and its material's albedo (texture ignored).
+NodeReflectivity scene_reflectivity(const Scene& scene, const VoxelGrid& grid, const VoxelNodeMap& map,
+                                    std::uint32_t node_count, double samples_per_voxel_area = 1.0);
+
+}  // namespace skelgi
