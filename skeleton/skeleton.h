@@ -1,0 +1,94 @@
+// The skeleton builder (METHOD.md steps 2-6): distance map, opening map, distance-ordered collapse of the
+// void's cubical complex with a lifespan filter, the graph, and the voxel -> node map.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "graph.h"
+#include "grid.h"
+#include "result.h"
+
+namespace skelgi {
+
+struct SkeletonOptions {
+    // Lifespan filter (docs/skeleton.md): a curve edge born at time b is kept for good once it has lived
+    // longer than lifespan_scale * (O_e - D_e + b), times in voxels of fire-front distance. 1 is the
+    // authors' rule; larger keeps fewer, longer branches. Res-independent: every term scales with res.
+    double lifespan_scale = 1.0;
+    // A closed 2-D sheet left around a floating object (a cavity of the void) cannot become a curve
+    // without changing topology; when true, each such sheet is punched once (one square removed) and the
+    // collapse goes on, so the graph stays 1-D. Each punch lowers the void's b2 by exactly one.
+    bool punch_cavities = true;
+    // Chains of degree-2 lattice points are resampled so that consecutive nodes are about
+    // node_spacing * maxball apart (at least 2 voxels); edges are straight chords with Euclidean lengths,
+    // which removes the L1 staircase overestimate of lattice paths. 0 keeps every lattice point.
+    double node_spacing = 1.0;
+    // Merge nodes lying inside a larger neighbouring node's maximal ball (the authors' "segmented"
+    // skeleton): fewer nodes, one per room-sized region.
+    bool merge_overlapping = false;
+    // Keep the distance and opening maps in the result (for grid.vti and tests); they cost 4 bytes/voxel.
+    bool keep_fields = false;
+};
+
+// Topology of a cubical complex or of the void of a grid: b1 = b0 + b2 - chi.
+struct Topology {
+    std::int64_t euler = 0;
+    std::int64_t components = 0;  // b0
+    std::int64_t tunnels = 0;     // b1
+    std::int64_t cavities = 0;    // b2
+    bool operator==(const Topology&) const = default;
+};
+
+struct SkeletonStats {
+    std::size_t void_voxels = 0;
+    Topology void_topology;      // of the void before the collapse
+    Topology complex_topology;   // of the collapsed complex (before graph resampling)
+    std::size_t punched = 0;     // cavity sheets punched (complex b2 = void b2 - punched)
+    std::size_t protected_edges = 0;
+    std::size_t lattice_nodes = 0;  // graph nodes before resampling
+    std::size_t endpoints = 0;      // graph nodes of degree 1
+    std::size_t graph_components = 0;
+    std::int64_t graph_cycles = 0;  // E - V + C
+    std::size_t unmapped_void_voxels = 0;  // void voxels whose region holds no node
+};
+
+struct SkeletonTimings {  // milliseconds
+    double distance = 0, opening = 0, collapse = 0, graph = 0, mapping = 0, total = 0;
+};
+
+struct SkeletonMemory {  // bytes
+    std::size_t grid = 0;      // solid bits
+    std::size_t skeleton = 0;  // graph + voxel->node map (resident after the build)
+    std::size_t peak_estimate = 0;  // largest working set the build allocated at once
+};
+
+struct Skeleton {
+    SkeletonGraph graph;
+    VoxelNodeMap map;
+    SkeletonStats stats;
+    SkeletonTimings timings;
+    SkeletonMemory memory;
+    // Only with SkeletonOptions::keep_fields: per voxel, in voxels (0 on solid voxels).
+    std::vector<float> distance;  // Euclidean distance from the voxel centre to the nearest solid voxel centre
+    std::vector<float> opening;   // radius of the largest void ball (of the distance map) covering the voxel
+};
+
+// Errors: a grid without void or without any solid voxel, inconsistent grid storage, bad options.
+Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& options = {});
+
+// The node for a surface point: the first void voxel with a node met stepping from p along the unit
+// normal n (quarter-voxel steps, up to 4 voxels), else the nearest such voxel around p on the normal's
+// side; kNoNode when there is none (point outside the grid, sealed void).
+std::uint32_t node_for_surface_point(const VoxelGrid& grid, const VoxelNodeMap& map, glm::dvec3 p, glm::dvec3 n);
+
+// Topology of the void of a grid: components with 26-adjacency (closed cubes touching at a corner
+// touch), cavities = components of the solid (6-adjacency) not touching the grid border.
+Topology void_topology(const VoxelGrid& grid);
+
+// Builds the CSR adjacency of a graph from its edges.
+void build_adjacency(SkeletonGraph& graph);
+
+}  // namespace skelgi
