@@ -1,0 +1,282 @@
+// Wavefront OBJ + MTL through tinyobjloader. tinyobjloader parses; we triangulate (ear clipping: its own
+// triangulation is a fan, wrong for the corridor's non-convex 12-gons), confine MTL and texture paths to
+// the scene's folder, and give materials that a file names but does not define the default albedo.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <sstream>
+#include <string_view>
+#include <unordered_map>
+
+#include <fmt/core.h>
+#include <tiny_obj_loader.h>
+
+#include "scene/geometry.h"
+#include "scene/io.h"
+#include "scene/loaders.h"
+
+namespace skelgi {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Reads MTL files for tinyobjloader: only inside the scene's folder, and afterwards adds a default
+// material for every `usemtl` name no MTL defined, so the name survives (JSON overrides select by name).
+class ConfinedMtlReader : public tinyobj::MaterialReader {
+public:
+    ConfinedMtlReader(fs::path folder, const LoadOptions& options, std::string subject, std::vector<std::string> used)
+        : folder_(std::move(folder)), options_(options), subject_(std::move(subject)), used_(std::move(used)) {}
+
+    bool operator()(const std::string& mat_id, std::vector<tinyobj::material_t>* materials,
+                    std::map<std::string, int>* mat_map, std::string* warn, std::string*) override {
+        bool loaded = false;
+        if (mat_id != kNoMtl) {
+            Result<fs::path> path = resolve_path(folder_, folder_, mat_id, options_.allow_outside_paths, subject_);
+            if (!path) {
+                if (fatal.empty()) fatal = path.error().message;
+            } else {
+                Result<std::string> text = read_file(*path, subject_);
+                if (text) {
+                    std::istringstream in(*text);
+                    std::string mtl_warn, mtl_err;
+                    tinyobj::LoadMtl(mat_map, materials, &in, &mtl_warn, &mtl_err);
+                    loaded = true;
+                } else if (warn) {
+                    *warn += "missing MTL '" + mat_id + "'\n";
+                }
+            }
+        }
+        for (const std::string& name : used_) {
+            if (mat_map->count(name)) continue;
+            tinyobj::material_t m{};  // value-initialised: the struct has no constructor
+            m.name = name;
+            for (int c = 0; c < 3; ++c) m.diffuse[c] = kDefaultAlbedo;
+            (*mat_map)[name] = int(materials->size());
+            materials->push_back(m);
+        }
+        return loaded;
+    }
+
+    // An OBJ that uses materials without any mtllib still needs the defaults: it is given this name.
+    static constexpr const char* kNoMtl = "<skelgi:no-mtllib>";
+    std::string fatal;  // a refused path: the load fails even though tinyobjloader carries on
+
+private:
+    fs::path folder_;
+    const LoadOptions& options_;
+    std::string subject_;
+    std::vector<std::string> used_;
+};
+
+struct ObjDirectives {
+    std::vector<std::string> used_materials;
+    bool has_mtllib = false;
+    std::string error;  // the first malformed vertex line
+};
+
+bool starts_with_keyword(const std::string& line, std::size_t i, std::string_view keyword) {
+    return line.compare(i, keyword.size(), keyword) == 0 && i + keyword.size() < line.size() &&
+           (line[i + keyword.size()] == ' ' || line[i + keyword.size()] == '\t');
+}
+
+// tinyobjloader reads a malformed or non-finite number as 0 without a word, so vertex data is checked
+// here first; this pass also collects the material names and whether an mtllib line exists.
+ObjDirectives scan_directives(const std::string& text) {
+    ObjDirectives d;
+    std::size_t line_start = 0;
+    for (std::size_t line_no = 1; line_start < text.size(); ++line_no) {
+        std::size_t line_end = text.find('\n', line_start);
+        if (line_end == std::string::npos) line_end = text.size();
+        const std::string line = text.substr(line_start, line_end - line_start);
+        line_start = line_end + 1;
+        const std::size_t i = line.find_first_not_of(" \t");
+        if (i == std::string::npos) continue;
+        if (starts_with_keyword(line, i, "mtllib")) d.has_mtllib = true;
+        if (starts_with_keyword(line, i, "usemtl")) {
+            const std::size_t a = line.find_first_not_of(" \t", i + 6);
+            const std::size_t b = line.find_last_not_of(" \t\r");
+            if (a != std::string::npos) d.used_materials.push_back(line.substr(a, b - a + 1));
+        }
+        const bool vertex_line = starts_with_keyword(line, i, "v") || starts_with_keyword(line, i, "vn") ||
+                                 starts_with_keyword(line, i, "vt");
+        if (!vertex_line || !d.error.empty()) continue;
+        std::size_t pos = line.find_first_of(" \t", i);
+        int numbers = 0;
+        while (true) {
+            pos = line.find_first_not_of(" \t\r", pos);
+            if (pos == std::string::npos) break;
+            const std::size_t end = std::min(line.find_first_of(" \t\r", pos), line.size());
+            double value = 0.0;
+            const auto [ptr, ec] = std::from_chars(line.data() + pos, line.data() + end, value);
+            if (ec == std::errc::result_out_of_range) {
+                d.error = fmt::format("line {}: vertex coordinate is NaN or infinite", line_no);
+                break;
+            }
+            if (ec != std::errc() || ptr != line.data() + end) {
+                d.error = fmt::format("line {}: '{}' is not a number", line_no, line.substr(pos, std::min<std::size_t>(end - pos, 40)));
+                break;
+            }
+            if (!std::isfinite(value) || std::abs(value) > 3.4e38) {
+                d.error = fmt::format("line {}: vertex coordinate is NaN or infinite", line_no);
+                break;
+            }
+            ++numbers;
+            pos = end;
+        }
+        if (d.error.empty() && numbers < (line[i + 1] == 't' ? 1 : 3))
+            d.error = fmt::format("line {}: too few coordinates", line_no);
+    }
+    return d;
+}
+
+struct VertexKey {
+    int v, vt, vn;
+    bool operator==(const VertexKey&) const = default;
+};
+struct VertexKeyHash {
+    std::size_t operator()(const VertexKey& k) const {
+        const std::uint64_t h = std::uint64_t(std::uint32_t(k.v)) * 0x9E3779B97F4A7C15ull ^
+                              std::uint64_t(std::uint32_t(k.vt)) * 0xC2B2AE3D27D4EB4Full ^
+                              std::uint64_t(std::uint32_t(k.vn)) * 0x165667B19E3779F9ull;
+        return std::size_t(h ^ (h >> 29));
+    }
+};
+
+// One output mesh per (OBJ group, material): a mesh has one material, and a group may switch mid-way.
+struct MeshBuilder {
+    Mesh mesh;
+    std::unordered_map<VertexKey, std::uint32_t, VertexKeyHash> vertices;
+    bool all_normals = true, all_uvs = true;
+};
+
+}  // namespace
+
+Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
+    const std::string subject = file.string();
+    Result<std::string> text = read_file(file, subject);
+    if (!text) return text.error();
+    ObjDirectives directives = scan_directives(*text);
+    if (!directives.error.empty()) return make_error(fmt::format("{}: {}", subject, directives.error));
+    const fs::path folder = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+
+    std::string source = std::move(*text);
+    if (!directives.has_mtllib && !directives.used_materials.empty())
+        source = std::string("mtllib ") + ConfinedMtlReader::kNoMtl + "\n" + source;
+    ConfinedMtlReader reader(folder, options, subject, directives.used_materials);
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> materials;
+    std::string warn, err;
+    bool parsed = false;
+    try {
+        std::istringstream in(source);
+        parsed = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &reader, /*triangulate=*/false);
+    } catch (const std::exception& e) {
+        return make_error(fmt::format("{}: cannot parse OBJ ({})", subject, e.what()));
+    }
+    if (!reader.fatal.empty()) return make_error(reader.fatal);
+    if (!parsed) {
+        std::string first = err.substr(0, err.find('\n'));
+        return make_error(fmt::format("{}: cannot parse OBJ ({})", subject, first.empty() ? "unknown error" : first));
+    }
+    if (attrib.vertices.size() % 3 != 0 || attrib.normals.size() % 3 != 0 || attrib.texcoords.size() % 2 != 0)
+        return make_error(fmt::format("{}: malformed vertex data", subject));
+    const int nv = int(attrib.vertices.size() / 3), nn = int(attrib.normals.size() / 3),
+              nt = int(attrib.texcoords.size() / 2);
+
+    Scene scene;
+    for (const tinyobj::material_t& m : materials) {
+        Material mat;
+        mat.name = m.name;
+        mat.albedo = {m.diffuse[0], m.diffuse[1], m.diffuse[2]};
+        mat.emission = {m.emission[0], m.emission[1], m.emission[2]};
+        if (!m.diffuse_texname.empty()) {
+            Result<fs::path> path = resolve_path(folder, folder, m.diffuse_texname, options.allow_outside_paths, subject);
+            if (!path) return path.error();
+            Result<int> tex = load_texture_file(scene, *path, options, subject);
+            if (!tex) return tex.error();
+            mat.albedo_texture = *tex;
+        }
+        scene.materials.push_back(std::move(mat));
+    }
+    // Faces without a material (no usemtl, or a name no MTL defined) get the default material.
+    const std::uint32_t default_material = std::uint32_t(scene.materials.size());
+    scene.materials.push_back(Material{"default", glm::vec3(kDefaultAlbedo), -1, {}});
+
+    std::size_t triangles = 0;
+    for (const tinyobj::shape_t& shape : shapes) {
+        const tinyobj::mesh_t& m = shape.mesh;
+        std::size_t declared = 0;
+        for (unsigned char n : m.num_face_vertices) declared += n;
+        // tinyobjloader stores a face's vertex count in a byte: a longer polygon leaves the lists misaligned.
+        if (declared != m.indices.size() || m.material_ids.size() != m.num_face_vertices.size())
+            return make_error(fmt::format("{}: a polygon in group '{}' has more than 255 vertices (unsupported)", subject, shape.name));
+        std::map<std::uint32_t, MeshBuilder> builders;
+        std::size_t offset = 0;
+        for (std::size_t f = 0; f < m.num_face_vertices.size(); ++f) {
+            const std::size_t count = m.num_face_vertices[f];
+            const int mat_id = m.material_ids[f];
+            const std::uint32_t material =
+                mat_id >= 0 && std::size_t(mat_id) < materials.size() ? std::uint32_t(mat_id) : default_material;
+            MeshBuilder& b = builders[material];
+            std::vector<glm::dvec3> polygon(count);
+            std::vector<std::uint32_t> corner(count);
+            for (std::size_t k = 0; k < count; ++k) {
+                const tinyobj::index_t idx = m.indices[offset + k];
+                if (idx.vertex_index < 0 || idx.vertex_index >= nv)
+                    return make_error(fmt::format("{}: face vertex index {} out of range ({} vertices)", subject,
+                                                  idx.vertex_index + 1, nv));
+                if (idx.normal_index >= nn || idx.texcoord_index >= nt || idx.normal_index < -1 || idx.texcoord_index < -1)
+                    return make_error(fmt::format("{}: face normal or texture-coordinate index out of range", subject));
+                const VertexKey key{idx.vertex_index, idx.texcoord_index, idx.normal_index};
+                auto [it, inserted] = b.vertices.try_emplace(key, std::uint32_t(b.mesh.positions.size()));
+                if (inserted) {
+                    const float* p = &attrib.vertices[3 * std::size_t(idx.vertex_index)];
+                    b.mesh.positions.push_back({p[0], p[1], p[2]});
+                    if (idx.normal_index >= 0) {
+                        const float* n = &attrib.normals[3 * std::size_t(idx.normal_index)];
+                        b.mesh.normals.push_back({n[0], n[1], n[2]});
+                    } else {
+                        b.all_normals = false;
+                        b.mesh.normals.push_back(glm::vec3(0.0f));
+                    }
+                    if (idx.texcoord_index >= 0) {
+                        const float* t = &attrib.texcoords[2 * std::size_t(idx.texcoord_index)];
+                        // OBJ's v runs upwards; our textures store row 0 at the top (v = 0).
+                        b.mesh.uvs.push_back({t[0], 1.0f - t[1]});
+                    } else {
+                        b.all_uvs = false;
+                        b.mesh.uvs.push_back(glm::vec2(0.0f));
+                    }
+                }
+                corner[k] = it->second;
+                polygon[k] = glm::dvec3(b.mesh.positions[it->second]);
+            }
+            offset += count;
+            if (count < 3) continue;  // points and lines carry no surface
+            for (std::uint32_t local : triangulate_polygon(polygon)) b.mesh.indices.push_back(corner[local]);
+            triangles += count - 2;
+            if (triangles > options.max_triangles)
+                return make_error(fmt::format("{}: more than {} triangles (max_triangles)", subject, options.max_triangles));
+        }
+        for (auto& [material, b] : builders) {
+            if (b.mesh.indices.empty()) continue;
+            if (!b.all_normals) b.mesh.normals.clear();
+            if (!b.all_uvs) b.mesh.uvs.clear();
+            b.mesh.material = material;
+            b.mesh.name = builders.size() > 1 ? shape.name + ":" + scene.materials[material].name : shape.name;
+            scene.meshes.push_back(std::move(b.mesh));
+        }
+    }
+    for (std::uint32_t i = 0; i < scene.meshes.size(); ++i) {
+        if (!scene.materials[scene.meshes[i].material].emissive()) continue;
+        Light l;
+        l.name = scene.meshes[i].name;
+        l.type = LightType::Area;
+        l.mesh = i;
+        scene.lights.push_back(l);
+    }
+    return scene;
+}
+
+}  // namespace skelgi

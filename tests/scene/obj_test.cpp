@@ -1,0 +1,197 @@
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <stb/stb_image_write.h>
+
+#include "scene/geometry.h"
+#include "test_util.h"
+
+namespace skelgi {
+namespace {
+
+using test::fresh_dir;
+using test::write_text;
+
+double signed_area_2d(const std::vector<glm::dvec3>& poly, const std::vector<std::uint32_t>& tris, glm::dvec3 n) {
+    double sum = 0.0;
+    for (std::size_t t = 0; t < tris.size(); t += 3)
+        sum += 0.5 * glm::dot(glm::cross(poly[tris[t + 1]] - poly[tris[t]], poly[tris[t + 2]] - poly[tris[t]]), n);
+    return sum;
+}
+
+double abs_area(const std::vector<glm::dvec3>& poly, const std::vector<std::uint32_t>& tris) {
+    double sum = 0.0;
+    for (std::size_t t = 0; t < tris.size(); t += 3)
+        sum += 0.5 * glm::length(glm::cross(poly[tris[t + 1]] - poly[tris[t]], poly[tris[t + 2]] - poly[tris[t]]));
+    return sum;
+}
+
+// The corridor's floor outline (x, z) in the order the OBJ's floor face lists it, at y = 0.
+std::vector<glm::dvec3> corridor_floor() {
+    const double xz[12][2] = {{-13.1972, -6.17269}, {-13.1972, 3.86231}, {1.91587, 3.86231}, {1.91587, 4.53909},
+                              {-13.1972, 4.53909},  {-13.1972, 10.7213}, {7.38623, 10.7213}, {7.38623, -0.478412},
+                              {-7.61244, -0.478412}, {-7.61244, -1.10852}, {7.38623, -1.10852}, {7.38623, -6.1727}};
+    std::vector<glm::dvec3> p;
+    for (const auto& v : xz) p.push_back({v[0], 0.0, v[1]});
+    return p;
+}
+
+TEST(Triangulate, NonConvexTwelveGonKeepsItsArea) {
+    const std::vector<glm::dvec3> poly = corridor_floor();
+    const glm::dvec3 n = newell_normal(poly);
+    const double area = 0.5 * glm::length(n);
+    const std::vector<std::uint32_t> tris = triangulate_polygon(poly);
+    ASSERT_EQ(tris.size(), 3 * (poly.size() - 2));
+    // Every triangle wound like the polygon and none overlapping: signed and unsigned sums both equal
+    // the polygon's area (a fan from vertex 0 fails this).
+    EXPECT_NEAR(signed_area_2d(poly, tris, glm::normalize(n)), area, 1e-6 * area);
+    EXPECT_NEAR(abs_area(poly, tris), area, 1e-6 * area);
+    std::vector<std::uint32_t> fan;
+    for (std::uint32_t i = 1; i + 1 < poly.size(); ++i) fan.insert(fan.end(), {0, i, i + 1});
+    EXPECT_GT(abs_area(poly, fan), area * 1.05);  // the check above can fail
+}
+
+TEST(Triangulate, TiltedNonPlanarAndDegeneratePolygonsTerminate) {
+    // An L shape tilted out of every axis plane.
+    std::vector<glm::dvec3> l = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0}};
+    const glm::dmat3 rot = glm::dmat3(glm::dvec3(0.6, 0.8, 0), glm::dvec3(-0.48, 0.36, 0.8), glm::dvec3(0.64, -0.48, 0.6));
+    for (auto& p : l) p = rot * p;
+    const auto tris = triangulate_polygon(l);
+    EXPECT_NEAR(abs_area(l, tris), 3.0, 1e-9);
+    // All points on a line: still n - 2 triangles, no hang.
+    std::vector<glm::dvec3> line = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}};
+    EXPECT_EQ(triangulate_polygon(line).size(), 9u);
+}
+
+TEST(Obj, CorridorFromSharedScenesHasExactArea) {
+    const std::string file = SKELGI_SHARED_SCENES "/corridor/corridor.obj";
+    if (!test::shared_scenes_present()) GTEST_SKIP() << "shared scenes not found at " SKELGI_SHARED_SCENES;
+    Result<Scene> s = load_scene(file);
+    ASSERT_TRUE(s) << s.error().message;
+    const std::vector<glm::dvec3> floor = corridor_floor();
+    const double floor_area = 0.5 * glm::length(newell_normal(floor));
+    double perimeter = 0.0;
+    for (std::size_t i = 0; i < floor.size(); ++i) perimeter += glm::distance(floor[i], floor[(i + 1) % floor.size()]);
+    EXPECT_NEAR(test::scene_area(*s), 2.0 * floor_area + 7.5 * perimeter, 1e-3);
+    EXPECT_EQ(s->triangle_count(), 12u * 2u + 2u * 10u);
+    // No MTL is published: the names survive with the default albedo.
+    bool beige = false, red = false;
+    for (const Mesh& m : s->meshes) {
+        const Material& mat = s->materials[m.material];
+        beige = beige || mat.name == "beige";
+        red = red || mat.name == "red";
+        EXPECT_EQ(mat.albedo, glm::vec3(kDefaultAlbedo));
+    }
+    EXPECT_TRUE(beige && red);
+}
+
+TEST(Obj, MtlAlbedoEmissionTextureAndComputedNormals) {
+    const auto dir = fresh_dir();
+    const unsigned char pixels[2 * 2 * 3] = {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255};
+    ASSERT_TRUE(stbi_write_png((dir / "tex.png").c_str(), 2, 2, 3, pixels, 6));
+    write_text(dir / "m.mtl", "newmtl wall\nKd 0.2 0.4 0.6\nmap_Kd tex.png\nnewmtl glow\nKd 0.5 0.5 0.5\nKe 10 20 30\n");
+    write_text(dir / "s.obj",
+               "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+               "usemtl wall\nf 1/1 2/2 3/3 4/4\nv 0 0 1\nv 0 1 1\nv 1 0 1\nusemtl glow\nf 5 7 6\n");
+    Result<Scene> s = load_scene((dir / "s.obj").string());
+    ASSERT_TRUE(s) << s.error().message;
+    ASSERT_EQ(s->meshes.size(), 2u);
+    const Mesh& wall = s->meshes[0];
+    EXPECT_EQ(wall.triangle_count(), 2u);
+    EXPECT_EQ(s->materials[wall.material].albedo, glm::vec3(0.2f, 0.4f, 0.6f));
+    ASSERT_EQ(s->textures.size(), 1u);
+    EXPECT_EQ(s->textures[0].width, 2);
+    EXPECT_EQ(s->textures[0].rgba8[0], 255);  // top-left red, alpha added
+    EXPECT_EQ(s->textures[0].rgba8[3], 255);
+    EXPECT_EQ(s->materials[wall.material].albedo_texture, 0);
+    ASSERT_EQ(wall.uvs.size(), wall.positions.size());
+    for (const glm::vec3& n : wall.normals) EXPECT_NEAR(n.z, 1.0f, 1e-6f);  // counter-clockwise seen from +z
+    ASSERT_EQ(s->lights.size(), 1u);
+    EXPECT_EQ(s->lights[0].type, LightType::Area);
+    EXPECT_EQ(s->materials[s->meshes[s->lights[0].mesh].material].emission, glm::vec3(10, 20, 30));
+}
+
+TEST(Obj, SuppliedNormalsFixTheWinding) {
+    const auto dir = fresh_dir();
+    // Wound clockwise seen from -y, but its normal says it faces -y (like the Veach lamp).
+    write_text(dir / "s.obj", "v 0 0 0\nv 0 0 1\nv 1 0 1\nvn 0 -1 0\nf 1//1 3//1 2//1\n");
+    Result<Scene> s = load_scene((dir / "s.obj").string());
+    ASSERT_TRUE(s) << s.error().message;
+    const Mesh& m = s->meshes[0];
+    const glm::vec3 g = face_normal(m.positions[m.indices[0]], m.positions[m.indices[1]], m.positions[m.indices[2]]);
+    EXPECT_NEAR(g.y, -1.0f, 1e-6f);
+}
+
+TEST(Obj, MissingMtlGivesDefaultAlbedo) {
+    const auto dir = fresh_dir();
+    write_text(dir / "s.obj", "mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl paint\nf 1 2 3\n");
+    Result<Scene> s = load_scene((dir / "s.obj").string());
+    ASSERT_TRUE(s) << s.error().message;
+    EXPECT_EQ(s->materials[s->meshes[0].material].name, "paint");
+    EXPECT_EQ(s->materials[s->meshes[0].material].albedo, glm::vec3(kDefaultAlbedo));
+}
+
+struct BadObj {
+    const char* name;
+    const char* text;
+    const char* expect;  // part of the message
+};
+
+TEST(Obj, BadInputIsAOneLineErrorNamingTheFile) {
+    const BadObj cases[] = {
+        {"index", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "out of range"},
+        {"nan", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "NaN"},
+        {"inf", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n", "NaN or infinite"},
+        {"empty", "# nothing\n", "no triangles"},
+        {"lines", "v 0 0 0\nv 1 0 0\nl 1 2\n", "no triangles"},
+        {"escape", "mtllib ../../etc/x.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "leaves the folder"},
+        {"absolute", "mtllib /etc/passwd\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "absolute path"},
+        {"normal_index", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//5 3//1\n", "out of range"},
+    };
+    for (const BadObj& c : cases) {
+        SCOPED_TRACE(c.name);
+        const auto dir = fresh_dir();
+        const auto file = write_text(dir / (std::string(c.name) + ".obj"), c.text);
+        Result<Scene> s = load_scene(file.string());
+        ASSERT_FALSE(s);
+        EXPECT_NE(s.error().message.find(file.string()), std::string::npos) << s.error().message;
+        EXPECT_NE(s.error().message.find(c.expect), std::string::npos) << s.error().message;
+        EXPECT_EQ(s.error().message.find('\n'), std::string::npos) << s.error().message;
+    }
+}
+
+TEST(Obj, LimitsOnTrianglesAndTextures) {
+    const auto dir = fresh_dir();
+    write_text(dir / "s.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
+    LoadOptions few;
+    few.max_triangles = 1;
+    Result<Scene> s = load_scene((dir / "s.obj").string(), few);
+    ASSERT_FALSE(s);
+    EXPECT_NE(s.error().message.find("max_triangles"), std::string::npos) << s.error().message;
+
+    std::vector<unsigned char> px(8 * 8 * 3, 128);
+    ASSERT_TRUE(stbi_write_png((dir / "big.png").c_str(), 8, 8, 3, px.data(), 24));
+    write_text(dir / "m.mtl", "newmtl a\nmap_Kd big.png\n");
+    write_text(dir / "t.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
+    LoadOptions small;
+    small.max_texture_size = 4;
+    s = load_scene((dir / "t.obj").string(), small);
+    ASSERT_FALSE(s);
+    EXPECT_NE(s.error().message.find("8x8"), std::string::npos) << s.error().message;
+    EXPECT_TRUE(load_scene((dir / "t.obj").string()));
+}
+
+TEST(Scene, MissingFileAndUnknownExtension) {
+    Result<Scene> s = load_scene("/nonexistent/x.obj");
+    ASSERT_FALSE(s);
+    EXPECT_EQ(s.error().message, "/nonexistent/x.obj: no such file");
+    const auto dir = fresh_dir();
+    const auto f = write_text(dir / "x.fbx", "hello");
+    s = load_scene(f.string());
+    ASSERT_FALSE(s);
+    EXPECT_NE(s.error().message.find("unknown scene format"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace skelgi
