@@ -1,0 +1,212 @@
+#include "heuristics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "visibility.h"
+
+namespace skelgi {
+namespace {
+
+// Children of each node in the light's shortest-path tree, CSR form.
+struct Tree {
+    std::vector<std::uint32_t> offset;
+    std::vector<std::uint32_t> child;
+};
+
+Tree shortest_path_tree(const LightTable& table) {
+    const std::size_t n = table.predecessor.size();
+    Tree t;
+    t.offset.assign(n + 1, 0);
+    for (std::uint32_t p : table.predecessor)
+        if (p != kNoNode) ++t.offset[p + 1];
+    for (std::size_t i = 0; i < n; ++i) t.offset[i + 1] += t.offset[i];
+    t.child.resize(t.offset[n]);
+    std::vector<std::uint32_t> fill(t.offset.begin(), t.offset.end() - 1);
+    // Children in settle order, so the result does not depend on node numbering beyond Dijkstra's.
+    for (std::uint32_t c : table.order)
+        if (const std::uint32_t p = table.predecessor[c]; p != kNoNode) t.child[fill[p]++] = c;
+    return t;
+}
+
+glm::dvec3 safe_normalize(glm::dvec3 v) {
+    const double len = glm::length(v);
+    return len > 0.0 && std::isfinite(len) ? v / len : glm::dvec3(0.0);
+}
+
+NodeIrradiance empty_irradiance(std::size_t n) {
+    NodeIrradiance out;
+    out.irradiance.assign(n, glm::vec3(0.0f));
+    out.direction.assign(n, glm::vec3(0.0f));
+    return out;
+}
+
+// Near the light d -> 0: a node stands for the surfaces around it, which are about its maxball away.
+double effective_distance(double d, double maxball) { return std::max(d, maxball); }
+
+}  // namespace
+
+std::string_view heuristic_name(Heuristic h) {
+    switch (h) {
+        case Heuristic::Backward: return "backward";
+        case Heuristic::Forward: return "forward";
+        case Heuristic::Reflective: return "reflective";
+    }
+    return "?";
+}
+
+std::optional<Heuristic> parse_heuristic(std::string_view name) {
+    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective})
+        if (heuristic_name(h) == name) return h;
+    return std::nullopt;
+}
+
+BackwardChain backward_chain(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table) {
+    const std::uint32_t n = graph.node_count();
+    BackwardChain chain;
+    chain.farthest_visible.assign(n, kNoNode);
+    if (table.light_node == kNoNode || table.light_node >= n) return chain;
+    const Tree tree = shortest_path_tree(table);
+
+    // Depth-first over the tree keeps the current root path in `path` (path[0] is the light itself), so the
+    // search can step both toward the light and back toward the node by index. Between visiting a node and
+    // one of its descendants only deeper nodes are visited, so the ancestors' entries stay in place.
+    std::vector<std::uint32_t> path;
+    std::vector<std::uint32_t> depth(n, 0), e_index(n, 0);
+    std::vector<std::uint32_t> stack{table.light_node};
+    auto vertex = [&](std::uint32_t v) { return v == kLightVertex ? table.light_position : graph.position[v]; };
+    auto visible = [&](glm::dvec3 a, std::uint32_t v) {
+        ++chain.visibility_tests;
+        return segment_visible(grid, a, vertex(v));
+    };
+    path.push_back(kLightVertex);
+    depth[table.light_node] = 1;
+    while (!stack.empty()) {
+        const std::uint32_t c = stack.back();
+        stack.pop_back();
+        const std::uint32_t k = depth[c];
+        if (path.size() <= k) path.resize(k + 1);
+        path[k] = c;
+        std::uint32_t j = 0;
+        if (c != table.light_node) {
+            // Start from the predecessor's answer: neighbours see nearly the same part of the path.
+            const glm::dvec3 pc = graph.position[c];
+            j = e_index[table.predecessor[c]];
+            if (visible(pc, path[j])) {
+                while (j > 0 && visible(pc, path[j - 1])) --j;
+            } else {
+                // Back toward the node; the predecessor is linked to it through the void and needs no test.
+                ++j;
+                while (j < k - 1 && !visible(pc, path[j])) ++j;
+            }
+        }
+        // The light node is taken to see the light: the light's voxel maps to it through the void.
+        e_index[c] = j;
+        chain.farthest_visible[c] = path[j];
+        for (std::uint32_t i = tree.offset[c]; i < tree.offset[c + 1]; ++i) {
+            const std::uint32_t ch = tree.child[i];
+            depth[ch] = k + 1;
+            stack.push_back(ch);
+        }
+    }
+    return chain;
+}
+
+NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
+                                   const BackwardChain& chain) {
+    const std::uint32_t n = graph.node_count();
+    NodeIrradiance out = empty_irradiance(n);
+    // exit[c]: the direction in which the light emits the energy reaching c (toward the first node of c's
+    // visibility chain that sees the light), for spot cones and area-light cosines.
+    std::vector<glm::dvec3> exit(n, glm::dvec3(0.0));
+    for (std::uint32_t c : table.order) {
+        const std::uint32_t e = chain.farthest_visible[c];
+        if (e == kNoNode) continue;
+        const glm::dvec3 pc = graph.position[c];
+        double d_all;
+        glm::dvec3 toward;
+        if (e == kLightVertex) {
+            d_all = glm::length(table.light_position - pc);
+            exit[c] = safe_normalize(pc - table.light_position);
+            toward = table.light_position;
+        } else {
+            d_all = table.distance[e] + glm::length(graph.position[e] - pc);
+            exit[c] = exit[e];
+            toward = graph.position[e];
+        }
+        const double d = effective_distance(d_all, graph.maxball[c]);
+        const glm::dvec3 E = intensity_toward(light, exit[c]) / (d * d);
+        out.irradiance[c] = glm::vec3(E);
+        if (E.x > 0.0 || E.y > 0.0 || E.z > 0.0) out.direction[c] = glm::vec3(safe_normalize(toward - pc));
+    }
+    return out;
+}
+
+NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
+                                   const LightSource& light) {
+    return backward_irradiance(graph, table, light, backward_chain(graph, grid, table));
+}
+
+NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
+                                  const LightSource& light, const ForwardOptions& options) {
+    const std::uint32_t n = graph.node_count();
+    NodeIrradiance out = empty_irradiance(n);
+    if (table.light_node == kNoNode || table.light_node >= n) return out;
+    const Tree tree = shortest_path_tree(table);
+    const double hysteresis = options.hysteresis_voxels * grid.voxel_size;
+
+    // tau: the fraction of the light's emission (in the node's direction) that is still carried at a node.
+    // section: the radius of the cross-section that fraction is spread over.
+    std::vector<double> tau(n, 0.0), section(n, 0.0);
+    tau[table.light_node] = 1.0;
+    section[table.light_node] = graph.maxball[table.light_node];
+    for (std::uint32_t p : table.order) {
+        const std::uint32_t first = tree.offset[p], last = tree.offset[p + 1];
+        if (first == last) continue;
+        const double from = section[p] * section[p];
+        // The light's own node sends each direction its full intensity (the 1/d^2 spreads it); deeper
+        // branches share the flux that came down one passage among the passages leaving it.
+        double children = 0.0;
+        for (std::uint32_t i = first; i < last; ++i) children += graph.maxball[tree.child[i]] * graph.maxball[tree.child[i]];
+        const bool split = options.split_at_branches && p != table.light_node;
+        const double denom = split ? std::max(from, children) : from;
+        for (std::uint32_t i = first; i < last; ++i) {
+            const std::uint32_t c = tree.child[i];
+            const double r = graph.maxball[c];
+            tau[c] = tau[p] * std::min(1.0, r * r / denom);
+            section[c] = r < section[p] ? r : std::max(section[p], r - hysteresis);
+        }
+    }
+    for (std::uint32_t c : table.order) {
+        const glm::dvec3 pc = graph.position[c];
+        const double d = effective_distance(table.distance[c], graph.maxball[c]);
+        const glm::dvec3 E = intensity_toward(light, pc - table.light_position) * (tau[c] / (d * d));
+        out.irradiance[c] = glm::vec3(E);
+        const std::uint32_t p = table.predecessor[c];
+        const glm::dvec3 toward = p == kNoNode ? table.light_position : graph.position[p];
+        if (E.x > 0.0 || E.y > 0.0 || E.z > 0.0) out.direction[c] = glm::vec3(safe_normalize(toward - pc));
+    }
+    return out;
+}
+
+NodeIrradiance reflective_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
+                                     const BackwardChain& chain, const NodeReflectivity& reflectivity) {
+    NodeIrradiance out = backward_irradiance(graph, table, light, chain);
+    const std::uint32_t n = graph.node_count();
+    // transmission[c]: product of the reflectivities met at the bounces of c's visibility chain. At a
+    // bounce node the light arrives from direction[e]; the surfaces it lights there face that way.
+    std::vector<glm::dvec3> transmission(n, glm::dvec3(1.0));
+    for (std::uint32_t c : table.order) {
+        const std::uint32_t e = chain.farthest_visible[c];
+        if (e == kNoNode || e == kLightVertex) continue;
+        const glm::dvec3 facing = glm::dvec3(out.direction[e]);
+        const glm::dvec3 rho = glm::length(facing) > 0.0 ? oriented_reflectivity(reflectivity, e, facing)
+                                                         : mean_reflectivity(reflectivity, e);
+        transmission[c] = transmission[e] * rho;
+        out.irradiance[c] = glm::vec3(glm::dvec3(out.irradiance[c]) * transmission[c]);
+        if (out.irradiance[c] == glm::vec3(0.0f)) out.direction[c] = glm::vec3(0.0f);
+    }
+    return out;
+}
+
+}  // namespace skelgi
