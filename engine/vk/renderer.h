@@ -1,0 +1,98 @@
+// The deferred renderer: cube shadow maps per light, a G-buffer pass, a lighting pass computing exact direct
+// irradiance into an HDR target, and a tone-map pass to 8-bit sRGB. Offscreen: no window or surface needed.
+//
+// Passes, in order (docs/rendering.md says why each is as it is):
+//   shadows   one cube map of distances per shadow caster (point, spot, and each sample of an area light);
+//             only re-rendered when the lights or the geometry change
+//   gbuffer   depth D32, normal RGBA16F, albedo RGBA16F (texture included), emission RGBA16F
+//   lighting  full-screen: the view's values into an RGBA32F target (final/direct: radiance W/(sr m^2))
+//   tonemap   exposure, filmic curve and sRGB encoding into RGBA8
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "scene/scene.h"
+#include "shaders/gpu_types.h"
+#include "skeleton/result.h"
+#include "vk/context.h"
+#include "vk/resources.h"
+
+namespace skelgi::vk {
+
+// What a frame shows. Until the skeleton's indirect light lands (issue 7), final == direct.
+enum class View { Final, Direct, Albedo, Normal, Depth };
+inline constexpr View kAllViews[] = {View::Final, View::Direct, View::Albedo, View::Normal, View::Depth};
+const char* view_name(View view);
+Result<View> parse_view(std::string_view name);
+
+struct RendererOptions {
+    std::uint32_t shadow_map_size = 256;    // texels per cube face side
+    std::uint32_t area_light_samples = 16;  // shadow casters per area light (stratified over its area)
+};
+
+struct RenderSettings {
+    std::uint32_t width = 256;
+    std::uint32_t height = 256;
+    View view = View::Final;
+    float exposure_ev = 0.0f;  // radiance is multiplied by 2^EV before the tone curve
+};
+
+struct PassTiming {
+    std::string pass;
+    double gpu_ms = 0.0;  // from timestamp queries
+};
+
+struct RenderedImage {
+    std::uint32_t width = 0, height = 0;
+    std::vector<std::uint8_t> rgba8;  // tone-mapped sRGB (normal/depth views: the values as is), row 0 at the top
+    std::vector<float> rgb;           // the lighting pass output before tone mapping, 3 floats per pixel
+    std::vector<PassTiming> passes;
+};
+
+struct CameraMatrices {
+    glm::mat4 view{1.0f};
+    glm::mat4 proj{1.0f};  // Vulkan clip space: depth 0..1, y down (row 0 of the image is the top)
+    glm::mat4 view_proj{1.0f};
+    glm::vec3 eye{0.0f};
+    float near = 0.01f, far = 100.0f;
+};
+// Near and far planes are chosen from the scene bounds so that nothing inside them is clipped.
+Result<CameraMatrices> camera_matrices(const Camera& camera, float aspect, const Aabb& scene_bounds);
+
+// One shadow caster per point or spot light and options.area_light_samples per area light, in the lighting
+// pass's layout (far distances and shadow bias filled in). Fails on a light naming a missing mesh.
+Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, const RendererOptions& options);
+
+class Renderer {
+public:
+    static Result<std::unique_ptr<Renderer>> create(Context& ctx, const Scene& scene, const RendererOptions& options = {});
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    // Renders one frame offscreen, waits for it and reads it back.
+    Result<RenderedImage> render(const Camera& camera, const RenderSettings& settings);
+
+    // For a presenter that submits on its own: make the targets (GPU must not be using them), then record a
+    // frame. After record(), output() holds the 8-bit image in TRANSFER_SRC_OPTIMAL, made available to
+    // copy/blit commands that follow in the same queue.
+    Status prepare(const RenderSettings& settings);
+    Status record(VkCommandBuffer cmd, const Camera& camera, const RenderSettings& settings);
+    const Image& output() const;
+    // GPU times of the last recorded frame; call only after that frame's work has finished.
+    std::vector<PassTiming> read_timings() const;
+
+    std::uint32_t caster_count() const;
+
+private:
+    Renderer() = default;
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace skelgi::vk

@@ -1,0 +1,64 @@
+// GPU struct layouts shared by GLSL and C++ (C++ checks the sizes with static_asserts in engine/vk).
+// Only vec4/mat4/uvec4 members, so std430 and push-constant layouts equal the C++ layout.
+#ifndef SKELGI_GPU_TYPES_H
+#define SKELGI_GPU_TYPES_H
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace skelgi::gpu {
+using vec4 = glm::vec4;
+using mat4 = glm::mat4;
+using uvec4 = glm::uvec4;
+#endif
+
+// What the lighting pass writes into the HDR target (the --view names).
+#define SKELGI_VIEW_FINAL 0
+#define SKELGI_VIEW_DIRECT 1
+#define SKELGI_VIEW_ALBEDO 2
+#define SKELGI_VIEW_NORMAL 3
+#define SKELGI_VIEW_DEPTH 4
+
+// How the tone-map pass turns the HDR target into 8-bit output.
+#define SKELGI_TONEMAP_RADIANCE 0  // exposure, filmic curve, sRGB encoding
+#define SKELGI_TONEMAP_COLOUR 1    // a reflectance in [0,1]: sRGB encoding only
+#define SKELGI_TONEMAP_RAW 2       // data (normals, depth): stored as is
+
+// A light as the lighting pass sees it: one point with a cube shadow map. Point and spot lights are one
+// caster each; an area light is split into several casters (samples on its emitter).
+#define SKELGI_CASTER_POINT 0
+#define SKELGI_CASTER_SPOT 1
+#define SKELGI_CASTER_AREA_SAMPLE 2
+
+struct ShadowCaster {
+    vec4 position_far;  // xyz: world position; w: far distance of its shadow map
+    vec4 intensity;     // rgb: W/sr (point, spot) or L * A_k, the intensity along the emitter normal (area); w: type
+    vec4 axis;          // xyz: spot axis or emitter normal (unit); w: cos(outer cone) for spots
+    vec4 params;        // x: cos(inner cone) for spots; y: receiver offset per unit distance (shadow bias)
+};
+
+struct GBufferPush {
+    mat4 view_proj;
+    vec4 albedo;             // rgb linear albedo; w: 1 when the material's texture multiplies it
+    vec4 emission;           // rgb radiance W/(sr m^2), front faces only
+};
+
+struct ShadowPush {
+    mat4 view_proj;          // one cube face
+    vec4 light_position_far; // xyz: caster position; w: far distance (depth = distance / far)
+};
+
+struct LightingPush {
+    mat4 inverse_view_proj;
+    vec4 eye;                // xyz: camera position; w: farthest scene distance (depth view scale)
+    uvec4 info;              // x: view (SKELGI_VIEW_*); y: caster count
+};
+
+struct TonemapPush {
+    vec4 exposure_mode;      // x: exposure scale 2^EV; y: mode (SKELGI_TONEMAP_*)
+};
+
+#ifdef __cplusplus
+}  // namespace skelgi::gpu
+#endif
+#endif

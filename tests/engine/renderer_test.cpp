@@ -1,0 +1,278 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "engine_test.h"
+#include "vk/renderer.h"
+
+namespace skelgi::vk::test {
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+constexpr std::uint32_t kSize = 64;
+
+struct Hit {
+    std::uint32_t x, y;
+    glm::vec3 point;  // where the pixel centre's ray meets the floor y = 0
+};
+
+// The floor point seen through the centre of pixel (x, y), from the same matrices the renderer uses.
+Hit floor_hit(const Scene& scene, const Camera& camera, std::uint32_t x, std::uint32_t y) {
+    const CameraMatrices m = camera_matrices(camera, 1.0f, scene.bounds()).value();
+    const glm::mat4 inv = glm::inverse(m.view_proj);
+    const glm::vec2 ndc((float(x) + 0.5f) / kSize * 2.0f - 1.0f, (float(y) + 0.5f) / kSize * 2.0f - 1.0f);
+    glm::vec4 a = inv * glm::vec4(ndc, 0.0f, 1.0f), b = inv * glm::vec4(ndc, 1.0f, 1.0f);
+    const glm::vec3 p0 = glm::vec3(a) / a.w, p1 = glm::vec3(b) / b.w;
+    const float t = p0.y / (p0.y - p1.y);
+    return {x, y, p0 + t * (p1 - p0)};
+}
+
+// The pixel whose centre ray lands nearest to a floor point.
+Hit pixel_near(const Scene& scene, const Camera& camera, glm::vec3 target) {
+    Hit best{0, 0, glm::vec3(1e30f)};
+    for (std::uint32_t y = 0; y < kSize; ++y)
+        for (std::uint32_t x = 0; x < kSize; ++x) {
+            const Hit h = floor_hit(scene, camera, x, y);
+            if (glm::length(h.point - target) < glm::length(best.point - target)) best = h;
+        }
+    return best;
+}
+
+glm::vec3 hdr_at(const RenderedImage& img, std::uint32_t x, std::uint32_t y) {
+    const std::size_t i = 3 * (std::size_t(y) * img.width + x);
+    return {img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]};
+}
+
+Camera looking_down() {
+    Camera c;
+    c.name = "down";
+    c.eye = {0.0f, 3.0f, 0.0f};
+    c.target = {0.0f, 0.0f, 0.0f};
+    c.up = {0.0f, 0.0f, -1.0f};
+    c.fov_y_deg = 90.0f;
+    return c;
+}
+
+Camera low_angle() {
+    Camera c;
+    c.name = "low";
+    c.eye = {0.0f, 0.5f, 3.0f};
+    c.target = {0.0f, 0.0f, 0.0f};
+    c.fov_y_deg = 70.0f;
+    return c;
+}
+
+RenderedImage render(Context& ctx, const Scene& scene, const Camera& camera, View view = View::Direct) {
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(ctx, scene);
+    EXPECT_TRUE(r) << r.error().message;
+    if (!r) return {};
+    Result<RenderedImage> img = (*r)->render(camera, {kSize, kSize, view, 0.0f});
+    EXPECT_TRUE(img) << img.error().message;
+    return img ? std::move(img).value() : RenderedImage{};
+}
+
+class Renderer_ : public EngineTest {};
+
+TEST_F(Renderer_, PointLightGivesExactIrradianceTimesAlbedoOverPi) {
+    Scene s = floor_scene();
+    const glm::vec3 light(0.5f, 2.0f, -0.3f), intensity(5.0f, 3.0f, 1.0f);
+    s.lights.push_back(point_light(light, intensity));
+    const Camera cam = looking_down();
+    const RenderedImage img = render(*ctx, s, cam);
+    ASSERT_EQ(img.rgb.size(), std::size_t(kSize) * kSize * 3);
+    int checked = 0;
+    for (std::uint32_t y = 2; y < kSize; y += 7)
+        for (std::uint32_t x = 3; x < kSize; x += 7) {
+            const Hit h = floor_hit(s, cam, x, y);
+            const glm::vec3 to_light = light - h.point;
+            const float d2 = glm::dot(to_light, to_light);
+            const float cos_r = to_light.y / std::sqrt(d2);
+            const glm::vec3 expected = 0.5f / kPi * intensity * cos_r / d2;
+            const glm::vec3 got = hdr_at(img, x, y);
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], expected[c], 2e-3f * expected[c] + 1e-6f) << "pixel " << x << "," << y;
+            ++checked;
+        }
+    EXPECT_GT(checked, 50);
+}
+
+TEST_F(Renderer_, OccluderCastsAShadowFromAPointLight) {
+    Scene s = floor_scene();
+    s.lights.push_back(point_light({0.0f, 2.0f, 0.0f}, glm::vec3(4.0f)));
+    // A 0.5 x 0.5 blocker halfway up: its shadow covers [-0.5, 0.5]^2 on the floor.
+    add_quad(s, {-0.25f, 1.0f, -0.25f}, {0, 0, 0.5f}, {0.5f, 0, 0}, add_material(s, glm::vec3(0.5f)));
+    const Camera cam = low_angle();
+    const RenderedImage img = render(*ctx, s, cam);
+    ASSERT_FALSE(img.rgb.empty());
+    const Hit shadowed = pixel_near(s, cam, {0.0f, 0.0f, 0.2f});
+    EXPECT_LT(glm::length(shadowed.point - glm::vec3(0.0f, 0.0f, 0.2f)), 0.1f);
+    EXPECT_NEAR(hdr_at(img, shadowed.x, shadowed.y).x, 0.0f, 1e-6f);
+    const Hit lit = pixel_near(s, cam, {0.0f, 0.0f, 1.2f});
+    const glm::vec3 to_light = glm::vec3(0.0f, 2.0f, 0.0f) - lit.point;
+    const float d2 = glm::dot(to_light, to_light);
+    EXPECT_NEAR(hdr_at(img, lit.x, lit.y).x, 0.5f / kPi * 4.0f * (to_light.y / std::sqrt(d2)) / d2, 1e-3f);
+}
+
+TEST_F(Renderer_, SpotLightIsZeroOutsideItsConeAndExactInside) {
+    Scene s = floor_scene();
+    Light spot = point_light({0.0f, 2.0f, 0.0f}, glm::vec3(6.0f));
+    spot.type = LightType::Spot;
+    spot.direction = {0.0f, -1.0f, 0.0f};
+    spot.inner_cone = 0.3f;
+    spot.outer_cone = 0.4f;  // radius on the floor: 2 tan(0.4) = 0.85
+    s.lights.push_back(spot);
+    const Camera cam = looking_down();
+    const RenderedImage img = render(*ctx, s, cam);
+    ASSERT_FALSE(img.rgb.empty());
+    const Hit centre = pixel_near(s, cam, {0.0f, 0.0f, 0.0f});
+    const glm::vec3 to_light = glm::vec3(0.0f, 2.0f, 0.0f) - centre.point;
+    const float d2 = glm::dot(to_light, to_light);
+    EXPECT_NEAR(hdr_at(img, centre.x, centre.y).x, 0.5f / kPi * 6.0f * (to_light.y / std::sqrt(d2)) / d2, 1e-3f);
+    const Hit outside = pixel_near(s, cam, {1.5f, 0.0f, 0.0f});
+    EXPECT_EQ(hdr_at(img, outside.x, outside.y).x, 0.0f);
+}
+
+// Irradiance at the origin from a square emitter of side a centred at height h above it, facing down,
+// by a fine midpoint rule of E = L * integral of cos(theta_e) cos(theta_r) / d^2 over the emitter.
+float square_emitter_irradiance(float radiance, float a, float h) {
+    const int n = 400;
+    double e = 0.0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const double x = (double(i) + 0.5) / n * a - a / 2, z = (double(j) + 0.5) / n * a - a / 2;
+            const double d2 = x * x + z * z + double(h) * h;
+            e += (double(h) * h / d2) / d2 * (double(a) / n) * (double(a) / n);
+        }
+    return float(radiance * e);
+}
+
+TEST_F(Renderer_, AreaLightMatchesItsFormFactorAndShowsItsRadiance) {
+    Scene s = floor_scene();
+    const float radiance = 8.0f, a = 0.6f, h = 1.0f;
+    // Facing down: e1 x e2 = -y.
+    const std::uint32_t emitter =
+        add_quad(s, {-a / 2, h, -a / 2}, {a, 0, 0}, {0, 0, a}, add_material(s, glm::vec3(0.0f), glm::vec3(radiance)));
+    Light area;
+    area.name = "panel";
+    area.type = LightType::Area;
+    area.mesh = emitter;
+    s.lights.push_back(area);
+    Camera cam = low_angle();
+    cam.target = {0.0f, 0.3f, 0.0f};
+    const RenderedImage img = render(*ctx, s, cam);
+    ASSERT_FALSE(img.rgb.empty());
+    const Hit centre = pixel_near(s, cam, {0.0f, 0.0f, 0.0f});
+    ASSERT_LT(glm::length(centre.point), 0.1f);
+    // The pixel's point is not exactly the origin: compare with the reference there, by the same rule.
+    const float reference = square_emitter_irradiance(radiance, a, h);
+    const float got = hdr_at(img, centre.x, centre.y).x * kPi / 0.5f;
+    // 16 stratified samples on a 0.6 m square 1 m away: documented error within 2 % (docs/rendering.md).
+    EXPECT_NEAR(got, reference, 0.02f * reference + 0.05f * glm::length(centre.point) * reference);
+    // The emitter's underside, seen from below, shows its radiance.
+    bool saw_emitter = false;
+    for (std::size_t i = 0; i < img.rgb.size(); i += 3)
+        if (std::abs(img.rgb[i] - radiance) < 1e-3f) saw_emitter = true;
+    EXPECT_TRUE(saw_emitter);
+}
+
+TEST_F(Renderer_, EmittersAreOneSided) {
+    Scene s = floor_scene();
+    const float a = 0.6f, h = 1.0f;
+    // Facing up (e1 x e2 = +y): the floor below and a camera below see its back.
+    const std::uint32_t emitter =
+        add_quad(s, {-a / 2, h, -a / 2}, {0, 0, a}, {a, 0, 0}, add_material(s, glm::vec3(0.0f), glm::vec3(8.0f)));
+    Light area;
+    area.name = "panel";
+    area.type = LightType::Area;
+    area.mesh = emitter;
+    s.lights.push_back(area);
+    Camera cam = low_angle();
+    cam.target = {0.0f, 0.3f, 0.0f};
+    const RenderedImage img = render(*ctx, s, cam);
+    ASSERT_FALSE(img.rgb.empty());
+    for (std::size_t i = 0; i < img.rgb.size(); ++i) ASSERT_EQ(img.rgb[i], 0.0f) << "value " << i;
+}
+
+TEST_F(Renderer_, DataViewsShowAlbedoNormalAndDepth) {
+    Scene s = floor_scene();
+    s.lights.push_back(point_light({0.0f, 2.0f, 0.0f}, glm::vec3(4.0f)));
+    const Camera cam = low_angle();
+    const RenderedImage albedo = render(*ctx, s, cam, View::Albedo);
+    const RenderedImage normal = render(*ctx, s, cam, View::Normal);
+    const RenderedImage depth = render(*ctx, s, cam, View::Depth);
+    ASSERT_FALSE(albedo.rgb.empty() || normal.rgb.empty() || depth.rgb.empty());
+    const Hit near = pixel_near(s, cam, {0.0f, 0.0f, 2.0f});
+    const Hit far = pixel_near(s, cam, {0.0f, 0.0f, -2.0f});
+    EXPECT_NEAR(hdr_at(albedo, near.x, near.y).x, 0.5f, 1e-3f);  // half-float storage
+    const glm::vec3 n = hdr_at(normal, near.x, near.y);
+    EXPECT_NEAR(n.x, 0.5f, 1e-3f);
+    EXPECT_NEAR(n.y, 1.0f, 1e-3f);
+    EXPECT_NEAR(n.z, 0.5f, 1e-3f);
+    EXPECT_LT(hdr_at(depth, near.x, near.y).x, hdr_at(depth, far.x, far.y).x);
+    // Above the horizon nothing is drawn: black in every view.
+    EXPECT_EQ(hdr_at(normal, kSize / 2, 0).x, 0.0f);
+    // The 8-bit normal view stores n * 0.5 + 0.5 as is: up is (128, 255, 128).
+    const std::size_t i = 4 * (std::size_t(near.y) * kSize + near.x);
+    EXPECT_NEAR(normal.rgba8[i + 1], 255, 1);
+    EXPECT_NEAR(normal.rgba8[i], 128, 1);
+}
+
+TEST_F(Renderer_, ReportsGpuTimePerPass) {
+    Scene s = floor_scene();
+    s.lights.push_back(point_light({0.0f, 2.0f, 0.0f}, glm::vec3(4.0f)));
+    const RenderedImage img = render(*ctx, s, looking_down());
+    ASSERT_TRUE(ctx->timestamps);
+    std::vector<std::string> names;
+    for (const PassTiming& p : img.passes) {
+        names.push_back(p.pass);
+        EXPECT_GE(p.gpu_ms, 0.0);
+        EXPECT_LT(p.gpu_ms, 10000.0);
+    }
+    EXPECT_EQ(names, (std::vector<std::string>{"shadows", "gbuffer", "lighting", "tonemap", "readback"}));
+}
+
+TEST_F(Renderer_, ShadowsAreRenderedOnceAndFramesRepeatExactly) {
+    Scene s = floor_scene();
+    s.lights.push_back(point_light({0.0f, 2.0f, 0.0f}, glm::vec3(4.0f)));
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, s);
+    ASSERT_TRUE(r) << r.error().message;
+    Result<RenderedImage> first = (*r)->render(low_angle(), {kSize, kSize, View::Final, 0.0f});
+    Result<RenderedImage> second = (*r)->render(low_angle(), {kSize, kSize, View::Final, 0.0f});
+    ASSERT_TRUE(first && second);
+    EXPECT_EQ(first->rgba8, second->rgba8);
+    EXPECT_EQ(first->passes.front().pass, "shadows");
+    EXPECT_EQ(second->passes.front().pass, "gbuffer");
+    // A size change remakes the targets.
+    Result<RenderedImage> bigger = (*r)->render(low_angle(), {kSize * 2, kSize, View::Final, 0.0f});
+    ASSERT_TRUE(bigger);
+    EXPECT_EQ(bigger->rgba8.size(), std::size_t(kSize) * 2 * kSize * 4);
+}
+
+TEST_F(Renderer_, BadSettingsAndCamerasAreClearErrors) {
+    Scene s = floor_scene();
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, s);
+    ASSERT_TRUE(r) << r.error().message;
+    Result<RenderedImage> zero = (*r)->render(low_angle(), {0, 64, View::Final, 0.0f});
+    ASSERT_FALSE(zero);
+    EXPECT_NE(zero.error().message.find("image size 0x64"), std::string::npos) << zero.error().message;
+    Camera same = low_angle();
+    same.target = same.eye;
+    Result<RenderedImage> degenerate = (*r)->render(same, {64, 64, View::Final, 0.0f});
+    ASSERT_FALSE(degenerate);
+    EXPECT_NE(degenerate.error().message.find("eye equals target"), std::string::npos);
+    Result<RenderedImage> nan_exposure = (*r)->render(low_angle(), {64, 64, View::Final, std::nanf("")});
+    EXPECT_FALSE(nan_exposure);
+    Scene broken = floor_scene();
+    Light area;
+    area.type = LightType::Area;
+    area.name = "ghost";
+    area.mesh = 7;
+    broken.lights.push_back(area);
+    Result<std::unique_ptr<Renderer>> bad = Renderer::create(*ctx, broken);
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find("light ghost: area light mesh 7 does not exist"), std::string::npos);
+    EXPECT_EQ(parse_view("final").value(), View::Final);
+    EXPECT_FALSE(parse_view("sideways"));
+}
+
+}  // namespace
+}  // namespace skelgi::vk::test

@@ -1,0 +1,117 @@
+// `skelgi render`: one frame of the deferred renderer, offscreen, written as a PNG (and optionally a PFM
+// of the HDR values before tone mapping).
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include <fmt/core.h>
+
+#include "commands.h"
+#include "engine/scene/scene.h"
+#include "output.h"
+#include "vk/context.h"
+#include "vk/image_io.h"
+#include "vk/renderer.h"
+
+namespace skelgi::cli {
+
+namespace {
+
+struct RenderArgs {
+    std::string scene;
+    std::string out;
+    std::string pfm;
+    std::uint32_t width = 512, height = 512;
+    std::string camera;
+    std::string eye, target;
+    float fov = 60.0f;
+    std::string view = "final";
+    float exposure = 0.0f;
+    bool force = false;
+};
+
+Result<glm::vec3> parse_vec3(const std::string& option, const std::string& text) {
+    std::istringstream in(text);
+    glm::vec3 v;
+    char c1 = 0, c2 = 0;
+    if (!(in >> v.x >> c1 >> v.y >> c2 >> v.z) || c1 != ',' || c2 != ',' || !(in >> std::ws).eof() ||
+        !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+        return make_error(fmt::format("{} {}: expected three finite numbers x,y,z", option, text));
+    return v;
+}
+
+int run_render(const RenderArgs& a) {
+    Result<vk::View> view = vk::parse_view(a.view);
+    if (!view) return fail(view.error());
+    if (Status s = check_writable(a.out, {a.force, {}}); !s) return fail(s.error());
+    if (!a.pfm.empty())
+        if (Status s = check_writable(a.pfm, {a.force, {}}); !s) return fail(s.error());
+    Result<Scene> scene = load_scene(a.scene);
+    if (!scene) return fail(scene.error());
+
+    Camera camera;
+    if (!a.eye.empty()) {
+        Result<glm::vec3> eye = parse_vec3("--eye", a.eye), target = parse_vec3("--target", a.target);
+        if (!eye) return fail(eye.error());
+        if (!target) return fail(target.error());
+        camera.name = "command line";
+        camera.eye = *eye;
+        camera.target = *target;
+        camera.fov_y_deg = a.fov;
+        // Keep "up" usable when looking straight up or down.
+        const glm::vec3 forward = camera.target - camera.eye;
+        if (glm::length(glm::cross(forward, camera.up)) < 1e-6f * glm::length(forward)) camera.up = {0.0f, 0.0f, -1.0f};
+    } else if (!a.camera.empty()) {
+        const Camera* c = find_camera(*scene, a.camera);
+        if (!c) return fail(fmt::format("{}: no camera named '{}'", scene->source, a.camera));
+        camera = *c;
+    } else {
+        if (scene->cameras.empty()) return fail(scene->source + ": no camera; pass --camera or --eye/--target");
+        camera = scene->cameras.front();
+    }
+
+    Result<std::unique_ptr<vk::Context>> ctx = vk::Context::create();
+    if (!ctx) return fail(ctx.error());
+    Result<std::unique_ptr<vk::Renderer>> renderer = vk::Renderer::create(**ctx, *scene);
+    if (!renderer) return fail(fmt::format("{}: {}", scene->source, renderer.error().message));
+    Result<vk::RenderedImage> image = (*renderer)->render(camera, {a.width, a.height, *view, a.exposure});
+    if (!image) return fail(image.error());
+
+    Result<std::vector<unsigned char>> png = vk::encode_png(image->width, image->height, image->rgba8);
+    if (!png) return fail(png.error());
+    if (Status s = write_file_atomic(a.out, *png); !s) return fail(s.error());
+    if (!a.pfm.empty())
+        if (Status s = write_file_atomic(a.pfm, vk::encode_pfm(image->width, image->height, image->rgb)); !s) return fail(s.error());
+    std::string passes;
+    for (const vk::PassTiming& p : image->passes) passes += fmt::format(" {} {:.2f}", p.pass, p.gpu_ms);
+    fmt::print("wrote {} ({}x{}, view {}, camera '{}', {} on {}); GPU ms:{}\n", a.out, image->width, image->height,
+               a.view, camera.name, scene->source, (*ctx)->properties.deviceName, passes);
+    if ((*ctx)->validation_counts().errors > 0)
+        return fail(fmt::format("{} Vulkan validation errors (see above)", (*ctx)->validation_counts().errors));
+    return 0;
+}
+
+}  // namespace
+
+Command add_render_command(CLI::App& app) {
+    auto args = std::make_shared<RenderArgs>();
+    CLI::App* sub = app.add_subcommand("render", "render one frame offscreen to a PNG (no window needed)");
+    sub->add_option("scene", args->scene, "builtin:<name> or a .gltf/.glb/.obj/.json scene file")->required();
+    sub->add_option("--out", args->out, "PNG file to write")->required();
+    sub->add_option("--pfm", args->pfm, "also write the HDR values before tone mapping as a PFM file");
+    sub->add_option("--width", args->width, "image width in pixels")->check(CLI::Range(1u, 16384u));
+    sub->add_option("--height", args->height, "image height in pixels")->check(CLI::Range(1u, 16384u));
+    CLI::Option* camera = sub->add_option("--camera", args->camera, "a camera of the scene (default: its first)");
+    CLI::Option* eye = sub->add_option("--eye", args->eye, "camera position x,y,z")->excludes(camera);
+    CLI::Option* target = sub->add_option("--target", args->target, "point looked at x,y,z")->excludes(camera);
+    eye->needs(target);
+    target->needs(eye);
+    sub->add_option("--fov", args->fov, "vertical field of view in degrees (with --eye)")->needs(eye)->check(CLI::Range(1.0f, 179.0f));
+    sub->add_option("--view", args->view, "final, direct, albedo, normal or depth");
+    sub->add_option("--exposure", args->exposure, "exposure in EV (radiance times 2^EV before tone mapping)")
+        ->check(CLI::Range(-64.0f, 64.0f));
+    sub->add_flag("--force", args->force, "overwrite existing files");
+    return {sub, [args] { return run_render(*args); }};
+}
+
+}  // namespace skelgi::cli
