@@ -1,0 +1,717 @@
+#include "tracer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cctype>
+#include <cmath>
+#include <numbers>
+#include <cstring>
+#include <limits>
+#include <mutex>
+#include <string>
+
+#include <embree3/rtcore.h>
+#include <fmt/core.h>
+
+#include "parallel.h"
+#include "rng.h"
+
+namespace skelgi::reference {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979323846f;
+constexpr float kInvPi = 1.0f / kPi;
+// Russian roulette starts after this many reflections: the first ones carry most of the energy and
+// cutting them would only add variance.
+constexpr int kRouletteAfter = 2;
+// Upper bound of the survival probability so that a white closed room still terminates.
+constexpr float kMaxSurvival = 0.95f;
+
+float lum(glm::vec3 c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+
+// Orthonormal basis around a unit normal (Duff et al., "Building an Orthonormal Basis, Revisited", JCGT 2017).
+void basis(glm::vec3 n, glm::vec3& t, glm::vec3& b) {
+    const float sign = std::copysign(1.0f, n.z);
+    const float a = -1.0f / (sign + n.z);
+    const float c = n.x * n.y * a;
+    t = glm::vec3(1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x);
+    b = glm::vec3(c, sign + n.y * n.y * a, -n.y);
+}
+
+glm::vec3 cosine_direction(glm::vec3 n, float u1, float u2) {
+    glm::vec3 t, b;
+    basis(n, t, b);
+    const float r = std::sqrt(u1);
+    const float phi = 2.0f * kPi * u2;
+    const float z = std::sqrt(std::max(0.0f, 1.0f - u1));
+    return glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z);
+}
+
+float srgb_to_linear(float c) {
+    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+struct LinearTexture {
+    int width = 0, height = 0;
+    std::vector<glm::vec3> texels;
+};
+
+struct MeshRecord {
+    std::uint32_t scene_mesh = 0;
+    std::uint32_t material = 0;
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec2> uvs;
+    std::vector<std::uint32_t> indices;
+    std::vector<glm::vec3> face_normal;  // unit, counter-clockwise front
+    int light = -1;                      // index into lights when the mesh is an emitter
+};
+
+struct MaterialRecord {
+    glm::vec3 albedo{0.0f};
+    int texture = -1;
+    glm::vec3 emission{0.0f};
+};
+
+struct LightRecord {
+    LightType type = LightType::Point;
+    glm::vec3 position{0.0f};
+    glm::vec3 intensity{0.0f};
+    glm::vec3 direction{0.0f, -1.0f, 0.0f};
+    float spot_scale = 0.0f, spot_offset = 0.0f;
+    // Area lights: the emitting geometry, triangles chosen in proportion to their area.
+    std::uint32_t geom = 0;
+    std::vector<std::uint32_t> triangles;
+    std::vector<float> area_cdf;
+    float area = 0.0f;
+    glm::vec3 radiance{0.0f};
+};
+
+struct Hit {
+    float t = 0.0f;
+    std::uint32_t geom = RTC_INVALID_GEOMETRY_ID;
+    std::uint32_t prim = 0;
+    float u = 0.0f, v = 0.0f;
+};
+
+}  // namespace
+
+struct Tracer::Impl {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    std::vector<MeshRecord> meshes;  // indexed by Embree geometry id
+    std::vector<MaterialRecord> materials;
+    std::vector<LinearTexture> textures;
+    std::vector<LightRecord> lights;
+    std::vector<float> light_cdf;  // light choice in proportion to emitted power
+    std::vector<float> light_prob;
+    float eps = 1e-5f;
+    double diagonal = 0.0;
+
+    ~Impl() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
+    }
+
+    // --- rays -----------------------------------------------------------------------------------------
+    bool intersect(glm::vec3 o, glm::vec3 d, Hit& hit) const {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        RTCRayHit rh;
+        rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
+        rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+        rh.ray.tnear = 0.0f;
+        rh.ray.tfar = std::numeric_limits<float>::infinity();
+        rh.ray.mask = 0xFFFFFFFFu;
+        rh.ray.flags = 0;
+        rh.ray.time = 0.0f;
+        rh.ray.id = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(scene, &ctx, &rh);
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+        hit.t = rh.ray.tfar;
+        hit.geom = rh.hit.geomID;
+        hit.prim = rh.hit.primID;
+        hit.u = rh.hit.u;
+        hit.v = rh.hit.v;
+        return true;
+    }
+
+    bool occluded(glm::vec3 o, glm::vec3 d, float tfar) const {
+        if (tfar <= 0.0f) return false;
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        RTCRay ray;
+        ray.org_x = o.x, ray.org_y = o.y, ray.org_z = o.z;
+        ray.dir_x = d.x, ray.dir_y = d.y, ray.dir_z = d.z;
+        ray.tnear = 0.0f;
+        ray.tfar = tfar;
+        ray.mask = 0xFFFFFFFFu;
+        ray.flags = 0;
+        ray.time = 0.0f;
+        ray.id = 0;
+        rtcOccluded1(scene, &ctx, &ray);
+        return ray.tfar < 0.0f;
+    }
+
+    // Whether nothing lies strictly between a and b (the ends shortened by eps against self-hits).
+    bool segment_clear(glm::vec3 a, glm::vec3 b) const {
+        glm::vec3 d = b - a;
+        const float len = glm::length(d);
+        if (len <= 2.0f * eps) return true;
+        d /= len;
+        return !occluded(a, d, len - eps);
+    }
+
+    // --- surfaces ---------------------------------------------------------------------------------------
+    glm::vec3 hit_position(const Hit& h) const {
+        const MeshRecord& m = meshes[h.geom];
+        const std::uint32_t* tri = &m.indices[3 * std::size_t(h.prim)];
+        return (1.0f - h.u - h.v) * m.positions[tri[0]] + h.u * m.positions[tri[1]] + h.v * m.positions[tri[2]];
+    }
+
+    glm::vec3 albedo(const Hit& h) const {
+        const MeshRecord& m = meshes[h.geom];
+        const MaterialRecord& mat = materials[m.material];
+        if (mat.texture < 0 || m.uvs.empty()) return mat.albedo;
+        const LinearTexture& tex = textures[std::size_t(mat.texture)];
+        const std::uint32_t* tri = &m.indices[3 * std::size_t(h.prim)];
+        const glm::vec2 uv = (1.0f - h.u - h.v) * m.uvs[tri[0]] + h.u * m.uvs[tri[1]] + h.v * m.uvs[tri[2]];
+        // Nearest texel with repeat wrapping: irradiance averages over many texels anyway.
+        const float fu = uv.x - std::floor(uv.x), fv = uv.y - std::floor(uv.y);
+        const int x = std::min(tex.width - 1, int(fu * float(tex.width)));
+        const int y = std::min(tex.height - 1, int(fv * float(tex.height)));
+        return mat.albedo * tex.texels[std::size_t(y) * std::size_t(tex.width) + std::size_t(x)];
+    }
+
+    // --- lights -----------------------------------------------------------------------------------------
+    std::size_t pick_light(float u) const {
+        const auto it = std::upper_bound(light_cdf.begin(), light_cdf.end(), u);
+        return std::min(std::size_t(it - light_cdf.begin()), light_cdf.size() - 1);
+    }
+
+    float spot_falloff(const LightRecord& l, glm::vec3 to_point) const {
+        // glTF KHR_lights_punctual's recommended smooth cone: squared linear ramp in cos(angle).
+        const float cd = glm::dot(l.direction, to_point);
+        const float a = std::clamp(cd * l.spot_scale + l.spot_offset, 0.0f, 1.0f);
+        return a * a;
+    }
+
+    // Solid-angle density with which light sampling would have produced the direction that hit the
+    // emitter triangle (geom, prim) at distance `dist` with cosine `cos_light` at the emitter.
+    float light_pdf(const MeshRecord& m, float dist, float cos_light) const {
+        const LightRecord& l = lights[std::size_t(m.light)];
+        return light_prob[std::size_t(m.light)] / l.area * dist * dist / cos_light;
+    }
+
+    // One light sample at surface point x with normal n: emitted light times cos at x over the sampling
+    // density, MIS-weighted against the vertex's cosine sample.
+    glm::vec3 sample_light(glm::vec3 x, glm::vec3 n, Rng& rng, std::uint64_t& rays) const {
+        if (lights.empty()) return glm::vec3(0.0f);
+        const std::size_t li = pick_light(rng.uniform());
+        const LightRecord& l = lights[li];
+        const float pl = light_prob[li];
+        // Geometry from the true point x; only the shadow ray starts off the surface, so the offset never
+        // biases the 1/d^2 and cosine terms.
+        if (l.type == LightType::Point || l.type == LightType::Spot) {
+            glm::vec3 d = l.position - x;
+            const float dist2 = glm::dot(d, d);
+            if (dist2 <= 0.0f) return glm::vec3(0.0f);
+            d /= std::sqrt(dist2);
+            const float cos_x = glm::dot(n, d);
+            if (cos_x <= 0.0f) return glm::vec3(0.0f);
+            float falloff = 1.0f;
+            if (l.type == LightType::Spot) {
+                falloff = spot_falloff(l, -d);
+                if (falloff <= 0.0f) return glm::vec3(0.0f);
+            }
+            ++rays;
+            if (!segment_clear(x + n * eps, l.position)) return glm::vec3(0.0f);
+            return l.intensity * (falloff * cos_x / (dist2 * pl));
+        }
+        // Area light: a triangle by area, then a uniform point on it.
+        const float ut = rng.uniform();
+        const auto it = std::upper_bound(l.area_cdf.begin(), l.area_cdf.end(), ut);
+        const std::size_t k = std::min(std::size_t(it - l.area_cdf.begin()), l.area_cdf.size() - 1);
+        const MeshRecord& m = meshes[l.geom];
+        const std::uint32_t tri = l.triangles[k];
+        const std::uint32_t* idx = &m.indices[3 * std::size_t(tri)];
+        const float su = std::sqrt(rng.uniform());
+        const float v = rng.uniform();
+        const glm::vec3 y = (1.0f - su) * m.positions[idx[0]] + su * (1.0f - v) * m.positions[idx[1]] +
+                            su * v * m.positions[idx[2]];
+        glm::vec3 d = y - x;
+        const float dist2 = glm::dot(d, d);
+        if (dist2 <= 0.0f) return glm::vec3(0.0f);
+        d /= std::sqrt(dist2);
+        const float cos_x = glm::dot(n, d);
+        const float cos_y = -glm::dot(m.face_normal[tri], d);
+        if (cos_x <= 0.0f || cos_y <= 0.0f) return glm::vec3(0.0f);
+        ++rays;
+        if (!segment_clear(x + n * eps, y + m.face_normal[tri] * eps)) return glm::vec3(0.0f);
+        const float pdf = pl / l.area * dist2 / cos_y;
+        const float pb = cos_x * kInvPi;
+        const float w = pdf * pdf / (pdf * pdf + pb * pb);
+        return l.radiance * (cos_x * w / pdf);
+    }
+
+    // --- the estimator ------------------------------------------------------------------------------------
+    // One sample of the irradiance at x (normal n): the integral of incoming radiance times cos over the
+    // hemisphere. The sensor acts as a vertex whose "BRDF" is 1; surface vertices have albedo / pi.
+    // `direct` receives the part carried by zero reflections.
+    glm::vec3 irradiance_path(glm::vec3 x, glm::vec3 n, Rng& rng, int max_bounces, glm::vec3& direct,
+                              std::uint64_t& rays) const {
+        glm::vec3 total(0.0f);
+        direct = glm::vec3(0.0f);
+        glm::vec3 throughput(1.0f);
+        glm::vec3 brdf(1.0f);
+        for (int depth = 0;; ++depth) {
+            // The cosine-sampled ray is traced even at the last allowed vertex, for the emitters it finds:
+            // without it the light sample alone would carry the 1/d^2 peak near an emitter.
+            const glm::vec3 nee = throughput * brdf * sample_light(x, n, rng, rays);
+            total += nee;
+            if (depth == 0) direct += nee;
+
+            const glm::vec3 wi = cosine_direction(n, rng.uniform(), rng.uniform());
+            const float cos_x = glm::dot(wi, n);
+            if (cos_x <= 0.0f) break;
+            const float pdf_dir = cos_x * kInvPi;
+            throughput *= brdf * kPi;  // brdf * cos / pdf
+            Hit h;
+            ++rays;
+            if (!intersect(x + n * eps, wi, h)) break;
+            const MeshRecord& m = meshes[h.geom];
+            const glm::vec3 ng = m.face_normal[h.prim];
+            const float facing = glm::dot(ng, wi);
+            if (m.light >= 0 && facing < 0.0f) {
+                const float pdf_light = light_pdf(m, h.t, -facing);
+                const float w = pdf_dir * pdf_dir / (pdf_dir * pdf_dir + pdf_light * pdf_light);
+                const glm::vec3 e = throughput * lights[std::size_t(m.light)].radiance * w;
+                total += e;
+                if (depth == 0) direct += e;
+            }
+            if (depth >= max_bounces) break;
+            const glm::vec3 a = albedo(h);
+            if (depth + 1 > kRouletteAfter) {
+                const float survive = std::min(kMaxSurvival, std::max({a.x, a.y, a.z}));
+                if (survive <= 0.0f || rng.uniform() >= survive) break;
+                throughput /= survive;
+            } else if (a.x <= 0.0f && a.y <= 0.0f && a.z <= 0.0f) {
+                break;
+            }
+            brdf = a * kInvPi;
+            x = hit_position(h);
+            n = facing < 0.0f ? ng : -ng;
+        }
+        return total;
+    }
+
+    // Radiance seen along a ray: emission of the surface hit (front side) plus its reflection of the
+    // irradiance there. `irradiance_out` gets that irradiance (zero on a miss).
+    glm::vec3 radiance_path(glm::vec3 o, glm::vec3 d, Rng& rng, int irradiance_bounces,
+                            glm::vec3& irradiance_out, std::uint64_t& rays) const {
+        irradiance_out = glm::vec3(0.0f);
+        Hit h;
+        ++rays;
+        if (!intersect(o, d, h)) return glm::vec3(0.0f);
+        const MeshRecord& m = meshes[h.geom];
+        const glm::vec3 ng = m.face_normal[h.prim];
+        const float facing = glm::dot(ng, d);
+        glm::vec3 L(0.0f);
+        if (m.light >= 0 && facing < 0.0f) L += lights[std::size_t(m.light)].radiance;
+        if (irradiance_bounces < 0) return L;
+        const glm::vec3 x = hit_position(h);
+        const glm::vec3 n = facing < 0.0f ? ng : -ng;
+        glm::vec3 direct;
+        irradiance_out = irradiance_path(x, n, rng, irradiance_bounces, direct, rays);
+        return L + albedo(h) * kInvPi * irradiance_out;
+    }
+};
+
+namespace {
+
+std::mutex g_embree_error_mutex;
+
+void embree_error(void* user, RTCError code, const char* message) {
+    auto* out = static_cast<std::string*>(user);
+    const std::lock_guard lock(g_embree_error_mutex);
+    if (out->empty()) *out = fmt::format("embree error {}: {}", int(code), message ? message : "");
+}
+
+}  // namespace
+
+Tracer::Tracer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Tracer::Tracer(Tracer&&) noexcept = default;
+Tracer& Tracer::operator=(Tracer&&) noexcept = default;
+Tracer::~Tracer() = default;
+
+double Tracer::scene_diagonal() const { return impl_->diagonal; }
+
+Result<Tracer> Tracer::create(const Scene& scene) {
+    auto impl = std::make_unique<Impl>();
+    static std::string error;  // Embree reports through a callback; the device outlives this call
+    error.clear();
+    impl->device = rtcNewDevice(nullptr);
+    if (!impl->device) return make_error("embree: cannot create a device");
+    rtcSetDeviceErrorFunction(impl->device, embree_error, &error);
+    impl->scene = rtcNewScene(impl->device);
+    rtcSetSceneBuildQuality(impl->scene, RTC_BUILD_QUALITY_HIGH);
+    // Robust mode: rays through shared edges and vertices never slip between two triangles, which would
+    // leak light through closed rooms.
+    rtcSetSceneFlags(impl->scene, RTC_SCENE_FLAG_ROBUST);
+
+    for (const Material& m : scene.materials) {
+        if (m.albedo_texture >= int(scene.textures.size()))
+            return make_error(fmt::format("material '{}': texture {} does not exist", m.name, m.albedo_texture));
+        MaterialRecord r;
+        r.albedo = glm::clamp(m.albedo, glm::vec3(0.0f), glm::vec3(1.0f));
+        r.texture = m.albedo_texture;
+        r.emission = glm::max(m.emission, glm::vec3(0.0f));
+        impl->materials.push_back(r);
+    }
+    if (impl->materials.empty()) impl->materials.push_back(MaterialRecord{glm::vec3(kDefaultAlbedo), -1, {}});
+    for (const Texture& t : scene.textures) {
+        LinearTexture lt;
+        lt.width = t.width;
+        lt.height = t.height;
+        if (t.width <= 0 || t.height <= 0 || t.rgba8.size() < std::size_t(t.width) * std::size_t(t.height) * 4)
+            return make_error(fmt::format("texture '{}': size does not match its pixels", t.name));
+        float table[256];
+        for (int i = 0; i < 256; ++i) table[i] = srgb_to_linear(float(i) / 255.0f);
+        lt.texels.resize(std::size_t(t.width) * std::size_t(t.height));
+        for (std::size_t i = 0; i < lt.texels.size(); ++i)
+            lt.texels[i] = glm::vec3(table[t.rgba8[4 * i]], table[t.rgba8[4 * i + 1]], table[t.rgba8[4 * i + 2]]);
+        impl->textures.push_back(std::move(lt));
+    }
+
+    glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+    std::vector<int> geom_of_mesh(scene.meshes.size(), -1);
+    for (std::size_t mi = 0; mi < scene.meshes.size(); ++mi) {
+        const Mesh& mesh = scene.meshes[mi];
+        if (mesh.indices.size() % 3 != 0)
+            return make_error(fmt::format("mesh '{}': index count is not a multiple of 3", mesh.name));
+        if (mesh.material >= impl->materials.size() && !scene.materials.empty())
+            return make_error(fmt::format("mesh '{}': material {} does not exist", mesh.name, mesh.material));
+        for (std::uint32_t i : mesh.indices)
+            if (i >= mesh.positions.size())
+                return make_error(fmt::format("mesh '{}': index {} out of range", mesh.name, i));
+        if (mesh.triangle_count() == 0) continue;
+        MeshRecord rec;
+        rec.scene_mesh = std::uint32_t(mi);
+        rec.material = scene.materials.empty() ? 0 : mesh.material;
+        rec.positions = mesh.positions;
+        if (mesh.uvs.size() == mesh.positions.size()) rec.uvs = mesh.uvs;
+        rec.indices = mesh.indices;
+        rec.face_normal.resize(mesh.triangle_count());
+        for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+            const glm::vec3 a = mesh.positions[mesh.indices[3 * t]], b = mesh.positions[mesh.indices[3 * t + 1]],
+                            c = mesh.positions[mesh.indices[3 * t + 2]];
+            const glm::vec3 cr = glm::cross(b - a, c - a);
+            const float len = glm::length(cr);
+            rec.face_normal[t] = len > 0.0f ? cr / len : glm::vec3(0.0f, 0.0f, 1.0f);
+        }
+        for (const glm::vec3& p : mesh.positions) {
+            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+                return make_error(fmt::format("mesh '{}': non-finite vertex", mesh.name));
+            lo = glm::min(lo, glm::dvec3(p));
+            hi = glm::max(hi, glm::dvec3(p));
+        }
+
+        RTCGeometry g = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), mesh.positions.size()));
+        auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                  3 * sizeof(unsigned), mesh.triangle_count()));
+        if (!vb || !ib) {
+            rtcReleaseGeometry(g);
+            return make_error("embree: out of memory for mesh '" + mesh.name + "'");
+        }
+        for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+            vb[3 * v] = mesh.positions[v].x;
+            vb[3 * v + 1] = mesh.positions[v].y;
+            vb[3 * v + 2] = mesh.positions[v].z;
+        }
+        std::memcpy(ib, mesh.indices.data(), mesh.indices.size() * sizeof(unsigned));
+        rtcCommitGeometry(g);
+        const unsigned id = rtcAttachGeometry(impl->scene, g);
+        rtcReleaseGeometry(g);
+        if (id != impl->meshes.size()) return make_error("embree: unexpected geometry id");
+        geom_of_mesh[mi] = int(id);
+        impl->meshes.push_back(std::move(rec));
+    }
+    rtcCommitScene(impl->scene);
+    if (!error.empty()) return make_error(error);
+
+    // Lights. Every emissive mesh is an area light, listed in Scene::lights or not, so that an emitter
+    // hit by a cosine sample always has a light-sampling density to weigh against.
+    for (const Light& l : scene.lights) {
+        if (l.type == LightType::Area) continue;
+        LightRecord r;
+        r.type = l.type;
+        r.position = l.position;
+        r.intensity = glm::max(l.intensity, glm::vec3(0.0f));
+        lo = glm::min(lo, glm::dvec3(l.position));
+        hi = glm::max(hi, glm::dvec3(l.position));
+        if (l.type == LightType::Spot) {
+            const float len = glm::length(l.direction);
+            if (!(len > 0.0f)) return make_error("light '" + l.name + "': spot direction is zero");
+            r.direction = l.direction / len;
+            const float ci = std::cos(l.inner_cone), co = std::cos(l.outer_cone);
+            r.spot_scale = 1.0f / std::max(1e-3f, ci - co);
+            r.spot_offset = -co * r.spot_scale;
+        }
+        impl->lights.push_back(std::move(r));
+    }
+    for (const Light& l : scene.lights)
+        if (l.type == LightType::Area && l.mesh >= scene.meshes.size())
+            return make_error(fmt::format("light '{}': mesh {} does not exist", l.name, l.mesh));
+    for (std::size_t gi = 0; gi < impl->meshes.size(); ++gi) {
+        MeshRecord& m = impl->meshes[gi];
+        const glm::vec3 le = impl->materials[m.material].emission;
+        if (!(le.x > 0.0f || le.y > 0.0f || le.z > 0.0f)) continue;
+        LightRecord r;
+        r.type = LightType::Area;
+        r.geom = std::uint32_t(gi);
+        r.radiance = le;
+        double acc = 0.0;
+        std::vector<double> cum;
+        for (std::size_t t = 0; t < m.face_normal.size(); ++t) {
+            const glm::dvec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
+                             c = m.positions[m.indices[3 * t + 2]];
+            const double area = 0.5 * glm::length(glm::cross(b - a, c - a));
+            if (area <= 0.0) continue;
+            acc += area;
+            r.triangles.push_back(std::uint32_t(t));
+            cum.push_back(acc);
+        }
+        if (acc <= 0.0) continue;
+        for (double c : cum) r.area_cdf.push_back(float(c / acc));
+        r.area_cdf.back() = 1.0f;
+        r.area = float(acc);
+        m.light = int(impl->lights.size());
+        impl->lights.push_back(std::move(r));
+    }
+    // Light choice by emitted power (luminance): 4 pi I for a point, the cone's solid angle for a spot,
+    // pi Le A for an area light.
+    std::vector<double> power;
+    double total = 0.0;
+    for (const LightRecord& l : impl->lights) {
+        double p = 0.0;
+        if (l.type == LightType::Point) p = 4.0 * std::numbers::pi * lum(l.intensity);
+        if (l.type == LightType::Spot) {
+            const double co = -l.spot_offset / l.spot_scale;
+            p = 2.0 * std::numbers::pi * (1.0 - co) * lum(l.intensity);
+        }
+        if (l.type == LightType::Area) p = std::numbers::pi * lum(l.radiance) * l.area;
+        power.push_back(p);
+        total += p;
+    }
+    if (total > 0.0) {
+        double acc = 0.0;
+        for (double p : power) {
+            acc += p;
+            impl->light_cdf.push_back(float(acc / total));
+            impl->light_prob.push_back(float(p / total));
+        }
+        impl->light_cdf.back() = 1.0f;
+    } else {
+        impl->lights.clear();  // nothing emits: every estimate is exactly zero
+        for (MeshRecord& m : impl->meshes) m.light = -1;
+    }
+
+    if (lo.x > hi.x) lo = hi = glm::dvec3(0.0);
+    impl->diagonal = glm::length(hi - lo);
+    // Ray offsets scale with the scene, and never drop below float resolution at its coordinates.
+    const double coord = std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), std::abs(hi.x), std::abs(hi.y),
+                                   std::abs(hi.z)});
+    impl->eps = float(std::max({1e-5 * impl->diagonal, 1e-5 * coord, 1e-9}));
+    return Tracer(std::move(impl));
+}
+
+std::vector<PointIrradiance> Tracer::irradiance(std::span<const QueryPoint> points, const PointOptions& options,
+                                                TraceStats* stats) const {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<PointIrradiance> out(points.size());
+    std::atomic<std::uint64_t> total_samples{0}, total_rays{0};
+    const std::uint64_t cap = std::max<std::uint64_t>(1, options.spp);
+    const bool adaptive = options.rel_error > 0.0;
+    const std::uint64_t min_spp = adaptive ? std::min(cap, std::max<std::uint64_t>(16, options.min_spp)) : cap;
+    // A point no light reached after this many samples is taken as dark (sealed interiors): running it
+    // to the cap would cost the whole budget for a known answer.
+    const std::uint64_t zero_stop = std::max<std::uint64_t>(min_spp * 16, 65536);
+    ProgressBar bar("reference", points.size(), options.trace.progress);
+    parallel_for(points.size(), options.trace.threads, &bar, [&](std::size_t i) {
+        const QueryPoint& q = points[i];
+        Rng rng(mix_seed(options.trace.seed, i), i);
+        const glm::vec3 n = glm::normalize(glm::vec3(q.n));
+        const glm::vec3 x(q.p);
+        glm::dvec3 sum(0.0), sum2(0.0), sum_direct(0.0);
+        double lsum = 0.0, lsum2 = 0.0;
+        std::uint64_t rays = 0, count = 0;
+        constexpr std::uint64_t kBatch = 64;
+        while (count < cap) {
+            const std::uint64_t batch = std::min(kBatch, cap - count);
+            for (std::uint64_t s = 0; s < batch; ++s) {
+                glm::vec3 direct;
+                const glm::dvec3 e(impl_->irradiance_path(x, n, rng, options.trace.max_bounces, direct, rays));
+                sum += e;
+                sum2 += e * e;
+                sum_direct += glm::dvec3(direct);
+                const double l = luminance(e);
+                lsum += l;
+                lsum2 += l * l;
+            }
+            count += batch;
+            if (!adaptive || count < min_spp) continue;
+            if (lsum <= 0.0) {
+                if (count >= zero_stop) break;
+                continue;
+            }
+            const double mean = lsum / double(count);
+            const double var = std::max(0.0, (lsum2 / double(count) - mean * mean)) * double(count) / double(count - 1);
+            if (std::sqrt(var / double(count)) < options.rel_error * mean) break;
+        }
+        PointIrradiance& r = out[i];
+        const double nd = double(count);
+        r.samples = count;
+        r.E = sum / nd;
+        r.E_direct = sum_direct / nd;
+        if (count > 1) {
+            const glm::dvec3 var = glm::max(glm::dvec3(0.0), sum2 / nd - r.E * r.E) * (nd / (nd - 1.0));
+            r.stderr_E = glm::sqrt(var / nd);
+        }
+        total_samples.fetch_add(count, std::memory_order_relaxed);
+        total_rays.fetch_add(rays, std::memory_order_relaxed);
+    });
+    if (stats) {
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        stats->samples = total_samples.load();
+        stats->rays = total_rays.load();
+    }
+    return out;
+}
+
+glm::dvec3 Tracer::incoming_radiance(glm::dvec3 p, glm::dvec3 dir, std::uint64_t seed, std::uint64_t stream,
+                                     int max_bounces, std::uint64_t* rays) const {
+    Rng rng(seed, stream);
+    std::uint64_t count = 0;
+    glm::vec3 e;
+    const glm::vec3 L = impl_->radiance_path(glm::vec3(p), glm::normalize(glm::vec3(dir)), rng, max_bounces - 1, e,
+                                             count);
+    if (rays) *rays += count;
+    return glm::dvec3(L);
+}
+
+bool Tracer::visible(glm::dvec3 p, glm::dvec3 q) const {
+    const glm::vec3 a(p), b(q);
+    const glm::vec3 u = glm::normalize(b - a);
+    return impl_->segment_clear(a + u * impl_->eps, b);
+}
+
+Tracer::RayHit Tracer::first_hit(glm::dvec3 origin, glm::dvec3 dir) const {
+    Hit h;
+    const glm::vec3 d = glm::normalize(glm::vec3(dir));
+    if (!impl_->intersect(glm::vec3(origin), d, h)) return {};
+    return {double(h.t), glm::dot(impl_->meshes[h.geom].face_normal[h.prim], d) < 0.0f};
+}
+
+Result<RenderedImages> Tracer::render(const Camera& camera, const ImageOptions& options, TraceStats* stats) const {
+    if (options.width <= 0 || options.height <= 0 || options.width > 16384 || options.height > 16384)
+        return make_error(fmt::format("image size {}x{} out of range (1..16384)", options.width, options.height));
+    if (options.spp <= 0) return make_error("image samples per pixel must be positive");
+    const glm::vec3 eye = camera.eye;
+    const glm::vec3 fwd = glm::normalize(camera.target - camera.eye);
+    if (!std::isfinite(fwd.x) || glm::length(glm::cross(fwd, camera.up)) <= 0.0f)
+        return make_error("camera '" + camera.name + "': eye, target and up do not define a view");
+    const glm::vec3 right = glm::normalize(glm::cross(fwd, camera.up));
+    const glm::vec3 up = glm::cross(right, fwd);
+    const float tan_half = std::tan(glm::radians(camera.fov_y_deg) * 0.5f);
+    const float aspect = float(options.width) / float(options.height);
+
+    const auto start = std::chrono::steady_clock::now();
+    RenderedImages out;
+    for (Image* img : {&out.radiance, &out.irradiance}) {
+        img->width = options.width;
+        img->height = options.height;
+        img->pixels.assign(std::size_t(options.width) * std::size_t(options.height), glm::vec3(0.0f));
+    }
+    std::atomic<std::uint64_t> total_rays{0};
+    ProgressBar bar("render", std::size_t(options.height), options.trace.progress);
+    parallel_for(std::size_t(options.height), options.trace.threads, &bar, [&](std::size_t row) {
+        std::uint64_t rays = 0;
+        for (int col = 0; col < options.width; ++col) {
+            const std::size_t pixel = row * std::size_t(options.width) + std::size_t(col);
+            Rng rng(mix_seed(options.trace.seed, pixel), pixel);
+            glm::dvec3 L(0.0), E(0.0);
+            for (int s = 0; s < options.spp; ++s) {
+                const float px = (float(col) + rng.uniform()) / float(options.width);
+                const float py = (float(row) + rng.uniform()) / float(options.height);
+                const glm::vec3 d = glm::normalize(fwd + right * ((2.0f * px - 1.0f) * tan_half * aspect) +
+                                                   up * ((1.0f - 2.0f * py) * tan_half));
+                glm::vec3 e;
+                L += glm::dvec3(impl_->radiance_path(eye, d, rng, options.trace.max_bounces, e, rays));
+                E += glm::dvec3(e);
+            }
+            out.radiance.pixels[pixel] = glm::vec3(L / double(options.spp));
+            out.irradiance.pixels[pixel] = glm::vec3(E / double(options.spp));
+        }
+        total_rays.fetch_add(rays, std::memory_order_relaxed);
+    });
+    if (stats) {
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        stats->samples = std::uint64_t(options.width) * std::uint64_t(options.height) * std::uint64_t(options.spp);
+        stats->rays = total_rays.load();
+    }
+    return out;
+}
+
+std::vector<unsigned char> encode_pfm(const Image& image) {
+    const std::string header = fmt::format("PF\n{} {}\n-1.0\n", image.width, image.height);
+    std::vector<unsigned char> bytes(header.begin(), header.end());
+    bytes.reserve(bytes.size() + image.pixels.size() * 12);
+    for (int y = image.height - 1; y >= 0; --y) {
+        for (int x = 0; x < image.width; ++x) {
+            const glm::vec3& p = image.pixels[std::size_t(y) * std::size_t(image.width) + std::size_t(x)];
+            for (int c = 0; c < 3; ++c) {
+                unsigned char b[4];
+                std::memcpy(b, &p[c], 4);  // the host is little-endian (x86-64, aarch64), as "-1.0" declares
+                bytes.insert(bytes.end(), b, b + 4);
+            }
+        }
+    }
+    return bytes;
+}
+
+Result<Image> decode_pfm(std::span<const unsigned char> bytes) {
+    std::string text(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 128));
+    std::size_t pos = 0;
+    auto token = [&]() {
+        while (pos < text.size() && std::isspace(static_cast<unsigned char>(text[pos]))) ++pos;
+        const std::size_t b = pos;
+        while (pos < text.size() && !std::isspace(static_cast<unsigned char>(text[pos]))) ++pos;
+        return text.substr(b, pos - b);
+    };
+    if (token() != "PF") return make_error("pfm: not a colour PFM (magic 'PF')");
+    Image img;
+    try {
+        img.width = std::stoi(token());
+        img.height = std::stoi(token());
+        if (std::stod(token()) >= 0.0) return make_error("pfm: big-endian files are not supported");
+    } catch (const std::exception&) {
+        return make_error("pfm: malformed header");
+    }
+    ++pos;  // the single whitespace after the scale
+    if (img.width <= 0 || img.height <= 0) return make_error("pfm: bad size");
+    const std::size_t need = std::size_t(img.width) * std::size_t(img.height) * 12;
+    if (bytes.size() < pos + need) return make_error("pfm: truncated pixel data");
+    img.pixels.resize(std::size_t(img.width) * std::size_t(img.height));
+    const unsigned char* src = bytes.data() + pos;
+    for (int y = img.height - 1; y >= 0; --y)
+        for (int x = 0; x < img.width; ++x, src += 12)
+            std::memcpy(&img.pixels[std::size_t(y) * std::size_t(img.width) + std::size_t(x)], src, 12);
+    return img;
+}
+
+}  // namespace skelgi::reference
