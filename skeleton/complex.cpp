@@ -1,0 +1,431 @@
+#include "complex.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <numeric>
+
+#include "distance.h"
+
+namespace skelgi {
+
+namespace {
+
+// Square with normal axis n: its bit, and the two axes it spans.
+constexpr std::uint8_t square_bit(int n) { return n == 0 ? kSquareYZ : n == 1 ? kSquareXZ : kSquareXY; }
+constexpr std::uint8_t edge_bit(int a) { return std::uint8_t(kEdgeX << a); }
+constexpr int bit_index(std::uint8_t bit) { return std::countr_zero(unsigned(bit)); }
+// Which kind of face a bit index is: dimension and axis (edge axis or square normal).
+struct FaceKind {
+    int dim;
+    int axis;
+};
+constexpr FaceKind kind_of(int t) {
+    switch (t) {
+        case 0: return {0, -1};
+        case 1: return {1, 0};
+        case 2: return {1, 1};
+        case 3: return {1, 2};
+        case 4: return {2, 2};
+        case 5: return {2, 0};
+        case 6: return {2, 1};
+        default: return {3, -1};
+    }
+}
+
+struct Face {
+    std::size_t p;
+    std::uint8_t bit;
+};
+
+// Small fixed-capacity list of faces (a face has at most 6 cofaces and 6 facets).
+struct FaceList {
+    Face f[6];
+    int n = 0;
+    void add(std::size_t p, std::uint8_t bit) { f[n++] = Face{p, bit}; }
+};
+
+class Lattice {
+public:
+    explicit Lattice(const PaddedLayout& l) : s_{1, l.sy, l.sz} {}
+    std::size_t stride(int a) const { return s_[a]; }
+
+    // Every face that has this one as a facet, present or not.
+    FaceList cofaces(std::size_t p, int t) const {
+        FaceList out;
+        const FaceKind k = kind_of(t);
+        if (k.dim == 0) {
+            for (int a = 0; a < 3; ++a) {
+                out.add(p, edge_bit(a));
+                out.add(p - s_[a], edge_bit(a));
+            }
+        } else if (k.dim == 1) {
+            const int a = k.axis;
+            for (int b = 0; b < 3; ++b) {
+                if (b == a) continue;
+                const int n = 3 - a - b;
+                out.add(p, square_bit(n));
+                out.add(p - s_[b], square_bit(n));
+            }
+        } else if (k.dim == 2) {
+            out.add(p, kCube);
+            out.add(p - s_[k.axis], kCube);
+        }
+        return out;
+    }
+    FaceList facets(std::size_t p, int t) const {
+        FaceList out;
+        const FaceKind k = kind_of(t);
+        if (k.dim == 3) {
+            for (int n = 0; n < 3; ++n) {
+                out.add(p, square_bit(n));
+                out.add(p + s_[n], square_bit(n));
+            }
+        } else if (k.dim == 2) {
+            const int n = k.axis, a = (n + 1) % 3, b = (n + 2) % 3;
+            out.add(p, edge_bit(a));
+            out.add(p + s_[b], edge_bit(a));
+            out.add(p, edge_bit(b));
+            out.add(p + s_[a], edge_bit(b));
+        } else if (k.dim == 1) {
+            out.add(p, kPoint);
+            out.add(p + s_[k.axis], kPoint);
+        }
+        return out;
+    }
+    // Max of a per-voxel field over the voxels whose cubes contain the face.
+    std::uint16_t field_max(const std::vector<std::uint16_t>& f, std::size_t p, int t) const {
+        const FaceKind k = kind_of(t);
+        std::size_t offs[8];
+        int n = 0;
+        offs[n++] = 0;
+        auto spread = [&](int axis) {
+            const int m = n;
+            for (int i = 0; i < m; ++i) offs[n++] = offs[i] + s_[axis];
+        };
+        if (k.dim == 0) {
+            spread(0), spread(1), spread(2);
+        } else if (k.dim == 1) {
+            spread((k.axis + 1) % 3), spread((k.axis + 2) % 3);
+        } else if (k.dim == 2) {
+            spread(k.axis);
+        }
+        std::uint16_t m = 0;
+        for (int i = 0; i < n; ++i) m = std::max(m, f[p - offs[i]]);
+        return m;
+    }
+
+private:
+    std::size_t s_[3];
+};
+
+// Open addressing map edge id -> protection deadline (fixed-point time); kProtected once kept for good.
+class DeadlineTable {
+public:
+    static constexpr float kProtected = -1.0f;
+    DeadlineTable() { keys_.assign(1024, kEmpty), values_.assign(1024, 0.f); }
+    float* find(std::uint32_t key) {
+        std::size_t i = slot(key);
+        while (keys_[i] != kEmpty) {
+            if (keys_[i] == key) return &values_[i];
+            i = (i + 1) & (keys_.size() - 1);
+        }
+        return nullptr;
+    }
+    void set(std::uint32_t key, float value) {
+        if (float* v = find(key)) {
+            *v = value;
+            return;
+        }
+        if (2 * (count_ + 1) > keys_.size()) grow();
+        std::size_t i = slot(key);
+        while (keys_[i] != kEmpty) i = (i + 1) & (keys_.size() - 1);
+        keys_[i] = key;
+        values_[i] = value;
+        ++count_;
+    }
+    std::size_t bytes() const { return keys_.size() * 8; }
+
+private:
+    static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+    std::size_t slot(std::uint32_t key) const {
+        return std::size_t((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> 20) & (keys_.size() - 1);
+    }
+    void grow() {
+        std::vector<std::uint32_t> k = std::move(keys_);
+        std::vector<float> v = std::move(values_);
+        keys_.assign(k.size() * 2, kEmpty);
+        values_.assign(k.size() * 2, 0.f);
+        count_ = 0;
+        for (std::size_t i = 0; i < k.size(); ++i)
+            if (k[i] != kEmpty) set(k[i], v[i]);
+    }
+    std::vector<std::uint32_t> keys_;
+    std::vector<float> values_;
+    std::size_t count_ = 0;
+};
+
+class Collapser {
+public:
+    Collapser(CubicalComplex& c, const std::vector<std::uint16_t>& d, const std::vector<std::uint16_t>& o,
+              const SkeletonOptions& opt)
+        : c_(c), d_(d), o_(o), lat_(c.layout), scale_(opt.lifespan_scale) {}
+
+    CollapseResult run(bool punch) {
+        // Initially only squares on the void's boundary are free (every edge and point lies in a cube).
+        const std::size_t n = c_.bits.size();
+        for (std::size_t p = 0; p < n; ++p) {
+            const std::uint8_t b = c_.bits[p];
+            if (!(b & (kSquareXY | kSquareYZ | kSquareXZ))) continue;
+            for (int t = 4; t <= 6; ++t)
+                if (b & (1u << t)) check(p, t, 0);
+        }
+        drain(0);
+        if (punch) {
+            // Punch the remaining closed sheets, thinnest first; a fresh fire front starts at each hole.
+            std::vector<std::uint64_t> sheets;
+            for (std::size_t p = 0; p < n; ++p)
+                for (int t = 4; t <= 6; ++t)
+                    if (c_.bits[p] & (1u << t))
+                        sheets.push_back((std::uint64_t(lat_.field_max(d_, p, t)) << 40) | (p << 3) | unsigned(t));
+            std::sort(sheets.begin(), sheets.end());
+            for (std::uint64_t s : sheets) {
+                const std::size_t p = (s >> 3) & ((std::uint64_t(1) << 37) - 1);
+                const int t = int(s & 7);
+                const std::uint8_t bit = std::uint8_t(1u << t);
+                if (!(c_.bits[p] & bit) || count_present(lat_.cofaces(p, t)) != 0) continue;
+                const std::uint32_t now = std::uint32_t(s >> 40);
+                c_.bits[p] &= std::uint8_t(~bit);
+                ++result_.punched;
+                const FaceList fs = lat_.facets(p, t);
+                for (int i = 0; i < fs.n; ++i) check(fs.f[i].p, bit_index(fs.f[i].bit), now);
+                drain(now);
+            }
+        }
+        for (std::size_t p = 0; p < n; ++p) {
+            const std::uint8_t b = c_.bits[p];
+            result_.remaining_cubes += (b & kCube) ? 1 : 0;
+            result_.remaining_squares += std::size_t(std::popcount(unsigned(b & (kSquareXY | kSquareYZ | kSquareXZ))));
+        }
+        return result_;
+    }
+
+private:
+    bool present(const Face& f) const { return c_.bits[f.p] & f.bit; }
+    int count_present(const FaceList& l) const {
+        int k = 0;
+        for (int i = 0; i < l.n; ++i) k += present(l.f[i]) ? 1 : 0;
+        return k;
+    }
+    void push(std::uint32_t key, std::uint32_t id) {
+        if (key >= buckets_.size()) buckets_.resize(std::size_t(key) + 1 + buckets_.size() / 2);
+        buckets_[key].push_back(id);
+    }
+    // A face whose coface set just shrank: free -> queue it; an edge with no square left -> a curve is born.
+    void check(std::size_t p, int t, std::uint32_t now) {
+        if (!(c_.bits[p] & (1u << t))) return;
+        const FaceList co = lat_.cofaces(p, t);
+        int k = 0, which = -1;
+        for (int i = 0; i < co.n; ++i)
+            if (present(co.f[i])) ++k, which = i;
+        const std::uint32_t id = std::uint32_t(p * 8 + std::size_t(t));
+        if (k == 1) {
+            const Face g = co.f[which];
+            const std::uint32_t dg = lat_.field_max(d_, g.p, bit_index(g.bit));
+            // Curves erode one voxel of time per edge; sheets and volumes follow the distance map.
+            const std::uint32_t key = t == 0 ? std::max(dg, now + std::uint32_t(kDistanceScale)) : std::max(dg, now);
+            push(key, id);
+        } else if (k == 0 && kind_of(t).dim == 1) {
+            const double de = lat_.field_max(d_, p, t), oe = lat_.field_max(o_, p, t);
+            const double deadline = double(now) + scale_ * (oe - de + double(now));
+            deadlines_.set(id, float(deadline));
+        }
+    }
+    void drain(std::uint32_t from) {
+        for (std::size_t key = from; key < buckets_.size(); ++key) {
+            for (std::size_t k = 0; k < buckets_[key].size(); ++k) step(buckets_[key][k], std::uint32_t(key));
+            std::vector<std::uint32_t>().swap(buckets_[key]);
+        }
+    }
+    void step(std::uint32_t id, std::uint32_t now) {
+        const std::size_t p = id >> 3;
+        const int t = int(id & 7);
+        const std::uint8_t bit = std::uint8_t(1u << t);
+        if (!(c_.bits[p] & bit)) return;
+        const FaceList co = lat_.cofaces(p, t);
+        int k = 0, which = -1;
+        for (int i = 0; i < co.n; ++i)
+            if (present(co.f[i])) ++k, which = i;
+        if (k != 1) return;
+        const Face g = co.f[which];
+        const int tg = bit_index(g.bit);
+        if (t == 0) {
+            // Lifespan filter: an old enough curve edge is kept for good.
+            const std::uint32_t gid = std::uint32_t(g.p * 8 + std::size_t(tg));
+            float* deadline = deadlines_.find(gid);
+            if (deadline && *deadline == DeadlineTable::kProtected) return;
+            if (deadline && double(now) > double(*deadline)) {
+                *deadline = DeadlineTable::kProtected;
+                ++result_.protected_edges;
+                return;
+            }
+        }
+        c_.bits[p] &= std::uint8_t(~bit);
+        c_.bits[g.p] &= std::uint8_t(~g.bit);
+        ++result_.removed_pairs;
+        const FaceList gf = lat_.facets(g.p, tg);
+        for (int i = 0; i < gf.n; ++i)
+            if (!(gf.f[i].p == p && gf.f[i].bit == bit)) check(gf.f[i].p, bit_index(gf.f[i].bit), now);
+        const FaceList ff = lat_.facets(p, t);
+        for (int i = 0; i < ff.n; ++i) check(ff.f[i].p, bit_index(ff.f[i].bit), now);
+    }
+
+    CubicalComplex& c_;
+    const std::vector<std::uint16_t>& d_;
+    const std::vector<std::uint16_t>& o_;
+    Lattice lat_;
+    double scale_;
+    std::vector<std::vector<std::uint32_t>> buckets_;
+    DeadlineTable deadlines_;
+    CollapseResult result_;
+};
+
+}  // namespace
+
+CubicalComplex void_complex(const VoxelGrid& grid) {
+    CubicalComplex c;
+    c.layout = PaddedLayout(grid.dims);
+    c.bits.assign(c.layout.size(), 0);
+    for (int z = 0; z < grid.dims.z; ++z)
+        for (int y = 0; y < grid.dims.y; ++y) {
+            const std::size_t row = grid.index(0, y, z);
+            const std::size_t prow = c.layout.index(0, y, z);
+            for (int x = 0; x < grid.dims.x; ++x)
+                if (!grid.solid(row + std::size_t(x))) c.bits[prow + std::size_t(x)] = kCube;
+        }
+    const std::size_t s[3] = {1, c.layout.sy, c.layout.sz};
+    auto cube = [&](std::size_t p) { return (c.bits[p] & kCube) != 0; };
+    for (int z = 0; z <= grid.dims.z; ++z)
+        for (int y = 0; y <= grid.dims.y; ++y)
+            for (int x = 0; x <= grid.dims.x; ++x) {
+                const std::size_t p = c.layout.index(x, y, z);
+                std::uint8_t b = c.bits[p] & kCube;
+                for (int n = 0; n < 3; ++n)
+                    if (cube(p) || cube(p - s[n])) b |= square_bit(n);
+                for (int a = 0; a < 3; ++a) {
+                    const std::size_t u = s[(a + 1) % 3], v = s[(a + 2) % 3];
+                    if (cube(p) || cube(p - u) || cube(p - v) || cube(p - u - v)) b |= edge_bit(a);
+                }
+                if (b & (kEdgeX | kEdgeY | kEdgeZ) || cube(p - s[0]) || cube(p - s[1]) || cube(p - s[2]) ||
+                    cube(p - s[0] - s[1]) || cube(p - s[0] - s[2]) || cube(p - s[1] - s[2]) ||
+                    cube(p - s[0] - s[1] - s[2]))
+                    b |= kPoint;
+                c.bits[p] = b;
+            }
+    return c;
+}
+
+std::int64_t euler_characteristic(const CubicalComplex& c) {
+    std::int64_t chi = 0;
+    for (std::uint8_t b : c.bits) {
+        chi += (b & kPoint) ? 1 : 0;
+        chi -= std::popcount(unsigned(b & (kEdgeX | kEdgeY | kEdgeZ)));
+        chi += std::popcount(unsigned(b & (kSquareXY | kSquareYZ | kSquareXZ)));
+        chi -= (b & kCube) ? 1 : 0;
+    }
+    return chi;
+}
+
+Topology complex_topology(const CubicalComplex& c) {
+    Topology t;
+    t.euler = euler_characteristic(c);
+    // b0: union-find over the present points, compacted.
+    std::vector<std::size_t> points;
+    bool has_squares = false;
+    for (std::size_t p = 0; p < c.bits.size(); ++p) {
+        if (c.bits[p] & kPoint) points.push_back(p);
+        if (c.bits[p] & (kSquareXY | kSquareYZ | kSquareXZ)) has_squares = true;
+    }
+    std::vector<std::uint32_t> parent(points.size());
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](std::uint32_t a) {
+        while (parent[a] != a) a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    auto id_of = [&](std::size_t p) {
+        return std::uint32_t(std::lower_bound(points.begin(), points.end(), p) - points.begin());
+    };
+    const std::size_t s[3] = {1, c.layout.sy, c.layout.sz};
+    for (std::size_t i = 0; i < points.size(); ++i)
+        for (int a = 0; a < 3; ++a)
+            if (c.bits[points[i]] & edge_bit(a)) {
+                const std::uint32_t u = find(std::uint32_t(i)), v = find(id_of(points[i] + s[a]));
+                if (u != v) parent[u] = v;
+            }
+    for (std::size_t i = 0; i < points.size(); ++i) t.components += find(std::uint32_t(i)) == i ? 1 : 0;
+    // b2: bounded components of R^3 minus the complex. Open cells of the doubled lattice, one extra layer
+    // of outside cells around it; cells are adjacent when one is a facet of the other (6-neighbours).
+    if (has_squares) {
+        const glm::ivec3 lat = c.layout.dims - 2;  // lattice points per axis: voxels + 1
+        const glm::ivec3 dd = 2 * lat + 1;          // doubled coords -1 .. 2 * lat - 1, shifted by 1
+        const std::size_t total = std::size_t(dd.x) * std::size_t(dd.y) * std::size_t(dd.z);
+        std::vector<std::uint64_t> seen((total + 63) / 64, 0);
+        auto in_complex = [&](int i, int j, int k) {
+            i -= 1, j -= 1, k -= 1;
+            if (i < 0 || j < 0 || k < 0 || i > 2 * (lat.x - 1) || j > 2 * (lat.y - 1) || k > 2 * (lat.z - 1))
+                return false;
+            const int ox = i & 1, oy = j & 1, oz = k & 1;
+            std::uint8_t bit;
+            const int code = ox | (oy << 1) | (oz << 2);
+            switch (code) {
+                case 0: bit = kPoint; break;
+                case 1: bit = kEdgeX; break;
+                case 2: bit = kEdgeY; break;
+                case 4: bit = kEdgeZ; break;
+                case 3: bit = kSquareXY; break;
+                case 6: bit = kSquareYZ; break;
+                case 5: bit = kSquareXZ; break;
+                default: bit = kCube; break;
+            }
+            return (c.bits[c.layout.index(i >> 1, j >> 1, k >> 1)] & bit) != 0;
+        };
+        std::int64_t comps = 0;
+        std::vector<std::size_t> stack;
+        for (std::size_t start = 0; start < total; ++start) {
+            if ((seen[start >> 6] >> (start & 63)) & 1) continue;
+            const int sx = int(start % std::size_t(dd.x)), sy = int((start / std::size_t(dd.x)) % std::size_t(dd.y)),
+                      sz = int(start / (std::size_t(dd.x) * std::size_t(dd.y)));
+            if (in_complex(sx, sy, sz)) continue;
+            ++comps;
+            seen[start >> 6] |= std::uint64_t(1) << (start & 63);
+            stack.assign(1, start);
+            while (!stack.empty()) {
+                const std::size_t q = stack.back();
+                stack.pop_back();
+                const int qx = int(q % std::size_t(dd.x)), qy = int((q / std::size_t(dd.x)) % std::size_t(dd.y)),
+                          qz = int(q / (std::size_t(dd.x) * std::size_t(dd.y)));
+                const int nb[6][3] = {{qx - 1, qy, qz}, {qx + 1, qy, qz}, {qx, qy - 1, qz},
+                                      {qx, qy + 1, qz}, {qx, qy, qz - 1}, {qx, qy, qz + 1}};
+                for (const auto& m : nb) {
+                    if (m[0] < 0 || m[1] < 0 || m[2] < 0 || m[0] >= dd.x || m[1] >= dd.y || m[2] >= dd.z) continue;
+                    const std::size_t j = std::size_t(m[0]) + std::size_t(dd.x) * (std::size_t(m[1]) + std::size_t(dd.y) * std::size_t(m[2]));
+                    if ((seen[j >> 6] >> (j & 63)) & 1) continue;
+                    if (in_complex(m[0], m[1], m[2])) continue;
+                    seen[j >> 6] |= std::uint64_t(1) << (j & 63);
+                    stack.push_back(j);
+                }
+            }
+        }
+        t.cavities = comps - 1;  // the component of the outside layer is unbounded
+    }
+    t.tunnels = t.components + t.cavities - t.euler;
+    return t;
+}
+
+CollapseResult collapse(CubicalComplex& c, const std::vector<std::uint16_t>& distance,
+                        const std::vector<std::uint16_t>& opening, const SkeletonOptions& options) {
+    Collapser k(c, distance, opening, options);
+    return k.run(options.punch_cavities);
+}
+
+}  // namespace skelgi

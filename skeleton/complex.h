@@ -1,0 +1,73 @@
+// The void as a cubical complex (METHOD.md, "The cubical complex in practice") and its collapse.
+//
+// Layout: one byte per lattice point in a padded box of (W+3) x (H+3) x (D+3) cells, lattice point
+// (x, y, z) in 0..W x 0..H x 0..D stored at (x+1, y+1, z+1); voxel (x, y, z) is the cube anchored at
+// lattice point (x, y, z), so per-voxel fields (distance, opening) share the same padded index. The pad
+// keeps every neighbour p +- e_axis in range without bounds checks.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "grid.h"
+#include "skeleton.h"
+
+namespace skelgi {
+
+// Bit of each face anchored at a lattice point p.
+enum FaceBit : std::uint8_t {
+    kPoint = 1u << 0,
+    kEdgeX = 1u << 1,    // [p, p + e_x]
+    kEdgeY = 1u << 2,
+    kEdgeZ = 1u << 3,
+    kSquareXY = 1u << 4,  // spanned by e_x, e_y (normal z)
+    kSquareYZ = 1u << 5,  // normal x
+    kSquareXZ = 1u << 6,  // normal y
+    kCube = 1u << 7,
+};
+
+struct PaddedLayout {
+    glm::ivec3 dims{0};  // padded cell counts: voxel dims + 3
+    std::size_t sy = 0, sz = 0;
+    explicit PaddedLayout(glm::ivec3 voxel_dims = glm::ivec3(0))
+        : dims(voxel_dims + 3), sy(std::size_t(dims.x)), sz(std::size_t(dims.x) * std::size_t(dims.y)) {}
+    std::size_t size() const { return sz * std::size_t(dims.z); }
+    std::size_t index(int x, int y, int z) const {
+        return std::size_t(x + 1) + sy * std::size_t(y + 1) + sz * std::size_t(z + 1);
+    }
+    glm::ivec3 coords(std::size_t i) const {
+        return glm::ivec3(int(i % sy) - 1, int((i / sy) % std::size_t(dims.y)) - 1, int(i / sz) - 1);
+    }
+};
+
+struct CubicalComplex {
+    PaddedLayout layout;
+    std::vector<std::uint8_t> bits;
+};
+
+// The closed complex of the grid's void voxels (each void voxel's cube and all its faces).
+CubicalComplex void_complex(const VoxelGrid& grid);
+
+// Counts of faces by dimension and chi = points - edges + squares - cubes.
+std::int64_t euler_characteristic(const CubicalComplex& c);
+
+// b0 from the points joined by edges; b2 = bounded components of the complement in R^3 (Alexander
+// duality, flood over the open cells of a doubled lattice); b1 = b0 + b2 - chi.
+Topology complex_topology(const CubicalComplex& c);
+
+struct CollapseResult {
+    std::size_t removed_pairs = 0;
+    std::size_t protected_edges = 0;
+    std::size_t punched = 0;
+    std::size_t remaining_cubes = 0;
+    std::size_t remaining_squares = 0;
+};
+
+// Distance-ordered collapse by free pairs with the lifespan filter (docs/skeleton.md). distance, opening:
+// 16-bit fixed point (kDistanceScale), padded layout, 0 outside the void.
+CollapseResult collapse(CubicalComplex& c, const std::vector<std::uint16_t>& distance,
+                        const std::vector<std::uint16_t>& opening, const SkeletonOptions& options);
+
+}  // namespace skelgi

@@ -1,0 +1,185 @@
+#include "distance.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace skelgi {
+
+namespace {
+
+constexpr std::int64_t kInf = std::int64_t(1) << 62;
+
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
+    std::int64_t q = a / b;
+    if ((a % b != 0) && (a < 0)) --q;
+    return q;
+}
+
+// One line of the separable transform: out[i] = min_j f[j] + (i - j)^2 over finite f[j] (Felzenszwalb &
+// Huttenlocher's lower envelope of parabolas, integer breakpoints). v, z: scratch of size n and n + 1.
+void envelope_1d(const std::int64_t* f, std::int64_t* out, int n, std::vector<int>& v, std::vector<std::int64_t>& z) {
+    int k = -1;
+    for (int q = 0; q < n; ++q) {
+        if (f[q] >= kInf) continue;
+        const std::int64_t fq = f[q] + std::int64_t(q) * q;
+        while (k >= 0) {
+            const int p = v[std::size_t(k)];
+            // first integer i where the parabola of q is at or below the one of p
+            const std::int64_t s = floor_div(fq - (f[p] + std::int64_t(p) * p) + 2 * std::int64_t(q - p) - 1,
+                                             2 * std::int64_t(q - p));
+            if (s <= z[std::size_t(k)]) {
+                --k;
+            } else {
+                ++k;
+                v[std::size_t(k)] = q;
+                z[std::size_t(k)] = s;
+                break;
+            }
+        }
+        if (k < 0) {
+            k = 0;
+            v[0] = q;
+            z[0] = -kInf;
+        }
+    }
+    if (k < 0) {
+        std::fill(out, out + n, kInf);
+        return;
+    }
+    int j = 0;
+    for (int i = 0; i < n; ++i) {
+        while (j < k && z[std::size_t(j) + 1] <= i) ++j;
+        const std::int64_t d = i - v[std::size_t(j)];
+        out[i] = f[v[std::size_t(j)]] + d * d;
+    }
+}
+
+}  // namespace
+
+std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid) {
+    const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
+    const std::size_t n = grid.voxel_count();
+    std::vector<std::uint32_t> out(n, kNoSolid);
+    const int longest = std::max(W, std::max(H, D));
+    std::vector<std::int64_t> f(static_cast<std::size_t>(longest)), g(static_cast<std::size_t>(longest));
+    std::vector<int> v(static_cast<std::size_t>(longest));
+    std::vector<std::int64_t> z(static_cast<std::size_t>(longest) + 1);
+    // Pass 1 (x): distance to the nearest solid in the row, two sweeps.
+    for (int zz = 0; zz < D; ++zz)
+        for (int y = 0; y < H; ++y) {
+            const std::size_t row = grid.index(0, y, zz);
+            std::int64_t last = -1;
+            for (int x = 0; x < W; ++x) {
+                if (grid.solid(row + std::size_t(x))) last = x;
+                f[std::size_t(x)] = last < 0 ? kInf : x - last;
+            }
+            last = -1;
+            for (int x = W - 1; x >= 0; --x) {
+                if (grid.solid(row + std::size_t(x))) last = x;
+                if (last >= 0) f[std::size_t(x)] = std::min<std::int64_t>(f[std::size_t(x)], last - x);
+                const std::int64_t d = f[std::size_t(x)];
+                out[row + std::size_t(x)] = d >= kInf ? kNoSolid : std::uint32_t(d * d);
+            }
+        }
+    auto load = [](std::uint32_t s) { return s == kNoSolid ? kInf : std::int64_t(s); };
+    auto store = [](std::int64_t s) { return s >= kInf ? kNoSolid : std::uint32_t(s); };
+    // Pass 2 (y), within each z slice.
+    for (int zz = 0; zz < D; ++zz)
+        for (int x = 0; x < W; ++x) {
+            for (int y = 0; y < H; ++y) f[std::size_t(y)] = load(out[grid.index(x, y, zz)]);
+            envelope_1d(f.data(), g.data(), H, v, z);
+            for (int y = 0; y < H; ++y) out[grid.index(x, y, zz)] = store(g[std::size_t(y)]);
+        }
+    // Pass 3 (z): one y at a time, the x-z plane gathered row by row so reads stay contiguous.
+    std::vector<std::int64_t> plane(std::size_t(W) * std::size_t(D));
+    for (int y = 0; y < H; ++y) {
+        for (int zz = 0; zz < D; ++zz)
+            for (int x = 0; x < W; ++x)
+                plane[std::size_t(x) * std::size_t(D) + std::size_t(zz)] = load(out[grid.index(x, y, zz)]);
+        for (int x = 0; x < W; ++x) {
+            envelope_1d(plane.data() + std::size_t(x) * std::size_t(D), g.data(), D, v, z);
+            std::copy(g.begin(), g.begin() + D, plane.begin() + std::ptrdiff_t(std::size_t(x) * std::size_t(D)));
+        }
+        for (int zz = 0; zz < D; ++zz)
+            for (int x = 0; x < W; ++x)
+                out[grid.index(x, y, zz)] = store(plane[std::size_t(x) * std::size_t(D) + std::size_t(zz)]);
+    }
+    return out;
+}
+
+std::vector<std::uint64_t> maximal_ball_centres(const VoxelGrid& grid, const std::vector<std::uint32_t>& d2) {
+    const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
+    const std::size_t sx = 1, sy = std::size_t(W), sz = std::size_t(W) * std::size_t(H);
+    std::vector<std::uint64_t> centres;
+    for (int z = 0; z < D; ++z)
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) {
+                const std::size_t i = grid.index(x, y, z);
+                const std::uint32_t a = d2[i];
+                if (a == 0 || a == kNoSolid) continue;
+                // Ball of c inside the ball of a face neighbour q iff D(q) >= D(c) + 1, i.e.
+                // d2(q) >= d2(c) + 2 D(c) + 1.
+                const double need = double(a) + 2.0 * std::sqrt(double(a)) + 1.0;
+                auto covers = [&](std::size_t j) { return double(d2[j]) >= need; };
+                const bool inside = (x > 0 && covers(i - sx)) || (x + 1 < W && covers(i + sx)) ||
+                                    (y > 0 && covers(i - sy)) || (y + 1 < H && covers(i + sy)) ||
+                                    (z > 0 && covers(i - sz)) || (z + 1 < D && covers(i + sz));
+                if (!inside) centres.push_back((std::uint64_t(a) << 32) | std::uint64_t(i));
+            }
+    // Decreasing radius; equal radii by increasing index (a fixed order, so the result is deterministic).
+    std::sort(centres.begin(), centres.end(), [](std::uint64_t l, std::uint64_t r) {
+        const std::uint64_t dl = l >> 32, dr = r >> 32;
+        return dl != dr ? dl > dr : (l & 0xFFFFFFFFu) < (r & 0xFFFFFFFFu);
+    });
+    return centres;
+}
+
+std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& d2) {
+    std::vector<std::uint16_t> out(d2.size());
+    for (std::size_t i = 0; i < d2.size(); ++i) {
+        const double d = std::round(std::sqrt(double(d2[i])) * kDistanceScale);
+        out[i] = d2[i] == kNoSolid || d > 65535.0 ? std::uint16_t(65535) : std::uint16_t(d);
+    }
+    return out;
+}
+
+std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<std::uint16_t>& distance,
+                                       const std::vector<std::uint64_t>& centres) {
+    const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
+    std::vector<std::uint16_t> open(distance.size(), 0);
+    std::vector<std::uint32_t> frontier, next;
+    for (std::uint64_t packed : centres) {
+        const std::int64_t r2 = std::int64_t(packed >> 32);
+        const std::uint32_t c = std::uint32_t(packed & 0xFFFFFFFFu);
+        const int cx = int(c % std::uint32_t(W)), cy = int((c / std::uint32_t(W)) % std::uint32_t(H)),
+                  cz = int(c / (std::uint32_t(W) * std::uint32_t(H)));
+        const std::uint16_t value = distance[c];
+        if (open[c] == 0) open[c] = value;
+        frontier.assign(1, c);
+        while (!frontier.empty()) {
+            next.clear();
+            for (std::uint32_t p : frontier) {
+                const int px = int(p % std::uint32_t(W)), py = int((p / std::uint32_t(W)) % std::uint32_t(H)),
+                          pz = int(p / (std::uint32_t(W) * std::uint32_t(H)));
+                const int nb[6][3] = {{px - 1, py, pz}, {px + 1, py, pz}, {px, py - 1, pz},
+                                      {px, py + 1, pz}, {px, py, pz - 1}, {px, py, pz + 1}};
+                for (const auto& q : nb) {
+                    if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= W || q[1] >= H || q[2] >= D) continue;
+                    const std::int64_t dx = q[0] - cx, dy = q[1] - cy, dz = q[2] - cz;
+                    if (dx * dx + dy * dy + dz * dz >= r2) continue;
+                    const std::uint32_t j = std::uint32_t(grid.index(q[0], q[1], q[2]));
+                    if (open[j] != 0 || distance[j] == 0) continue;
+                    open[j] = value;
+                    next.push_back(j);
+                }
+            }
+            frontier.swap(next);
+        }
+    }
+    // Voxels no larger ball reached keep their own ball.
+    for (std::size_t i = 0; i < open.size(); ++i)
+        if (open[i] == 0) open[i] = distance[i];
+    return open;
+}
+
+}  // namespace skelgi

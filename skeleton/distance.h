@@ -1,0 +1,37 @@
+// Distance map and opening map of the void (METHOD.md steps 2-3).
+//
+// Metric: Euclidean distance between voxel centres, D(p) = min over solid voxels s of |p - s|, in voxels.
+// The squared map is exact (integers, separable lower-envelope transform of Felzenszwalb & Huttenlocher,
+// linear time). The grid border is not a wall: voxels beyond the grid count as void, so an open scene's
+// distances keep growing toward the open side.
+// Opening: O(p) = max { D(c) : |p - c| < D(c) }, the radius of the largest void ball B(c, D(c)) covering p
+// (the ball's voxels are void by construction). Computed by flooding each maximal ball from its centre in
+// decreasing order of radius through voxels not yet claimed by a larger ball. A voxel reachable from a
+// ball's centre only through voxels claimed by larger balls keeps a smaller value, so O is a lower bound
+// of the exact opening, never below D; tests bound its error against the brute-force definition.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "grid.h"
+
+namespace skelgi {
+
+inline constexpr std::uint32_t kNoSolid = 0xFFFFFFFFu;  // squared distance where the grid has no solid
+inline constexpr double kDistanceScale = 32.0;           // 16-bit fixed-point maps: value = voxels * 32
+
+// Per voxel: squared distance in voxels^2 (0 on solid voxels, kNoSolid when the grid has no solid voxel).
+std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid);
+
+// Centres of maximal balls: void voxels whose ball is not inside a face neighbour's ball
+// (D(q) >= D(c) + 1). Sorted by decreasing squared distance, ties by index. Packed (d2 << 32) | index.
+std::vector<std::uint64_t> maximal_ball_centres(const VoxelGrid& grid, const std::vector<std::uint32_t>& d2);
+
+// round(sqrt(d2) * kDistanceScale), saturated at 65535.
+std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& d2);
+
+// Opening map in the same fixed point, from the fixed distance map and maximal_ball_centres.
+std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<std::uint16_t>& distance,
+                                       const std::vector<std::uint64_t>& centres);
+
+}  // namespace skelgi
