@@ -74,6 +74,7 @@ glm::dvec3 intensity_toward(const LightSource& light, glm::dvec3 dir) {
             return light.intensity * (s * s);
         }
         case LightKind::Area: {
+            if (!light.flat) return light.radiance * (light.area / 4.0);
             const double c = len > 0.0 ? glm::dot(dir / len, light.normal) : 1.0;
             return light.radiance * (light.area * std::max(0.0, c));
         }
@@ -114,7 +115,8 @@ Status validate_light(const LightSource& light) {
             break;
         case LightKind::Area: {
             const double len = glm::length(light.normal);
-            if (!std::isfinite(len) || std::abs(len - 1.0) > 1e-3) return make_error(who + ": area light normal must be a unit vector");
+            if (light.flat && (!std::isfinite(len) || std::abs(len - 1.0) > 1e-3))
+                return make_error(who + ": area light normal must be a unit vector");
             if (!(std::isfinite(light.area) && light.area >= 0.0)) return make_error(who + ": area must be finite and non-negative");
             if (!finite(light.radiance) || !non_negative(light.radiance))
                 return make_error(who + ": radiance must be finite and non-negative");
@@ -142,7 +144,7 @@ Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid
     table.light_position = light.position;
     glm::ivec3 v = grid.voxel_of(light.position);
     bool placed = false;
-    if (light.kind == LightKind::Area) {
+    if (light.kind == LightKind::Area && light.flat) {
         // The emitter's own triangles are voxelized solid: the light leaves from the void in front of it.
         const glm::dvec3 front = light.position + light.normal * (1.5 * grid.voxel_size);
         const glm::ivec3 f = grid.voxel_of(front);
@@ -153,9 +155,10 @@ Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid
         }
     }
     if (!placed && grid.inside(v) && !grid.solid(grid.index(v.x, v.y, v.z))) {
-        if (map.node_of(grid.index(v.x, v.y, v.z)) == kNoNode)
+        // An emitter's centre may well lie in the hollow inside a lamp: only a point or spot is refused.
+        if (map.node_of(grid.index(v.x, v.y, v.z)) == kNoNode && light.kind != LightKind::Area)
             return make_error(who + ": lies in a void region that reaches no skeleton node (a sealed hollow interior)");
-        placed = true;
+        placed = map.node_of(grid.index(v.x, v.y, v.z)) != kNoNode;
     }
     if (!placed) {
         const char* where = grid.inside(v) ? "inside a solid voxel" : "outside the voxel grid";

@@ -31,11 +31,14 @@ struct LightSource {
     glm::dvec3 normal{0.0, -1.0, 0.0};
     double area = 0.0;             // m^2
     glm::dvec3 radiance{0.0};      // W/(sr m^2) (RGB)
+    // Area: false for a curved or closed emitter (a lamp): it is treated as emitting its flux pi L A evenly,
+    // L A / 4 W/sr in every direction (exact for a sphere), and `normal` is unused.
+    bool flat = true;
 };
 
 // Radiant intensity (W/sr, RGB) the light sends in unit direction `dir` (from the light outward).
 // Spot: I * s^2 with s = clamp((cos a - cos outer) / (cos inner - cos outer), 0, 1) (glTF's smooth cone).
-// Area: the far-field intensity of a Lambertian emitter, L * A * max(0, n . dir).
+// Area: the far-field intensity of a flat Lambertian emitter, L * A * max(0, n . dir); L * A / 4 if not flat.
 glm::dvec3 intensity_toward(const LightSource& light, glm::dvec3 dir);
 
 // Total emitted flux (W, RGB): 4 pi I for a point light, the cone's integral for a spot, pi L A for an area.
