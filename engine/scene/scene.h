@@ -74,6 +74,8 @@ struct Scene {
     std::vector<Texture> textures;
     std::vector<Light> lights;
     std::vector<Camera> cameras;
+    // What a loader skipped without failing (an unsupported light type, a line primitive), one line each.
+    std::vector<std::string> warnings;
 
     std::size_t triangle_count() const;
     Aabb bounds() const;  // geometry and point/spot light positions
