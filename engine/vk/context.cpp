@@ -229,6 +229,7 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& options) 
     f2.features.fragmentStoresAndAtomics = supported.fragmentStoresAndAtomics;
     f2.features.vertexPipelineStoresAndAtomics = supported.vertexPipelineStoresAndAtomics;
     f2.features.shaderInt64 = supported.shaderInt64;
+    f2.features.shaderFloat64 = supported.shaderFloat64;  // the GPU voxelizer's exact double arithmetic
 
     const float priority = 1.0f;
     VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
