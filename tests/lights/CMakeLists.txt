@@ -8,3 +8,12 @@ add_executable(lights_tests
 target_include_directories(lights_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(lights_tests PRIVATE glm::glm GTest::gtest_main skelgi_warnings)
 gtest_discover_tests(lights_tests)
+
+# The same on real scenes through the skeleton builder and the point queries of tools/skelgi.
+add_executable(lights_scene_tests scene_test.cpp
+  ${CMAKE_SOURCE_DIR}/tools/skelgi/estimate_points.cpp ${CMAKE_SOURCE_DIR}/tools/skelgi/scene_lights.cpp)
+target_include_directories(lights_scene_tests PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tools/skelgi)
+target_link_libraries(lights_scene_tests PRIVATE skelgi_scene skelgi_skeleton GTest::gtest_main skelgi_warnings)
+target_compile_definitions(lights_scene_tests PRIVATE SKELGI_SHARED_SCENES="${SKELGI_SHARED_SCENES}"
+  SKELGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(lights_scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

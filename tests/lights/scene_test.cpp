@@ -1,0 +1,131 @@
+// The heuristics and point queries on real scenes, through the skeleton builder: exact zeros behind a closed
+// door, exact direct light, finite values everywhere, every heuristic on every test scene.
+#include <cmath>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "engine/scene/scene.h"
+#include "skeleton/heuristics_lights.h"
+#include "skeleton/skeleton.h"
+#include "skeleton/voxelize_cpu.h"
+#include "tools/skelgi/estimate_points.h"
+#include "tools/skelgi/scene_lights.h"
+
+namespace skelgi {
+namespace {
+
+struct Built {
+    Scene scene;
+    VoxelGrid grid;
+    Skeleton skeleton;
+};
+
+// Voxelizes as `skelgi` does (scene bounds, every mesh), without depending on the CLI's helper.
+Built build(const std::string& spec, int res) {
+    Built b;
+    auto scene = load_scene(spec);
+    EXPECT_TRUE(scene) << (scene ? "" : scene.error().message);
+    if (!scene) return b;
+    b.scene = std::move(*scene);
+    auto grid = make_grid(b.scene.bounds(), res, std::size_t(2) << 30);
+    EXPECT_TRUE(grid) << (grid ? "" : grid.error().message);
+    if (!grid) return b;
+    b.grid = std::move(*grid);
+    for (const Mesh& m : b.scene.meshes) voxelize_triangles(b.grid, m.positions, m.indices);
+    auto skeleton = build_skeleton(b.grid);
+    EXPECT_TRUE(skeleton) << (skeleton ? "" : skeleton.error().message);
+    if (skeleton) b.skeleton = std::move(*skeleton);
+    return b;
+}
+
+QueryPoint point(std::string name, glm::dvec3 p, glm::dvec3 n) { return {std::move(name), p, n}; }
+
+bool finite(glm::dvec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+TEST(SceneLights, ClosedDoorLeavesTheOtherRoomExactlyDark) {
+    Built b = build("builtin:two-rooms?door=closed", 64);
+    ASSERT_GT(b.skeleton.graph.node_count(), 0u);
+    const std::vector<QueryPoint> pts = {point("lit_floor", {-2, 0, 0}, {0, 1, 0}), point("dark_floor", {2, 0, 0}, {0, 1, 0}),
+                                         point("dark_wall", {3.99, 1.5, 0}, {-1, 0, 0})};
+    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective})
+        for (EstimateTerms terms : {EstimateTerms::HeuristicOnly, EstimateTerms::ExactDirectPlusIndirect}) {
+            EstimateOptions options;
+            options.terms = terms;
+            auto r = estimate_points(b.scene, b.grid, b.skeleton, pts, h, options);
+            ASSERT_TRUE(r) << r.error().message;
+            EXPECT_GT((*r)[0].E.x, 0.0) << heuristic_name(h);
+            EXPECT_EQ((*r)[1].E, glm::dvec3(0.0)) << heuristic_name(h);
+            EXPECT_EQ((*r)[2].E, glm::dvec3(0.0)) << heuristic_name(h);
+            EXPECT_EQ((*r)[1].direction, glm::dvec3(0.0));
+            EXPECT_NE((*r)[1].node, kNoNode);  // dark, but it does have a node
+        }
+}
+
+TEST(SceneLights, OpenDoorLetsLessLightIntoTheSecondRoom) {
+    Built b = build("builtin:two-rooms", 64);
+    const std::vector<QueryPoint> pts = {point("near", {-2, 0, 1}, {0, 1, 0}), point("far", {2.5, 0, 1}, {0, 1, 0})};
+    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
+        auto r = estimate_points(b.scene, b.grid, b.skeleton, pts, h);
+        ASSERT_TRUE(r) << r.error().message;
+        EXPECT_GT((*r)[1].E.x, 0.0) << heuristic_name(h);
+        EXPECT_LT((*r)[1].E.x, (*r)[0].E.x) << heuristic_name(h);
+        EXPECT_NEAR(glm::length((*r)[1].direction), 1.0, 1e-9);
+    }
+}
+
+TEST(SceneLights, ExactDirectTermIsTheInverseSquareLaw) {
+    Built b = build("builtin:cornell", 64);
+    // Floor centre, straight below the 10 W/sr light at height 1.9: I / d^2 directly, plus a share.
+    const std::vector<QueryPoint> pts = {point("floor", {0.0, 0.0, 0.0}, {0, 1, 0})};
+    EstimateOptions options;
+    options.terms = EstimateTerms::ExactDirectPlusIndirect;
+    auto r = estimate_points(b.scene, b.grid, b.skeleton, pts, Heuristic::Backward, options);
+    ASSERT_TRUE(r) << r.error().message;
+    const double direct = 10.0 / (1.9 * 1.9);
+    EXPECT_GE((*r)[0].E.x, direct);
+    EXPECT_LT((*r)[0].E.x, 2.0 * direct);
+    // Pointing away from the light: no direct light at all, only the share.
+    auto down = estimate_points(b.scene, b.grid, b.skeleton, std::vector<QueryPoint>{point("under", {0.0, 0.0, 0.0}, {0, -1, 0})},
+                                Heuristic::Backward, options);
+    ASSERT_TRUE(down);
+    EXPECT_LT((*down)[0].E.x, direct);
+}
+
+TEST(SceneLights, EveryHeuristicIsFiniteOnEveryTestScene) {
+    std::vector<std::string> specs = {"builtin:cornell", "builtin:two-rooms", "builtin:corridor"};
+    const std::filesystem::path shared = SKELGI_SHARED_SCENES;
+    const std::filesystem::path scenes = std::filesystem::path(SKELGI_SOURCE_DIR) / "tests/scenes";
+    if (std::filesystem::exists(shared / "corridor")) {
+        specs.push_back((scenes / "corridor.json").string());
+        specs.push_back((scenes / "veach-door.json").string());
+    } else {
+        std::printf("note: %s absent: the shared corridor and Veach door are not checked here\n", shared.c_str());
+    }
+    for (const std::string& spec : specs) {
+        Built b = build(spec, 64);
+        if (b.skeleton.graph.node_count() == 0) {
+            ADD_FAILURE() << spec << ": no skeleton";
+            continue;
+        }
+        const NodeReflectivity refl = scene_reflectivity(b.scene, b.grid, b.skeleton.map, b.skeleton.graph.node_count());
+        HeuristicSettings settings;
+        settings.reflectivity = &refl;
+        for (const LightSource& light : light_sources(b.scene))
+            for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
+                settings.heuristic = h;
+                auto lit = light_skeleton(b.skeleton.graph, b.grid, b.skeleton.map, light, settings);
+                ASSERT_TRUE(lit) << spec << ": " << lit.error().message;
+                std::size_t lit_nodes = 0;
+                for (std::size_t n = 0; n < lit->irradiance.irradiance.size(); ++n) {
+                    const glm::dvec3 e(lit->irradiance.irradiance[n]);
+                    ASSERT_TRUE(finite(e) && e.x >= 0.0) << spec << " node " << n;
+                    lit_nodes += e.x > 0.0;
+                }
+                EXPECT_GT(lit_nodes, 0u) << spec << " " << heuristic_name(h) << " " << light.name;
+            }
+    }
+}
+
+}  // namespace
+}  // namespace skelgi
