@@ -171,7 +171,64 @@ public:
               const SkeletonOptions& opt)
         : c_(c), d_(d), o_(o), lat_(c.layout), scale_(opt.lifespan_scale) {}
 
+    // Complement components, to punch only sheets that enclose a cavity: every cube cell outside the
+    // complex gets the component of the solid it belongs to (0: the unbounded one, touching the grid
+    // border); a removed cube joins the cell across the square it was removed with. Complement
+    // components never merge during collapse (homotopy is preserved), so they are exactly b2 + 1.
+    bool label_complement() {
+        const PaddedLayout& l = c_.layout;
+        const glm::ivec3 vd = l.dims - 3;
+        comp_.assign(l.size(), 0);
+        std::uint32_t next = 1;
+        std::vector<std::size_t> stack;
+        for (int z = 0; z < vd.z; ++z)
+            for (int y = 0; y < vd.y; ++y)
+                for (int x = 0; x < vd.x; ++x) {
+                    const std::size_t p = l.index(x, y, z);
+                    if (c_.bits[p] & kCube) comp_[p] = kUnlabelled;
+                }
+        std::vector<std::uint8_t> seen(l.size(), 0);
+        for (int z = 0; z < vd.z; ++z)
+            for (int y = 0; y < vd.y; ++y)
+                for (int x = 0; x < vd.x; ++x) {
+                    const std::size_t p0 = l.index(x, y, z);
+                    if ((c_.bits[p0] & kCube) || seen[p0]) continue;
+                    bool border = false;
+                    std::vector<std::size_t> members;
+                    stack.assign(1, p0);
+                    seen[p0] = 1;
+                    while (!stack.empty()) {
+                        const std::size_t q = stack.back();
+                        stack.pop_back();
+                        members.push_back(q);
+                        const glm::ivec3 v = l.coords(q);
+                        if (v.x == 0 || v.y == 0 || v.z == 0 || v.x == vd.x - 1 || v.y == vd.y - 1 || v.z == vd.z - 1)
+                            border = true;
+                        for (int a = 0; a < 3; ++a)
+                            for (int sgn = -1; sgn <= 1; sgn += 2) {
+                                glm::ivec3 w = v;
+                                w[a] += sgn;
+                                if (w[a] < 0 || w[a] >= vd[a]) continue;
+                                const std::size_t j = l.index(w.x, w.y, w.z);
+                                if ((c_.bits[j] & kCube) || seen[j]) continue;
+                                seen[j] = 1;
+                                stack.push_back(j);
+                            }
+                    }
+                    std::uint32_t label = 0;
+                    if (!border) {
+                        if (next >= kUnlabelled) return false;  // too many cavities to tell apart
+                        label = next++;
+                    }
+                    for (std::size_t q : members) comp_[q] = std::uint16_t(label);
+                }
+        parent_.resize(next);
+        for (std::uint32_t i = 0; i < next; ++i) parent_[i] = i;
+        return true;
+    }
+
     CollapseResult run(bool punch) {
+        if (punch) tell_cavities_ = label_complement();
         // Initially only squares on the void's boundary are free (every edge and point lies in a cube).
         const std::size_t n = c_.bits.size();
         for (std::size_t p = 0; p < n; ++p) {
@@ -194,6 +251,13 @@ public:
                 const int t = int(s & 7);
                 const std::uint8_t bit = std::uint8_t(1u << t);
                 if (!(c_.bits[p] & bit) || count_present(lat_.cofaces(p, t)) != 0) continue;
+                if (tell_cavities_) {
+                    // the two open cubes beside the sheet must lie in different complement components
+                    const int nrm = kind_of(t).axis;
+                    const std::uint32_t a = find(comp_[p]), b = find(comp_[p - lat_.stride(nrm)]);
+                    if (a == b) continue;
+                    parent_[std::max(a, b)] = std::min(a, b);
+                }
                 const std::uint32_t now = std::uint32_t(s >> 40);
                 c_.bits[p] &= std::uint8_t(~bit);
                 ++result_.punched;
@@ -273,6 +337,10 @@ private:
         c_.bits[p] &= std::uint8_t(~bit);
         c_.bits[g.p] &= std::uint8_t(~g.bit);
         ++result_.removed_pairs;
+        if (tg == 7 && !comp_.empty()) {
+            const std::size_t other = co.f[0].p == g.p ? co.f[1].p : co.f[0].p;
+            comp_[g.p] = comp_[other];
+        }
         const FaceList gf = lat_.facets(g.p, tg);
         for (int i = 0; i < gf.n; ++i)
             if (!(gf.f[i].p == p && gf.f[i].bit == bit)) check(gf.f[i].p, bit_index(gf.f[i].bit), now);
@@ -280,6 +348,15 @@ private:
         for (int i = 0; i < ff.n; ++i) check(ff.f[i].p, bit_index(ff.f[i].bit), now);
     }
 
+    std::uint32_t find(std::uint32_t a) {
+        while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
+        return a;
+    }
+
+    static constexpr std::uint16_t kUnlabelled = 0xFFFF;
+    std::vector<std::uint16_t> comp_;
+    std::vector<std::uint32_t> parent_;
+    bool tell_cavities_ = false;
     CubicalComplex& c_;
     const std::vector<std::uint16_t>& d_;
     const std::vector<std::uint16_t>& o_;

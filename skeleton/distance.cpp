@@ -144,17 +144,28 @@ std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& 
 }
 
 std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<std::uint16_t>& distance,
-                                       const std::vector<std::uint64_t>& centres) {
+                                       const std::vector<std::uint64_t>& centres, double pass_through) {
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
     std::vector<std::uint16_t> open(distance.size(), 0);
+    // Which ball last visited a voxel (wrapping generation counter), so a flood may cross voxels that a
+    // slightly larger ball already claimed without visiting them twice.
+    std::vector<std::uint16_t> stamp(distance.size(), 0);
+    std::uint16_t generation = 0;
+    const std::uint32_t slack = std::uint32_t(std::lround(pass_through * kDistanceScale));
     std::vector<std::uint32_t> frontier, next;
     for (std::uint64_t packed : centres) {
+        if (++generation == 0) {
+            std::fill(stamp.begin(), stamp.end(), std::uint16_t(0));
+            generation = 1;
+        }
         const std::int64_t r2 = std::int64_t(packed >> 32);
         const std::uint32_t c = std::uint32_t(packed & 0xFFFFFFFFu);
         const int cx = int(c % std::uint32_t(W)), cy = int((c / std::uint32_t(W)) % std::uint32_t(H)),
                   cz = int(c / (std::uint32_t(W) * std::uint32_t(H)));
         const std::uint16_t value = distance[c];
+        const std::uint32_t limit = std::uint32_t(value) + slack;
         if (open[c] == 0) open[c] = value;
+        stamp[c] = generation;
         frontier.assign(1, c);
         while (!frontier.empty()) {
             next.clear();
@@ -168,8 +179,13 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
                     const std::int64_t dx = q[0] - cx, dy = q[1] - cy, dz = q[2] - cz;
                     if (dx * dx + dy * dy + dz * dz >= r2) continue;
                     const std::uint32_t j = std::uint32_t(grid.index(q[0], q[1], q[2]));
-                    if (open[j] != 0 || distance[j] == 0) continue;
-                    open[j] = value;
+                    if (stamp[j] == generation || distance[j] == 0) continue;
+                    stamp[j] = generation;
+                    if (open[j] == 0) {
+                        open[j] = value;
+                    } else if (open[j] > limit) {
+                        continue;  // claimed by a clearly larger ball: stop here (keeps the cost linear-ish)
+                    }
                     next.push_back(j);
                 }
             }

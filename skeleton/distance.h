@@ -7,8 +7,10 @@
 // Opening: O(p) = max { D(c) : |p - c| < D(c) }, the radius of the largest void ball B(c, D(c)) covering p
 // (the ball's voxels are void by construction). Computed by flooding each maximal ball from its centre in
 // decreasing order of radius through voxels not yet claimed by a larger ball. A voxel reachable from a
-// ball's centre only through voxels claimed by larger balls keeps a smaller value, so O is a lower bound
-// of the exact opening, never below D; tests bound its error against the brute-force definition.
+// ball's centre only through voxels claimed by balls more than 4 voxels larger keeps a smaller value, so
+// O is a lower bound of the exact opening, never below D. Measured against the brute-force definition on
+// rooms with pillars (tests/skeleton/distance_test.cpp): 98.9-99.9 % of void voxels exact, the worst
+// shortfall 3 voxels.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -30,8 +32,10 @@ std::vector<std::uint64_t> maximal_ball_centres(const VoxelGrid& grid, const std
 // round(sqrt(d2) * kDistanceScale), saturated at 65535.
 std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& d2);
 
-// Opening map in the same fixed point, from the fixed distance map and maximal_ball_centres.
+// Opening map in the same fixed point, from the fixed distance map and maximal_ball_centres. A ball's
+// flood crosses voxels already claimed by balls at most `pass_through` voxels larger than itself and stops
+// at larger ones: 0 is fastest and least exact, infinity is the exact (and cubic-cost) painting.
 std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<std::uint16_t>& distance,
-                                       const std::vector<std::uint64_t>& centres);
+                                       const std::vector<std::uint64_t>& centres, double pass_through = 4.0);
 
 }  // namespace skelgi

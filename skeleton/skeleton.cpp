@@ -236,6 +236,7 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     sk.timings.collapse = ms_since(t0);
     peak = std::max(peak, 4 * layout.size() + cx.bits.size());
     sk.stats.punched = cr.punched;
+    sk.stats.remaining_squares = cr.remaining_squares;
     sk.stats.protected_edges = cr.protected_edges;
     // Void topology from the grid (components, cavities) and the complex before collapse (chi).
     sk.stats.void_topology.components = void_components(grid);

@@ -47,6 +47,7 @@ struct SkeletonStats {
     Topology void_topology;      // of the void before the collapse
     Topology complex_topology;   // of the collapsed complex (before graph resampling)
     std::size_t punched = 0;     // cavity sheets punched (complex b2 = void b2 - punched)
+    std::size_t remaining_squares = 0;  // 2-D leftovers the collapse could not remove (0 unless stuck)
     std::size_t protected_edges = 0;
     std::size_t lattice_nodes = 0;  // graph nodes before resampling
     std::size_t endpoints = 0;      // graph nodes of degree 1
