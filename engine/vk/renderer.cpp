@@ -830,6 +830,8 @@ std::vector<PassTiming> Renderer::read_timings() const {
 Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSettings& settings) {
     Impl& m = *impl_;
     if (Status s = prepare(settings); !s) return s.error();
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point start = Clock::now();
     VK_CHECK(vkResetCommandBuffer(m.cmd, 0));
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -867,6 +869,7 @@ Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSetting
     VK_CHECK(vkResetFences(m.ctx->device, 1, &m.fence));
     VK_CHECK(vkQueueSubmit2(m.ctx->queue, 1, &si, m.fence));
     VK_CHECK(vkWaitForFences(m.ctx->device, 1, &m.fence, VK_TRUE, UINT64_MAX));
+    const Clock::time_point done = Clock::now();
 
     RenderedImage out;
     out.width = m.extent.width;
@@ -879,6 +882,8 @@ Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSetting
     for (std::size_t i = 0; i < pixels; ++i)
         for (int c = 0; c < 3; ++c) out.rgb[3 * i + std::size_t(c)] = hdr[4 * i + std::size_t(c)];
     out.passes = read_timings();
+    out.frame_ms = std::chrono::duration<double, std::milli>(done - start).count();
+    out.readback_ms = std::chrono::duration<double, std::milli>(Clock::now() - done).count();
     return out;
 }
 

@@ -52,6 +52,8 @@ struct RenderedImage {
     std::vector<std::uint8_t> rgba8;  // tone-mapped sRGB (normal/depth views: the values as is), row 0 at the top
     std::vector<float> rgb;           // the lighting pass output before tone mapping, 3 floats per pixel
     std::vector<PassTiming> passes;
+    double frame_ms = 0.0;     // host wall time from recording to the frame's fence
+    double readback_ms = 0.0;  // host time copying the pixels out of the mapped readback buffers
 };
 
 struct CameraMatrices {

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     // (each add_*_command lives in cmd_<name>.cpp)
     //@commands
     commands.push_back(add_render_command(app));
+    commands.push_back(add_view_command(app));
     commands.push_back(add_reference_command(app));
     try {
         app.parse(argc, argv);

@@ -1,0 +1,20 @@
+// The interactive viewer: a GLFW window presenting the deferred renderer's frames through a swapchain.
+// Fly camera: W/A/S/D move, Q/E down/up, Shift faster, hold a mouse button and drag to look; keys 1-5 pick
+// the view (final, direct, albedo, normal, depth); Esc quits. Resizing and minimising are handled.
+#pragma once
+#include <cstdint>
+
+#include "scene/scene.h"
+#include "skeleton/result.h"
+
+namespace skelgi::vk {
+
+struct ViewerOptions {
+    std::uint32_t width = 1280, height = 720;  // initial window size
+    int max_frames = 0;                        // quit after this many presented frames (0: until closed)
+};
+
+// Returns when the window is closed; an error when there is no usable display or device.
+Status run_viewer(const Scene& scene, const ViewerOptions& options);
+
+}  // namespace skelgi::vk

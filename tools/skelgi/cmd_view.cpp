@@ -1,0 +1,133 @@
+// `skelgi view`: the walkthrough. With a display it opens a window (fly camera); without one, or with
+// --headless, it renders the scene's default views into a folder and says what it did and how long each
+// step took.
+#include <chrono>
+#include <cstdlib>
+#include <string>
+
+#include <fmt/core.h>
+
+#include "commands.h"
+#include "engine/scene/scene.h"
+#include "output.h"
+#include "vk/context.h"
+#include "vk/image_io.h"
+#include "vk/renderer.h"
+#include "vk/viewer.h"
+
+namespace skelgi::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kDefaultOut = "skelgi-out";
+constexpr vk::View kHeadlessViews[] = {vk::View::Final, vk::View::Direct, vk::View::Albedo, vk::View::Normal};
+
+struct ViewArgs {
+    std::string scene = "builtin:two-rooms";
+    std::string out = kDefaultOut;
+    bool headless = false;
+    bool force = false;
+    std::uint32_t width = 640, height = 480;
+    int frames = 0;  // window: quit after this many frames (0: run until closed)
+};
+
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// A file-name-safe version of a scene spec or camera name.
+std::string file_part(std::string s) {
+    if (s.rfind("builtin:", 0) == 0) s = s.substr(8);
+    s = fs::path(s).stem().string();
+    for (char& c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) c = '_';
+    return s.empty() ? "scene" : s;
+}
+
+bool have_display() {
+    const char* x = std::getenv("DISPLAY");
+    const char* w = std::getenv("WAYLAND_DISPLAY");
+    return (x && *x) || (w && *w);
+}
+
+int run_headless(const ViewArgs& a, const Scene& scene, double load_ms) {
+    const Clock::time_point total = Clock::now();
+    std::vector<Camera> cameras = scene.cameras;
+    if (cameras.empty()) return fail(scene.source + ": no camera to render from");
+    const OutputPolicy policy{a.force, kDefaultOut};
+
+    Clock::time_point t = Clock::now();
+    Result<std::unique_ptr<vk::Context>> ctx = vk::Context::create();
+    if (!ctx) return fail(ctx.error());
+    const double context_ms = ms_since(t);
+    t = Clock::now();
+    Result<std::unique_ptr<vk::Renderer>> renderer = vk::Renderer::create(**ctx, scene);
+    if (!renderer) return fail(fmt::format("{}: {}", scene.source, renderer.error().message));
+    const double upload_ms = ms_since(t);
+
+    fmt::print("skelgi view {}: headless ({}), {}x{} into {}/\n", scene.source,
+               a.headless ? "--headless" : "no DISPLAY or WAYLAND_DISPLAY", a.width, a.height, a.out);
+    fmt::print("  scene      {} triangles, {} lights ({} shadow casters), {} cameras\n", scene.triangle_count(),
+               scene.lights.size(), (*renderer)->caster_count(), cameras.size());
+    fmt::print("  device     {} ({})\n", (*ctx)->properties.deviceName, (*ctx)->driver_name);
+    fmt::print("  load       {:8.1f} ms\n", load_ms);
+    fmt::print("  context    {:8.1f} ms\n", context_ms);
+    fmt::print("  upload     {:8.1f} ms  (geometry, textures, pipelines, shadow maps)\n", upload_ms);
+    int images = 0;
+    for (const Camera& camera : cameras) {
+        for (vk::View view : kHeadlessViews) {
+            const fs::path file = fs::path(a.out) / fmt::format("{}_{}_{}.png", file_part(scene.source), file_part(camera.name),
+                                                                vk::view_name(view));
+            if (Status s = check_writable(file, policy); !s) return fail(s.error());
+            Result<vk::RenderedImage> img = (*renderer)->render(camera, {a.width, a.height, view, 0.0f});
+            if (!img) return fail(img.error());
+            t = Clock::now();
+            Result<std::vector<unsigned char>> png = vk::encode_png(img->width, img->height, img->rgba8);
+            if (!png) return fail(png.error());
+            if (Status s = write_file_atomic(file, *png); !s) return fail(s.error());
+            const double write_ms = ms_since(t);
+            std::string passes;
+            for (const vk::PassTiming& p : img->passes) passes += fmt::format(" {} {:.1f}", p.pass, p.gpu_ms);
+            fmt::print("  {:<10} {:<7} GPU ms:{}; frame {:.1f} ms, readback {:.1f} ms, write {:.1f} ms -> {}\n",
+                       camera.name, vk::view_name(view), passes, img->frame_ms, img->readback_ms, write_ms, file.string());
+            ++images;
+        }
+    }
+    const vk::ValidationCounts counts = (*ctx)->validation_counts();
+    fmt::print("  total      {:8.1f} ms for {} images{}\n", ms_since(total) + load_ms, images,
+               (*ctx)->validation ? fmt::format(" ({} validation errors, {} warnings)", counts.errors, counts.warnings) : "");
+    if (counts.errors > 0) return fail(fmt::format("{} Vulkan validation errors (see above)", counts.errors));
+    return 0;
+}
+
+int run_view(const ViewArgs& a) {
+    const Clock::time_point t = Clock::now();
+    Result<Scene> scene = load_scene(a.scene);
+    if (!scene) return fail(scene.error());
+    const double load_ms = ms_since(t);
+    if (a.headless || !have_display()) return run_headless(a, *scene, load_ms);
+    vk::ViewerOptions options;
+    options.width = a.width;
+    options.height = a.height;
+    options.max_frames = a.frames;
+    if (Status s = vk::run_viewer(*scene, options); !s) return fail(s.error());
+    return 0;
+}
+
+}  // namespace
+
+Command add_view_command(CLI::App& app) {
+    auto args = std::make_shared<ViewArgs>();
+    CLI::App* sub = app.add_subcommand("view", "walk through a scene (a window; headless: render its default views)");
+    sub->add_option("scene", args->scene, "builtin:<name> or a scene file (default builtin:two-rooms)");
+    sub->add_option("--out", args->out, "folder for the headless images (default skelgi-out)");
+    sub->add_flag("--headless", args->headless, "render the default views to --out even when a display is present");
+    sub->add_option("--width", args->width, "image or window width")->check(CLI::Range(1u, 16384u));
+    sub->add_option("--height", args->height, "image or window height")->check(CLI::Range(1u, 16384u));
+    sub->add_option("--frames", args->frames, "window: quit after this many frames (for scripted runs)")->check(CLI::NonNegativeNumber);
+    sub->add_flag("--force", args->force, "overwrite existing images outside the default folder");
+    return {sub, [args] { return run_view(*args); }};
+}
+
+}  // namespace skelgi::cli
