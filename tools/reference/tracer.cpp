@@ -311,8 +311,9 @@ struct Tracer::Impl {
     // Radiance seen along a ray: emission of the surface hit (front side) plus its reflection of the
     // irradiance there. `irradiance_out` gets that irradiance (zero on a miss).
     glm::vec3 radiance_path(glm::vec3 o, glm::vec3 d, Rng& rng, int irradiance_bounces,
-                            glm::vec3& irradiance_out, std::uint64_t& rays) const {
+                            glm::vec3& irradiance_out, std::uint64_t& rays, glm::vec3* emitted = nullptr) const {
         irradiance_out = glm::vec3(0.0f);
+        if (emitted) *emitted = glm::vec3(0.0f);
         Hit h;
         ++rays;
         if (!intersect(o, d, h)) return glm::vec3(0.0f);
@@ -321,6 +322,7 @@ struct Tracer::Impl {
         const float facing = glm::dot(ng, d);
         glm::vec3 L(0.0f);
         if (m.light >= 0 && facing < 0.0f) L += lights[std::size_t(m.light)].radiance;
+        if (emitted) *emitted = L;
         if (irradiance_bounces < 0) return L;
         const glm::vec3 x = hit_position(h);
         const glm::vec3 n = facing < 0.0f ? ng : -ng;
@@ -594,13 +596,14 @@ std::vector<PointIrradiance> Tracer::irradiance(std::span<const QueryPoint> poin
 }
 
 glm::dvec3 Tracer::incoming_radiance(glm::dvec3 p, glm::dvec3 dir, std::uint64_t seed, std::uint64_t stream,
-                                     int max_bounces, std::uint64_t* rays) const {
+                                     int max_bounces, std::uint64_t* rays, glm::dvec3* emitted) const {
     Rng rng(seed, stream);
     std::uint64_t count = 0;
-    glm::vec3 e;
+    glm::vec3 e, le;
     const glm::vec3 L = impl_->radiance_path(glm::vec3(p), glm::normalize(glm::vec3(dir)), rng, max_bounces - 1, e,
-                                             count);
+                                             count, &le);
     if (rays) *rays += count;
+    if (emitted) *emitted = glm::dvec3(le);
     return glm::dvec3(L);
 }
 

@@ -83,8 +83,9 @@ public:
                                             TraceStats* stats = nullptr) const;
     // Radiance arriving at p from direction dir (looking along dir), one path sample from the caller's
     // stream: the building block of the probe grid. Thread-safe.
+    // *emitted receives the part that is the first surface's own emission (the rest was reflected).
     glm::dvec3 incoming_radiance(glm::dvec3 p, glm::dvec3 dir, std::uint64_t seed, std::uint64_t stream,
-                                 int max_bounces, std::uint64_t* rays) const;
+                                 int max_bounces, std::uint64_t* rays, glm::dvec3* emitted = nullptr) const;
     // Whether the segment p -> q is free of geometry (both ends excluded by a small epsilon).
     bool visible(glm::dvec3 p, glm::dvec3 q) const;
     // Distance to the first surface along the ray and whether its front (counter-clockwise) side was hit;

@@ -1,0 +1,109 @@
+#include "accuracy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "rng.h"
+
+namespace skelgi::reference {
+
+namespace {
+
+int escaping_rays(const Tracer& tracer, glm::dvec3 p, glm::dvec3 n, Rng& rng, int rays) {
+    glm::dvec3 t = std::abs(n.x) > 0.5 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
+    t = glm::normalize(glm::cross(n, t));
+    const glm::dvec3 b = glm::cross(n, t);
+    const glm::dvec3 origin = p + n * (1e-5 * tracer.scene_diagonal());
+    int escaped = 0;
+    for (int i = 0; i < rays; ++i) {
+        const double u1 = rng.uniform(), u2 = rng.uniform();
+        const double r = std::sqrt(u1), phi = 2.0 * std::numbers::pi * u2;
+        const glm::dvec3 d = t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * std::sqrt(1.0 - u1);
+        escaped += tracer.first_hit(origin, d).distance < 0.0;
+    }
+    return escaped;
+}
+
+}  // namespace
+
+std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& tracer, std::size_t n,
+                                              std::uint64_t seed) {
+    struct Tri {
+        std::uint32_t mesh, tri;
+    };
+    std::vector<Tri> tris;
+    std::vector<double> cdf;
+    double total = 0.0;
+    for (std::uint32_t m = 0; m < scene.meshes.size(); ++m) {
+        const Mesh& mesh = scene.meshes[m];
+        if (mesh.material < scene.materials.size() && scene.materials[mesh.material].emissive()) continue;
+        for (std::uint32_t t = 0; t < mesh.triangle_count(); ++t) {
+            const glm::dvec3 a = mesh.positions[mesh.indices[3 * t]], b = mesh.positions[mesh.indices[3 * t + 1]],
+                             c = mesh.positions[mesh.indices[3 * t + 2]];
+            const double area = 0.5 * glm::length(glm::cross(b - a, c - a));
+            if (!(area > 0.0)) continue;
+            total += area;
+            tris.push_back({m, t});
+            cdf.push_back(total);
+        }
+    }
+    std::vector<QueryPoint> points;
+    if (tris.empty() || n == 0) return points;
+    Rng rng(seed, 0x5eed);
+    points.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double u = (double(i) + rng.uniform()) / double(n) * total;
+        const std::size_t k = std::min(std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin()),
+                                       tris.size() - 1);
+        const Mesh& mesh = scene.meshes[tris[k].mesh];
+        const std::uint32_t* idx = &mesh.indices[3 * std::size_t(tris[k].tri)];
+        const glm::dvec3 a = mesh.positions[idx[0]], b = mesh.positions[idx[1]], c = mesh.positions[idx[2]];
+        const double su = std::sqrt(double(rng.uniform())), v = rng.uniform();
+        const glm::dvec3 p = (1.0 - su) * a + su * (1.0 - v) * b + su * v * c;
+        glm::dvec3 normal = glm::normalize(glm::cross(b - a, c - a));
+        if (escaping_rays(tracer, p, normal, rng, 16) > escaping_rays(tracer, p, -normal, rng, 16)) normal = -normal;
+        points.push_back({mesh.name + "#" + std::to_string(i), p, normal});
+    }
+    return points;
+}
+
+PointClass classify(const PointIrradiance& reference, double bright) {
+    const double e = luminance(reference.E);
+    if (e > 0.0 && luminance(reference.E_direct) >= 0.5 * e) return PointClass::Direct;
+    if (e < 1e-3 * bright) return PointClass::Dark;
+    return PointClass::Indirect;
+}
+
+double factor_error(double estimate, double reference) {
+    if (estimate == reference) return 1.0;
+    if (estimate <= 0.0 || reference <= 0.0) return std::numeric_limits<double>::infinity();
+    return std::max(estimate / reference, reference / estimate);
+}
+
+double quantile(std::vector<double> values, double q) {
+    if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+    std::sort(values.begin(), values.end());
+    const double pos = std::clamp(q, 0.0, 1.0) * double(values.size() - 1);
+    const auto lo = std::size_t(std::floor(pos));
+    const std::size_t hi = std::min(lo + 1, values.size() - 1);
+    const double f = pos - double(lo);
+    if (f == 0.0 || values[lo] == values[hi]) return values[lo];
+    if (std::isinf(values[hi])) return values[hi];
+    return values[lo] + f * (values[hi] - values[lo]);
+}
+
+FactorSummary summarize(std::span<const double> factors, std::span<const bool> over) {
+    FactorSummary s;
+    s.points = factors.size();
+    if (factors.empty()) return s;
+    std::vector<double> v(factors.begin(), factors.end());
+    s.median = quantile(v, 0.5);
+    s.p90 = quantile(v, 0.9);
+    s.max = *std::max_element(v.begin(), v.end());
+    s.within_2x = double(std::count_if(v.begin(), v.end(), [](double f) { return f <= 2.0; })) / double(v.size());
+    s.upper_bound = double(std::count(over.begin(), over.end(), true)) / double(over.size());
+    return s;
+}
+
+}  // namespace skelgi::reference

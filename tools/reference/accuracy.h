@@ -1,0 +1,52 @@
+// The bookkeeping of accuracy reports: sample points over a scene's surfaces, classify them by the
+// reference's own direct share, and summarise factor errors max(E/R, R/E).
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "scene/scene.h"
+#include "tools/skelgi/points_csv.h"
+#include "tracer.h"
+
+namespace skelgi::reference {
+
+// n points stratified over the area of every non-emissive triangle: the i-th point takes the area CDF at
+// (i + u_i) / n, then a uniform point of that triangle. Its normal is the triangle's front (counter-
+// clockwise) normal, flipped when the front looks out of the scene and the back does not (16 probe rays
+// per side; "out" = the ray escapes every surface), since files wind walls both ways.
+std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& tracer, std::size_t n,
+                                              std::uint64_t seed);
+
+enum class PointClass { Direct, Indirect, Dark };
+inline constexpr std::string_view kClassNames[3] = {"direct", "indirect", "dark"};
+
+// Direct: at least half of the reference's irradiance arrives straight from a light. Dark: mostly
+// indirect and over 1000x below the brightest decile of the scene's points (`bright`, the p90 luminance).
+// Indirect: the rest.
+PointClass classify(const PointIrradiance& reference, double bright);
+
+// max(E/R, R/E) on luminance; infinity when exactly one of the two is zero, 1 when both are.
+double factor_error(double estimate, double reference);
+
+struct FactorSummary {
+    std::size_t points = 0;
+    double median = std::numeric_limits<double>::quiet_NaN();
+    double p90 = std::numeric_limits<double>::quiet_NaN();
+    double max = std::numeric_limits<double>::quiet_NaN();
+    double within_2x = std::numeric_limits<double>::quiet_NaN();  // fraction of points with factor <= 2
+    double upper_bound = std::numeric_limits<double>::quiet_NaN();  // fraction with E >= R
+};
+
+// factors and over (E >= R per point) in the same order.
+FactorSummary summarize(std::span<const double> factors, std::span<const bool> over);
+
+// Linear-interpolated quantile of unsorted values, q in [0, 1]; NaN for none.
+double quantile(std::vector<double> values, double q);
+
+}  // namespace skelgi::reference
