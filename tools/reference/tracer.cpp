@@ -620,6 +620,20 @@ Tracer::RayHit Tracer::first_hit(glm::dvec3 origin, glm::dvec3 dir) const {
     return {double(h.t), glm::dot(impl_->meshes[h.geom].face_normal[h.prim], d) < 0.0f};
 }
 
+Tracer::SurfaceHit Tracer::surface_hit(glm::dvec3 origin, glm::dvec3 dir) const {
+    Hit h;
+    const glm::vec3 d = glm::normalize(glm::vec3(dir));
+    if (!impl_->intersect(glm::vec3(origin), d, h)) return {};
+    const glm::vec3 ng = impl_->meshes[h.geom].face_normal[h.prim];
+    SurfaceHit s;
+    s.hit = true;
+    s.distance = double(h.t);
+    s.position = glm::dvec3(impl_->hit_position(h));
+    s.normal = glm::dvec3(glm::dot(ng, d) < 0.0f ? ng : -ng);
+    s.albedo = glm::dvec3(impl_->albedo(h));
+    return s;
+}
+
 Result<RenderedImages> Tracer::render(const Camera& camera, const ImageOptions& options, TraceStats* stats) const {
     if (options.width <= 0 || options.height <= 0 || options.width > 16384 || options.height > 16384)
         return make_error(fmt::format("image size {}x{} out of range (1..16384)", options.width, options.height));

@@ -95,6 +95,16 @@ public:
         bool front = false;
     };
     RayHit first_hit(glm::dvec3 origin, glm::dvec3 dir) const;
+    // The first surface along a ray: where, its geometric normal turned toward the ray's origin (the side
+    // the ray sees) and its albedo (texture included). What an irradiance cache needs at a pixel.
+    struct SurfaceHit {
+        bool hit = false;
+        double distance = -1.0;
+        glm::dvec3 position{0.0};
+        glm::dvec3 normal{0.0};
+        glm::dvec3 albedo{0.0};
+    };
+    SurfaceHit surface_hit(glm::dvec3 origin, glm::dvec3 dir) const;
 
     Result<RenderedImages> render(const Camera& camera, const ImageOptions& options,
                                   TraceStats* stats = nullptr) const;
