@@ -39,8 +39,10 @@ vec3 direct_irradiance(vec3 p, vec3 n) {
         if (type == SKELGI_CASTER_SPOT) towards = spot_falloff(dot(-l, c.axis.xyz), c.axis.w, c.params.x);
         else if (type == SKELGI_CASTER_AREA_SAMPLE) towards = max(dot(-l, c.axis.xyz), 0.0);
         if (towards <= 0.0) continue;
-        // Offset the receiver along its normal by about one shadow-map texel to avoid self-shadowing acne.
-        vec3 q = p + n * (c.params.y * d);
+        // Move the receiver off its surface, along its normal and towards the caster, by a few shadow-map
+        // texels: a lit surface then never shadows itself (acne), and at a concave corner the filter taps
+        // that land on the neighbouring surface do not darken it.
+        vec3 q = p + (n + l) * (c.params.y * d);
         vec3 from_light = q - c.position_far.xyz;
         float ref = length(from_light) / c.position_far.w;
         float visible = texture(shadow_maps, vec4(from_light, float(i)), ref);
