@@ -71,6 +71,59 @@ bool prepare_triangle(const VoxelGrid& grid, const glm::vec3 v[3], Candidate& ou
     return true;
 }
 
+// Block culling (CPU, before upload): a block of tiles that the triangle's plane or one of its 9 edge axes
+// separates by a clear margin holds no solid voxel, so its tiles are not sent. Why this cannot change a
+// bit: the axes are the ones the shader tests (the same doubles, same formulas), every voxel box lies
+// inside the block, so a voxel's exact gap along the axis is at least the block's; the margin (1e-9 of
+// |axis| times a bound on every coordinate involved) is millions of times larger than the few roundings
+// either side makes, so the shader's own test would say "separated" too. Nothing non-finite ever culls.
+// The 3 box axes need no test: blocks lie in the candidate box.
+//
+// The 10 axes (plane normal, then e_j x u_x, e_j x u_y, e_j x u_z), each with the range of the vertices'
+// projections and the margin.
+struct Axes {
+    glm::dvec3 axis[10];
+    glm::dvec3 abs_axis[10];
+    double lo[10], hi[10], margin[10];
+    bool usable = true;  // false when something is not finite: then nothing is culled
+};
+Axes triangle_axes(const double* p, glm::ivec3 dims) {
+    const glm::dvec3 v[3] = {{p[0], p[1], p[2]}, {p[3], p[4], p[5]}, {p[6], p[7], p[8]}};
+    const glm::dvec3 e[3] = {v[1] - v[0], v[2] - v[1], v[0] - v[2]};
+    const glm::dvec3 f = v[2] - v[0];
+    Axes a;
+    a.axis[0] = glm::dvec3(e[0].y * f.z - e[0].z * f.y, e[0].z * f.x - e[0].x * f.z, e[0].x * f.y - e[0].y * f.x);
+    for (int j = 0; j < 3; ++j) {
+        a.axis[1 + 3 * j] = {0.0, e[j].z, -e[j].y};
+        a.axis[2 + 3 * j] = {-e[j].z, 0.0, e[j].x};
+        a.axis[3 + 3 * j] = {e[j].y, -e[j].x, 0.0};
+    }
+    // Bounds every coordinate a block test meets (vertices, block centres, half-sizes) from above.
+    const glm::dvec3 extent = glm::max(glm::max(glm::abs(v[0]), glm::abs(v[1])), glm::abs(v[2])) + glm::dvec3(dims) + 1.0;
+    for (int k = 0; k < 10; ++k) {
+        a.abs_axis[k] = glm::abs(a.axis[k]);
+        const double d0 = glm::dot(a.axis[k], v[0]), d1 = glm::dot(a.axis[k], v[1]), d2 = glm::dot(a.axis[k], v[2]);
+        a.lo[k] = std::min(d0, std::min(d1, d2));
+        a.hi[k] = std::max(d0, std::max(d1, d2));
+        a.margin[k] = 1e-9 * glm::dot(a.abs_axis[k], extent);
+        if (!std::isfinite(a.lo[k]) || !std::isfinite(a.hi[k]) || !std::isfinite(a.margin[k])) a.usable = false;
+    }
+    return a;
+}
+
+// Is the block [lo, hi] (voxels, inclusive) separated from the triangle, with margin, along one of the axes?
+bool block_misses(const Axes& a, glm::ivec3 lo, glm::ivec3 hi) {
+    if (!a.usable) return false;
+    const glm::dvec3 h = 0.5 * glm::dvec3(hi - lo + 1);
+    const glm::dvec3 centre = glm::dvec3(lo) + h;
+    for (int k = 0; k < 10; ++k) {
+        const double c = glm::dot(a.axis[k], centre);
+        const double r = glm::dot(a.abs_axis[k], h) + a.margin[k];
+        if (a.lo[k] - c > r || a.hi[k] - c < -r) return true;
+    }
+    return false;
+}
+
 VkDeviceSize align_down(VkDeviceSize v, VkDeviceSize a) { return v / a * a; }
 VkDeviceSize align_up(VkDeviceSize v, VkDeviceSize a) { return (v + a - 1) / a * a; }
 
@@ -194,6 +247,9 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
 
     // --- Preparation (CPU): grid units and candidate boxes, as the contract computes them.
     std::vector<Candidate> candidates;
+    std::size_t input_triangles = 0;
+    for (const TriangleSoup& s : soups) input_triangles += s.indices.size() / 3;
+    candidates.reserve(input_triangles);
     for (const TriangleSoup& s : soups) {
         stats.triangles += s.indices.size() / 3;
         for (std::size_t t = 0; t + 2 < s.indices.size(); t += 3) {
@@ -241,6 +297,7 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
     std::vector<double> records;
     std::vector<std::uint32_t> tiles;
     std::vector<Batch> batches;
+    std::vector<std::pair<glm::ivec3, glm::ivec3>> block_stack;
     for (std::size_t si = 0; si < slabs.size(); ++si) {
         const Slab& slab = slabs[si];
         Batch b{si, 0, 0, 0, 0};
@@ -257,21 +314,56 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
         for (const Candidate& c : candidates) {
             const int z_lo = std::max(c.lo.z, slab.z_begin), z_hi = std::min(c.hi.z, slab.z_end - 1);
             if (z_hi < z_lo) continue;
-            add_record(c);
-            for (int z = z_lo; z <= z_hi; z += kTile[2])
-                for (int y = c.lo.y; y <= c.hi.y; y += kTile[1])
-                    for (int x = c.lo.x; x <= c.hi.x; x += kTile[0]) {
-                        if (b.tile_count == max_tiles) {
-                            flush();
-                            add_record(c);  // the triangle's remaining tiles need its record in the new batch
-                        }
-                        const std::uint32_t sx = std::uint32_t(std::min(kTile[0] - 1, c.hi.x - x));
-                        const std::uint32_t sy = std::uint32_t(std::min(kTile[1] - 1, c.hi.y - y));
-                        const std::uint32_t sz = std::uint32_t(std::min(kTile[2] - 1, z_hi - z));
-                        tiles.insert(tiles.end(), {std::uint32_t(b.record_count - 1), std::uint32_t(x),
-                                                   std::uint32_t(y), std::uint32_t(z), sx | sy << 8 | sz << 16});
-                        ++b.tile_count;
+            const Axes axes = triangle_axes(c.p, grid.dims);
+            bool recorded = false;
+            auto emit = [&](glm::ivec3 lo, glm::ivec3 hi) {
+                if (b.tile_count == max_tiles) {
+                    flush();
+                    recorded = false;  // the triangle's remaining tiles need its record in the new batch
+                }
+                if (!recorded) {
+                    add_record(c);
+                    recorded = true;
+                }
+                const glm::uvec3 size(hi - lo);
+                tiles.insert(tiles.end(), {std::uint32_t(b.record_count - 1), std::uint32_t(lo.x), std::uint32_t(lo.y),
+                                           std::uint32_t(lo.z), size.x | size.y << 8 | size.z << 16});
+                ++b.tile_count;
+            };
+            // Blocks of whole tiles (anchored at the candidate box's corner), halved along their longest
+            // side in tiles until one tile is left, dropping every block that clearly misses: the work
+            // follows the triangle's surface, not its bounding box. The candidate box itself is not
+            // tested (the box rule chose it).
+            std::vector<std::pair<glm::ivec3, glm::ivec3>>& stack = block_stack;
+            stack.assign(1, {glm::ivec3(c.lo.x, c.lo.y, z_lo), glm::ivec3(c.hi.x, c.hi.y, z_hi)});
+            bool whole = true;
+            while (!stack.empty()) {
+                const auto [lo, hi] = stack.back();
+                stack.pop_back();
+                if (!whole && block_misses(axes, lo, hi)) {
+                    ++stats.culled_blocks;
+                    continue;
+                }
+                whole = false;
+                int axis = -1;
+                int most = 1;
+                for (int a = 0; a < 3; ++a) {
+                    const int n = (hi[a] - lo[a]) / kTile[a] + 1;  // tiles along a
+                    if (n > most) {
+                        most = n;
+                        axis = a;
                     }
+                }
+                if (axis < 0) {
+                    emit(lo, hi);
+                    continue;
+                }
+                glm::ivec3 split_hi = hi, split_lo = lo;
+                split_hi[axis] = lo[axis] + kTile[axis] * (most / 2) - 1;
+                split_lo[axis] = split_hi[axis] + 1;
+                stack.push_back({split_lo, hi});
+                stack.push_back({lo, split_hi});
+            }
         }
         flush();
     }

@@ -40,6 +40,7 @@ struct VoxelizeGpuStats {
     std::size_t triangles = 0;  // in the input
     std::size_t skipped = 0;    // indices out of range or a non-finite coordinate (as the CPU counts them)
     std::size_t tiles = 0;      // shader invocations
+    std::size_t culled_blocks = 0;  // blocks of tiles the CPU proved empty (see tile culling in voxelizer.cpp)
     std::size_t batches = 0;    // descriptor windows
     std::size_t dispatches = 0;
     double prepare_ms = 0.0;    // CPU: grid units, candidate boxes, tiles

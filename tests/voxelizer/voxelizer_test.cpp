@@ -242,7 +242,7 @@ TEST_F(VoxelizerTest, ChunkedWindowsAndDispatchesMatchCpu) {
     small.max_window_bytes = 4096;
     small.max_groups_per_dispatch = 2;
     const VoxelizeGpuStats stats = expect_same(*gpu, *empty, soups, small);
-    EXPECT_GT(stats.batches, 8u);
+    EXPECT_GT(stats.batches, 4u);
     EXPECT_GT(stats.dispatches, stats.batches);
     EXPECT_GT(stats.tiles, 4096u / 20u);  // more tiles than one window holds
 }
