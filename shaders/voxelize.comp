@@ -99,11 +99,13 @@ void main() {
                 precise dvec3 q0 = p0 - c;
                 precise dvec3 q1 = p1 - c;
                 precise dvec3 q2 = p2 - c;
+                // The tests only combine into "no axis separates", so their order is free: the plane
+                // first, as it rejects most of a tile's voxels.
+                precise double d = (nx * q0.x + ny * q0.y) + nz * q0.z;
+                if (abs(d) > plane_r) continue;
                 if (separated(q0.x, q1.x, q2.x, h) || separated(q0.y, q1.y, q2.y, h) ||
                     separated(q0.z, q1.z, q2.z, h))
                     continue;
-                precise double d = (nx * q0.x + ny * q0.y) + nz * q0.z;
-                if (abs(d) > plane_r) continue;
                 if (edge_separates(e0, r0, q0, q1, q2) || edge_separates(e1, r1, q0, q1, q2) ||
                     edge_separates(e2, r2, q0, q1, q2))
                     continue;
