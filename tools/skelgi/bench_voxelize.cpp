@@ -1,0 +1,114 @@
+// skelgi bench, section "voxelize": the GPU voxelizer against the CPU reference in the same run, on the
+// same scene and grid, with the GPU grid checked bit for bit against the CPU one.
+#include <algorithm>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scene/scene.h"
+#include "skeleton/voxelize_cpu.h"
+#include "vk/context.h"
+#include "vk/voxelizer.h"
+
+namespace skelgi::cli {
+
+namespace {
+
+double median(std::vector<double> v) {
+    if (v.empty()) return -1.0;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+// One scene at one resolution: `runs` CPU and GPU voxelizations, interleaved so both see the same machine
+// load (the CPU reference and lavapipe share the same cores), after one GPU warm-up run. Times are medians.
+nlohmann::json bench_voxelize_case(const vk::Context& ctx, const vk::GpuVoxelizer& gpu, const Scene& scene,
+                                   const std::string& name, int res, int runs) {
+    using Clock = std::chrono::steady_clock;
+    nlohmann::json j;
+    j["scene"] = name;
+    j["res"] = res;
+    j["triangles"] = scene.triangle_count();
+    Result<VoxelGrid> empty = make_grid(scene.bounds(), res, std::size_t(1) << 34);
+    if (!empty) {
+        j["error"] = empty.error().message;
+        return j;
+    }
+    j["dims"] = {empty->dims.x, empty->dims.y, empty->dims.z};
+    std::vector<vk::TriangleSoup> soups;
+    for (const Mesh& m : scene.meshes) soups.push_back({m.positions, m.indices});
+
+    std::vector<double> cpu_ms, gpu_ts, gpu_run, gpu_total, gpu_prepare, gpu_upload;
+    bool identical = true;
+    std::size_t tiles = 0;
+    Result<VoxelGrid> warm = gpu.voxelize(*empty, soups);  // pipeline compile and first-touch costs
+    if (!warm) {
+        j["error"] = warm.error().message;
+        return j;
+    }
+    for (int r = 0; r < runs; ++r) {
+        VoxelGrid cpu = *empty;
+        const Clock::time_point t0 = Clock::now();
+        for (const Mesh& m : scene.meshes) voxelize_triangles(cpu, m.positions, m.indices);
+        cpu_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        vk::VoxelizeGpuStats st;
+        Result<VoxelGrid> g = gpu.voxelize(*empty, soups, &st);
+        if (!g) {
+            j["error"] = g.error().message;
+            return j;
+        }
+        identical = identical && g->solid_bits == cpu.solid_bits;
+        gpu_ts.push_back(st.gpu_ms);
+        gpu_run.push_back(st.run_ms);
+        gpu_total.push_back(st.total_ms);
+        gpu_prepare.push_back(st.prepare_ms);
+        gpu_upload.push_back(st.upload_ms);
+        tiles = st.tiles;
+    }
+    const double cpu = median(cpu_ms), total = median(gpu_total);
+    j["runs"] = runs;
+    j["voxelize_cpu_ms"] = cpu;
+    j["voxelize_gpu_ms"] = {
+        {"timestamp", ctx.timestamps ? median(gpu_ts) : -1.0},  // the dispatches alone, GPU clock
+        {"wall_excluding_upload", median(gpu_run)},           // submit, wait, read back
+        {"wall_including_upload", total},                     // the whole call: prepare, upload, run
+        {"prepare", median(gpu_prepare)},
+        {"upload", median(gpu_upload)},
+    };
+    j["gpu_tiles"] = tiles;
+    j["cpu_over_gpu_wall"] = total > 0.0 ? cpu / total : 0.0;  // > 1: the GPU path is faster, upload included
+    j["identical"] = identical;
+    return j;
+}
+
+// The cases of the section: the three built-ins and, when the shared scenes are there, the corridor and the
+// Veach door, at the resolutions the skeleton uses.
+nlohmann::json bench_voxelize_cases(const vk::Context& ctx, const std::vector<std::string>& specs,
+                                    const std::vector<int>& resolutions, int runs, const LoadOptions& load) {
+    nlohmann::json out;
+    out["device"] = ctx.properties.deviceName;
+    out["driver"] = ctx.driver_name;
+    Result<vk::GpuVoxelizer> gpu = vk::GpuVoxelizer::create(ctx);
+    if (!gpu) {
+        out["error"] = gpu.error().message;
+        return out;
+    }
+    nlohmann::json cases = nlohmann::json::array();
+    for (const std::string& spec : specs) {
+        Result<Scene> scene = load_scene(spec, load);
+        if (!scene) {
+            cases.push_back({{"scene", spec}, {"skipped", scene.error().message}});
+            continue;
+        }
+        for (int res : resolutions) cases.push_back(bench_voxelize_case(ctx, *gpu, *scene, spec, res, runs));
+    }
+    out["cases"] = cases;
+    return out;
+}
+
+}  // namespace skelgi::cli
