@@ -153,34 +153,51 @@ NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& g
     NodeIrradiance out = empty_irradiance(n);
     if (table.light_node == kNoNode || table.light_node >= n) return out;
     const Tree tree = shortest_path_tree(table);
-    const double hysteresis = options.hysteresis_voxels * grid.voxel_size;
+    const double h = options.hysteresis_voxels * grid.voxel_size;
 
-    // tau: the fraction of the light's emission (in the node's direction) that is still carried at a node.
-    // section: the radius of the cross-section that fraction is spread over.
-    std::vector<double> tau(n, 0.0), section(n, 0.0);
-    tau[table.light_node] = 1.0;
-    section[table.light_node] = graph.maxball[table.light_node];
+    // Per node, along its path from the light: tau, the transmission of the passages already passed; peak,
+    // the radius of the open section the light last spread over; valley, the narrowest radius since then,
+    // and how far the path has gone since it last narrowed. A valley becomes a passage (tau *= (valley /
+    // peak)^2) when the path widens again past it or stays that narrow for a passage length.
+    struct Flow {
+        double tau = 0.0, peak = 0.0, valley = 0.0, narrow_run = 0.0;
+    };
+    std::vector<Flow> flow(n);
+    const double r0 = graph.maxball[table.light_node];
+    flow[table.light_node] = {1.0, r0, r0, 0.0};
     for (std::uint32_t p : table.order) {
         const std::uint32_t first = tree.offset[p], last = tree.offset[p + 1];
         if (first == last) continue;
-        const double from = section[p] * section[p];
-        // The light's own node sends each direction its full intensity (the 1/d^2 spreads it); deeper
-        // branches share the flux that came down one passage among the passages leaving it.
         double children = 0.0;
         for (std::uint32_t i = first; i < last; ++i) children += graph.maxball[tree.child[i]] * graph.maxball[tree.child[i]];
-        const bool split = options.split_at_branches && p != table.light_node;
-        const double denom = split ? std::max(from, children) : from;
+        // The light node's children lie in different directions from the light: each gets its full intensity.
+        const bool split = options.split_at_branches && p != table.light_node && last - first > 1;
+        const double rp = graph.maxball[p];
         for (std::uint32_t i = first; i < last; ++i) {
             const std::uint32_t c = tree.child[i];
             const double r = graph.maxball[c];
-            tau[c] = tau[p] * std::min(1.0, r * r / denom);
-            section[c] = r < section[p] ? r : std::max(section[p], r - hysteresis);
+            Flow f = flow[p];
+            if (split) f.tau *= r * r / std::max(rp * rp, children);
+            f.narrow_run += table.distance[c] - table.distance[p];
+            const bool narrowed = f.valley < f.peak - h;
+            if (r >= f.valley + h) {
+                if (narrowed) f.tau *= (f.valley / f.peak) * (f.valley / f.peak);
+                f.peak = f.valley = r;
+                f.narrow_run = 0.0;
+            } else if (r < f.valley) {
+                f.valley = r;
+                f.narrow_run = 0.0;
+            } else if (narrowed && f.narrow_run >= options.passage_length_diameters * 2.0 * f.valley) {
+                f.tau *= (f.valley / f.peak) * (f.valley / f.peak);
+                f.peak = f.valley;
+            }
+            flow[c] = f;
         }
     }
     for (std::uint32_t c : table.order) {
         const glm::dvec3 pc = graph.position[c];
         const double d = effective_distance(table.distance[c], graph.maxball[c]);
-        const glm::dvec3 E = intensity_toward(light, pc - table.light_position) * (tau[c] / (d * d));
+        const glm::dvec3 E = intensity_toward(light, pc - table.light_position) * (flow[c].tau / (d * d));
         out.irradiance[c] = glm::vec3(E);
         const std::uint32_t p = table.predecessor[c];
         const glm::dvec3 toward = p == kNoNode ? table.light_position : graph.position[p];

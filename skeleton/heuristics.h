@@ -50,15 +50,21 @@ NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const VoxelGrid& 
                                    const LightSource& light);
 
 struct ForwardOptions {
-    // Share a node's flux among its children in proportion to their cross-sections (maxball^2). Without
-    // it only narrowing passages lose flux.
-    bool split_at_branches = true;
-    // A widening smaller than this many voxels does not spread the flux over the wider section, so the
-    // +-1 voxel noise of maxball radii along a uniform corridor costs nothing.
+    // Also share a node's flux among its children in proportion to their cross-sections (maxball^2).
+    // Off by default: inside rooms the skeleton branches at almost every node and the shares compound
+    // (measured on builtin:two-rooms at res 64: 6e-6 of the light left right under the lamp).
+    bool split_at_branches = false;
+    // Radii closer than this many voxels count as equal: maxball radii jitter by about a voxel along a
+    // uniform corridor, and that noise must not read as a chain of doorways.
     double hysteresis_voxels = 1.0;
+    // A narrowing becomes a passage (and costs flux) once the path has stayed at its narrowest for this
+    // many passage diameters, or as soon as it widens again; a narrowing that only ends in a corner of the
+    // room costs nothing.
+    double passage_length_diameters = 1.0;
 };
 
-// Forward: transmission tau dispatched outward from the light's node along the shortest-path tree,
+// Forward: transmission tau dispatched outward from the light's node along the shortest-path tree, each
+// passage passed multiplying it by (r_passage / r_before)^2 (flux through a cross-section ~ r^2),
 // E = I(toward the node) * tau / max(d, maxball)^2 (tau = 1 in open space: the 1/d^2 already spreads it).
 NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
                                   const LightSource& light, const ForwardOptions& options = {});

@@ -117,12 +117,13 @@ TEST(Forward, ADoorwayLetsThroughItsShareOfTheCrossSection) {
     for (std::uint32_t c = 0; c < w.graph.node_count(); ++c) {
         const double d = std::max(t.distance[c], w.graph.maxball[c]);
         const double x = w.graph.position[c].x;
-        const double tau = x < 22.0 ? 1.0 : (r * r) / (R * R);
+        // The first door node is still a narrowing in progress; the door counts once it is a passage.
+        const double tau = x < 23.0 ? 1.0 : (r * r) / (R * R);
         EXPECT_FLOAT_EQ(out.irradiance[c].x, float(tau / (d * d))) << "x " << x;
     }
 }
 
-TEST(Forward, RadiusNoiseBelowAVoxelCostsNothingAfterTheFirstDip) {
+TEST(Forward, RadiusNoiseBelowAVoxelCostsNothing) {
     // A corridor whose maxball alternates 3.0 / 2.6 (quantisation noise): only the first dip narrows.
     World w;
     w.grid = make_grid({64, 8, 8}, false);
@@ -138,37 +139,57 @@ TEST(Forward, RadiusNoiseBelowAVoxelCostsNothingAfterTheFirstDip) {
     const LightTable t = table_for(w, light);
     const NodeIrradiance out = forward_irradiance(w.graph, w.grid, t, light);
     const double d = t.distance[59];
-    EXPECT_FLOAT_EQ(out.irradiance[59].x, float((2.6 * 2.6) / (3.0 * 3.0) / (d * d)));
+    EXPECT_FLOAT_EQ(out.irradiance[59].x, float(1.0 / (d * d)));
     ForwardOptions no_hysteresis;
     no_hysteresis.hysteresis_voxels = 0.0;
     const NodeIrradiance noisy = forward_irradiance(w.graph, w.grid, t, light, no_hysteresis);
     EXPECT_LT(noisy.irradiance[59].x, 1e-3f * out.irradiance[59].x);  // 30 dips compound
 }
 
-TEST(Forward, ABranchSplitsTheFluxByCrossSection) {
-    // Stem (r = 2) from the light, then a T: branch A (r = 2) and branch B (r = 1).
+TEST(Forward, ABranchSplitsTheFluxByCrossSectionWhenAsked) {
+    // Stem (r = 2) from the light, then a T: branch A (r = 2) and a narrow passage B (r = 0.5).
     World w;
     w.grid = make_grid({40, 40, 8}, false);
     const auto stem = add_chain(w.graph, {2, 20, 4}, {12, 20, 4}, 6, 2.0);
     const auto a = add_chain(w.graph, {14, 22, 4}, {14, 36, 4}, 8, 2.0, stem.back());
-    const auto b = add_chain(w.graph, {14, 18, 4}, {14, 4, 4}, 8, 1.0, stem.back());
+    const auto b = add_chain(w.graph, {14, 18, 4}, {14, 4, 4}, 8, 0.5, stem.back());
     finish_adjacency(w.graph);
     w.map = map_by_flood(w.grid, w.graph);
     const LightSource light = point_light({2, 20, 4}, 1.0);
     const LightTable t = table_for(w, light);
-    const NodeIrradiance out = forward_irradiance(w.graph, w.grid, t, light);
-    auto tau = [&](std::uint32_t c) {
+    auto tau = [&](const NodeIrradiance& out, std::uint32_t c) {
         const double d = std::max(t.distance[c], w.graph.maxball[c]);
         return double(out.irradiance[c].x) * d * d;
     };
-    EXPECT_NEAR(tau(a.back()), 4.0 / 5.0, 1e-6);
-    EXPECT_NEAR(tau(b.back()), 1.0 / 5.0, 1e-6);
-    ForwardOptions no_split;
-    no_split.split_at_branches = false;
-    const NodeIrradiance whole = forward_irradiance(w.graph, w.grid, t, light, no_split);
-    const double d_b = t.distance[b.back()];
-    EXPECT_NEAR(double(whole.irradiance[b.back()].x) * d_b * d_b, 1.0 / 4.0, 1e-6);  // narrowing only
-    EXPECT_NEAR(double(whole.irradiance[a.back()].x) * t.distance[a.back()] * t.distance[a.back()], 1.0, 1e-6);
+    ForwardOptions split;
+    split.split_at_branches = true;
+    const NodeIrradiance shared = forward_irradiance(w.graph, w.grid, t, light, split);
+    EXPECT_NEAR(tau(shared, a.back()), 4.0 / 4.25, 1e-6);
+    EXPECT_NEAR(tau(shared, b.back()), 0.25 / 4.25 / 16.0, 1e-7);  // its share, then the passage (0.5/2)^2
+    const NodeIrradiance whole = forward_irradiance(w.graph, w.grid, t, light);
+    EXPECT_NEAR(tau(whole, a.back()), 1.0, 1e-6);
+    EXPECT_NEAR(tau(whole, b.back()), 1.0 / 16.0, 1e-7);  // the passage only
+}
+
+TEST(Forward, ANarrowingThatEndsInACornerCostsNothing) {
+    // The skeleton branch into a room's corner narrows steadily to its end: no passage, no loss.
+    World w;
+    w.grid = make_grid({40, 8, 8}, false);
+    std::uint32_t prev = kNoNode;
+    for (int i = 0; i < 30; ++i) {
+        const auto id = add_node(w.graph, {1.5 + i, 4, 4}, i < 10 ? 8.0 : 8.0 - 0.25 * (i - 9));
+        if (prev != kNoNode) add_edge(w.graph, prev, id);
+        prev = id;
+    }
+    finish_adjacency(w.graph);
+    w.map = map_by_flood(w.grid, w.graph);
+    const LightSource light = point_light({1.5, 4, 4}, 1.0);
+    const LightTable t = table_for(w, light);
+    const NodeIrradiance out = forward_irradiance(w.graph, w.grid, t, light);
+    for (std::uint32_t c = 0; c < w.graph.node_count(); ++c) {
+        const double d = std::max(t.distance[c], w.graph.maxball[c]);
+        EXPECT_FLOAT_EQ(out.irradiance[c].x, float(1.0 / (d * d))) << c;
+    }
 }
 
 TEST(Reflective, EachBounceIsAttenuatedByTheLitSurfacesReflectivity) {

@@ -26,7 +26,7 @@ struct EstimateArgs {
     std::string heuristic = "all";
     std::string terms = "heuristic";
     std::string res = "128";
-    bool no_split = false;
+    bool split = false;
     bool json = false;
 };
 
@@ -49,7 +49,7 @@ int run_estimate(const EstimateArgs& a) {
     } else {
         return fail(fmt::format("--terms {}: expected heuristic or direct+indirect", a.terms));
     }
-    options.forward.split_at_branches = !a.no_split;
+    options.forward.split_at_branches = a.split;
 
     auto points = load_points_csv(a.points);
     if (!points) return fail(points.error());
@@ -158,7 +158,7 @@ Command add_estimate_command(CLI::App& app) {
                     "heuristic: the node's estimate is the whole value; direct+indirect: exact direct light "
                     "(voxel shadow rays) plus the node's estimate bounced once off its surroundings")
         ->capture_default_str();
-    sub->add_flag("--no-split", args->no_split, "forward: do not share flux among branches (narrowing only)");
+    sub->add_flag("--split", args->split, "forward: also share flux among branches by cross-section");
     sub->add_flag("--json", args->json, "print one JSON object");
     return {sub, [args] { return run_estimate(*args); }};
 }
