@@ -105,8 +105,7 @@ TEST(Accuracy, FactorAndQuantiles) {
     EXPECT_EQ(quantile({3, 1, 2}, 0.5), 2.0);
     EXPECT_DOUBLE_EQ(quantile({1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11}, 0.9), 10.0);
     const std::vector<double> f = {1.0, 1.5, 3.0, std::numeric_limits<double>::infinity()};
-    const std::vector<bool> over_v = {true, false, true, true};
-    const bool over[4] = {over_v[0], over_v[1], over_v[2], over_v[3]};
+    const std::vector<std::uint8_t> over = {1, 0, 1, 1};
     const FactorSummary s = summarize(f, over);
     EXPECT_DOUBLE_EQ(s.median, 2.25);
     EXPECT_TRUE(std::isinf(s.p90));

@@ -310,8 +310,8 @@ TEST(Tracer, AdaptiveStopsAtRequestedError) {
     const auto r = tracer.irradiance(pts, o);
     for (const PointIrradiance& e : r) {
         EXPECT_LT(e.samples, std::uint64_t(1) << 22) << "must stop before the cap";
-        EXPECT_LT(luminance(e.stderr_E), 0.0205 * luminance(e.E));
-        EXPECT_GT(luminance(e.stderr_E), 0.01 * luminance(e.E)) << "stops soon after reaching the target";
+        EXPECT_LT(e.stderr_luminance, 0.02 * luminance(e.E));
+        EXPECT_GT(e.stderr_luminance, 0.015 * luminance(e.E)) << "stops soon after reaching the target";
     }
 }
 

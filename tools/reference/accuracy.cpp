@@ -52,18 +52,30 @@ std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& 
     if (tris.empty() || n == 0) return points;
     Rng rng(seed, 0x5eed);
     points.reserve(n);
+    constexpr int kProbeRays = 16;
+    constexpr int kTries = 16;
     for (std::size_t i = 0; i < n; ++i) {
-        const double u = (double(i) + rng.uniform()) / double(n) * total;
-        const std::size_t k = std::min(std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin()),
-                                       tris.size() - 1);
-        const Mesh& mesh = scene.meshes[tris[k].mesh];
-        const std::uint32_t* idx = &mesh.indices[3 * std::size_t(tris[k].tri)];
-        const glm::dvec3 a = mesh.positions[idx[0]], b = mesh.positions[idx[1]], c = mesh.positions[idx[2]];
-        const double su = std::sqrt(double(rng.uniform())), v = rng.uniform();
-        const glm::dvec3 p = (1.0 - su) * a + su * (1.0 - v) * b + su * v * c;
-        glm::dvec3 normal = glm::normalize(glm::cross(b - a, c - a));
-        if (escaping_rays(tracer, p, normal, rng, 16) > escaping_rays(tracer, p, -normal, rng, 16)) normal = -normal;
-        points.push_back({mesh.name + "#" + std::to_string(i), p, normal});
+        // Retries stay inside the stratum, so the points stay stratified over the surfaces kept.
+        for (int attempt = 0; attempt < kTries; ++attempt) {
+            const double u = (double(i) + rng.uniform()) / double(n) * total;
+            const std::size_t k = std::min(std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin()),
+                                           tris.size() - 1);
+            const Mesh& mesh = scene.meshes[tris[k].mesh];
+            const std::uint32_t* idx = &mesh.indices[3 * std::size_t(tris[k].tri)];
+            const glm::dvec3 a = mesh.positions[idx[0]], b = mesh.positions[idx[1]], c = mesh.positions[idx[2]];
+            const double su = std::sqrt(double(rng.uniform())), v = rng.uniform();
+            const glm::dvec3 p = (1.0 - su) * a + su * (1.0 - v) * b + su * v * c;
+            glm::dvec3 normal = glm::normalize(glm::cross(b - a, c - a));
+            int escaped = escaping_rays(tracer, p, normal, rng, kProbeRays);
+            const int escaped_back = escaping_rays(tracer, p, -normal, rng, kProbeRays);
+            if (escaped > escaped_back) {
+                normal = -normal;
+                escaped = escaped_back;
+            }
+            if (4 * escaped > 3 * kProbeRays) continue;  // the outside of the scene, seen from both sides
+            points.push_back({mesh.name + "#" + std::to_string(i), p, normal});
+            break;
+        }
     }
     return points;
 }
@@ -93,7 +105,7 @@ double quantile(std::vector<double> values, double q) {
     return values[lo] + f * (values[hi] - values[lo]);
 }
 
-FactorSummary summarize(std::span<const double> factors, std::span<const bool> over) {
+FactorSummary summarize(std::span<const double> factors, std::span<const std::uint8_t> over) {
     FactorSummary s;
     s.points = factors.size();
     if (factors.empty()) return s;
@@ -102,7 +114,8 @@ FactorSummary summarize(std::span<const double> factors, std::span<const bool> o
     s.p90 = quantile(v, 0.9);
     s.max = *std::max_element(v.begin(), v.end());
     s.within_2x = double(std::count_if(v.begin(), v.end(), [](double f) { return f <= 2.0; })) / double(v.size());
-    s.upper_bound = double(std::count(over.begin(), over.end(), true)) / double(over.size());
+    s.upper_bound = double(std::count_if(over.begin(), over.end(), [](std::uint8_t o) { return o != 0; })) /
+                    double(over.size());
     return s;
 }
 

@@ -19,7 +19,9 @@ namespace skelgi::reference {
 // n points stratified over the area of every non-emissive triangle: the i-th point takes the area CDF at
 // (i + u_i) / n, then a uniform point of that triangle. Its normal is the triangle's front (counter-
 // clockwise) normal, flipped when the front looks out of the scene and the back does not (16 probe rays
-// per side; "out" = the ray escapes every surface), since files wind walls both ways.
+// per side; "out" = the ray escapes every surface), since files wind walls both ways. A point whose
+// better side still sees mostly the outside (the exterior of a closed building) is redrawn within its
+// stratum, up to 16 times, else dropped: fewer than n points may come back.
 std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& tracer, std::size_t n,
                                               std::uint64_t seed);
 
@@ -44,7 +46,7 @@ struct FactorSummary {
 };
 
 // factors and over (E >= R per point) in the same order.
-FactorSummary summarize(std::span<const double> factors, std::span<const bool> over);
+FactorSummary summarize(std::span<const double> factors, std::span<const std::uint8_t> over);
 
 // Linear-interpolated quantile of unsorted values, q in [0, 1]; NaN for none.
 double quantile(std::vector<double> values, double q);

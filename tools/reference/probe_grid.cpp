@@ -72,8 +72,18 @@ ProbeGrid build_probe_grid(const Tracer& tracer, const Aabb& box, const ProbeOpt
         }
         const double w = 4.0 * std::numbers::pi / n;
         for (std::size_t j = 0; j < 9; ++j) {
-            g.total[i][j] = glm::vec3(total[j] * w);
-            g.indirect[i][j] = glm::vec3(indirect[j] * w);
+            total[j] *= w;
+            indirect[j] *= w;
+        }
+        // A delta light's radiance is a Dirac of weight E_perp in its direction: its SH coefficients are
+        // E_perp Y_lm(direction).
+        for (const Tracer::DeltaArrival& a : tracer.delta_lights_at(p)) {
+            const std::array<double, 9> y = sh_basis(a.direction);
+            for (std::size_t j = 0; j < 9; ++j) total[j] += y[j] * a.irradiance;
+        }
+        for (std::size_t j = 0; j < 9; ++j) {
+            g.total[i][j] = glm::vec3(total[j]);
+            g.indirect[i][j] = glm::vec3(indirect[j]);
         }
         rays.fetch_add(r, std::memory_order_relaxed);
     });

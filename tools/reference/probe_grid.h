@@ -32,8 +32,9 @@ struct ProbeGrid {
     glm::ivec3 dims{0};
     glm::dvec3 origin{0.0};   // position of probe (0,0,0)
     glm::dvec3 spacing{0.0};  // per axis
-    // Per probe, 9 SH coefficients (RGB) of incoming radiance: all of it, and without the emission seen
-    // directly (the part that reflected at least once: what "probes + exact direct" uses).
+    // Per probe, 9 SH coefficients (RGB) of incoming radiance: all of it (point and spot lights added as
+    // Diracs), and without any light seen directly (the part that reflected at least once: what
+    // "probes + exact direct" uses).
     std::vector<std::array<glm::vec3, 9>> total, indirect;
     std::uint64_t rays = 0;
     int rays_per_probe = 0;

@@ -583,6 +583,8 @@ std::vector<PointIrradiance> Tracer::irradiance(std::span<const QueryPoint> poin
         if (count > 1) {
             const glm::dvec3 var = glm::max(glm::dvec3(0.0), sum2 / nd - r.E * r.E) * (nd / (nd - 1.0));
             r.stderr_E = glm::sqrt(var / nd);
+            const double lmean = lsum / nd;
+            r.stderr_luminance = std::sqrt(std::max(0.0, lsum2 / nd - lmean * lmean) / (nd - 1.0));
         }
         total_samples.fetch_add(count, std::memory_order_relaxed);
         total_rays.fetch_add(rays, std::memory_order_relaxed);
@@ -605,6 +607,22 @@ glm::dvec3 Tracer::incoming_radiance(glm::dvec3 p, glm::dvec3 dir, std::uint64_t
     if (rays) *rays += count;
     if (emitted) *emitted = glm::dvec3(le);
     return glm::dvec3(L);
+}
+
+std::vector<Tracer::DeltaArrival> Tracer::delta_lights_at(glm::dvec3 p) const {
+    std::vector<DeltaArrival> out;
+    const glm::vec3 x(p);
+    for (const LightRecord& l : impl_->lights) {
+        if (l.type == LightType::Area) continue;
+        glm::vec3 d = l.position - x;
+        const float dist2 = glm::dot(d, d);
+        if (dist2 <= 0.0f) continue;
+        d /= std::sqrt(dist2);
+        const float falloff = l.type == LightType::Spot ? impl_->spot_falloff(l, -d) : 1.0f;
+        if (falloff <= 0.0f || !impl_->segment_clear(x, l.position)) continue;
+        out.push_back({glm::dvec3(d), glm::dvec3(l.intensity) * double(falloff / dist2)});
+    }
+    return out;
 }
 
 bool Tracer::visible(glm::dvec3 p, glm::dvec3 q) const {

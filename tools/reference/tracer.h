@@ -44,6 +44,7 @@ struct PointIrradiance {
     glm::dvec3 E{0.0};         // W/m^2, direct + indirect
     glm::dvec3 stderr_E{0.0};  // standard error of E (per channel)
     glm::dvec3 E_direct{0.0};  // the part that arrives straight from a light (0 reflections)
+    double stderr_luminance = 0.0;  // standard error of luminance(E): what --rel-error compares
     std::uint64_t samples = 0;
 };
 
@@ -86,6 +87,14 @@ public:
     // *emitted receives the part that is the first surface's own emission (the rest was reflected).
     glm::dvec3 incoming_radiance(glm::dvec3 p, glm::dvec3 dir, std::uint64_t seed, std::uint64_t stream,
                                  int max_bounces, std::uint64_t* rays, glm::dvec3* emitted = nullptr) const;
+    // Point and spot lights seen from p: the unit direction toward each and its irradiance on a surface
+    // facing it (I / d^2 times the cone falloff). Rays never hit these delta lights, so the probe grid
+    // adds them to its spherical harmonics explicitly.
+    struct DeltaArrival {
+        glm::dvec3 direction{0.0};
+        glm::dvec3 irradiance{0.0};
+    };
+    std::vector<DeltaArrival> delta_lights_at(glm::dvec3 p) const;
     // Whether the segment p -> q is free of geometry (both ends excluded by a small epsilon).
     bool visible(glm::dvec3 p, glm::dvec3 q) const;
     // Distance to the first surface along the ray and whether its front (counter-clockwise) side was hit;

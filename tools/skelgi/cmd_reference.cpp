@@ -71,7 +71,7 @@ int run_points(const reference::Tracer& tracer, const ReferenceArgs& a) {
         for (std::size_t i = 0; i < result.size(); ++i) {
             const reference::PointIrradiance& r = result[i];
             const double l = reference::luminance(r.E);
-            const double rel = l > 0.0 ? reference::luminance(r.stderr_E) / l : 0.0;
+            const double rel = l > 0.0 ? r.stderr_luminance / l : 0.0;
             const double direct = l > 0.0 ? reference::luminance(r.E_direct) / l : 0.0;
             fmt::print("{:<16} {:>12.5g} {:>12.5g} {:>12.5g} {:>8.2f}% {:>10} {:>6.1f}%\n", (*points)[i].name, r.E.x, r.E.y,
                        r.E.z, 100.0 * rel, r.samples, 100.0 * direct);

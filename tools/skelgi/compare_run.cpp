@@ -1,0 +1,131 @@
+#include "compare_run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/core.h>
+
+#include "estimate_points.h"
+#include "scene_grid.h"
+#include "skeleton/heuristics.h"
+#include "skeleton/skeleton.h"
+#include "tools/reference/probe_grid.h"
+
+namespace skelgi::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+ReferenceSet compute_reference(const reference::Tracer& tracer, std::vector<QueryPoint> points,
+                               const reference::PointOptions& options) {
+    ReferenceSet r;
+    r.points = std::move(points);
+    r.values = tracer.irradiance(r.points, options, &r.stats);
+    std::vector<double> lum;
+    for (const auto& v : r.values) lum.push_back(reference::luminance(v.E));
+    const double bright = reference::quantile(lum, 0.9);
+    for (const auto& v : r.values) {
+        r.classes.push_back(reference::classify(v, bright));
+        r.usable.push_back(reference::luminance(v.E) > 0.0);
+    }
+    return r;
+}
+
+Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, std::span<const QueryPoint> points,
+                                                 SkeletonSetup* setup) {
+    auto t0 = Clock::now();
+    auto grid = voxelize_scene(scene, res);
+    if (!grid) return grid.error();
+    const double voxelize_ms = ms_since(t0);
+    t0 = Clock::now();
+    auto skeleton = build_skeleton(*grid);
+    if (!skeleton) return make_error(fmt::format("{}: res {}: {}", scene.source, res, skeleton.error().message));
+    const double skeleton_ms = ms_since(t0);
+    if (setup) *setup = {res, skeleton->graph.node_count(), voxelize_ms, skeleton_ms};
+    std::vector<MethodResult> out;
+    for (EstimateTerms terms : {EstimateTerms::HeuristicOnly, EstimateTerms::ExactDirectPlusIndirect}) {
+        for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
+            EstimateOptions options;
+            options.terms = terms;
+            EstimateTimings timings;
+            t0 = Clock::now();
+            auto estimates = estimate_points(scene, *grid, *skeleton, points, h, options, &timings);
+            if (!estimates) return estimates.error();
+            MethodResult m;
+            m.name = std::string(heuristic_name(h)) + (terms == EstimateTerms::HeuristicOnly ? "" : "+direct");
+            m.ms = ms_since(t0);
+            m.shared_ms = voxelize_ms + skeleton_ms;
+            m.detail = fmt::format("res {}, {} nodes", res, skeleton->graph.node_count());
+            for (const PointEstimate& e : *estimates) m.E.push_back(e.E);
+            out.push_back(std::move(m));
+        }
+    }
+    return out;
+}
+
+std::vector<MethodResult> run_probes(const reference::Tracer& tracer, const Scene& scene,
+                                     std::span<const QueryPoint> points, std::size_t probe_count, int rays_per_probe,
+                                     double budget_ms, std::uint64_t seed) {
+    reference::ProbeOptions o;
+    o.target_probes = std::max<std::size_t>(1, probe_count);
+    o.seed = seed;
+    o.rays_per_probe = rays_per_probe > 0 ? rays_per_probe : 16;
+    reference::ProbeGrid grid = reference::build_probe_grid(tracer, scene.bounds(), o);
+    if (rays_per_probe <= 0) {
+        // Equal time: scale the calibration pass to the budget (at least 16 rays, the calibration).
+        const double per_ray = grid.ms / 16.0;
+        const int rays = int(std::clamp(budget_ms / std::max(per_ray, 1e-6), 16.0, 16384.0));
+        if (rays > 16) {
+            o.rays_per_probe = rays;
+            grid = reference::build_probe_grid(tracer, scene.bounds(), o);
+        }
+    }
+    MethodResult total, plus_direct;
+    total.name = "probes";
+    plus_direct.name = "probes+direct";
+    auto t0 = Clock::now();
+    for (const QueryPoint& q : points) total.E.push_back(reference::probe_irradiance(grid, tracer, q.p, q.n, false));
+    total.ms = grid.ms + ms_since(t0);
+    // Direct light from the tracer with its own light samples (exact for point and spot lights).
+    reference::PointOptions direct_options;
+    direct_options.spp = 64;
+    direct_options.trace.max_bounces = 0;
+    direct_options.trace.seed = seed + 7;
+    direct_options.trace.progress = false;
+    t0 = Clock::now();
+    const auto direct = tracer.irradiance(points, direct_options);
+    for (std::size_t i = 0; i < points.size(); ++i)
+        plus_direct.E.push_back(direct[i].E + reference::probe_irradiance(grid, tracer, points[i].p, points[i].n, true));
+    plus_direct.ms = grid.ms + ms_since(t0);
+    const std::string detail = fmt::format("{} probes ({}x{}x{}), {} rays each", grid.count(), grid.dims.x, grid.dims.y,
+                                           grid.dims.z, grid.rays_per_probe);
+    total.detail = plus_direct.detail = detail;
+    return {std::move(total), std::move(plus_direct)};
+}
+
+MethodSummary summarize_method(const MethodResult& method, const ReferenceSet& ref) {
+    std::vector<double> factors;
+    std::vector<std::uint8_t> over;
+    std::array<std::vector<double>, 3> cf;
+    std::array<std::vector<std::uint8_t>, 3> co;
+    for (std::size_t i = 0; i < ref.points.size(); ++i) {
+        if (!ref.usable[i]) continue;
+        const double e = reference::luminance(method.E[i]), r = reference::luminance(ref.values[i].E);
+        const double f = reference::factor_error(e, r);
+        factors.push_back(f);
+        over.push_back(e >= r ? 1 : 0);
+        cf[std::size_t(ref.classes[i])].push_back(f);
+        co[std::size_t(ref.classes[i])].push_back(e >= r ? 1 : 0);
+    }
+    MethodSummary s;
+    s.all = reference::summarize(factors, over);
+    for (std::size_t c = 0; c < 3; ++c) s.by_class[c] = reference::summarize(cf[c], co[c]);
+    return s;
+}
+
+}  // namespace skelgi::cli

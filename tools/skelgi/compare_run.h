@@ -1,0 +1,65 @@
+// What `skelgi compare` and `skelgi sweep` share: the reference at a set of points, every skeleton
+// heuristic and the probe-grid baseline at the same points, and their factor-error summaries.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "engine/scene/scene.h"
+#include "points_csv.h"
+#include "skeleton/result.h"
+#include "tools/reference/accuracy.h"
+#include "tools/reference/tracer.h"
+
+namespace skelgi::cli {
+
+struct ReferenceSet {
+    std::vector<QueryPoint> points;
+    std::vector<reference::PointIrradiance> values;
+    std::vector<reference::PointClass> classes;
+    std::vector<bool> usable;  // false where the reference is exactly 0 (no light reaches the point)
+    reference::TraceStats stats;
+};
+
+ReferenceSet compute_reference(const reference::Tracer& tracer, std::vector<QueryPoint> points,
+                               const reference::PointOptions& options);
+
+// One method's answer at every point, and what it cost.
+struct MethodResult {
+    std::string name;
+    std::vector<glm::dvec3> E;
+    double ms = 0.0;           // this method's own time (heuristic: light tables + heuristic + queries)
+    double shared_ms = 0.0;    // time shared with other methods of its family (voxelize + skeleton)
+    std::string detail;        // one line: resolution, nodes, rays per probe
+};
+
+struct SkeletonSetup {
+    int res = 0;
+    std::uint32_t nodes = 0;
+    double voxelize_ms = 0.0, skeleton_ms = 0.0;
+};
+
+// The three heuristics, each as the node value alone ("backward") and as exact direct plus the skeleton's
+// indirect share ("backward+direct"): six methods.
+Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, std::span<const QueryPoint> points,
+                                                 SkeletonSetup* setup);
+
+// Probes as many as `probe_count`, with `rays_per_probe` rays, or, when it is 0, as many rays as fit in
+// `budget_ms` (measured with a 16-ray pass). Two methods: "probes" (all light from the probes) and
+// "probes+direct" (exact direct light from the tracer, indirect from the probes).
+std::vector<MethodResult> run_probes(const reference::Tracer& tracer, const Scene& scene,
+                                     std::span<const QueryPoint> points, std::size_t probe_count, int rays_per_probe,
+                                     double budget_ms, std::uint64_t seed);
+
+struct MethodSummary {
+    reference::FactorSummary all;
+    std::array<reference::FactorSummary, 3> by_class;  // direct, indirect, dark
+};
+
+MethodSummary summarize_method(const MethodResult& method, const ReferenceSet& ref);
+
+}  // namespace skelgi::cli
