@@ -314,7 +314,8 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
         for (const Candidate& c : candidates) {
             const int z_lo = std::max(c.lo.z, slab.z_begin), z_hi = std::min(c.hi.z, slab.z_end - 1);
             if (z_hi < z_lo) continue;
-            const Axes axes = triangle_axes(c.p, grid.dims);
+            Axes axes;  // filled when the first block is tested: most triangles are one tile
+            bool have_axes = false;
             bool recorded = false;
             auto emit = [&](glm::ivec3 lo, glm::ivec3 hi) {
                 if (b.tile_count == max_tiles) {
@@ -340,6 +341,10 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
             while (!stack.empty()) {
                 const auto [lo, hi] = stack.back();
                 stack.pop_back();
+                if (!whole && !have_axes) {
+                    axes = triangle_axes(c.p, grid.dims);
+                    have_axes = true;
+                }
                 if (!whole && block_misses(axes, lo, hi)) {
                     ++stats.culled_blocks;
                     continue;
@@ -379,27 +384,50 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
     const VkDeviceSize bits_bytes = grid.solid_bits.size() * sizeof(std::uint64_t);
     const bool initial_bits = std::any_of(grid.solid_bits.begin(), grid.solid_bits.end(),
                                           [](std::uint64_t w) { return w != 0; });
-    Buffer staging = create_buffer(ctx, input_bytes + (initial_bits ? bits_bytes : 0), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
-    auto* staged = static_cast<std::byte*>(staging.mapped);
-    std::memcpy(staged, records.data(), records_bytes);
-    std::memcpy(staged + tiles_offset, tiles.data(), tiles.size() * sizeof(std::uint32_t));
-    if (initial_bits) std::memcpy(staged + input_bytes, grid.solid_bits.data(), bits_bytes);
-    Buffer input = create_buffer(ctx, input_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-    Buffer bits = create_buffer(ctx, bits_bytes,
-                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-                                    VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                                false);
-    Buffer readback = create_buffer(ctx, bits_bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
-    ctx.submit_and_wait([&](VkCommandBuffer cmd) {
-        const VkBufferCopy region{0, 0, input_bytes};
-        vkCmdCopyBuffer(cmd, staging.buffer, input.buffer, 1, &region);
-        if (initial_bits) {
-            const VkBufferCopy bits_region{input_bytes, 0, bits_bytes};
-            vkCmdCopyBuffer(cmd, staging.buffer, bits.buffer, 1, &bits_region);
-        } else {
-            vkCmdFillBuffer(cmd, bits.buffer, 0, VK_WHOLE_SIZE, 0);
-        }
-    });
+    // Where the first host-visible coherent memory type is also device-local and cached (lavapipe, integrated
+    // GPUs), the shader can use host-written buffers directly and the host can read the bits back from
+    // them: no staging copies, no upload submission. Elsewhere (discrete GPUs) staging copies.
+    bool direct = !options.force_staging;
+    for (std::uint32_t i = 0; direct && i < ctx.memory.memoryTypeCount; ++i) {
+        const VkMemoryPropertyFlags f = ctx.memory.memoryTypes[i].propertyFlags;
+        const VkMemoryPropertyFlags host = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+        if ((f & host) != host) continue;
+        direct = (f & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT) && (f & VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+        break;
+    }
+    stats.direct = direct;
+    auto fill_input = [&](std::byte* dst) {
+        std::memcpy(dst, records.data(), records_bytes);
+        std::memcpy(dst + tiles_offset, tiles.data(), tiles.size() * sizeof(std::uint32_t));
+    };
+    const VkBufferUsageFlags transfer = direct ? 0 : VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+    Buffer input = create_buffer(ctx, input_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | transfer, direct);
+    Buffer bits = create_buffer(ctx, bits_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | transfer, direct);
+    Buffer readback;
+    if (direct) {
+        // Host writes before vkQueueSubmit are visible to the device without a barrier.
+        fill_input(static_cast<std::byte*>(input.mapped));
+        if (initial_bits)
+            std::memcpy(bits.mapped, grid.solid_bits.data(), bits_bytes);
+        else
+            std::memset(bits.mapped, 0, bits_bytes);
+    } else {
+        Buffer staging = create_buffer(ctx, input_bytes + (initial_bits ? bits_bytes : 0), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+        auto* staged = static_cast<std::byte*>(staging.mapped);
+        fill_input(staged);
+        if (initial_bits) std::memcpy(staged + input_bytes, grid.solid_bits.data(), bits_bytes);
+        readback = create_buffer(ctx, bits_bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+        ctx.submit_and_wait([&](VkCommandBuffer cmd) {
+            const VkBufferCopy region{0, 0, input_bytes};
+            vkCmdCopyBuffer(cmd, staging.buffer, input.buffer, 1, &region);
+            if (initial_bits) {
+                const VkBufferCopy bits_region{input_bytes, 0, bits_bytes};
+                vkCmdCopyBuffer(cmd, staging.buffer, bits.buffer, 1, &bits_region);
+            } else {
+                vkCmdFillBuffer(cmd, bits.buffer, 0, VK_WHOLE_SIZE, 0);
+            }
+        });
+    }
 
     // One descriptor set per batch: its records, its tiles and its slab's bits.
     VkDescriptorPool pool = VK_NULL_HANDLE;
@@ -455,14 +483,16 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
     // --- Run: the dispatches, then the bits back to the host.
     const Clock::time_point t_run = Clock::now();
     ctx.submit_and_wait([&](VkCommandBuffer cmd) {
-        // The upload's copies and fill (an earlier submission) before the shader reads and writes.
-        const VkBufferMemoryBarrier2 uploaded[2] = {
-            buffer_barrier(input, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                           VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT),
-            buffer_barrier(bits, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                           VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
-                           VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT)};
-        pipeline_barrier(cmd, {}, uploaded);
+        if (!direct) {
+            // The upload's copies and fill (an earlier submission) before the shader reads and writes.
+            const VkBufferMemoryBarrier2 uploaded[2] = {
+                buffer_barrier(input, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                               VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_READ_BIT),
+                buffer_barrier(bits, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                               VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                               VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT)};
+            pipeline_barrier(cmd, {}, uploaded);
+        }
         if (queries) {
             vkCmdResetQueryPool(cmd, queries, 0, 2);
             vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queries, 0);
@@ -492,6 +522,14 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
             }
         }
         if (queries) vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queries, 1);
+        if (direct) {
+            // The shader's writes, made visible to the host that reads the bits from this buffer.
+            const VkBufferMemoryBarrier2 to_host = buffer_barrier(bits, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                                                  VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                                                                  VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
+            pipeline_barrier(cmd, {}, {&to_host, 1});
+            return;
+        }
         const VkBufferMemoryBarrier2 written = buffer_barrier(
             bits, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
             VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
@@ -509,7 +547,7 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
     out.origin = grid.origin;
     out.voxel_size = grid.voxel_size;
     out.solid_bits.resize(grid.solid_bits.size());
-    std::memcpy(out.solid_bits.data(), readback.mapped, bits_bytes);
+    std::memcpy(out.solid_bits.data(), direct ? bits.mapped : readback.mapped, bits_bytes);
     stats.run_ms = ms_since(t_run);
 
     if (queries) {

@@ -43,6 +43,7 @@ struct VoxelizeGpuStats {
     std::size_t culled_blocks = 0;  // blocks of tiles the CPU proved empty (see tile culling in voxelizer.cpp)
     std::size_t batches = 0;    // descriptor windows
     std::size_t dispatches = 0;
+    bool direct = false;        // unified memory: buffers written and read by the host, no staging copies
     double prepare_ms = 0.0;    // CPU: grid units, candidate boxes, tiles
     double upload_ms = 0.0;     // buffers, staging copies, waiting for them
     double gpu_ms = -1.0;       // timestamp queries around the dispatches (-1 when the queue has none)
@@ -54,6 +55,7 @@ struct VoxelizeGpuStats {
 struct GpuVoxelizeOptions {
     std::uint64_t max_window_bytes = 0;        // 0: maxStorageBufferRange
     std::uint32_t max_groups_per_dispatch = 0;  // 0: maxComputeWorkGroupCount[0]
+    bool force_staging = false;  // take the discrete-GPU path (staging copies) even on unified memory
 };
 
 // Holds the compute pipeline, so repeated voxelizations pay for it once.

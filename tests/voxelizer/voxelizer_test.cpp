@@ -64,6 +64,10 @@ TEST_P(SceneMatch, GpuEqualsCpu) {
     for (const Mesh& m : scene->meshes) soups.push_back({m.positions, m.indices});
     const VoxelizeGpuStats stats = expect_same(*gpu, *empty, soups);
     EXPECT_EQ(stats.triangles, scene->triangle_count());
+    // The discrete-GPU path (staging copies) too; on lavapipe the default is the unified-memory one.
+    GpuVoxelizeOptions staging;
+    staging.force_staging = true;
+    EXPECT_FALSE(expect_same(*gpu, *empty, soups, staging).direct);
     // The one-shot form over meshes gives the same grid, and it is not empty.
     Result<VoxelGrid> g = voxelize_gpu(*ctx, *empty, scene->meshes);
     ASSERT_TRUE(g) << g.error().message;
@@ -188,6 +192,9 @@ TEST_F(VoxelizerTest, AdversarialTrianglesMatchCpu) {
     for (const Named& c : adversarial()) {
         SCOPED_TRACE(c.name);
         expect_same(*gpu, empty, {c.soup});
+        GpuVoxelizeOptions staging;
+        staging.force_staging = true;
+        expect_same(*gpu, empty, {c.soup}, staging);
     }
 }
 
@@ -241,10 +248,13 @@ TEST_F(VoxelizerTest, ChunkedWindowsAndDispatchesMatchCpu) {
     GpuVoxelizeOptions small;
     small.max_window_bytes = 4096;
     small.max_groups_per_dispatch = 2;
-    const VoxelizeGpuStats stats = expect_same(*gpu, *empty, soups, small);
-    EXPECT_GT(stats.batches, 4u);
-    EXPECT_GT(stats.dispatches, stats.batches);
-    EXPECT_GT(stats.tiles, 4096u / 20u);  // more tiles than one window holds
+    for (bool staging : {false, true}) {
+        small.force_staging = staging;
+        const VoxelizeGpuStats stats = expect_same(*gpu, *empty, soups, small);
+        EXPECT_GT(stats.batches, 4u);
+        EXPECT_GT(stats.dispatches, stats.batches);
+        EXPECT_GT(stats.tiles, 4096u / 20u);  // more tiles than one window holds
+    }
 }
 
 TEST_F(VoxelizerTest, KeepsBitsAlreadySet) {
@@ -254,6 +264,9 @@ TEST_F(VoxelizerTest, KeepsBitsAlreadySet) {
     Soup s;
     s.triangle(G(3, 3, 8), G(12, 3, 8), G(3, 12, 8.5f));
     expect_same(*gpu, start, {s});
+    GpuVoxelizeOptions staging;
+    staging.force_staging = true;
+    expect_same(*gpu, start, {s}, staging);
 }
 
 TEST_F(VoxelizerTest, NoTrianglesGivesTheGridBack) {
