@@ -12,6 +12,10 @@ target_compile_definitions(skelgi_engine_tests PRIVATE
   SKELGI_TEST_OUT="${CMAKE_BINARY_DIR}/test-out/engine"
   SKELGI_SHARED_SCENES="${SKELGI_SHARED_SCENES}")
 target_compile_options(skelgi_engine_tests PRIVATE -Wno-missing-field-initializers)  # see engine/vk/CMakeLists.txt
+# Vulkan's window-system code wants a private XDG_RUNTIME_DIR; give the tests one inside the build folder.
+set(SKELGI_TEST_XDG ${CMAKE_BINARY_DIR}/xdg-runtime)
+file(MAKE_DIRECTORY ${SKELGI_TEST_XDG})
+file(CHMOD ${SKELGI_TEST_XDG} DIRECTORY_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE)
 gtest_discover_tests(skelgi_engine_tests
-  PROPERTIES ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/xdg-runtime" TIMEOUT 300
+  PROPERTIES ENVIRONMENT "XDG_RUNTIME_DIR=${SKELGI_TEST_XDG}" TIMEOUT 300
   DISCOVERY_TIMEOUT 60)

@@ -27,6 +27,9 @@ struct GoldenCase {
     std::string error;  // the description itself is broken
 };
 
+// gtest prints a parameter in test listings: the case's name, not its bytes.
+void PrintTo(const GoldenCase& g, std::ostream* os) { *os << g.name << " (" << g.scene << ", " << g.view << ")"; }
+
 Tolerance read_tolerance(const nlohmann::json& j, Tolerance t) {
     t.pixel_threshold = j.value("pixel_threshold", t.pixel_threshold);
     t.max_failing_fraction = j.value("max_failing_fraction", t.max_failing_fraction);
