@@ -2,6 +2,7 @@
 // node graphs), so the file is checked first: the GLB container, every URI (confined to the file's folder,
 // data URIs base64), the node graph (indices in range, one parent per node, no cycles). Then every
 // accessor is bounds-checked with overflow-safe arithmetic before anything is read or allocated.
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -85,6 +86,31 @@ Status check_document(const json& doc, const fs::path& folder, const LoadOptions
                 return make_error(fmt::format("{}: URI scheme '{}' not supported", where, uri.substr(0, colon)));
             Result<fs::path> p = resolve_path(folder, folder, percent_decode(uri), options.allow_outside_paths, where);
             if (!p) return p.error();
+        }
+    }
+    // tinygltf skips an optional size it cannot read as unsigned (a negative byteStride becomes "tightly
+    // packed"), so sizes and offsets are checked here.
+    struct SizeFields {
+        const char* kind;
+        std::array<const char*, 4> fields;
+    };
+    static constexpr SizeFields kSizeFields[] = {{"bufferViews", {"byteOffset", "byteLength", "byteStride", "buffer"}},
+                                                 {"accessors", {"byteOffset", "count", "bufferView", "componentType"}},
+                                                 {"buffers", {"byteLength", nullptr, nullptr, nullptr}}};
+    for (const auto& [kind, fields] : kSizeFields) {
+        if (!doc.contains(kind)) continue;
+        if (!doc[kind].is_array()) return make_error(fmt::format("{}: '{}' is not an array", subject, kind));
+        for (std::size_t i = 0; i < doc[kind].size(); ++i) {
+            const json& item = doc[kind][i];
+            if (!item.is_object()) return make_error(fmt::format("{}: {}[{}] is not an object", subject, kind, i));
+            for (const char* field : fields)
+                if (field && item.contains(field) && !item[field].is_number_unsigned())
+                    return make_error(fmt::format("{}: {}[{}].{} is not a non-negative integer", subject, kind, i, field));
+            if (item.contains("byteStride")) {
+                const std::uint64_t stride = item["byteStride"].get<std::uint64_t>();
+                if (stride < 4 || stride > 252 || stride % 4 != 0)
+                    return make_error(fmt::format("{}: {}[{}].byteStride {} is not a multiple of 4 in [4, 252]", subject, kind, i, stride));
+            }
         }
     }
     if (doc.contains("nodes")) {
@@ -326,6 +352,7 @@ Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
     if (!ok) {
         std::string first = err.substr(0, err.find('\n'));
         while (!first.empty() && (first.back() == '\r' || first.back() == ' ')) first.pop_back();
+        if (first.size() > 200) first = first.substr(0, 200) + "...";  // tinygltf quotes whole data URIs
         return make_error(fmt::format("{}: cannot load glTF ({})", subject, first.empty() ? "unknown error" : first));
     }
 
@@ -338,7 +365,8 @@ Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
         t.height = model.images[i].height;
         t.rgba8 = std::move(model.images[i].image);
         if (t.rgba8.size() != std::size_t(t.width) * std::size_t(t.height) * 4)
-            return make_error(fmt::format("{}: image {} was not decoded", subject, i));
+            return make_error(fmt::format("{}: image {} ('{}') could not be loaded", subject, i,
+                                          model.images[i].uri.substr(0, std::min<std::size_t>(model.images[i].uri.size(), 80))));
         scene.textures.push_back(std::move(t));
     }
     for (std::size_t i = 0; i < model.materials.size(); ++i) {

@@ -57,7 +57,8 @@ Result<Texture> decode_image(std::span<const unsigned char> bytes, const std::st
     const int size = int(bytes.size());
     if (!stbi_info_from_memory(bytes.data(), size, &w, &h, &channels))
         return make_error(fmt::format("{}: image '{}' cannot be decoded ({})", subject, name, stbi_failure_reason()));
-    if (w <= 0 || h <= 0 || w > max_texture_size || h > max_texture_size)
+    if (w <= 0 || h <= 0) return make_error(fmt::format("{}: image '{}' cannot be decoded (no pixels)", subject, name));
+    if (w > max_texture_size || h > max_texture_size)
         return make_error(fmt::format("{}: image '{}' is {}x{} (max_texture_size is {} per side)", subject, name, w, h,
                                       max_texture_size));
     unsigned char* pixels = stbi_load_from_memory(bytes.data(), size, &w, &h, &channels, 4);

@@ -71,8 +71,44 @@ private:
 struct ObjDirectives {
     std::vector<std::string> used_materials;
     bool has_mtllib = false;
-    std::string error;  // the first malformed vertex line
+    long long vertices = 0, normals = 0, texcoords = 0;  // seen so far (relative indices count back from here)
+    std::string error;  // the first malformed line
 };
+
+// tinyobjloader converts face indices with atoi (overflow is undefined, 4294967295 becomes -1, a valid
+// relative index): check each one against the counts seen so far.
+void check_face(const std::string& line, std::size_t from, std::size_t line_no, ObjDirectives& d) {
+    std::size_t pos = from;
+    while (d.error.empty()) {
+        pos = line.find_first_not_of(" \t\r", pos);
+        if (pos == std::string::npos) return;
+        const std::size_t end = std::min(line.find_first_of(" \t\r", pos), line.size());
+        std::size_t part_start = pos;
+        for (int part = 0; part < 3 && part_start <= end; ++part) {
+            std::size_t part_end = std::min(line.find('/', part_start), end);
+            if (part_end > part_start) {
+                long long index = 0;
+                const auto [ptr, ec] = std::from_chars(line.data() + part_start, line.data() + part_end, index);
+                const long long count = part == 0 ? d.vertices : part == 1 ? d.texcoords : d.normals;
+                const char* what = part == 0 ? "vertex" : part == 1 ? "texture-coordinate" : "normal";
+                if (ec != std::errc() || ptr != line.data() + part_end) {
+                    d.error = fmt::format("line {}: face {} index '{}' is not an integer", line_no, what,
+                                          line.substr(part_start, std::min<std::size_t>(part_end - part_start, 40)));
+                    return;
+                }
+                if (index == 0 || index > count || index < -count) {
+                    d.error = fmt::format("line {}: face {} index {} out of range ({} defined)", line_no, what, index, count);
+                    return;
+                }
+            } else if (part == 0) {
+                d.error = fmt::format("line {}: face corner without a vertex index", line_no);
+                return;
+            }
+            part_start = part_end + 1;
+        }
+        pos = end;
+    }
+}
 
 bool starts_with_keyword(const std::string& line, std::size_t i, std::string_view keyword) {
     return line.compare(i, keyword.size(), keyword) == 0 && i + keyword.size() < line.size() &&
@@ -97,9 +133,15 @@ ObjDirectives scan_directives(const std::string& text) {
             const std::size_t b = line.find_last_not_of(" \t\r");
             if (a != std::string::npos) d.used_materials.push_back(line.substr(a, b - a + 1));
         }
-        const bool vertex_line = starts_with_keyword(line, i, "v") || starts_with_keyword(line, i, "vn") ||
-                                 starts_with_keyword(line, i, "vt");
-        if (!vertex_line || !d.error.empty()) continue;
+        if (!d.error.empty()) continue;
+        if (starts_with_keyword(line, i, "f")) {
+            check_face(line, i + 1, line_no, d);
+            continue;
+        }
+        const bool v = starts_with_keyword(line, i, "v"), vn = starts_with_keyword(line, i, "vn"),
+                   vt = starts_with_keyword(line, i, "vt");
+        if (!v && !vn && !vt) continue;
+        (v ? d.vertices : vn ? d.normals : d.texcoords) += 1;
         std::size_t pos = line.find_first_of(" \t", i);
         int numbers = 0;
         while (true) {
@@ -123,8 +165,7 @@ ObjDirectives scan_directives(const std::string& text) {
             ++numbers;
             pos = end;
         }
-        if (d.error.empty() && numbers < (line[i + 1] == 't' ? 1 : 3))
-            d.error = fmt::format("line {}: too few coordinates", line_no);
+        if (d.error.empty() && numbers < (vt ? 1 : 3)) d.error = fmt::format("line {}: too few coordinates", line_no);
     }
     return d;
 }

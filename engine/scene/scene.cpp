@@ -45,6 +45,21 @@ std::string lower_extension(const std::filesystem::path& p) {
     return ext;
 }
 
+// Loaders add fallback materials (per file, per JSON mesh) that may end up unused; drop them so material
+// lists show what is drawn.
+void remove_unused_materials(Scene& scene) {
+    std::vector<std::uint32_t> remap(scene.materials.size(), ~0u);
+    for (const Mesh& m : scene.meshes) remap[m.material] = 0;
+    std::vector<Material> kept;
+    for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+        if (remap[i] == ~0u) continue;
+        remap[i] = std::uint32_t(kept.size());
+        kept.push_back(std::move(scene.materials[i]));
+    }
+    scene.materials = std::move(kept);
+    for (Mesh& m : scene.meshes) m.material = remap[m.material];
+}
+
 }  // namespace
 
 Status finalize_scene(Scene& scene, const LoadOptions& options, const std::string& subject) {
@@ -87,6 +102,7 @@ Status finalize_scene(Scene& scene, const LoadOptions& options, const std::strin
             return make_error(fmt::format("{}: more than {} triangles (max_triangles)", subject, options.max_triangles));
     }
     if (total == 0) return make_error(fmt::format("{}: scene has no triangles", subject));
+    remove_unused_materials(scene);
     for (const Light& l : scene.lights) {
         if (l.type == LightType::Area) {
             if (l.mesh >= scene.meshes.size())

@@ -1,0 +1,46 @@
+# Hostile-input corpus (issue 9): every case must be rejected by `skelgi info` with exit code 1 and one
+# error line naming the file, within 2 s and 1 GB. The seeds the cases were made from must load.
+# Regenerate the files with tools/make_corpus.py.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(CORPUS_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/expect_reject.py)
+set(CORPUS_LIMITS)
+if(SKELGI_SANITIZE)
+  # Sanitizers reserve terabytes of address space and run several times slower.
+  set(CORPUS_LIMITS --no-address-limit --time-limit 20)
+endif()
+
+add_test(NAME corpus_seeds_load
+  COMMAND Python3::Interpreter ${CORPUS_RUNNER} $<TARGET_FILE:skelgi> --accept ${CORPUS_LIMITS}
+          ${CMAKE_CURRENT_SOURCE_DIR}/seeds/quad.obj ${CMAKE_CURRENT_SOURCE_DIR}/seeds/quad.gltf
+          ${CMAKE_CURRENT_SOURCE_DIR}/seeds/quad_external.gltf ${CMAKE_CURRENT_SOURCE_DIR}/seeds/quad.glb
+          ${CMAKE_CURRENT_SOURCE_DIR}/seeds/scene.json)
+add_test(NAME corpus_rejected_cleanly
+  COMMAND Python3::Interpreter ${CORPUS_RUNNER} $<TARGET_FILE:skelgi> ${CORPUS_LIMITS}
+          --manifest ${CMAKE_CURRENT_SOURCE_DIR}/manifest.json ${CMAKE_CURRENT_SOURCE_DIR}/cases)
+set_tests_properties(corpus_rejected_cleanly PROPERTIES TIMEOUT 600)
+
+# `skelgi info` on the command line: good scenes print a summary, bad input exits 1 with one line.
+foreach(spec builtin:cornell builtin:two-rooms builtin:two-rooms?door=closed builtin:corridor)
+  string(REGEX REPLACE "[^a-z0-9]+" "_" name "${spec}")
+  add_test(NAME info_${name} COMMAND $<TARGET_FILE:skelgi> info ${spec})
+  set_tests_properties(info_${name} PROPERTIES PASS_REGULAR_EXPRESSION "triangles +[1-9][0-9]*.*lights +1")
+endforeach()
+add_test(NAME info_json COMMAND $<TARGET_FILE:skelgi> info --json builtin:cornell)
+set_tests_properties(info_json PROPERTIES PASS_REGULAR_EXPRESSION "\"triangles\": 96")
+if(EXISTS ${SKELGI_SHARED_SCENES}/corridor/corridor.obj)
+  foreach(scene corridor veach-door)
+    add_test(NAME info_scene_${scene} COMMAND $<TARGET_FILE:skelgi> info ${CMAKE_SOURCE_DIR}/tests/scenes/${scene}.json
+                                             --shared-root ${SKELGI_SHARED_SCENES})
+    set_tests_properties(info_scene_${scene} PROPERTIES PASS_REGULAR_EXPRESSION "area")
+  endforeach()
+else()
+  message(STATUS "shared scenes not found at ${SKELGI_SHARED_SCENES}: the JSON scene info tests are skipped")
+endif()
+add_test(NAME info_bad_input
+  COMMAND Python3::Interpreter ${CORPUS_RUNNER} $<TARGET_FILE:skelgi> ${CORPUS_LIMITS}
+          /nonexistent/scene.gltf builtin:nowhere builtin:two-rooms?door=ajar ${CMAKE_CURRENT_SOURCE_DIR}/manifest.json
+          ${CMAKE_CURRENT_SOURCE_DIR}/cases/gltf_buffer_uri_1.gltf ${CMAKE_CURRENT_SOURCE_DIR}/cases/obj_index_range_2.obj)
+add_test(NAME info_outside_path_needs_flag
+  COMMAND $<TARGET_FILE:skelgi> info --allow-outside-paths ${CMAKE_CURRENT_SOURCE_DIR}/cases/obj_mtllib_escape_0.obj)
+# With the flag the missing ../x.mtl is only a missing MTL (default albedo), so the scene loads.
+set_tests_properties(info_outside_path_needs_flag PROPERTIES PASS_REGULAR_EXPRESSION "triangles +1")
