@@ -11,6 +11,7 @@ PACKAGES=(
   libembree-dev libgtest-dev libgmock-dev nlohmann-json3-dev libcli11-dev libfmt-dev libimgui-dev
   xvfb xauth
   python3 python3-venv
+  clang libclang-rt-14-dev
 )
 
 missing=()
