@@ -1,0 +1,123 @@
+// Skeleton-job benchmark (not a test): full rebuild time, and latency from a light-move request to the
+// snapshot that carries it. Usage and results: docs/skeleton_job.md.
+//   job_bench [--moves N] [--rebuilds N] [--heuristic backward|forward|reflective] SCENE:RES ...
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "engine/job/skeleton_job.h"
+#include "tools/skelgi/scene_lights.h"
+
+namespace {
+
+using namespace skelgi;
+using Clock = std::chrono::steady_clock;
+
+double ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+double quantile(std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+int bench(const std::string& spec, int res, int moves, int rebuilds, Heuristic h) {
+    Result<Scene> scene = load_scene(spec);
+    if (!scene) {
+        std::fprintf(stderr, "%s\n", scene.error().message.c_str());
+        return 1;
+    }
+    const std::vector<LightSource> lights = light_sources(*scene);
+    if (lights.empty()) {
+        std::fprintf(stderr, "%s: no lights\n", spec.c_str());
+        return 1;
+    }
+    JobOptions o;
+    o.res = res;
+    o.heuristic.heuristic = h;
+    SkeletonJob job(o);
+    std::vector<LightId> ids;
+    for (const LightSource& l : lights) ids.push_back(job.add_light(l).id);
+
+    // Full rebuilds: request -> published, and the job's own split of the work.
+    std::vector<double> wall, vox, skel, lit;
+    for (int i = 0; i < rebuilds; ++i) {
+        const auto t0 = Clock::now();
+        const Ticket t = job.set_scene(*scene);
+        if (!job.wait(t, std::chrono::minutes(10))) return 1;
+        const auto t1 = Clock::now();
+        const auto snap = job.latest();
+        if (!snap->error.empty()) {
+            std::fprintf(stderr, "%s\n", snap->error.c_str());
+            return 1;
+        }
+        wall.push_back(ms(t0, t1));
+        vox.push_back(snap->timings.voxelize);
+        skel.push_back(snap->timings.skeleton);
+        lit.push_back(snap->timings.lights);
+    }
+    const auto snap = job.latest();
+
+    // Light moves: the first light on a small circle around where it starts (every move a real move),
+    // each request waited for before the next, as a user dragging a light sees it.
+    const LightSource base = snap->light(ids[0])->source;
+    const double radius = 0.3;
+    std::vector<double> latency, compute;
+    for (int i = 0; i < moves; ++i) {
+        LightSource l = base;
+        const double a = 2.0 * 3.141592653589793 * i / 16.0;
+        l.position += glm::dvec3(radius * std::cos(a), 0.0, radius * std::sin(a));
+        const auto t0 = Clock::now();
+        const Ticket t = job.update_light(ids[0], l);
+        if (!job.wait(t, std::chrono::minutes(1))) return 1;
+        latency.push_back(ms(t0, Clock::now()));
+        compute.push_back(job.latest()->timings.lights);
+    }
+    std::printf(
+        "%-22s res %4d  nodes %6u  lights %zu  %-10s  rebuild %8.1f ms (voxelize %7.1f, skeleton %7.1f, lights %6.2f)  "
+        "move latency p50 %6.3f ms p90 %6.3f ms max %6.3f ms (compute p50 %6.3f ms)\n",
+        spec.c_str(), res, snap->skeleton->graph.node_count(), lights.size(), std::string(heuristic_name(h)).c_str(),
+        quantile(wall, 0.5), quantile(vox, 0.5), quantile(skel, 0.5), quantile(lit, 0.5), quantile(latency, 0.5),
+        quantile(latency, 0.9), quantile(latency, 1.0), quantile(compute, 0.5));
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int moves = 200, rebuilds = 3;
+    Heuristic h = Heuristic::Backward;
+    std::vector<std::string> runs;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--moves" && i + 1 < argc) {
+            moves = std::atoi(argv[++i]);
+        } else if (a == "--rebuilds" && i + 1 < argc) {
+            rebuilds = std::max(1, std::atoi(argv[++i]));
+        } else if (a == "--heuristic" && i + 1 < argc) {
+            auto p = parse_heuristic(argv[++i]);
+            if (!p) {
+                std::fprintf(stderr, "unknown heuristic %s\n", argv[i]);
+                return 1;
+            }
+            h = *p;
+        } else {
+            runs.push_back(a);
+        }
+    }
+    if (runs.empty()) runs = {"builtin:two-rooms:64", "builtin:two-rooms:128", "builtin:corridor:64", "builtin:corridor:128"};
+    for (const std::string& r : runs) {
+        const std::size_t colon = r.rfind(':');
+        const int res = colon == std::string::npos ? 0 : std::atoi(r.c_str() + colon + 1);
+        if (res < 4) {
+            std::fprintf(stderr, "expected SCENE:RES, got %s\n", r.c_str());
+            return 1;
+        }
+        if (bench(r.substr(0, colon), res, moves, rebuilds, h) != 0) return 1;
+    }
+    return 0;
+}
