@@ -46,18 +46,25 @@ struct Candidate {
     glm::ivec3 lo, hi;
 };
 
-// The contract's first steps, as skeleton/voxelize_cpu.cpp does them: grid units, the skip rule, the box.
-// Returns false for a triangle that is skipped (counted) or misses the grid (not counted).
-bool prepare_triangle(const VoxelGrid& grid, const glm::vec3 v[3], Candidate& out, bool& skipped) {
+// A vertex in grid units, exactly as skeleton/voxelize_cpu.cpp computes it (per vertex here, per corner
+// there: the same operations on the same numbers, so the same doubles, with far fewer divisions).
+glm::dvec3 grid_units(const VoxelGrid& grid, glm::vec3 v) {
+    glm::dvec3 p;
+    for (int a = 0; a < 3; ++a) p[a] = (double(v[a]) - grid.origin[a]) / grid.voxel_size;
+    return p;
+}
+
+// The contract's skip rule and candidate box. Returns false for a triangle that is skipped (counted) or
+// misses the grid (not counted).
+bool prepare_triangle(const VoxelGrid& grid, const glm::dvec3 p[3], Candidate& out, bool& skipped) {
     skipped = false;
     for (int k = 0; k < 3; ++k)
         for (int a = 0; a < 3; ++a) {
-            const double p = (double(v[k][a]) - grid.origin[a]) / grid.voxel_size;
-            if (!std::isfinite(p)) {
+            if (!std::isfinite(p[k][a])) {
                 skipped = true;
                 return false;
             }
-            out.p[3 * k + a] = p;
+            out.p[3 * k + a] = p[k][a];
         }
     for (int a = 0; a < 3; ++a) {
         const double mn = std::min(out.p[a], std::min(out.p[3 + a], out.p[6 + a]));
@@ -250,19 +257,21 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
     std::size_t input_triangles = 0;
     for (const TriangleSoup& s : soups) input_triangles += s.indices.size() / 3;
     candidates.reserve(input_triangles);
+    std::vector<glm::dvec3> units;
     for (const TriangleSoup& s : soups) {
         stats.triangles += s.indices.size() / 3;
+        units.resize(s.positions.size());
+        for (std::size_t i = 0; i < s.positions.size(); ++i) units[i] = grid_units(grid, s.positions[i]);
         for (std::size_t t = 0; t + 2 < s.indices.size(); t += 3) {
             if (s.indices[t] >= s.positions.size() || s.indices[t + 1] >= s.positions.size() ||
                 s.indices[t + 2] >= s.positions.size()) {
                 ++stats.skipped;
                 continue;
             }
-            const glm::vec3 v[3] = {s.positions[s.indices[t]], s.positions[s.indices[t + 1]],
-                                    s.positions[s.indices[t + 2]]};
+            const glm::dvec3 p[3] = {units[s.indices[t]], units[s.indices[t + 1]], units[s.indices[t + 2]]};
             Candidate c;
             bool skipped = false;
-            if (prepare_triangle(grid, v, c, skipped)) candidates.push_back(c);
+            if (prepare_triangle(grid, p, c, skipped)) candidates.push_back(c);
             if (skipped) ++stats.skipped;
         }
     }
