@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "scene/scene.h"
+#include "skeleton/voxelize_cpu.h"
 #include "vk/check.h"
 #include "vk/resources.h"
 
@@ -570,6 +571,19 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
     stats.total_ms = ms_since(t_start);
     if (stats_out) *stats_out = stats;
     return out;
+}
+
+Result<VoxelGrid> voxelize_scene_gpu(const GpuVoxelizer& gpu, const Scene& scene, int res, std::size_t memory_budget,
+                                     VoxelizeGpuStats* stats) {
+    if (scene.triangle_count() == 0) return make_error(scene.source + ": the scene has no triangles to voxelize");
+    Result<VoxelGrid> grid = make_grid(scene.bounds(), res, memory_budget);
+    if (!grid) return make_error(scene.source + ": " + grid.error().message);
+    std::vector<TriangleSoup> soups;
+    soups.reserve(scene.meshes.size());
+    for (const Mesh& m : scene.meshes) soups.push_back({m.positions, m.indices});
+    Result<VoxelGrid> g = gpu.voxelize(*grid, soups, stats);
+    if (!g) return make_error(scene.source + ": " + g.error().message);
+    return g;
 }
 
 Result<VoxelGrid> voxelize_gpu(const Context& ctx, const VoxelGrid& grid, std::span<const glm::vec3> positions,

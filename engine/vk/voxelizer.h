@@ -25,6 +25,7 @@
 
 namespace skelgi {
 struct Mesh;
+struct Scene;
 }
 
 namespace skelgi::vk {
@@ -83,6 +84,14 @@ private:
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkPipeline pipeline_ = VK_NULL_HANDLE;
 };
+
+// make_grid around the scene's bounds (geometry and lights), then every mesh voxelized on the GPU: the grid
+// voxelize_scene (tools/skelgi/scene_grid.h) makes on the CPU, with the same errors. Fits the skeleton job's
+// VoxelizeFn. Thread safety: it records and submits through ctx.submit_and_wait (the context's one-time
+// command pool and its queue), which have no lock; a caller on another thread (the job's worker) must keep
+// every other user of that pool and queue out while it runs.
+Result<VoxelGrid> voxelize_scene_gpu(const GpuVoxelizer& gpu, const Scene& scene, int res, std::size_t memory_budget,
+                                     VoxelizeGpuStats* stats = nullptr);
 
 // One-shot forms (they build the pipeline for the call).
 Result<VoxelGrid> voxelize_gpu(const Context& ctx, const VoxelGrid& grid, std::span<const glm::vec3> positions,

@@ -278,6 +278,30 @@ TEST_F(VoxelizerTest, NoTrianglesGivesTheGridBack) {
     EXPECT_EQ(stats.dispatches, 0u);
 }
 
+TEST_F(VoxelizerTest, SceneGridMatchesTheCpuSceneGrid) {
+    Result<Scene> scene = load_scene("builtin:corridor");
+    ASSERT_TRUE(scene) << scene.error().message;
+    Result<VoxelGrid> cpu = make_grid(scene->bounds(), 96, kBudget);
+    ASSERT_TRUE(cpu);
+    for (const Mesh& m : scene->meshes) voxelize_triangles(*cpu, m.positions, m.indices);
+    VoxelizeGpuStats stats;
+    Result<VoxelGrid> g = voxelize_scene_gpu(*gpu, *scene, 96, kBudget, &stats);
+    ASSERT_TRUE(g) << g.error().message;
+    EXPECT_EQ(g->origin, cpu->origin);
+    EXPECT_EQ(g->voxel_size, cpu->voxel_size);
+    EXPECT_EQ(grid_difference(*g, *cpu), "");
+    EXPECT_EQ(stats.triangles, scene->triangle_count());
+
+    Scene none;
+    none.source = "test:empty";
+    g = voxelize_scene_gpu(*gpu, none, 96, kBudget);
+    ASSERT_FALSE(g);
+    EXPECT_NE(g.error().message.find("test:empty: the scene has no triangles"), std::string::npos) << g.error().message;
+    g = voxelize_scene_gpu(*gpu, *scene, 3, kBudget);
+    ASSERT_FALSE(g);
+    EXPECT_NE(g.error().message.find("too small"), std::string::npos) << g.error().message;
+}
+
 TEST_F(VoxelizerTest, RejectsBadInput) {
     VoxelGrid broken = unit_grid();
     broken.solid_bits.pop_back();
