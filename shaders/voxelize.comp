@@ -40,12 +40,17 @@ bool separated(double a, double b, double c, double r) {
     return lo > r || hi < -r;
 }
 
-// The 3 axes e x u_x, e x u_y, e x u_z of one edge e; r holds their radii.
-bool edge_separates(dvec3 e, dvec3 r, dvec3 q0, dvec3 q1, dvec3 q2) {
-    precise double x0 = e.z * q0.y - e.y * q0.z;
-    precise double x1 = e.z * q1.y - e.y * q1.z;
-    precise double x2 = e.z * q2.y - e.y * q2.z;
-    if (separated(x0, x1, x2, r.x)) return true;
+// The axis e x u_x of one edge e: the vertices' projections use only q.y and q.z, so along a row of voxels
+// (fixed y, z) it is the same test for every x, done once per row.
+bool edge_separates_x(dvec3 e, double r, dvec2 q0, dvec2 q1, dvec2 q2) {  // q = (q.y, q.z)
+    precise double x0 = e.z * q0.x - e.y * q0.y;
+    precise double x1 = e.z * q1.x - e.y * q1.y;
+    precise double x2 = e.z * q2.x - e.y * q2.y;
+    return separated(x0, x1, x2, r);
+}
+
+// The axes e x u_y and e x u_z of one edge e; r holds their radii (r.y, r.z used).
+bool edge_separates_yz(dvec3 e, dvec3 r, dvec3 q0, dvec3 q1, dvec3 q2) {
     precise double y0 = e.x * q0.z - e.z * q0.x;
     precise double y1 = e.x * q1.z - e.z * q1.x;
     precise double y2 = e.x * q2.z - e.z * q2.x;
@@ -92,22 +97,31 @@ void main() {
         for (uint y = y0; y <= y1; ++y) {
             const uint row = pc.dims_x * (y + pc.dims_y * z);
             // The hits of one row go to at most two words: gather them, one atomic per word.
+            // Everything that does not depend on x, once per row: the same operations on the same
+            // operands as per voxel, so the same doubles. The tests only combine into "no axis
+            // separates", so their order is free.
+            precise double cy = double(y) + 0.5;
+            precise double cz = double(z) + 0.5;
+            precise dvec2 q0yz = dvec2(p0.y - cy, p0.z - cz);
+            precise dvec2 q1yz = dvec2(p1.y - cy, p1.z - cz);
+            precise dvec2 q2yz = dvec2(p2.y - cy, p2.z - cz);
+            if (separated(q0yz.x, q1yz.x, q2yz.x, h) || separated(q0yz.y, q1yz.y, q2yz.y, h)) continue;
+            if (edge_separates_x(e0, r0.x, q0yz, q1yz, q2yz) || edge_separates_x(e1, r1.x, q0yz, q1yz, q2yz) ||
+                edge_separates_x(e2, r2.x, q0yz, q1yz, q2yz))
+                continue;
             uint word = 0xffffffffu;
             uint mask = 0u;
             for (uint x = x0; x <= x1; ++x) {
-                precise dvec3 c = dvec3(double(x) + 0.5, double(y) + 0.5, double(z) + 0.5);
-                precise dvec3 q0 = p0 - c;
-                precise dvec3 q1 = p1 - c;
-                precise dvec3 q2 = p2 - c;
-                // The tests only combine into "no axis separates", so their order is free: the plane
-                // first, as it rejects most of a tile's voxels.
+                precise double cx = double(x) + 0.5;
+                precise dvec3 q0 = dvec3(p0.x - cx, q0yz);
+                precise dvec3 q1 = dvec3(p1.x - cx, q1yz);
+                precise dvec3 q2 = dvec3(p2.x - cx, q2yz);
+                // The plane first: it rejects most of a row's voxels.
                 precise double d = (nx * q0.x + ny * q0.y) + nz * q0.z;
                 if (abs(d) > plane_r) continue;
-                if (separated(q0.x, q1.x, q2.x, h) || separated(q0.y, q1.y, q2.y, h) ||
-                    separated(q0.z, q1.z, q2.z, h))
-                    continue;
-                if (edge_separates(e0, r0, q0, q1, q2) || edge_separates(e1, r1, q0, q1, q2) ||
-                    edge_separates(e2, r2, q0, q1, q2))
+                if (separated(q0.x, q1.x, q2.x, h)) continue;
+                if (edge_separates_yz(e0, r0, q0, q1, q2) || edge_separates_yz(e1, r1, q0, q1, q2) ||
+                    edge_separates_yz(e2, r2, q0, q1, q2))
                     continue;
                 const uint i = row + x;
                 if ((i >> 5) != word) {

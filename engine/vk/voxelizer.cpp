@@ -306,6 +306,8 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
     const std::size_t max_tiles = std::size_t((window_limit - align) / kTileBytes);
     std::vector<double> records;
     std::vector<std::uint32_t> tiles;
+    records.reserve(candidates.size() * 9);  // at least one record and one tile per candidate
+    tiles.reserve(candidates.size() * kTileWords);
     std::vector<Batch> batches;
     std::vector<std::pair<glm::ivec3, glm::ivec3>> block_stack;
     for (std::size_t si = 0; si < slabs.size(); ++si) {
