@@ -1,0 +1,138 @@
+#include "bench_lights.h"
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "scene_lights.h"
+#include "skeleton/heuristics.h"
+#include "skeleton/light_table.h"
+
+namespace skelgi {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+double median(std::vector<double> v) {
+    if (v.empty()) return -1.0;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct StepTimes {
+    double table = 0, backward = 0, forward = 0, reflective = 0;
+    std::uint64_t visibility_tests = 0;
+    std::size_t reachable = 0;
+};
+
+// One light through every step, each timed on its own (the reflective step recomputes its chain, as a
+// renderer running only that heuristic would).
+StepTimes time_light(const Skeleton& sk, const VoxelGrid& grid, const LightSource& light, const NodeReflectivity& refl,
+                     bool& ok) {
+    StepTimes t;
+    auto t0 = Clock::now();
+    auto table = build_light_table(sk.graph, grid, sk.map, light);
+    t.table = ms_since(t0);
+    ok = bool(table);
+    if (!ok) return t;
+    t.reachable = table->order.size();
+    t0 = Clock::now();
+    const BackwardChain chain = backward_chain(sk.graph, grid, *table);
+    const NodeIrradiance b = backward_irradiance(sk.graph, *table, light, chain);
+    t.backward = ms_since(t0);
+    t.visibility_tests = chain.visibility_tests;
+    t0 = Clock::now();
+    const NodeIrradiance f = forward_irradiance(sk.graph, grid, *table, light);
+    t.forward = ms_since(t0);
+    t0 = Clock::now();
+    const NodeIrradiance r = reflective_irradiance(sk.graph, *table, light, backward_chain(sk.graph, grid, *table), refl);
+    t.reflective = ms_since(t0);
+    // Keep the optimiser from dropping the work it times.
+    ok = !b.irradiance.empty() && !f.irradiance.empty() && !r.irradiance.empty();
+    return t;
+}
+
+nlohmann::json times_json(double table, double backward, double forward, double reflective) {
+    return {{"table", table}, {"backward", backward}, {"forward", forward}, {"reflective", reflective}};
+}
+
+}  // namespace
+
+nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton, int runs,
+                                 std::span<const int> light_counts) {
+    nlohmann::json j;
+    const std::vector<LightSource> sources = light_sources(scene);
+    j["graph_nodes"] = skeleton.graph.node_count();
+    if (sources.empty()) {
+        j["error"] = "the scene has no lights";
+        return j;
+    }
+    auto t0 = Clock::now();
+    const NodeReflectivity refl = scene_reflectivity(scene, grid, skeleton.map, skeleton.graph.node_count());
+    j["reflectivity_ms"] = ms_since(t0);
+
+    std::vector<double> table, backward, forward, reflective;
+    StepTimes last;
+    for (int i = 0; i < std::max(1, runs); ++i) {
+        bool ok = false;
+        last = time_light(skeleton, grid, sources.front(), refl, ok);
+        if (!ok) {
+            auto err = build_light_table(skeleton.graph, grid, skeleton.map, sources.front());
+            j["error"] = err ? std::string("heuristic produced no output") : err.error().message;
+            return j;
+        }
+        table.push_back(last.table);
+        backward.push_back(last.backward);
+        forward.push_back(last.forward);
+        reflective.push_back(last.reflective);
+    }
+    j["reachable_nodes"] = last.reachable;
+    j["visibility_tests_per_node"] = last.reachable ? double(last.visibility_tests) / double(last.reachable) : 0.0;
+    j["per_light_ms"] = times_json(median(table), median(backward), median(forward), median(reflective));
+    j["runs"] = std::max(1, runs);
+
+    // More lights: copies of the first one moved onto reachable nodes spread along its table, so every
+    // light has a real table to build. Each count is timed `runs` times; medians of the totals.
+    auto base = build_light_table(skeleton.graph, grid, skeleton.map, sources.front());
+    nlohmann::json counts = nlohmann::json::array();
+    for (int count : light_counts) {
+        if (count < 1 || !base) continue;
+        std::vector<LightSource> lights;
+        for (int k = 0; k < count; ++k) {
+            LightSource l = sources.front();
+            if (l.kind == LightKind::Area) {  // extra lights as points of the same flux: no emitter to sit on
+                l.kind = LightKind::Point;
+                l.intensity = emitted_flux(l) / (4.0 * 3.14159265358979323846);
+            }
+            const std::size_t at = base->order.size() * std::size_t(k) / std::size_t(count);
+            if (k > 0) l.position = skeleton.graph.position[base->order[at]];
+            lights.push_back(l);
+        }
+        std::vector<double> tt, tb, tf, tr;
+        for (int i = 0; i < std::max(1, runs); ++i) {
+            StepTimes sum;
+            for (const LightSource& l : lights) {
+                bool ok = false;
+                const StepTimes s = time_light(skeleton, grid, l, refl, ok);
+                sum.table += s.table;
+                sum.backward += s.backward;
+                sum.forward += s.forward;
+                sum.reflective += s.reflective;
+            }
+            tt.push_back(sum.table);
+            tb.push_back(sum.backward);
+            tf.push_back(sum.forward);
+            tr.push_back(sum.reflective);
+        }
+        const double n = double(count);
+        counts.push_back({{"count", count},
+                          {"total_ms", times_json(median(tt), median(tb), median(tf), median(tr))},
+                          {"per_light_ms", times_json(median(tt) / n, median(tb) / n, median(tf) / n, median(tr) / n)}});
+    }
+    j["lights"] = counts;
+    return j;
+}
+
+}  // namespace skelgi

@@ -1,0 +1,22 @@
+// `skelgi bench`, light section: per-light cost of the light table and of each heuristic on a built
+// skeleton, and how it grows with the number of lights. Medians of repeated runs, one core.
+#pragma once
+#include <span>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/scene/scene.h"
+#include "skeleton/grid.h"
+#include "skeleton/skeleton.h"
+
+namespace skelgi {
+
+// Keys: graph_nodes, reachable_nodes, per_light_ms {table, backward, forward, reflective} (medians over
+// `runs`, the scene's first light), visibility_tests_per_node, reflectivity_ms (the per-scene surface
+// sampling the reflective heuristic needs, once), and lights: [{count, total_ms {table, backward, forward,
+// reflective}, per_light_ms {...}}] for each count in `light_counts`, the extra lights placed on reachable
+// skeleton nodes spread along the first light's table. {"error": ...} when the scene has no usable light.
+nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton, int runs,
+                                 std::span<const int> light_counts);
+
+}  // namespace skelgi
