@@ -5,7 +5,7 @@ if(NOT TARGET skelgi_engine)
 endif()
 # Vulkan tools want a private runtime folder.
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/xdg-runtime)
-add_executable(voxelizer_tests voxelizer_test.cpp watertight_test.cpp)
+add_executable(voxelizer_tests voxelizer_test.cpp watertight_test.cpp spirv_test.cpp)
 target_link_libraries(voxelizer_tests PRIVATE skelgi_engine skelgi_skeleton GTest::gtest GTest::gtest_main skelgi_warnings)
 target_compile_definitions(voxelizer_tests PRIVATE
   SKELGI_SHARED_SCENES="${SKELGI_SHARED_SCENES}"
