@@ -1,5 +1,5 @@
-// skelgi bench, section "voxelize": the GPU voxelizer against the CPU reference in the same run, on the
-// same scene and grid, with the GPU grid checked bit for bit against the CPU one.
+#include "bench_voxelize.h"
+
 #include <algorithm>
 #include <chrono>
 #include <string>
@@ -7,10 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scene/scene.h"
 #include "skeleton/voxelize_cpu.h"
-#include "vk/context.h"
-#include "vk/voxelizer.h"
 
 namespace skelgi::cli {
 
@@ -25,8 +22,6 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-// One scene at one resolution: `runs` CPU and GPU voxelizations, interleaved so both see the same machine
-// load (the CPU reference and lavapipe share the same cores), after one GPU warm-up run. Times are medians.
 nlohmann::json bench_voxelize_case(const vk::Context& ctx, const vk::GpuVoxelizer& gpu, const Scene& scene,
                                    const std::string& name, int res, int runs) {
     using Clock = std::chrono::steady_clock;
@@ -46,6 +41,7 @@ nlohmann::json bench_voxelize_case(const vk::Context& ctx, const vk::GpuVoxelize
     std::vector<double> cpu_ms, gpu_ts, gpu_run, gpu_total, gpu_prepare, gpu_upload;
     bool identical = true;
     std::size_t tiles = 0;
+    bool direct = false;
     Result<VoxelGrid> warm = gpu.voxelize(*empty, soups);  // pipeline compile and first-touch costs
     if (!warm) {
         j["error"] = warm.error().message;
@@ -69,6 +65,7 @@ nlohmann::json bench_voxelize_case(const vk::Context& ctx, const vk::GpuVoxelize
         gpu_prepare.push_back(st.prepare_ms);
         gpu_upload.push_back(st.upload_ms);
         tiles = st.tiles;
+        direct = st.direct;
     }
     const double cpu = median(cpu_ms), total = median(gpu_total);
     j["runs"] = runs;
@@ -81,34 +78,11 @@ nlohmann::json bench_voxelize_case(const vk::Context& ctx, const vk::GpuVoxelize
         {"upload", median(gpu_upload)},
     };
     j["gpu_tiles"] = tiles;
+    j["gpu_memory_path"] = direct ? "unified" : "staging";
+    j["device"] = ctx.properties.deviceName;
     j["cpu_over_gpu_wall"] = total > 0.0 ? cpu / total : 0.0;  // > 1: the GPU path is faster, upload included
     j["identical"] = identical;
     return j;
-}
-
-// The cases of the section: the three built-ins and, when the shared scenes are there, the corridor and the
-// Veach door, at the resolutions the skeleton uses.
-nlohmann::json bench_voxelize_cases(const vk::Context& ctx, const std::vector<std::string>& specs,
-                                    const std::vector<int>& resolutions, int runs, const LoadOptions& load) {
-    nlohmann::json out;
-    out["device"] = ctx.properties.deviceName;
-    out["driver"] = ctx.driver_name;
-    Result<vk::GpuVoxelizer> gpu = vk::GpuVoxelizer::create(ctx);
-    if (!gpu) {
-        out["error"] = gpu.error().message;
-        return out;
-    }
-    nlohmann::json cases = nlohmann::json::array();
-    for (const std::string& spec : specs) {
-        Result<Scene> scene = load_scene(spec, load);
-        if (!scene) {
-            cases.push_back({{"scene", spec}, {"skipped", scene.error().message}});
-            continue;
-        }
-        for (int res : resolutions) cases.push_back(bench_voxelize_case(ctx, *gpu, *scene, spec, res, runs));
-    }
-    out["cases"] = cases;
-    return out;
 }
 
 }  // namespace skelgi::cli
