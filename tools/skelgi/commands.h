@@ -21,7 +21,6 @@ struct Command {
 int fail(const Error& error);
 int fail(const std::string& message);
 
-Command add_info_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 Command add_view_command(CLI::App& app);
 Command add_skeleton_command(CLI::App& app);
@@ -30,5 +29,6 @@ Command add_reference_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
 Command add_sweep_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
+Command add_icache_command(CLI::App& app);
 
 }  // namespace skelgi::cli
