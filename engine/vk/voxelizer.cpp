@@ -347,8 +347,13 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
             // side in tiles until one tile is left, dropping every block that clearly misses: the work
             // follows the triangle's surface, not its bounding box. The candidate box itself is not
             // tested (the box rule chose it).
+            const glm::ivec3 box_lo(c.lo.x, c.lo.y, z_lo), box_hi(c.hi.x, c.hi.y, z_hi);
+            if (box_hi.x - box_lo.x < kTile[0] && box_hi.y - box_lo.y < kTile[1] && box_hi.z - box_lo.z < kTile[2]) {
+                emit(box_lo, box_hi);  // one tile, most triangles of a detailed mesh
+                continue;
+            }
             std::vector<std::pair<glm::ivec3, glm::ivec3>>& stack = block_stack;
-            stack.assign(1, {glm::ivec3(c.lo.x, c.lo.y, z_lo), glm::ivec3(c.hi.x, c.hi.y, z_hi)});
+            stack.assign(1, {box_lo, box_hi});
             bool whole = true;
             while (!stack.empty()) {
                 const auto [lo, hi] = stack.back();
