@@ -182,6 +182,7 @@ int run_compare(const CompareArgs& a) {
                                 {"reference", {{"E", vec_json(ref.values[i].E)},
                                                {"stderr", vec_json(ref.values[i].stderr_E)},
                                                {"E_direct", vec_json(ref.values[i].E_direct)},
+                                               {"stderr_luminance", ref.values[i].stderr_luminance},
                                                {"samples", ref.values[i].samples}}}};
             const double r = reference::luminance(ref.values[i].E);
             for (const MethodResult& m : methods)

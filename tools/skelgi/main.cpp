@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
     commands.push_back(add_render_command(app));
     commands.push_back(add_view_command(app));
     commands.push_back(add_reference_command(app));
+    commands.push_back(add_compare_command(app));
+    commands.push_back(add_sweep_command(app));
     commands.push_back(add_icache_command(app));
     try {
         app.parse(argc, argv);

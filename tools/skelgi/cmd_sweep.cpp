@@ -1,0 +1,237 @@
+// `skelgi sweep`: the speed-versus-accuracy trade as a picture. Heuristics over voxel resolutions, the
+// probe grid at equal time, and the path tracer over sample counts, all judged against one reference at
+// the same points; a CSV, an SVG plot (median factor error versus time, log axes) and the headline: how
+// much longer the path tracer needs to reach each heuristic's median error.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "compare_run.h"
+#include "output.h"
+#include "tools/reference/svg_plot.h"
+
+namespace skelgi::cli {
+
+namespace {
+
+struct SweepArgs {
+    std::string scene;
+    std::string out = "skelgi-out/sweep";
+    std::string reference;  // a `compare --json` output to reuse instead of tracing a new reference
+    std::size_t sample = 200;
+    std::vector<int> res = {32, 64, 128, 256};
+    std::vector<std::uint64_t> spp_list = {1, 4, 16, 64, 256, 1024, 4096};
+    std::uint64_t spp = std::uint64_t(1) << 20;
+    double rel_error = 0.02;
+    std::uint64_t seed = 1;
+    int threads = 0;
+};
+
+struct Row {
+    std::string method;
+    std::string param;
+    double ms = 0.0;
+    reference::FactorSummary s;
+};
+
+glm::dvec3 vec_from_json(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+
+Result<ReferenceSet> load_reference_json(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) return make_error(path + ": cannot open");
+    nlohmann::json doc;
+    try {
+        in >> doc;
+        ReferenceSet r;
+        for (const auto& p : doc.at("points")) {
+            r.points.push_back({p.at("name").get<std::string>(), vec_from_json(p.at("p")), vec_from_json(p.at("n"))});
+            reference::PointIrradiance v;
+            const auto& ref = p.at("reference");
+            v.E = vec_from_json(ref.at("E"));
+            v.stderr_E = vec_from_json(ref.at("stderr"));
+            v.E_direct = vec_from_json(ref.at("E_direct"));
+            v.samples = ref.at("samples").get<std::uint64_t>();
+            v.stderr_luminance = ref.value("stderr_luminance", reference::luminance(v.stderr_E));
+            r.values.push_back(v);
+        }
+        r.stats.seconds = doc.at("reference").at("seconds").get<double>();
+        r.stats.samples = doc.at("reference").at("samples").get<std::uint64_t>();
+        std::vector<double> lum;
+        for (const auto& v : r.values) lum.push_back(reference::luminance(v.E));
+        const double bright = reference::quantile(lum, 0.9);
+        for (const auto& v : r.values) {
+            r.classes.push_back(reference::classify(v, bright));
+            r.usable.push_back(reference::luminance(v.E) > 0.0);
+        }
+        if (r.points.empty()) return make_error(path + ": no points");
+        return r;
+    } catch (const std::exception& e) {
+        return make_error(path + ": not a `skelgi compare --json` output (" + std::string(e.what()) + ")");
+    }
+}
+
+// Time the path tracer's curve needs to reach `target` median factor, by log-log interpolation along it;
+// negative when it never does; 0 when even its first point is already better.
+double tracer_time_to_reach(const std::vector<Row>& pt, double target) {
+    for (std::size_t i = 0; i < pt.size(); ++i) {
+        if (!(pt[i].s.median <= target)) continue;
+        if (i == 0) return 0.0;
+        const Row& a = pt[i - 1];
+        const Row& b = pt[i];
+        if (!std::isfinite(a.s.median)) return b.ms;
+        const double t = (std::log(a.s.median) - std::log(target)) / (std::log(a.s.median) - std::log(b.s.median));
+        return std::exp(std::log(a.ms) + t * (std::log(b.ms) - std::log(a.ms)));
+    }
+    return -1.0;
+}
+
+std::string num(double v) {
+    if (std::isnan(v)) return "";
+    if (std::isinf(v)) return "inf";
+    return fmt::format("{:.6g}", v);
+}
+
+int run_sweep(const SweepArgs& a) {
+    auto scene = load_scene(a.scene);
+    if (!scene) return fail(scene.error());
+    if (scene->lights.empty()) return fail(scene->source + ": the scene has no lights");
+    auto tracer = reference::Tracer::create(*scene);
+    if (!tracer) return fail(tracer.error());
+
+    ReferenceSet ref;
+    if (!a.reference.empty()) {
+        auto loaded = load_reference_json(a.reference);
+        if (!loaded) return fail(loaded.error());
+        ref = std::move(*loaded);
+    } else {
+        auto points = reference::sample_surface_points(*scene, *tracer, a.sample, a.seed);
+        if (points.empty()) return fail(scene->source + ": no surfaces to sample points on");
+        reference::PointOptions ro;
+        ro.spp = a.spp;
+        ro.rel_error = a.rel_error;
+        ro.trace.seed = a.seed;
+        ro.trace.threads = a.threads;
+        ref = compute_reference(*tracer, std::move(points), ro);
+    }
+    fmt::print(stderr, "sweep: reference at {} points ({:.1f} s)\n", ref.points.size(), ref.stats.seconds);
+
+    std::vector<Row> rows;
+    std::map<std::string, std::vector<Row>> by_method;
+    auto add = [&](const MethodResult& m, std::string param, double ms) {
+        Row r{m.name, std::move(param), ms, summarize_method(m, ref).all};
+        by_method[m.name].push_back(r);
+        rows.push_back(std::move(r));
+    };
+    for (int res : a.res) {
+        SkeletonSetup setup;
+        auto methods = run_heuristics(*scene, res, ref.points, &setup);
+        if (!methods) return fail(methods.error());
+        double budget = 0.0;
+        for (const MethodResult& m : *methods) {
+            add(m, fmt::format("res {}", res), m.ms + m.shared_ms);
+            budget = std::max(budget, m.ms + m.shared_ms);
+        }
+        for (const MethodResult& m : run_probes(*tracer, *scene, ref.points, setup.nodes, 0, budget, a.seed + 11))
+            add(m, fmt::format("{} probes", setup.nodes), m.ms);
+        fmt::print(stderr, "sweep: res {} done ({} nodes, skeleton {:.0f} ms)\n", res, setup.nodes,
+                   setup.voxelize_ms + setup.skeleton_ms);
+    }
+    for (std::uint64_t spp : a.spp_list) {
+        reference::PointOptions o;
+        o.spp = spp;
+        o.trace.seed = a.seed + 1000 + spp;  // independent of the reference's samples
+        o.trace.threads = a.threads;
+        o.trace.progress = false;
+        reference::TraceStats st;
+        MethodResult m;
+        m.name = "path tracer";
+        for (const auto& v : tracer->irradiance(ref.points, o, &st)) m.E.push_back(v.E);
+        add(m, fmt::format("{} spp", spp), st.seconds * 1e3);
+    }
+
+    std::string csv = "method,param,ms,median_factor,p90_factor,within_2x,upper_bound,points\n";
+    for (const Row& r : rows)
+        csv += fmt::format("{},{},{},{},{},{},{},{}\n", r.method, r.param, num(r.ms), num(r.s.median), num(r.s.p90),
+                           num(r.s.within_2x), num(r.s.upper_bound), r.s.points);
+
+    std::vector<reference::PlotSeries> series;
+    for (const auto& [name, list] : by_method) {
+        reference::PlotSeries s;
+        s.name = name;
+        for (const Row& r : list) {
+            s.x.push_back(r.ms);
+            s.y.push_back(r.s.median);
+            s.labels.push_back(r.param);
+        }
+        series.push_back(std::move(s));
+    }
+    const std::string svg = reference::log_log_svg(
+        {fmt::format("{}: median factor error vs time ({} points)", scene->source, ref.points.size()),
+         "time for all points (ms, log)", "median factor error max(E/R, R/E) (log)", 900, 560},
+        series);
+
+    const std::vector<Row>& pt = by_method["path tracer"];
+    std::string headline = fmt::format(
+        "| method | setting | median factor | time (ms) | path tracer time to match (ms) | ratio |\n|---|---|---|---|---|---|\n");
+    for (const Row& r : rows) {
+        if (r.method == "path tracer") continue;
+        const double t = tracer_time_to_reach(pt, r.s.median);
+        std::string match, ratio;
+        if (t < 0) {
+            match = fmt::format("> {:.0f}", pt.empty() ? 0.0 : pt.back().ms);
+            ratio = pt.empty() ? "-" : fmt::format("> {:.3g}", pt.back().ms / r.ms);
+        } else if (t == 0.0) {
+            match = fmt::format("< {:.3g}", pt.front().ms);
+            ratio = fmt::format("< {:.3g}", pt.front().ms / r.ms);
+        } else {
+            match = fmt::format("{:.3g}", t);
+            ratio = fmt::format("{:.3g}", t / r.ms);
+        }
+        headline += fmt::format("| {} | {} | {} | {:.1f} | {} | {} |\n", r.method, r.param, num(r.s.median), r.ms, match, ratio);
+    }
+
+    namespace fs = std::filesystem;
+    const fs::path dir(a.out);
+    for (const auto& [file, text] : {std::pair<std::string, const std::string*>{"sweep.csv", &csv},
+                                     {"sweep.svg", &svg},
+                                     {"headline.md", &headline}})
+        if (auto ok = write_file_atomic(dir / file, *text); !ok) return fail(ok.error());
+    fmt::print("{}", headline);
+    fmt::print("wrote {}/sweep.csv, sweep.svg, headline.md\n", a.out);
+    return 0;
+}
+
+}  // namespace
+
+Command add_sweep_command(CLI::App& app) {
+    auto args = std::make_shared<SweepArgs>();
+    CLI::App* sub = app.add_subcommand("sweep", "Error versus time: heuristics over resolutions, path tracer over samples");
+    sub->add_option("scene", args->scene, "builtin:<name> or a scene file")->required();
+    sub->add_option("--out", args->out, "output folder (sweep.csv, sweep.svg, headline.md)")->capture_default_str();
+    sub->add_option("--reference", args->reference, "reuse the points and reference of a `skelgi compare --json` output");
+    sub->add_option("--sample", args->sample, "points sampled over the surfaces")
+        ->check(CLI::Range(std::size_t(1), std::size_t(1000000)))
+        ->capture_default_str();
+    sub->add_option("--res", args->res, "voxel resolutions")->delimiter(',')->check(CLI::Range(8, 1024))->capture_default_str();
+    sub->add_option("--spp-list", args->spp_list, "path-tracer samples per point")
+        ->delimiter(',')
+        ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 30))
+        ->capture_default_str();
+    sub->add_option("--spp", args->spp, "reference sample cap per point")->check(CLI::Range(std::uint64_t(16), std::uint64_t(1) << 40));
+    sub->add_option("--rel-error", args->rel_error, "reference target relative error")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+    sub->add_option("--seed", args->seed, "random seed")->capture_default_str();
+    sub->add_option("--threads", args->threads, "path-tracer threads (default: all cores)")->check(CLI::Range(0, 1024));
+    return {sub, [args] { return run_sweep(*args); }};
+}
+
+}  // namespace skelgi::cli
