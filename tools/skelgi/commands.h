@@ -21,6 +21,7 @@ struct Command {
 int fail(const Error& error);
 int fail(const std::string& message);
 
+Command add_info_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 Command add_view_command(CLI::App& app);
 Command add_skeleton_command(CLI::App& app);
