@@ -19,3 +19,26 @@ file(CHMOD ${SKELGI_TEST_XDG} DIRECTORY_PERMISSIONS OWNER_READ OWNER_WRITE OWNER
 gtest_discover_tests(skelgi_engine_tests
   PROPERTIES ENVIRONMENT "XDG_RUNTIME_DIR=${SKELGI_TEST_XDG}" TIMEOUT 300
   DISCOVERY_TIMEOUT 60)
+
+# The render and view commands end to end: outputs appear, bad input is one error line and exit code 1.
+if(TARGET skelgi)
+  set(cli_out ${CMAKE_BINARY_DIR}/test-out/engine/cli)
+  function(skelgi_cli_test name script)
+    add_test(NAME ${name} COMMAND sh -c "${script}")
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "XDG_RUNTIME_DIR=${SKELGI_TEST_XDG};S=$<TARGET_FILE:skelgi>;O=${cli_out}" TIMEOUT 120)
+  endfunction()
+  # expect_error CMD... EXPECTED: exit code 1 and a "skelgi: error: ...EXPECTED..." line on stderr.
+  set(expect_error "expect_error() { e=\"$1\"; shift; m=$(\"$@\" 2>&1 >/dev/null); rc=$?; echo \"$m\"; test $rc -eq 1 && echo \"$m\" | grep -q \"^skelgi: error: .*$e\"; }")
+  skelgi_cli_test(cli.render_writes_png_and_pfm
+    "rm -rf $O/r && $S render builtin:cornell --out $O/r/c.png --pfm $O/r/c.pfm --width 48 --height 32 && test -s $O/r/c.png && test $(head -c 2 $O/r/c.pfm) = PF")
+  skelgi_cli_test(cli.render_refuses_to_overwrite
+    "${expect_error}; mkdir -p $O && touch $O/exists.png && expect_error 'exists; pass --force' $S render builtin:cornell --out $O/exists.png --width 8 --height 8")
+  skelgi_cli_test(cli.render_bad_view
+    "${expect_error}; expect_error 'unknown view' $S render builtin:cornell --out $O/v.png --view sideways")
+  skelgi_cli_test(cli.render_bad_camera
+    "${expect_error}; expect_error \"no camera named 'attic'\" $S render builtin:two-rooms --out $O/c.png --camera attic && expect_error 'expected three finite numbers' $S render builtin:cornell --out $O/c.png --eye 1,2,nan --target 0,0,0 && expect_error 'eye equals target' $S render builtin:cornell --out $O/c.png --eye 0,1,0 --target 0,1,0")
+  skelgi_cli_test(cli.render_missing_scene
+    "${expect_error}; expect_error 'no-such-scene.gltf' $S render $O/no-such-scene.gltf --out $O/m.png")
+  skelgi_cli_test(cli.view_headless_renders_default_views
+    "rm -rf $O/view && $S view builtin:two-rooms --headless --out $O/view --width 48 --height 32 | grep -q 'total' && test $(ls $O/view/*.png | wc -l) -eq 8")
+endif()
