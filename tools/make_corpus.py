@@ -386,6 +386,24 @@ def json_cases():
     add("json_binary.json", b"\xff\xfe\x00\x01" * 16, "invalid JSON")
 
 
+POINTS_CSV = "# x,y,z,nx,ny,nz,name\n0,0.5,0,0,1,0,floor\n0,1,-0.9,0,0,1,back\n"
+
+
+def csv_cases():
+    """Query-point CSVs (tools/skelgi/points_csv.h), read by `skelgi estimate SCENE --points FILE`."""
+    for i, line in enumerate(["0,0.5,0,0,1", "0,0.5", "", "0,0.5,0,0,1,0,a,b", "0;0.5;0;0;1;0"]):
+        add(f"csv_fields_{i}.csv", line + "\n" if line else ",\n", "fields")
+    for i, token in enumerate(["nan", "inf", "-inf", "1e999", "NaN"]):
+        add(f"csv_nonfinite_{i}.csv", f"0,{token},0,0,1,0\n", "")
+    for i, token in enumerate(["abc", "1.0.0", "0x1", "--1", "1e", " "]):
+        add(f"csv_not_a_number_{i}.csv", f"0,0.5,{token},0,1,0\n", "not a number")
+    add("csv_zero_normal.csv", "0,0.5,0,0,0,0\n", "zero length")
+    add("csv_empty.csv", "", "no points")
+    add("csv_only_comments.csv", "# x,y,z\n\n# nothing\n", "no points")
+    add("csv_binary.csv", bytes(range(256)), "binary data")
+    add("csv_truncated.csv", POINTS_CSV[:-12], "")
+
+
 def write(path, data):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "wb") as f:
@@ -405,6 +423,7 @@ def main():
         "quad.obj": QUAD_OBJ.encode(), "quad.mtl": QUAD_MTL.encode(), "tex.png": TEX_PNG,
         "quad.gltf": dumps(gltf_doc(data_uri(BIN))).encode(), "quad_external.gltf": dumps(gltf_doc("quad.bin")).encode(),
         "quad.bin": BIN, "quad.glb": glb(gltf_doc(None), BIN), "scene.json": json.dumps(SCENE_JSON, indent=1).encode(),
+        "points.csv": POINTS_CSV.encode(),
     }
     for name, data in seeds.items():
         write(os.path.join(seeds_dir, name), data)
@@ -413,6 +432,7 @@ def main():
     gltf_cases()
     glb_cases()
     json_cases()
+    csv_cases()
     # Side files: the seeds the JSON cases reference, images the texture cases use.
     sides.update({"quad.obj": QUAD_OBJ.encode(), "quad.mtl": QUAD_MTL.encode(), "tex.png": TEX_PNG, "quad.bin": BIN,
                   "huge.png": HUGE_PNG, "enormous.png": ENORMOUS_PNG, "wide.png": WIDE_PNG, "corrupt.png": CORRUPT_PNG, "huge.jpg": HUGE_JPEG,

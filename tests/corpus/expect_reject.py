@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs `skelgi info` on scene files and checks how each one ends.
+"""Runs `skelgi info` on scene files (`skelgi estimate --points` on .csv files) and checks how each ends.
 
 Rejected inputs (the default) must exit with code 1, print exactly one line on stderr starting with
 "skelgi: error:" that names the input (and, when manifest.json gives one, contains the expected
@@ -24,7 +24,12 @@ def run_one(skelgi, spec, args, expected_fragment):
         if not args.no_address_limit:
             resource.setrlimit(resource.RLIMIT_AS, (limit_bytes, limit_bytes))
 
-    cmd = [skelgi, "info", spec] + args.extra
+    # Scene files go to `skelgi info`; query-point CSVs to the command that reads them (it parses the
+    # points before it loads the scene, so a bad CSV is rejected at once).
+    if spec.endswith(".csv"):
+        cmd = [skelgi, "estimate", "builtin:cornell", "--points", spec]
+    else:
+        cmd = [skelgi, "info", spec] + args.extra
     start = time.monotonic()
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=limit)
     try:
