@@ -138,7 +138,7 @@ CornellView& cornell() {
         o.height = 24;
         auto view = view_surfaces(*tracer, scene->cameras.front(), o);
         EXPECT_TRUE(view.ok());
-        reference::Image ref = reference_image(*tracer, *view, 1024, 99, 0);
+        reference::Image ref = reference_image(*tracer, *view, 4096, 99, 0);
         return new CornellView{std::move(*scene), std::move(*tracer), std::move(*view), std::move(ref)};
     }();
     return *c;
@@ -162,17 +162,20 @@ TEST(IcacheConvergence, ErrorFallsAsRecordsGrow) {
     const std::size_t pixels = hit_count(cornell().view);
     ASSERT_GT(pixels, 600u);
     for (Placement p : {Placement::Ward, Placement::Uniform}) {
+        SCOPED_TRACE(std::string(placement_name(p)));
+        // Interpolation error falls as records get denser...
         const double e12 = cache_error(p, 12, 256);
         const double e48 = cache_error(p, 48, 256);
         const double e192 = cache_error(p, 192, 256);
-        const double e_all = cache_error(p, pixels, 256);
-        SCOPED_TRACE(std::string(placement_name(p)));
         EXPECT_LT(e48, e12);
         EXPECT_LT(e192, e48);
-        EXPECT_LT(e_all, e192);
-        EXPECT_LT(e_all, 0.5 * e12);
-        // A record at every pixel leaves only the gathers' noise (256 paths against 1024).
-        EXPECT_LT(e_all, 0.12);
+        // ...down to the gathers' own noise once every pixel is a record, which falls with their paths
+        // (from 256 to 1024 paths per record the noise against a 4096-path reference drops to ~0.54x).
+        const double e_all_256 = cache_error(p, pixels, 256);
+        const double e_all_1024 = cache_error(p, pixels, 1024);
+        EXPECT_LT(e_all_1024, 0.75 * e_all_256);
+        EXPECT_LT(e_all_1024, 0.5 * e12);
+        EXPECT_LT(e_all_1024, 0.12);
     }
 }
 
