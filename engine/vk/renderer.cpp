@@ -146,24 +146,52 @@ Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, const 
             }
             const double area = cdf[triangles];
             if (!(area > 0.0) || !(radiance.x > 0.0f || radiance.y > 0.0f || radiance.z > 0.0f)) continue;
-            const std::uint32_t k_count = std::max(options.area_light_samples, 1u);
-            // Equal-area strata in the first dimension (through the triangles' area CDF), van der Corput in the
-            // second: each sample stands for area / k_count of the emitter.
+            const std::uint32_t budget = std::max(options.area_light_samples, 1u);
             const double diag = bounds.empty() ? 1.0 : glm::length(bounds.max - bounds.min);
-            for (std::uint32_t k = 0; k < k_count; ++k) {
-                const double u = (double(k) + 0.5) / double(k_count) * area;
-                const std::size_t t = std::min<std::size_t>(
-                    std::size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()) - 1, triangles - 1);
-                const float u_in = float((u - cdf[t]) / std::max(cdf[t + 1] - cdf[t], 1e-30));
-                const float v = radical_inverse_2(k);
-                const glm::vec3 a = mesh.positions[mesh.indices[3 * t]], b = mesh.positions[mesh.indices[3 * t + 1]],
-                                c = mesh.positions[mesh.indices[3 * t + 2]];
-                const float su = std::sqrt(std::clamp(u_in, 0.0f, 1.0f));
-                const glm::vec3 p = (1.0f - su) * a + su * (1.0f - v) * b + su * v * c;
-                const glm::vec3 n = glm::normalize(glm::cross(b - a, c - a));
+            auto add_sample = [&](glm::vec3 p, glm::vec3 n, double sample_area) {
                 // Lifted off the emitter so its own triangles do not shadow it.
-                add(p + n * float(1e-4 * diag), radiance * float(area / double(k_count)), SKELGI_CASTER_AREA_SAMPLE, n,
-                    0.0f, 0.0f);
+                add(p + n * float(1e-4 * diag), radiance * float(sample_area), SKELGI_CASTER_AREA_SAMPLE, n, 0.0f, 0.0f);
+            };
+            if (triangles <= budget) {
+                // Midpoint rule: each triangle split 4^k ways into congruent triangles (k from its share of
+                // the budget), one sample at each centroid standing for its area. Second-order accurate.
+                for (std::size_t t = 0; t < triangles; ++t) {
+                    const double share = double(budget) * (cdf[t + 1] - cdf[t]) / area;
+                    int levels = 0;
+                    while (std::pow(4.0, levels + 1) <= share + 1e-9) ++levels;
+                    std::vector<std::array<glm::vec3, 3>> parts = {
+                        {mesh.positions[mesh.indices[3 * t]], mesh.positions[mesh.indices[3 * t + 1]],
+                         mesh.positions[mesh.indices[3 * t + 2]]}};
+                    const glm::vec3 n = glm::normalize(glm::cross(parts[0][1] - parts[0][0], parts[0][2] - parts[0][0]));
+                    for (int level = 0; level < levels; ++level) {
+                        std::vector<std::array<glm::vec3, 3>> next;
+                        for (const auto& [a, b, c] : parts) {
+                            const glm::vec3 ab = 0.5f * (a + b), bc = 0.5f * (b + c), ca = 0.5f * (c + a);
+                            next.push_back({a, ab, ca});
+                            next.push_back({ab, b, bc});
+                            next.push_back({ca, bc, c});
+                            next.push_back({ab, bc, ca});
+                        }
+                        parts = std::move(next);
+                    }
+                    for (const auto& [a, b, c] : parts)
+                        add_sample((a + b + c) / 3.0f, n, (cdf[t + 1] - cdf[t]) / double(parts.size()));
+                }
+            } else {
+                // More triangles than samples: equal-area strata through the triangles' area CDF, van der
+                // Corput inside the chosen triangle.
+                for (std::uint32_t k = 0; k < budget; ++k) {
+                    const double u = (double(k) + 0.5) / double(budget) * area;
+                    const std::size_t t = std::min<std::size_t>(
+                        std::size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()) - 1, triangles - 1);
+                    const float u_in = float((u - cdf[t]) / std::max(cdf[t + 1] - cdf[t], 1e-30));
+                    const float v = radical_inverse_2(k);
+                    const glm::vec3 a = mesh.positions[mesh.indices[3 * t]], b = mesh.positions[mesh.indices[3 * t + 1]],
+                                    c = mesh.positions[mesh.indices[3 * t + 2]];
+                    const float su = std::sqrt(std::clamp(u_in, 0.0f, 1.0f));
+                    add_sample((1.0f - su) * a + su * (1.0f - v) * b + su * v * c,
+                               glm::normalize(glm::cross(b - a, c - a)), area / double(budget));
+                }
             }
         }
     }

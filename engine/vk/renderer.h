@@ -32,7 +32,9 @@ Result<View> parse_view(std::string_view name);
 
 struct RendererOptions {
     std::uint32_t shadow_map_size = 256;    // texels per cube face side
-    std::uint32_t area_light_samples = 16;  // shadow casters per area light (stratified over its area)
+    // Shadow casters per area light, at most: each triangle gets the largest 4^k <= its share (by area),
+    // samples at the centroids of its 4^k sub-triangles; meshes with more triangles than this use stratified points.
+    std::uint32_t area_light_samples = 32;
 };
 
 struct RenderSettings {

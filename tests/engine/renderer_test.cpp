@@ -131,14 +131,14 @@ TEST_F(Renderer_, SpotLightIsZeroOutsideItsConeAndExactInside) {
     EXPECT_EQ(hdr_at(img, outside.x, outside.y).x, 0.0f);
 }
 
-// Irradiance at the origin from a square emitter of side a centred at height h above it, facing down,
-// by a fine midpoint rule of E = L * integral of cos(theta_e) cos(theta_r) / d^2 over the emitter.
-float square_emitter_irradiance(float radiance, float a, float h) {
+// Irradiance at floor point p from a square emitter of side a centred at (0, h, 0), facing down, by a
+// fine midpoint rule of E = L * integral of cos(theta_e) cos(theta_r) / d^2 over the emitter.
+float square_emitter_irradiance(float radiance, float a, float h, glm::vec3 p) {
     const int n = 400;
     double e = 0.0;
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) {
-            const double x = (double(i) + 0.5) / n * a - a / 2, z = (double(j) + 0.5) / n * a - a / 2;
+            const double x = (double(i) + 0.5) / n * a - a / 2 - p.x, z = (double(j) + 0.5) / n * a - a / 2 - p.z;
             const double d2 = x * x + z * z + double(h) * h;
             e += (double(h) * h / d2) / d2 * (double(a) / n) * (double(a) / n);
         }
@@ -162,16 +162,46 @@ TEST_F(Renderer_, AreaLightMatchesItsFormFactorAndShowsItsRadiance) {
     ASSERT_FALSE(img.rgb.empty());
     const Hit centre = pixel_near(s, cam, {0.0f, 0.0f, 0.0f});
     ASSERT_LT(glm::length(centre.point), 0.1f);
-    // The pixel's point is not exactly the origin: compare with the reference there, by the same rule.
-    const float reference = square_emitter_irradiance(radiance, a, h);
     const float got = hdr_at(img, centre.x, centre.y).x * kPi / 0.5f;
-    // 16 stratified samples on a 0.6 m square 1 m away: documented error within 2 % (docs/rendering.md).
-    EXPECT_NEAR(got, reference, 0.02f * reference + 0.05f * glm::length(centre.point) * reference);
+    // 32 centroid samples on a 0.6 m square 1 m away: within 1 % (docs/rendering.md).
+    EXPECT_NEAR(got, square_emitter_irradiance(radiance, a, h, centre.point), 0.01f * got);
+    // Off-axis receivers (cos theta_e and cos theta_r both below 1) are as exact.
+    for (float x : {0.6f, 1.2f}) {
+        const Hit off = pixel_near(s, cam, {x, 0.0f, 0.0f});
+        const float e = hdr_at(img, off.x, off.y).x * kPi / 0.5f;
+        EXPECT_NEAR(e, square_emitter_irradiance(radiance, a, h, off.point), 0.01f * e) << "at x = " << off.point.x;
+    }
     // The emitter's underside, seen from below, shows its radiance.
     bool saw_emitter = false;
     for (std::size_t i = 0; i < img.rgb.size(); i += 3)
         if (std::abs(img.rgb[i] - radiance) < 1e-3f) saw_emitter = true;
     EXPECT_TRUE(saw_emitter);
+}
+
+// Close to an emitter (here h = a / 4) each sample's 1/d^2 starts to show: the error grows, and stays bounded.
+TEST_F(Renderer_, AreaLightNearFieldErrorIsBounded) {
+    Scene s = floor_scene();
+    const float radiance = 8.0f, a = 0.6f, h = 0.15f;
+    const std::uint32_t emitter =
+        add_quad(s, {-a / 2, h, -a / 2}, {a, 0, 0}, {0, 0, a}, add_material(s, glm::vec3(0.0f), glm::vec3(radiance)));
+    Light area;
+    area.name = "panel";
+    area.type = LightType::Area;
+    area.mesh = emitter;
+    s.lights.push_back(area);
+    Camera cam = low_angle();
+    cam.eye = {0.0f, 0.12f, 1.5f};
+    const RenderedImage img = render(*ctx, s, cam);
+    ASSERT_FALSE(img.rgb.empty());
+    double worst = 0.0;
+    for (float x : {0.0f, 0.1f, 0.2f}) {
+        const Hit p = pixel_near(s, cam, {x, 0.0f, 0.0f});
+        const float e = hdr_at(img, p.x, p.y).x * kPi / 0.5f;
+        const float ref = square_emitter_irradiance(radiance, a, h, p.point);
+        worst = std::max(worst, std::abs(double(e) / ref - 1.0));
+    }
+    RecordProperty("worst_relative_error", std::to_string(worst));
+    EXPECT_LT(worst, 0.05);  // measured 2.7 % with the default 32 samples (docs/rendering.md)
 }
 
 TEST_F(Renderer_, EmittersAreOneSided) {
