@@ -702,9 +702,14 @@ Status Renderer::prepare(const RenderSettings& settings) {
     if (settings.width < 1 || settings.height < 1 || settings.width > max_side || settings.height > max_side)
         return make_error("image size " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
                           ": each side must be 1.." + std::to_string(max_side));
-    if (std::uint64_t(settings.width) * settings.height > 64ull * 1024 * 1024)
+    // Per pixel: depth 4 + normal, albedo, emission 8 each + HDR 16 + 8-bit 4, and the two readback copies 20.
+    constexpr std::uint64_t kBytesPerPixel = 4 + 3 * 8 + 16 + 4 + 20;
+    constexpr std::uint64_t kTargetBudget = 2ull << 30;
+    const std::uint64_t target_bytes = std::uint64_t(settings.width) * settings.height * kBytesPerPixel;
+    if (target_bytes > kTargetBudget)
         return make_error("image size " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
-                          ": more than 64 Mpixels");
+                          ": its render targets would need " + std::to_string(target_bytes >> 20) +
+                          " MiB, over the " + std::to_string(kTargetBudget >> 20) + " MiB limit");
     if (!std::isfinite(settings.exposure_ev) || std::abs(settings.exposure_ev) > 64.0f)
         return make_error("exposure " + std::to_string(settings.exposure_ev) + ": expected -64..64 EV");
     if (impl_->extent.width != settings.width || impl_->extent.height != settings.height)

@@ -277,6 +277,21 @@ TEST_F(Renderer_, ShadowsAreRenderedOnceAndFramesRepeatExactly) {
     EXPECT_EQ(bigger->rgba8.size(), std::size_t(kSize) * 2 * kSize * 4);
 }
 
+TEST_F(Renderer_, ScenesWithoutLightsOrGeometryRender) {
+    Scene dark = floor_scene();
+    add_quad(dark, {-0.5f, 0.5f, -0.5f}, {0, 0, 1}, {1, 0, 0}, add_material(dark, glm::vec3(0.0f), glm::vec3(2.0f)));
+    const RenderedImage img = render(*ctx, dark, looking_down());
+    ASSERT_FALSE(img.rgb.empty());
+    // No light: the floor is black, the emitter (facing up, towards the camera) shows its radiance.
+    EXPECT_EQ(hdr_at(img, 1, 1).x, 0.0f);
+    EXPECT_EQ(hdr_at(img, kSize / 2, kSize / 2).x, 2.0f);
+    Scene empty;
+    empty.source = "test:empty";
+    const RenderedImage nothing = render(*ctx, empty, looking_down());
+    ASSERT_EQ(nothing.rgb.size(), std::size_t(kSize) * kSize * 3);
+    for (float v : nothing.rgb) ASSERT_EQ(v, 0.0f);
+}
+
 TEST_F(Renderer_, BadSettingsAndCamerasAreClearErrors) {
     Scene s = floor_scene();
     Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, s);
@@ -289,6 +304,9 @@ TEST_F(Renderer_, BadSettingsAndCamerasAreClearErrors) {
     Result<RenderedImage> degenerate = (*r)->render(same, {64, 64, View::Final, 0.0f});
     ASSERT_FALSE(degenerate);
     EXPECT_NE(degenerate.error().message.find("eye equals target"), std::string::npos);
+    Result<RenderedImage> huge = (*r)->render(low_angle(), {16384, 16384, View::Final, 0.0f});
+    ASSERT_FALSE(huge);
+    EXPECT_NE(huge.error().message.find("MiB, over the 2048 MiB limit"), std::string::npos) << huge.error().message;
     Result<RenderedImage> nan_exposure = (*r)->render(low_angle(), {64, 64, View::Final, std::nanf("")});
     EXPECT_FALSE(nan_exposure);
     Scene broken = floor_scene();
