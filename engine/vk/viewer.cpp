@@ -196,13 +196,18 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
 
     using Clock = std::chrono::steady_clock;
     Clock::time_point last = Clock::now(), title_time = last;
-    int frames = 0, title_frames = 0;
+    int frames = 0, title_frames = 0, minimised_waits = 0;
     bool frame_pending = false;
-    while (status && !glfwWindowShouldClose(window) && (options.max_frames == 0 || frames < options.max_frames)) {
+    // A scripted run (max_frames) must end even if its window stays minimised.
+    const int max_minimised_waits = options.max_frames > 0 ? 50 : -1;
+    while (status && !glfwWindowShouldClose(window) && (options.max_frames == 0 || frames < options.max_frames) &&
+           minimised_waits != max_minimised_waits) {
+        if (options.before_frame) options.before_frame(window, frames);
         glfwPollEvents();
         glfwGetFramebufferSize(window, &fb_w, &fb_h);
         if (fb_w == 0 || fb_h == 0) {  // minimised: nothing to draw until it comes back
-            glfwWaitEvents();
+            glfwWaitEventsTimeout(0.1);
+            ++minimised_waits;
             continue;
         }
         VK_CHECK(vkWaitForFences(ctx.device, 1, &frame_done, VK_TRUE, UINT64_MAX));

@@ -3,15 +3,21 @@
 // the view (final, direct, albedo, normal, depth); Esc quits. Resizing and minimising are handled.
 #pragma once
 #include <cstdint>
+#include <functional>
 
 #include "scene/scene.h"
 #include "skeleton/result.h"
+
+struct GLFWwindow;
 
 namespace skelgi::vk {
 
 struct ViewerOptions {
     std::uint32_t width = 1280, height = 720;  // initial window size
     int max_frames = 0;                        // quit after this many presented frames (0: until closed)
+    // Called before each frame with the number of frames presented so far: scripted runs (tests, replays)
+    // drive the window through it (resize, minimise, key state).
+    std::function<void(GLFWwindow*, int frame)> before_frame;
 };
 
 // Returns when the window is closed; an error when there is no usable display or device.

@@ -13,6 +13,8 @@
 #include <gtest/gtest.h>
 
 #include "scene/scene.h"
+#include <GLFW/glfw3.h>
+
 #include "vk/viewer.h"
 
 namespace skelgi::vk::test {
@@ -82,6 +84,48 @@ TEST(Viewer, PresentsFramesInAWindowUnderXvfb) {
     const Status s = run_viewer(*scene, options);
     EXPECT_TRUE(s) << s.error().message;
     unsetenv("SKELGI_VALIDATION");
+}
+
+// Resizing recreates the swapchain and the render targets; zero-sized (minimised) frames are skipped.
+TEST(Viewer, SurvivesResizeAndMinimise) {
+    Xvfb xvfb;
+    if (xvfb.display().empty()) GTEST_SKIP() << "Xvfb is not installed or would not start (package xvfb)";
+    setenv("DISPLAY", xvfb.display().c_str(), 1);
+    unsetenv("WAYLAND_DISPLAY");
+    setenv("SKELGI_VALIDATION", "1", 1);
+    Result<Scene> scene = load_scene("builtin:two-rooms");
+    ASSERT_TRUE(scene) << scene.error().message;
+    ViewerOptions options;
+    options.width = 160;
+    options.height = 120;
+    options.max_frames = 16;
+    std::vector<std::pair<int, int>> sizes;
+    options.before_frame = [&](GLFWwindow* w, int frame) {
+        if (frame == 4) glfwSetWindowSize(w, 240, 100);
+        if (frame == 8) glfwIconifyWindow(w);  // without a window manager this may do nothing
+        if (frame == 9) glfwRestoreWindow(w);
+        if (frame == 12) glfwSetWindowSize(w, 96, 200);
+        int fw = 0, fh = 0;
+        glfwGetFramebufferSize(w, &fw, &fh);
+        if (sizes.empty() || sizes.back() != std::make_pair(fw, fh)) sizes.emplace_back(fw, fh);
+        if (frame == 4 || frame == 12) {
+            // Let the X server apply the new size before the frame.
+            for (int i = 0; i < 20; ++i) {
+                glfwWaitEventsTimeout(0.05);
+                glfwGetFramebufferSize(w, &fw, &fh);
+                if (fw != sizes.back().first || fh != sizes.back().second) break;
+            }
+        }
+    };
+    const Status s = run_viewer(*scene, options);
+    EXPECT_TRUE(s) << s.error().message;
+    unsetenv("SKELGI_VALIDATION");
+    bool saw_wide = false, saw_tall = false;
+    for (const auto& [w, h] : sizes) {
+        saw_wide = saw_wide || (w == 240 && h == 100);
+        saw_tall = saw_tall || (w == 96 && h == 200);
+    }
+    EXPECT_TRUE(saw_wide && saw_tall) << "the window did not take the sizes asked for";
 }
 
 }  // namespace
