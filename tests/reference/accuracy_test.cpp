@@ -115,8 +115,8 @@ TEST(Accuracy, FactorAndQuantiles) {
 
 TEST(Accuracy, ClassesFollowDirectShare) {
     PointIrradiance lit{{10, 10, 10}, {}, {6, 6, 6}, 1};
-    PointIrradiance bounce{{1, 1, 1}, {}, {0.2, 0.2, 0.2}, 1};
-    PointIrradiance dark{{1e-4, 1e-4, 1e-4}, {}, {0, 0, 0}, 1};
+    PointIrradiance bounce{{1, 1, 1}, {}, {0.1, 0.1, 0.1}, 1};
+    PointIrradiance dark{{0.05, 0.05, 0.05}, {}, {0, 0, 0}, 1};
     EXPECT_EQ(classify(lit, 10.0), PointClass::Direct);
     EXPECT_EQ(classify(bounce, 10.0), PointClass::Indirect);
     EXPECT_EQ(classify(dark, 10.0), PointClass::Dark);
@@ -126,7 +126,7 @@ TEST(Accuracy, SurfacePointsAreStratifiedAndFaceTheInside) {
     Scene s;
     s.materials.push_back(Material{"wall", glm::vec3(0.5f), -1, glm::vec3(0.0f)});
     Mesh box = inward_box({0, 0, 0}, {1, 1, 1});
-    // Wind it outward: the sampler must still turn every normal to the inside, where rays hit walls.
+    // Wind it outward: no side sees front faces, so the sampler falls back to rays that stay inside.
     for (std::size_t t = 0; t < box.indices.size(); t += 3) std::swap(box.indices[t + 1], box.indices[t + 2]);
     s.meshes.push_back(box);
     auto tracer = Tracer::create(s);
@@ -142,6 +142,28 @@ TEST(Accuracy, SurfacePointsAreStratifiedAndFaceTheInside) {
         }
     }
     for (int f = 0; f < 6; ++f) EXPECT_NEAR(per_face[f], 100, 2) << "stratified by area: face " << f;
+}
+
+TEST(Accuracy, SurfacePointsSkipTheInsideOfSolidsAndTheOutside) {
+    // A room (wound inward) holding a solid block (wound outward, like a wall box).
+    Scene s;
+    s.materials.push_back(Material{"wall", glm::vec3(0.5f), -1, glm::vec3(0.0f)});
+    s.meshes.push_back(inward_box({0, 0, 0}, {4, 2, 4}));
+    Mesh block = inward_box({1, 0.5f, 1}, {2, 1.5f, 2});
+    for (std::size_t t = 0; t < block.indices.size(); t += 3) std::swap(block.indices[t + 1], block.indices[t + 2]);
+    s.meshes.push_back(block);
+    auto tracer = Tracer::create(s);
+    ASSERT_TRUE(tracer.ok());
+    const auto pts = sample_surface_points(s, *tracer, 400, 5);
+    EXPECT_GT(pts.size(), 390u);
+    for (const QueryPoint& q : pts) {
+        const bool on_block = q.p.x >= 1 - 1e-6 && q.p.x <= 2 + 1e-6 && q.p.y >= 0.5 - 1e-6 && q.p.y <= 1.5 + 1e-6 &&
+                              q.p.z >= 1 - 1e-6 && q.p.z <= 2 + 1e-6;
+        if (on_block)
+            EXPECT_LT(glm::dot(q.n, glm::dvec3(1.5, 1.0, 1.5) - q.p), 0.0) << "faces the room, not the block's inside";
+        else
+            EXPECT_GT(glm::dot(q.n, glm::dvec3(2.0, 1.0, 2.0) - q.p), 0.0) << "faces into the room";
+    }
 }
 
 }  // namespace

@@ -10,19 +10,28 @@ namespace skelgi::reference {
 
 namespace {
 
-int escaping_rays(const Tracer& tracer, glm::dvec3 p, glm::dvec3 n, Rng& rng, int rays) {
+// What cosine-distributed rays from p on the side of n meet: the outside (no hit), a front face (the
+// void of the scene: walls face the rooms they bound) or a back face (the inside of a closed solid).
+struct SideView {
+    int escaped = 0, front = 0, back = 0;
+};
+
+SideView look_around(const Tracer& tracer, glm::dvec3 p, glm::dvec3 n, Rng& rng, int rays) {
     glm::dvec3 t = std::abs(n.x) > 0.5 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
     t = glm::normalize(glm::cross(n, t));
     const glm::dvec3 b = glm::cross(n, t);
     const glm::dvec3 origin = p + n * (1e-5 * tracer.scene_diagonal());
-    int escaped = 0;
+    SideView v;
     for (int i = 0; i < rays; ++i) {
         const double u1 = rng.uniform(), u2 = rng.uniform();
         const double r = std::sqrt(u1), phi = 2.0 * std::numbers::pi * u2;
         const glm::dvec3 d = t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * std::sqrt(1.0 - u1);
-        escaped += tracer.first_hit(origin, d).distance < 0.0;
+        const Tracer::RayHit h = tracer.first_hit(origin, d);
+        if (h.distance < 0.0) ++v.escaped;
+        else if (h.front) ++v.front;
+        else ++v.back;
     }
-    return escaped;
+    return v;
 }
 
 }  // namespace
@@ -50,40 +59,45 @@ std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& 
     }
     std::vector<QueryPoint> points;
     if (tris.empty() || n == 0) return points;
-    Rng rng(seed, 0x5eed);
     points.reserve(n);
     constexpr int kProbeRays = 16;
     constexpr int kTries = 16;
-    for (std::size_t i = 0; i < n; ++i) {
-        // Retries stay inside the stratum, so the points stay stratified over the surfaces kept.
-        for (int attempt = 0; attempt < kTries; ++attempt) {
-            const double u = (double(i) + rng.uniform()) / double(n) * total;
-            const std::size_t k = std::min(std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin()),
-                                           tris.size() - 1);
-            const Mesh& mesh = scene.meshes[tris[k].mesh];
-            const std::uint32_t* idx = &mesh.indices[3 * std::size_t(tris[k].tri)];
-            const glm::dvec3 a = mesh.positions[idx[0]], b = mesh.positions[idx[1]], c = mesh.positions[idx[2]];
-            const double su = std::sqrt(double(rng.uniform())), v = rng.uniform();
-            const glm::dvec3 p = (1.0 - su) * a + su * (1.0 - v) * b + su * v * c;
-            glm::dvec3 normal = glm::normalize(glm::cross(b - a, c - a));
-            int escaped = escaping_rays(tracer, p, normal, rng, kProbeRays);
-            const int escaped_back = escaping_rays(tracer, p, -normal, rng, kProbeRays);
-            if (escaped > escaped_back) {
-                normal = -normal;
-                escaped = escaped_back;
+    // First by front faces seen (needs consistently wound solids), and if that keeps too few points,
+    // once more by rays that stay inside the scene (any winding, but cannot tell solids from rooms).
+    for (bool by_front : {true, false}) {
+        points.clear();
+        Rng rng(seed, 0x5eed);
+        for (std::size_t i = 0; i < n; ++i) {
+            // Retries stay inside the stratum, so the points stay stratified over the surfaces kept.
+            for (int attempt = 0; attempt < kTries; ++attempt) {
+                const double u = (double(i) + rng.uniform()) / double(n) * total;
+                const std::size_t k = std::min(std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin()),
+                                               tris.size() - 1);
+                const Mesh& mesh = scene.meshes[tris[k].mesh];
+                const std::uint32_t* idx = &mesh.indices[3 * std::size_t(tris[k].tri)];
+                const glm::dvec3 a = mesh.positions[idx[0]], b = mesh.positions[idx[1]], c = mesh.positions[idx[2]];
+                const double su = std::sqrt(double(rng.uniform())), v = rng.uniform();
+                const glm::dvec3 p = (1.0 - su) * a + su * (1.0 - v) * b + su * v * c;
+                glm::dvec3 normal = glm::normalize(glm::cross(b - a, c - a));
+                const SideView front = look_around(tracer, p, normal, rng, kProbeRays);
+                const SideView back = look_around(tracer, p, -normal, rng, kProbeRays);
+                const int score_front = by_front ? front.front : kProbeRays - front.escaped;
+                const int score_back = by_front ? back.front : kProbeRays - back.escaped;
+                if (score_back > score_front) normal = -normal;
+                if (2 * std::max(score_front, score_back) < kProbeRays) continue;  // outside, or inside a solid
+                points.push_back({mesh.name + "#" + std::to_string(i), p, normal});
+                break;
             }
-            if (4 * escaped > 3 * kProbeRays) continue;  // the outside of the scene, seen from both sides
-            points.push_back({mesh.name + "#" + std::to_string(i), p, normal});
-            break;
         }
+        if (2 * points.size() >= n) break;
     }
     return points;
 }
 
 PointClass classify(const PointIrradiance& reference, double bright) {
     const double e = luminance(reference.E);
-    if (e > 0.0 && luminance(reference.E_direct) >= 0.5 * e) return PointClass::Direct;
-    if (e < 1e-3 * bright) return PointClass::Dark;
+    if (e > 0.0 && luminance(reference.E_direct) >= 0.2 * e) return PointClass::Direct;
+    if (e < 1e-2 * bright) return PointClass::Dark;
     return PointClass::Indirect;
 }
 

@@ -17,20 +17,21 @@
 namespace skelgi::reference {
 
 // n points stratified over the area of every non-emissive triangle: the i-th point takes the area CDF at
-// (i + u_i) / n, then a uniform point of that triangle. Its normal is the triangle's front (counter-
-// clockwise) normal, flipped when the front looks out of the scene and the back does not (16 probe rays
-// per side; "out" = the ray escapes every surface), since files wind walls both ways. A point whose
-// better side still sees mostly the outside (the exterior of a closed building) is redrawn within its
-// stratum, up to 16 times, else dropped: fewer than n points may come back.
+// (i + u_i) / n, then a uniform point of that triangle. Its side (normal) is the one whose 16 probe rays
+// meet more front faces: walls face the void they bound, so this picks the room over the exterior or the
+// inside of a solid. A point whose better side meets front faces with under half its rays (the outside
+// of a closed building, the inside of a wall) is redrawn within its stratum, up to 16 times, else
+// dropped. When that keeps under half of n (a file wound inconsistently), the sides are chosen instead
+// by rays that hit anything at all. Fewer than n points may come back.
 std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& tracer, std::size_t n,
                                               std::uint64_t seed);
 
 enum class PointClass { Direct, Indirect, Dark };
 inline constexpr std::string_view kClassNames[3] = {"direct", "indirect", "dark"};
 
-// Direct: at least half of the reference's irradiance arrives straight from a light. Dark: mostly
-// indirect and over 1000x below the brightest decile of the scene's points (`bright`, the p90 luminance).
-// Indirect: the rest.
+// Direct: at least a fifth of the reference's irradiance arrives straight from a light (the light is in
+// view and matters). Dark: not direct and over 100x below the brightest decile of the scene's points
+// (`bright`, the p90 luminance). Indirect: the rest.
 PointClass classify(const PointIrradiance& reference, double bright);
 
 // max(E/R, R/E) on luminance; infinity when exactly one of the two is zero, 1 when both are.
