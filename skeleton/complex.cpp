@@ -123,7 +123,7 @@ private:
 class DeadlineTable {
 public:
     static constexpr float kProtected = -1.0f;
-    DeadlineTable() { keys_.assign(1024, kEmpty), values_.assign(1024, 0.f); }
+    DeadlineTable() { keys_.assign(std::size_t(1) << bits_, kEmpty), values_.assign(keys_.size(), 0.f); }
     float* find(std::uint32_t key) {
         std::size_t i = slot(key);
         while (keys_[i] != kEmpty) {
@@ -149,11 +149,12 @@ public:
 private:
     static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
     std::size_t slot(std::uint32_t key) const {
-        return std::size_t((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> 20) & (keys_.size() - 1);
+        return std::size_t((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> (64 - bits_));
     }
     void grow() {
         std::vector<std::uint32_t> k = std::move(keys_);
         std::vector<float> v = std::move(values_);
+        ++bits_;
         keys_.assign(k.size() * 2, kEmpty);
         values_.assign(k.size() * 2, 0.f);
         count_ = 0;
@@ -163,6 +164,7 @@ private:
     std::vector<std::uint32_t> keys_;
     std::vector<float> values_;
     std::size_t count_ = 0;
+    int bits_ = 10;
 };
 
 class Collapser {

@@ -17,7 +17,8 @@ std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
 
 // One line of the separable transform: out[i] = min_j f[j] + (i - j)^2 over finite f[j] (Felzenszwalb &
 // Huttenlocher's lower envelope of parabolas, integer breakpoints). v, z: scratch of size n and n + 1.
-void envelope_1d(const std::int64_t* f, std::int64_t* out, int n, std::vector<int>& v, std::vector<std::int64_t>& z) {
+void envelope_1d(const std::int64_t* f, std::int64_t* out, int n, std::vector<int>& v, std::vector<std::int64_t>& z,
+                 int* arg = nullptr) {
     int k = -1;
     for (int q = 0; q < n; ++q) {
         if (f[q] >= kInf) continue;
@@ -44,6 +45,7 @@ void envelope_1d(const std::int64_t* f, std::int64_t* out, int n, std::vector<in
     }
     if (k < 0) {
         std::fill(out, out + n, kInf);
+        if (arg) std::fill(arg, arg + n, -1);
         return;
     }
     int j = 0;
@@ -51,6 +53,7 @@ void envelope_1d(const std::int64_t* f, std::int64_t* out, int n, std::vector<in
         while (j < k && z[std::size_t(j) + 1] <= i) ++j;
         const std::int64_t d = i - v[std::size_t(j)];
         out[i] = f[v[std::size_t(j)]] + d * d;
+        if (arg) arg[i] = v[std::size_t(j)];
     }
 }
 
@@ -134,6 +137,61 @@ std::vector<std::uint64_t> maximal_ball_centres(const VoxelGrid& grid, const std
     return centres;
 }
 
+void power_opening(const VoxelGrid& grid, std::vector<std::uint32_t>& d2, const std::vector<std::uint64_t>& centres,
+                   std::vector<std::uint16_t>& radius) {
+    const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
+    const std::size_t n = grid.voxel_count();
+    // Only maximal balls compete: every other ball lies inside one of them.
+    std::vector<std::uint64_t> is_centre((n + 63) / 64, 0);
+    for (std::uint64_t c : centres) {
+        const std::size_t i = c & 0xFFFFFFFFu;
+        is_centre[i >> 6] |= std::uint64_t(1) << (i & 63);
+    }
+    radius.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        if ((is_centre[i >> 6] >> (i & 63)) & 1) {
+            radius[i] = std::uint16_t(std::min(65535.0, std::round(std::sqrt(double(d2[i])) * kDistanceScale)));
+        } else {
+            d2[i] = 0;
+        }
+    }
+    // d2 now holds the power of the best ball so far (0: none covers the voxel); each pass is the upper
+    // envelope of inverted parabolas, computed as the lower envelope of their negatives.
+    const int longest = std::max(W, std::max(H, D));
+    std::vector<std::int64_t> f(static_cast<std::size_t>(longest)), g(static_cast<std::size_t>(longest));
+    std::vector<int> v(static_cast<std::size_t>(longest)), arg(static_cast<std::size_t>(longest));
+    std::vector<std::int64_t> z(static_cast<std::size_t>(longest) + 1);
+    std::vector<std::uint16_t> r(static_cast<std::size_t>(longest));
+    auto line = [&](std::size_t start, std::size_t stride, int len) {
+        for (int k = 0; k < len; ++k) {
+            const std::size_t i = start + stride * std::size_t(k);
+            f[std::size_t(k)] = d2[i] == 0 ? kInf : -std::int64_t(d2[i]);
+            r[std::size_t(k)] = radius[i];
+        }
+        envelope_1d(f.data(), g.data(), len, v, z, arg.data());
+        for (int k = 0; k < len; ++k) {
+            const std::size_t i = start + stride * std::size_t(k);
+            const std::int64_t power = -g[std::size_t(k)];
+            const int a = arg[std::size_t(k)];
+            if (a < 0 || g[std::size_t(k)] >= kInf || power <= 0) {
+                d2[i] = 0;
+            } else {
+                d2[i] = std::uint32_t(power);
+                radius[i] = r[std::size_t(a)];
+            }
+        }
+    };
+    const std::size_t sy = std::size_t(W), sz = std::size_t(W) * std::size_t(H);
+    for (int zz = 0; zz < D; ++zz)
+        for (int y = 0; y < H; ++y) line(grid.index(0, y, zz), 1, W);
+    for (int zz = 0; zz < D; ++zz)
+        for (int x = 0; x < W; ++x) line(grid.index(x, 0, zz), sy, H);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) line(grid.index(x, y, 0), sz, D);
+    for (std::size_t i = 0; i < n; ++i)
+        if (d2[i] == 0) radius[i] = 0;
+}
+
 std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& d2) {
     std::vector<std::uint16_t> out(d2.size());
     for (std::size_t i = 0; i < d2.size(); ++i) {
@@ -149,12 +207,13 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
     std::vector<std::uint16_t> open(distance.size(), 0);
     // Which ball last visited a voxel (wrapping generation counter), so a flood may cross voxels that a
     // slightly larger ball already claimed without visiting them twice.
-    std::vector<std::uint16_t> stamp(distance.size(), 0);
+    const bool crossing = pass_through > 0.0;
+    std::vector<std::uint16_t> stamp(crossing ? distance.size() : 0, 0);
     std::uint16_t generation = 0;
     const std::uint32_t slack = std::uint32_t(std::lround(pass_through * kDistanceScale));
     std::vector<std::uint32_t> frontier, next;
     for (std::uint64_t packed : centres) {
-        if (++generation == 0) {
+        if (crossing && ++generation == 0) {
             std::fill(stamp.begin(), stamp.end(), std::uint16_t(0));
             generation = 1;
         }
@@ -165,7 +224,7 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
         const std::uint16_t value = distance[c];
         const std::uint32_t limit = std::uint32_t(value) + slack;
         if (open[c] == 0) open[c] = value;
-        stamp[c] = generation;
+        if (crossing) stamp[c] = generation;
         frontier.assign(1, c);
         while (!frontier.empty()) {
             next.clear();
@@ -179,11 +238,14 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
                     const std::int64_t dx = q[0] - cx, dy = q[1] - cy, dz = q[2] - cz;
                     if (dx * dx + dy * dy + dz * dz >= r2) continue;
                     const std::uint32_t j = std::uint32_t(grid.index(q[0], q[1], q[2]));
-                    if (stamp[j] == generation || distance[j] == 0) continue;
-                    stamp[j] = generation;
+                    if (distance[j] == 0) continue;
+                    if (crossing) {
+                        if (stamp[j] == generation) continue;
+                        stamp[j] = generation;
+                    }
                     if (open[j] == 0) {
                         open[j] = value;
-                    } else if (open[j] > limit) {
+                    } else if (!crossing || open[j] > limit) {
                         continue;  // claimed by a clearly larger ball: stop here (keeps the cost linear-ish)
                     }
                     next.push_back(j);

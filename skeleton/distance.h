@@ -29,6 +29,13 @@ std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid);
 // (D(q) >= D(c) + 1). Sorted by decreasing squared distance, ties by index. Packed (d2 << 32) | index.
 std::vector<std::uint64_t> maximal_ball_centres(const VoxelGrid& grid, const std::vector<std::uint32_t>& d2);
 
+// The power-diagram opening: for each voxel, the radius of the maximal ball B(c, D(c)) that maximises the
+// power D(c)^2 - |p - c|^2 (> 0 exactly when the ball covers p). A covering ball, so a lower bound of the
+// opening; exact separable transform (three passes of upper envelopes of parabolas), linear time.
+// d2 (the squared distance map) is overwritten; radius is in fixed point, voxel layout, 0 when uncovered.
+void power_opening(const VoxelGrid& grid, std::vector<std::uint32_t>& d2, const std::vector<std::uint64_t>& centres,
+                   std::vector<std::uint16_t>& radius);
+
 // round(sqrt(d2) * kDistanceScale), saturated at 65535.
 std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& d2);
 

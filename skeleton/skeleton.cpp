@@ -194,7 +194,6 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     // Distance map (exact squared), maximal balls, then 16-bit fixed point in the padded layout.
     auto t0 = Clock::now();
     std::vector<std::uint16_t> dist(layout.size(), 0), open;
-    std::vector<std::uint64_t> centres;
     {
         std::vector<std::uint32_t> d2 = squared_distance_map(grid);
         std::uint32_t max_d2 = 0;
@@ -209,22 +208,30 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
                 }
         sk.timings.distance = ms_since(t0);
         t0 = Clock::now();
-        centres = maximal_ball_centres(grid, d2);
-        // the centres refer to voxel indices; move them to the padded layout
-        for (std::uint64_t& c : centres) {
+        std::vector<std::uint64_t> centres = maximal_ball_centres(grid, d2);
+        // Two linear-time lower bounds of the opening, the larger kept: the power-diagram ball and the
+        // flood of maximal balls (skeleton/distance.h).
+        std::vector<std::uint16_t> power;
+        power_opening(grid, d2, centres, power);
+        peak = std::max(peak, 4 * n + 2 * n + 2 * layout.size() + 8 * centres.size());
+        std::vector<std::uint32_t>().swap(d2);
+        for (std::uint64_t& c : centres) {  // voxel indices -> padded layout
             const std::size_t i = c & 0xFFFFFFFFu;
             const int x = int(i % std::size_t(dims.x)), y = int((i / std::size_t(dims.x)) % std::size_t(dims.y)),
                       z = int(i / (std::size_t(dims.x) * std::size_t(dims.y)));
             c = (c & ~std::uint64_t(0xFFFFFFFFu)) | std::uint64_t(layout.index(x, y, z));
         }
-        peak = std::max(peak, 4 * n + 2 * layout.size() + 8 * centres.size());
-    }
-    {
-        // opening_map floods in whatever layout its grid argument describes: give it the padded one
-        VoxelGrid padded;
+        VoxelGrid padded;  // opening_map floods in whatever layout its grid argument describes
         padded.dims = layout.dims;
-        open = opening_map(padded, dist, centres);
-        std::vector<std::uint64_t>().swap(centres);
+        open = opening_map(padded, dist, centres, options.opening_pass_through);
+        peak = std::max(peak, 2 * n + 4 * layout.size() + 8 * centres.size() +
+                                  (options.opening_pass_through > 0 ? 2 * layout.size() : 0));
+        for (int z = 0; z < dims.z; ++z)
+            for (int y = 0; y < dims.y; ++y)
+                for (int x = 0; x < dims.x; ++x) {
+                    std::uint16_t& o = open[layout.index(x, y, z)];
+                    o = std::max(o, power[grid.index(x, y, z)]);
+                }
     }
     sk.timings.opening = ms_since(t0);
 

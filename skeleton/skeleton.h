@@ -17,7 +17,8 @@ struct SkeletonOptions {
     // Lifespan filter (docs/skeleton.md): a curve edge born at time b is kept for good once it has lived
     // longer than lifespan_scale * (O_e - D_e + b), times in voxels of fire-front distance. 1 is the
     // authors' rule; larger keeps fewer, longer branches. Res-independent: every term scales with res.
-    double lifespan_scale = 1.0;
+    // 2 measured best (docs/skeleton.md): one-voxel wall bumps add few endpoints, loops are always kept.
+    double lifespan_scale = 2.0;
     // A closed 2-D sheet left around a floating object (a cavity of the void) cannot become a curve
     // without changing topology; when true, each such sheet is punched once (one square removed) and the
     // collapse goes on, so the graph stays 1-D. Each punch lowers the void's b2 by exactly one.
@@ -29,6 +30,10 @@ struct SkeletonOptions {
     // Merge nodes lying inside a larger neighbouring node's maximal ball (the authors' "segmented"
     // skeleton): fewer nodes, one per room-sized region.
     bool merge_overlapping = false;
+    // Opening map accuracy/cost (skeleton/distance.h): a ball's flood crosses voxels claimed by balls up
+    // to this many voxels larger. 0 is linear time; larger values approach the exact opening at a cost
+    // that grows with the cube of room sizes (docs/benchmarks.md).
+    double opening_pass_through = 0.0;
     // Keep the distance and opening maps in the result (for grid.vti and tests); they cost 4 bytes/voxel.
     bool keep_fields = false;
 };

@@ -48,7 +48,7 @@ TEST(DistanceMap, NoSolidGivesSentinel) {
 // Opening = max D(c) over balls B(c, D(c)) covering p. Ours is a lower bound never below D; measure how
 // often and how far it falls short of the exact value on random rooms with pillars.
 TEST(OpeningMap, LowerBoundCloseToExact) {
-    for (double pass : {4.0, 1e9})
+    for (double pass : {-1.0, 1e9})
     for (unsigned seed = 1; seed <= 3; ++seed) {
         std::mt19937 rng(seed);
         std::uniform_int_distribution<int> pos(2, 20);
@@ -63,7 +63,14 @@ TEST(OpeningMap, LowerBoundCloseToExact) {
         const auto d2 = squared_distance_map(g);
         std::vector<std::uint16_t> d16(d2.size());
         for (std::size_t i = 0; i < d2.size(); ++i) d16[i] = std::uint16_t(std::lround(std::sqrt(double(d2[i])) * kDistanceScale));
-        const auto o16 = opening_map(g, d16, maximal_ball_centres(g, d2), pass);
+        const auto centres = maximal_ball_centres(g, d2);
+        auto o16 = opening_map(g, d16, centres, std::max(pass, 0.0));
+        if (pass < 0) {  // what build_skeleton uses: the larger of the power opening and the plain flood
+            std::vector<std::uint32_t> work = d2;
+            std::vector<std::uint16_t> pw;
+            power_opening(g, work, centres, pw);
+            for (std::size_t i = 0; i < o16.size(); ++i) o16[i] = std::max(o16[i], pw[i]);
+        }
         std::size_t voids = 0, exact = 0;
         double worst = 0.0;
         for (int z = 0; z < g.dims.z; ++z)
@@ -88,9 +95,10 @@ TEST(OpeningMap, LowerBoundCloseToExact) {
         const double frac = double(exact) / double(voids);
         std::printf("opening pass %g seed %u: %.2f%% of %zu void voxels exact, worst shortfall %.3f voxels\n", pass, seed, 100.0 * frac,
                     voids, worst);
-        // measured: pass-through 4 gives 98.9-99.9 % exact, worst shortfall 3 voxels; unlimited is exact
-        EXPECT_GT(frac, pass > 1e6 ? 0.9999 : 0.985);
-        EXPECT_LT(worst, pass > 1e6 ? 1.0 / kDistanceScale : 3.5);
+        // measured (docs/skeleton.md): the linear-time default (power opening and plain flood, the larger)
+        // is exact on 52-65 % of void voxels with a worst shortfall of 6 voxels; unlimited crossing is exact.
+        EXPECT_GT(frac, pass > 1e6 ? 0.9999 : 0.5);
+        EXPECT_LT(worst, pass > 1e6 ? 1.0 / kDistanceScale : 6.5);
     }
 }
 

@@ -24,14 +24,15 @@ int main(int argc, char** argv) {
     // Subcommands, in the order a user meets them.
     // (each add_*_command lives in cmd_<name>.cpp)
     //@commands
-    commands.push_back(add_info_command(app));
+    commands.push_back(add_skeleton_command(app));
     commands.push_back(add_estimate_command(app));
+    commands.push_back(add_info_command(app));
     commands.push_back(add_render_command(app));
     commands.push_back(add_view_command(app));
     commands.push_back(add_reference_command(app));
+    commands.push_back(add_icache_command(app));
     commands.push_back(add_compare_command(app));
     commands.push_back(add_sweep_command(app));
-    commands.push_back(add_icache_command(app));
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,0 +1,123 @@
+// skelgi skeleton SCENE [--res N|auto] [--out DIR] [--json]: build the curvilinear skeleton of a scene's
+// void and print its statistics; --out writes skeleton.json, skeleton.ply and grid.vti.
+#include <charconv>
+#include <filesystem>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "output.h"
+#include "scene/scene.h"
+#include "scene_grid.h"
+#include "skeleton/export.h"
+#include "skeleton/skeleton.h"
+
+namespace skelgi::cli {
+namespace {
+
+struct SkeletonArgs {
+    std::string scene;
+    std::string res = "128";
+    std::string out;
+    bool json = false;
+    bool force = false;
+    bool merge = false;
+    bool no_punch = false;
+    double lifespan_scale = SkeletonOptions{}.lifespan_scale;
+    double node_spacing = SkeletonOptions{}.node_spacing;
+    double opening_pass_through = SkeletonOptions{}.opening_pass_through;
+    std::size_t memory_mib = kDefaultMemoryBudget >> 20;
+};
+
+int run_skeleton(const SkeletonArgs& a) {
+    Result<Scene> scene = load_scene(a.scene);
+    if (!scene) return fail(scene.error());
+    const std::size_t budget = a.memory_mib << 20;
+    int res = 0;
+    std::string chosen;
+    if (a.res == "auto") {
+        Result<ResolutionChoice> c = choose_resolution(*scene, 256, budget);
+        if (!c) return fail(c.error());
+        res = c->res;
+        chosen = c->reason;
+        if (!a.json) fmt::print("resolution auto: {}\n", chosen);
+    } else {
+        const char* end = a.res.data() + a.res.size();
+        auto [p, ec] = std::from_chars(a.res.data(), end, res);
+        if (ec != std::errc() || p != end) return fail("--res: expected a whole number or 'auto', got '" + a.res + "'");
+    }
+    Result<VoxelGrid> grid = voxelize_scene(*scene, res, budget);
+    if (!grid) return fail(grid.error());
+    SkeletonOptions opt;
+    opt.lifespan_scale = a.lifespan_scale;
+    opt.node_spacing = a.node_spacing;
+    opt.opening_pass_through = a.opening_pass_through;
+    opt.merge_overlapping = a.merge;
+    opt.punch_cavities = !a.no_punch;
+    opt.keep_fields = !a.out.empty();
+    Result<Skeleton> sk = build_skeleton(*grid, opt);
+    if (!sk) return fail(scene->source + ": " + sk.error().message);
+
+    if (!a.out.empty()) {
+        namespace fs = std::filesystem;
+        const fs::path dir(a.out);
+        const OutputPolicy policy{a.force, {}};
+        const fs::path files[3] = {dir / "skeleton.json", dir / "skeleton.ply", dir / "grid.vti"};
+        for (const fs::path& f : files)
+            if (Status s = check_writable(f, policy); !s) return fail(s.error());
+        if (Status s = write_file_atomic(files[0], skeleton_json(*grid, *sk)); !s) return fail(s.error());
+        if (Status s = write_file_atomic(files[1], skeleton_ply(*sk)); !s) return fail(s.error());
+        const std::vector<unsigned char> vti = grid_vti(*grid, *sk);
+        if (Status s = write_file_atomic(files[2], std::span<const unsigned char>(vti)); !s) return fail(s.error());
+    }
+
+    nlohmann::json j = nlohmann::json::parse(skeleton_stats_json(*grid, *sk));
+    j["scene"] = scene->source;
+    if (!chosen.empty()) j["resolution_choice"] = chosen;
+    if (a.json) {
+        fmt::print("{}\n", j.dump(2));
+        return 0;
+    }
+    const auto& st = sk->stats;
+    fmt::print("scene        {}\n", scene->source);
+    fmt::print("grid         {} x {} x {} voxels of {:.4g}, {} void\n", grid->dims.x, grid->dims.y, grid->dims.z,
+               grid->voxel_size, st.void_voxels);
+    fmt::print("void         {} components, {} tunnels, {} cavities (euler {})\n", st.void_topology.components,
+               st.void_topology.tunnels, st.void_topology.cavities, st.void_topology.euler);
+    fmt::print("collapse     {} cavity sheets punched, {} squares left, {} curve edges kept by the lifespan filter\n",
+               st.punched, st.remaining_squares, st.protected_edges);
+    fmt::print("graph        {} nodes ({} lattice points), {} edges, {} components, {} cycles, {} endpoints\n",
+               sk->graph.node_count(), st.lattice_nodes, sk->graph.edges.size(), st.graph_components, st.graph_cycles,
+               st.endpoints);
+    const auto& t = sk->timings;
+    fmt::print("time (ms)    distance {:.1f}, opening {:.1f}, collapse {:.1f}, graph {:.1f}, mapping {:.1f}, total {:.1f}\n",
+               t.distance, t.opening, t.collapse, t.graph, t.mapping, t.total);
+    fmt::print("memory       grid {:.2f} MiB, skeleton + map {:.2f} MiB\n", double(sk->memory.grid) / 1048576.0,
+               double(sk->memory.skeleton) / 1048576.0);
+    if (st.unmapped_void_voxels) fmt::print("unmapped     {} void voxels reach no node\n", st.unmapped_void_voxels);
+    if (!a.out.empty()) fmt::print("wrote        {}/skeleton.json, skeleton.ply, grid.vti\n", a.out);
+    return 0;
+}
+
+}  // namespace
+
+Command add_skeleton_command(CLI::App& app) {
+    auto args = std::make_shared<SkeletonArgs>();
+    CLI::App* cmd = app.add_subcommand("skeleton", "Build the curvilinear skeleton of a scene's void and report it");
+    cmd->add_option("scene", args->scene, "builtin:<name> or a .gltf, .glb, .obj or .json scene file")->required();
+    cmd->add_option("--res", args->res, "Voxels along the longest side, or 'auto' (default 128)");
+    cmd->add_option("--out", args->out, "Folder for skeleton.json, skeleton.ply and grid.vti");
+    cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
+    cmd->add_flag("--force", args->force, "Overwrite existing output files");
+    cmd->add_option("--lifespan-scale", args->lifespan_scale, "Lifespan filter scale (1 = the authors' rule)");
+    cmd->add_option("--node-spacing", args->node_spacing, "Node spacing along chains, in maximal-ball radii (0: every lattice point)");
+    cmd->add_option("--opening-pass-through", args->opening_pass_through,
+                    "Opening map: cross voxels claimed by balls up to this many voxels larger (0: linear time)");
+    cmd->add_flag("--merge", args->merge, "Merge nodes lying in a larger neighbour's maximal ball");
+    cmd->add_flag("--no-punch", args->no_punch, "Keep cavity sheets instead of punching them");
+    cmd->add_option("--memory-mib", args->memory_mib, "Memory budget for the build, MiB");
+    return {cmd, [args]() { return run_skeleton(*args); }};
+}
+
+}  // namespace skelgi::cli
