@@ -10,6 +10,7 @@ target_compile_definitions(skelgi_engine_tests PRIVATE
   SKELGI_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/assets/golden"
   SKELGI_GOLDEN_JSON="${CMAKE_CURRENT_SOURCE_DIR}/golden.json"
   SKELGI_TEST_OUT="${CMAKE_BINARY_DIR}/test-out/engine"
+  SKELGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SKELGI_SHARED_SCENES="${SKELGI_SHARED_SCENES}")
 target_compile_options(skelgi_engine_tests PRIVATE -Wno-missing-field-initializers)  # see engine/vk/CMakeLists.txt
 # Vulkan's window-system code wants a private XDG_RUNTIME_DIR; give the tests one inside the build folder.

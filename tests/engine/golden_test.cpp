@@ -24,6 +24,7 @@ struct GoldenCase {
     std::uint32_t width = 256, height = 256;
     float exposure = 0.0f;
     Tolerance tolerance;
+    bool needs_shared = false;  // the scene reads meshes from SKELGI_SHARED_SCENES
     std::string error;  // the description itself is broken
 };
 
@@ -59,6 +60,7 @@ std::vector<GoldenCase> load_cases() {
             g.height = c.value("height", 256u);
             g.exposure = c.value("exposure", 0.0f);
             g.tolerance = read_tolerance(c.value("tolerance", nlohmann::json::object()), base);
+            g.needs_shared = c.value("needs_shared", false);
             cases.push_back(g);
         }
         return cases;
@@ -87,7 +89,13 @@ class Golden : public EngineTest, public ::testing::WithParamInterface<GoldenCas
 TEST_P(Golden, MatchesItsGoldenImage) {
     const GoldenCase& g = GetParam();
     ASSERT_TRUE(g.error.empty()) << g.error;
-    Result<Scene> scene = load_scene(g.scene);
+    if (g.needs_shared && !fs::is_directory(SKELGI_SHARED_SCENES))
+        GTEST_SKIP() << g.name << ": needs the shared scenes in " << SKELGI_SHARED_SCENES << " (absent)";
+    // Scene files are named relative to the project root.
+    const std::string spec = g.scene.rfind("builtin:", 0) == 0 ? g.scene : (fs::path(SKELGI_SOURCE_DIR) / g.scene).string();
+    LoadOptions load;
+    load.shared_root = SKELGI_SHARED_SCENES;
+    Result<Scene> scene = load_scene(spec, load);
     ASSERT_TRUE(scene) << scene.error().message;
     const Camera* camera = g.camera.empty() ? (scene->cameras.empty() ? nullptr : &scene->cameras[0])
                                             : find_camera(*scene, g.camera);
