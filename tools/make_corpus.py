@@ -244,6 +244,8 @@ def gltf_cases():
     mutated("gltf_node_child_string.gltf", lambda d: d["nodes"][0].update(children=["1"]), "out of range")
     mutated("gltf_node_children_object.gltf", lambda d: d["nodes"][0].update(children={"a": 1}), "not an array")
     mutated("gltf_node_deep_2000.gltf", nodes([{"children": [2 + i]} if i < 1999 else {"mesh": 0} for i in range(2000)]), "deeper than")
+    mutated("gltf_deep_extras.gltf", lambda d: d.update(extras=json.loads("[" * 300 + "]" * 300)), "nested deeper")
+    add("gltf_deep_extras_100000.gltf", text[:-1] + ',"extras":' + "[" * 100000 + "]" * 100000 + "}", "nested deeper")
     mutated("gltf_scene_node_range.gltf", lambda d: d["scenes"][0].update(nodes=[7]), "out of range")
     mutated("gltf_scene_range.gltf", lambda d: d.update(scene=3), "out of range")
     mutated("gltf_nonfinite_matrix.gltf", lambda d: d["nodes"][0].update(scale=[1e308, 1e308, 1e308], translation=[1e308, 0, 0],

@@ -64,9 +64,26 @@ std::string percent_decode(const std::string& s) {
     return out;
 }
 
-// Checks what tinygltf would otherwise trust: URIs and the node graph.
+// tinygltf converts "extras" and "extensions" recursively: a deeply nested value overflows the stack.
+constexpr std::size_t kMaxJsonDepth = 256;  // real glTF files nest about 10 levels
+
+bool nested_deeper_than(const json& root, std::size_t limit) {
+    std::vector<std::pair<const json*, std::size_t>> stack{{&root, 1}};
+    while (!stack.empty()) {
+        const auto [node, depth] = stack.back();
+        stack.pop_back();
+        if (depth > limit) return true;
+        if (node->is_structured())
+            for (const json& child : *node) stack.push_back({&child, depth + 1});
+    }
+    return false;
+}
+
+// Checks what tinygltf would otherwise trust: nesting depth, URIs, sizes and the node graph.
 Status check_document(const json& doc, const fs::path& folder, const LoadOptions& options, const std::string& subject) {
     if (!doc.is_object()) return make_error(subject + ": glTF root is not a JSON object");
+    if (nested_deeper_than(doc, kMaxJsonDepth))
+        return make_error(fmt::format("{}: JSON nested deeper than {} levels", subject, kMaxJsonDepth));
     for (const char* kind : {"buffers", "images"}) {
         if (!doc.contains(kind)) continue;
         if (!doc[kind].is_array()) return make_error(fmt::format("{}: '{}' is not an array", subject, kind));

@@ -214,6 +214,11 @@ TEST(Gltf, HostileFilesAreOneLineErrors) {
         {"nan_transform", [](QuadGltf& q) { q.doc["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1e308, 1e308, 0, 1}; q.doc["nodes"][0]["scale"] = {1e308, 1e308, 1}; }, "NaN"},
         {"bad_image", [](QuadGltf& q) { q.doc["images"] = {{{"uri", "data:image/png;base64,AAAA"}}}; }, "cannot be decoded"},
         {"scene_range", [](QuadGltf& q) { q.doc["scene"] = 4; }, "out of range"},
+        {"deep_extras", [](QuadGltf& q) {
+             json deep = json::array();
+             for (int i = 0; i < 300; ++i) deep = json::array({std::move(deep)});  // past the 256-level limit
+             q.doc["extras"] = std::move(deep);
+         }, "nested deeper"},
     };
     for (const Mutation& c : cases) {
         SCOPED_TRACE(c.name);
