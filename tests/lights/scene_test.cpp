@@ -76,20 +76,20 @@ TEST(SceneLights, OpenDoorLetsLessLightIntoTheSecondRoom) {
 
 TEST(SceneLights, ExactDirectTermIsTheInverseSquareLaw) {
     Built b = build("builtin:cornell", 64);
-    // Floor centre, straight below the 10 W/sr light at height 1.9: I / d^2 directly, plus a share.
-    const std::vector<QueryPoint> pts = {point("floor", {0.0, 0.0, 0.0}, {0, 1, 0})};
-    EstimateOptions options;
-    options.terms = EstimateTerms::ExactDirectPlusIndirect;
-    auto r = estimate_points(b.scene, b.grid, b.skeleton, pts, Heuristic::Backward, options);
-    ASSERT_TRUE(r) << r.error().message;
-    const double direct = 10.0 / (1.9 * 1.9);
-    EXPECT_GE((*r)[0].E.x, direct);
-    EXPECT_LT((*r)[0].E.x, 2.0 * direct);
-    // Pointing away from the light: no direct light at all, only the share.
-    auto down = estimate_points(b.scene, b.grid, b.skeleton, std::vector<QueryPoint>{point("under", {0.0, 0.0, 0.0}, {0, -1, 0})},
-                                Heuristic::Backward, options);
-    ASSERT_TRUE(down);
-    EXPECT_LT((*down)[0].E.x, direct);
+    // Floor centre, straight below the 10 W/sr light at height 1.9, and the same point facing down.
+    const std::vector<QueryPoint> pts = {point("floor", {0.0, 0.0, 0.0}, {0, 1, 0}), point("under", {0.0, 0.0, 0.0}, {0, -1, 0})};
+    EstimateOptions exact;
+    exact.terms = EstimateTerms::ExactDirectPlusIndirect;
+    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward}) {
+        auto with_direct = estimate_points(b.scene, b.grid, b.skeleton, pts, h, exact);
+        auto node_only = estimate_points(b.scene, b.grid, b.skeleton, pts, h);
+        ASSERT_TRUE(with_direct && node_only);
+        // The two ways differ by exactly the direct term: I / d^2 facing the light, 0 facing away.
+        EXPECT_NEAR((*with_direct)[0].E.x - (*node_only)[0].E.x, 10.0 / (1.9 * 1.9), 1e-9);
+        EXPECT_EQ((*with_direct)[1].E.x, (*node_only)[1].E.x);
+        // The direct light comes from straight above.
+        EXPECT_GT((*with_direct)[0].direction.y, 0.5);
+    }
 }
 
 TEST(SceneLights, EveryHeuristicIsFiniteOnEveryTestScene) {

@@ -99,7 +99,7 @@ Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const Vox
     const bool exact_direct = options.terms == EstimateTerms::ExactDirectPlusIndirect;
 
     NodeReflectivity reflectivity;
-    if (heuristic == Heuristic::Reflective || exact_direct) {
+    if (heuristic == Heuristic::Reflective) {
         const auto t0 = Clock::now();
         reflectivity = scene_reflectivity(scene, grid, skeleton.map, graph.node_count());
         tm.reflectivity_ms = ms_since(t0);
@@ -145,8 +145,9 @@ Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const Vox
             }
             glm::dvec3 E = node_E;
             if (exact_direct) {
-                // The node's estimate, bounced once off the surfaces around the node, is the indirect share.
-                const glm::dvec3 indirect = e.node != kNoNode ? node_E * mean_reflectivity(reflectivity, e.node) : glm::dvec3(0.0);
+                // The node's estimate stands for the indirect share: measured against the path tracer it beat
+                // rho and rho / (1 - rho) times it on every built-in scene (docs/heuristics.md).
+                const glm::dvec3 indirect = node_E;
                 const glm::dvec3 direct = direct_irradiance(grid, lit[l].source, lit[l].table, samples[l], q.p, q.n);
                 E = direct + indirect;
                 const glm::dvec3 to_light = lit[l].table.light_position - q.p;

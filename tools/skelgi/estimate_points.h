@@ -34,7 +34,7 @@ enum class EstimateTerms {
     // The node's heuristic value, as the poster does: the skeleton estimates all of it.
     HeuristicOnly,
     // Exact direct light at the point (voxel-DDA shadow ray to each light, I cos / d^2) plus the
-    // heuristic's indirect share: the node's value times the oriented reflectivity of its surroundings.
+    // heuristic's node value as the indirect share.
     ExactDirectPlusIndirect,
 };
 
