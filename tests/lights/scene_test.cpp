@@ -85,7 +85,7 @@ TEST(SceneLights, ExactDirectTermIsTheInverseSquareLaw) {
         auto node_only = estimate_points(b.scene, b.grid, b.skeleton, pts, h);
         ASSERT_TRUE(with_direct && node_only);
         // The two ways differ by exactly the direct term: I / d^2 facing the light, 0 facing away.
-        EXPECT_NEAR((*with_direct)[0].E.x - (*node_only)[0].E.x, 10.0 / (1.9 * 1.9), 1e-9);
+        EXPECT_NEAR((*with_direct)[0].E.x - (*node_only)[0].E.x, 10.0 / (double(1.9f) * double(1.9f)), 1e-9);  // the scene stores floats
         EXPECT_EQ((*with_direct)[1].E.x, (*node_only)[1].E.x);
         // The direct light comes from straight above.
         EXPECT_GT((*with_direct)[0].direction.y, 0.5);
