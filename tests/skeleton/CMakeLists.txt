@@ -1,5 +1,5 @@
 file(GLOB SKELETON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(skeleton_tests ${SKELETON_TEST_SOURCES})
-target_link_libraries(skeleton_tests PRIVATE skelgi_skeleton GTest::gtest GTest::gtest_main skelgi_warnings)
+target_link_libraries(skeleton_tests PRIVATE skelgi_skeleton nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main skelgi_warnings)
 target_compile_definitions(skeleton_tests PRIVATE SKELGI_SHARED_SCENES="${SKELGI_SHARED_SCENES}")
 gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
