@@ -6,7 +6,6 @@
 #include <cmath>
 #include <sstream>
 #include <string_view>
-#include <unordered_map>
 
 #include <fmt/core.h>
 #include <tiny_obj_loader.h>
@@ -174,19 +173,50 @@ struct VertexKey {
     int v, vt, vn;
     bool operator==(const VertexKey&) const = default;
 };
-struct VertexKeyHash {
-    std::size_t operator()(const VertexKey& k) const {
-        const std::uint64_t h = std::uint64_t(std::uint32_t(k.v)) * 0x9E3779B97F4A7C15ull ^
-                              std::uint64_t(std::uint32_t(k.vt)) * 0xC2B2AE3D27D4EB4Full ^
-                              std::uint64_t(std::uint32_t(k.vn)) * 0x165667B19E3779F9ull;
-        return std::size_t(h ^ (h >> 29));
+// Open addressing with linear probing: the node-based std::unordered_map spent a quarter of a 1M-triangle
+// load in allocation and cache misses.
+class VertexTable {
+public:
+    // The value stored for `key`, inserting `fresh` when absent; .second tells whether it was inserted.
+    std::pair<std::uint32_t, bool> find_or_insert(VertexKey key, std::uint32_t fresh) {
+        if (2 * (size_ + 1) > keys_.size()) grow();
+        std::size_t i = hash(key) & (keys_.size() - 1);
+        while (keys_[i].v != kEmpty) {
+            if (keys_[i] == key) return {values_[i], false};
+            i = (i + 1) & (keys_.size() - 1);
+        }
+        keys_[i] = key;
+        values_[i] = fresh;
+        ++size_;
+        return {fresh, true};
     }
+
+private:
+    static constexpr int kEmpty = -1;  // never a vertex index (checked non-negative before lookup)
+    static std::size_t hash(const VertexKey& k) {
+        std::uint64_t h = std::uint64_t(std::uint32_t(k.v)) * 0x9E3779B97F4A7C15ull;
+        h ^= std::uint64_t(std::uint32_t(k.vt)) * 0xC2B2AE3D27D4EB4Full;
+        h ^= std::uint64_t(std::uint32_t(k.vn)) * 0x165667B19E3779F9ull;
+        return std::size_t(h ^ (h >> 32));
+    }
+    void grow() {
+        std::vector<VertexKey> old_keys = std::move(keys_);
+        std::vector<std::uint32_t> old_values = std::move(values_);
+        keys_.assign(std::max<std::size_t>(64, 2 * old_keys.size()), VertexKey{kEmpty, 0, 0});
+        values_.assign(keys_.size(), 0);
+        size_ = 0;
+        for (std::size_t i = 0; i < old_keys.size(); ++i)
+            if (old_keys[i].v != kEmpty) find_or_insert(old_keys[i], old_values[i]);
+    }
+    std::vector<VertexKey> keys_;
+    std::vector<std::uint32_t> values_;
+    std::size_t size_ = 0;
 };
 
 // One output mesh per (OBJ group, material): a mesh has one material, and a group may switch mid-way.
 struct MeshBuilder {
     Mesh mesh;
-    std::unordered_map<VertexKey, std::uint32_t, VertexKeyHash> vertices;
+    VertexTable vertices;
     bool all_normals = true, all_uvs = true;
 };
 
@@ -253,6 +283,8 @@ Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
         if (declared != m.indices.size() || m.material_ids.size() != m.num_face_vertices.size())
             return make_error(fmt::format("{}: a polygon in group '{}' has more than 255 vertices (unsupported)", subject, shape.name));
         std::map<std::uint32_t, MeshBuilder> builders;
+        std::vector<glm::dvec3> polygon;  // reused across faces
+        std::vector<std::uint32_t> corner;
         std::size_t offset = 0;
         for (std::size_t f = 0; f < m.num_face_vertices.size(); ++f) {
             const std::size_t count = m.num_face_vertices[f];
@@ -260,8 +292,8 @@ Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
             const std::uint32_t material =
                 mat_id >= 0 && std::size_t(mat_id) < materials.size() ? std::uint32_t(mat_id) : default_material;
             MeshBuilder& b = builders[material];
-            std::vector<glm::dvec3> polygon(count);
-            std::vector<std::uint32_t> corner(count);
+            polygon.resize(count);
+            corner.resize(count);
             for (std::size_t k = 0; k < count; ++k) {
                 const tinyobj::index_t idx = m.indices[offset + k];
                 if (idx.vertex_index < 0 || idx.vertex_index >= nv)
@@ -270,7 +302,7 @@ Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
                 if (idx.normal_index >= nn || idx.texcoord_index >= nt || idx.normal_index < -1 || idx.texcoord_index < -1)
                     return make_error(fmt::format("{}: face normal or texture-coordinate index out of range", subject));
                 const VertexKey key{idx.vertex_index, idx.texcoord_index, idx.normal_index};
-                auto [it, inserted] = b.vertices.try_emplace(key, std::uint32_t(b.mesh.positions.size()));
+                const auto [vertex, inserted] = b.vertices.find_or_insert(key, std::uint32_t(b.mesh.positions.size()));
                 if (inserted) {
                     const float* p = &attrib.vertices[3 * std::size_t(idx.vertex_index)];
                     b.mesh.positions.push_back({p[0], p[1], p[2]});
@@ -290,8 +322,8 @@ Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
                         b.mesh.uvs.push_back(glm::vec2(0.0f));
                     }
                 }
-                corner[k] = it->second;
-                polygon[k] = glm::dvec3(b.mesh.positions[it->second]);
+                corner[k] = vertex;
+                polygon[k] = glm::dvec3(b.mesh.positions[vertex]);
             }
             offset += count;
             if (count < 3) continue;  // points and lines carry no surface

@@ -123,6 +123,19 @@ TEST(Obj, SuppliedNormalsFixTheWinding) {
     EXPECT_NEAR(g.y, -1.0f, 1e-6f);
 }
 
+TEST(Obj, SharedCornersAreWeldedOnlyWhenAllAttributesMatch) {
+    const auto dir = fresh_dir();
+    // Two quads sharing the edge 2-5; the second quad uses another normal index at vertex 5.
+    write_text(dir / "s.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0\nv 2 1 0\nvn 0 0 1\nvn 0 0 1\n"
+                              "f 1//1 2//1 5//1 4//1\nf 2//1 3//1 6//1 5//2\n");
+    Result<Scene> s = load_scene((dir / "s.obj").string());
+    ASSERT_TRUE(s) << s.error().message;
+    ASSERT_EQ(s->meshes.size(), 1u);
+    EXPECT_EQ(s->meshes[0].positions.size(), 7u);  // 6 positions, vertex 5 twice (two normal indices)
+    EXPECT_EQ(s->meshes[0].triangle_count(), 4u);
+    EXPECT_NEAR(test::mesh_area(s->meshes[0]), 2.0, 1e-9);
+}
+
 TEST(Obj, MissingMtlGivesDefaultAlbedo) {
     const auto dir = fresh_dir();
     write_text(dir / "s.obj", "mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl paint\nf 1 2 3\n");
