@@ -24,7 +24,7 @@ struct EstimateArgs {
     std::string scene;
     std::string points;
     std::string heuristic = "all";
-    std::string terms = "heuristic";
+    std::string terms = "direct+indirect";  // measured best (docs/heuristics.md)
     std::string res = "128";
     bool split = false;
     bool json = false;
