@@ -1,6 +1,8 @@
 // Skeleton-job benchmark (not a test): full rebuild time, and latency from a light-move request to the
 // snapshot that carries it. Usage and results: docs/skeleton_job.md.
-//   job_bench [--moves N] [--rebuilds N] [--heuristic backward|forward|reflective] SCENE:RES ...
+//   job_bench [--moves N] [--rebuilds N] [--lights N] [--heuristic backward|forward|reflective] SCENE:RES ...
+// --lights N: copies of the scene's first light (0.1 apart) up to N lights, to show that a move costs only
+// the moved light.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,16 +27,21 @@ double quantile(std::vector<double> v, double q) {
     return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
 }
 
-int bench(const std::string& spec, int res, int moves, int rebuilds, Heuristic h) {
+int bench(const std::string& spec, int res, int moves, int rebuilds, int light_count, Heuristic h) {
     Result<Scene> scene = load_scene(spec);
     if (!scene) {
         std::fprintf(stderr, "%s\n", scene.error().message.c_str());
         return 1;
     }
-    const std::vector<LightSource> lights = light_sources(*scene);
+    std::vector<LightSource> lights = light_sources(*scene);
     if (lights.empty()) {
         std::fprintf(stderr, "%s: no lights\n", spec.c_str());
         return 1;
+    }
+    for (int i = 1; int(lights.size()) < light_count; ++i) {
+        LightSource copy = lights[0];
+        copy.position.x += 0.1 * i;
+        lights.push_back(copy);
     }
     JobOptions o;
     o.res = res;
@@ -61,6 +68,11 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, Heuristic h
         lit.push_back(snap->timings.lights);
     }
     const auto snap = job.latest();
+    const SnapshotLight* first = snap->light(ids[0]);
+    if (!first->table) {
+        std::fprintf(stderr, "%s: %s\n", spec.c_str(), first->error.c_str());
+        return 1;
+    }
 
     // Light moves: the first light on a small circle around where it starts (every move a real move),
     // each request waited for before the next, as a user dragging a light sees it.
@@ -78,9 +90,9 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, Heuristic h
         compute.push_back(job.latest()->timings.lights);
     }
     std::printf(
-        "%-22s res %4d  nodes %6u  lights %zu  %-10s  rebuild %8.1f ms (voxelize %7.1f, skeleton %7.1f, lights %6.2f)  "
+        "%-22s res %4d  nodes %6u (components %zu, lit %6zu)  lights %zu  %-10s  rebuild %8.1f ms (voxelize %7.1f, skeleton %7.1f, lights %6.2f)  "
         "move latency p50 %6.3f ms p90 %6.3f ms max %6.3f ms (compute p50 %6.3f ms)\n",
-        spec.c_str(), res, snap->skeleton->graph.node_count(), lights.size(), std::string(heuristic_name(h)).c_str(),
+        spec.c_str(), res, snap->skeleton->graph.node_count(), snap->skeleton->stats.graph_components, first->table->order.size(), lights.size(), std::string(heuristic_name(h)).c_str(),
         quantile(wall, 0.5), quantile(vox, 0.5), quantile(skel, 0.5), quantile(lit, 0.5), quantile(latency, 0.5),
         quantile(latency, 0.9), quantile(latency, 1.0), quantile(compute, 0.5));
     return 0;
@@ -89,13 +101,15 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, Heuristic h
 }  // namespace
 
 int main(int argc, char** argv) {
-    int moves = 200, rebuilds = 3;
+    int moves = 200, rebuilds = 3, light_count = 1;
     Heuristic h = Heuristic::Backward;
     std::vector<std::string> runs;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--moves" && i + 1 < argc) {
             moves = std::atoi(argv[++i]);
+        } else if (a == "--lights" && i + 1 < argc) {
+            light_count = std::atoi(argv[++i]);
         } else if (a == "--rebuilds" && i + 1 < argc) {
             rebuilds = std::max(1, std::atoi(argv[++i]));
         } else if (a == "--heuristic" && i + 1 < argc) {
@@ -117,7 +131,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "expected SCENE:RES, got %s\n", r.c_str());
             return 1;
         }
-        if (bench(r.substr(0, colon), res, moves, rebuilds, h) != 0) return 1;
+        if (bench(r.substr(0, colon), res, moves, rebuilds, light_count, h) != 0) return 1;
     }
     return 0;
 }
