@@ -132,7 +132,7 @@ TEST(Accuracy, SurfacePointsAreStratifiedAndFaceTheInside) {
     auto tracer = Tracer::create(s);
     ASSERT_TRUE(tracer.ok());
     const auto pts = sample_surface_points(s, *tracer, 600, 3);
-    ASSERT_EQ(pts.size(), 600u);
+    ASSERT_GE(pts.size(), 600u);
     int per_face[6] = {};
     for (const QueryPoint& q : pts) {
         EXPECT_GT(glm::dot(q.n, glm::dvec3(0.5) - q.p), 0.0) << "normal must face the box's inside";

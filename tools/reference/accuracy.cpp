@@ -64,13 +64,14 @@ std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& 
     constexpr int kTries = 16;
     // First by front faces seen (needs consistently wound solids), and if that keeps too few points,
     // once more by rays that stay inside the scene (any winding, but cannot tell solids from rooms).
-    for (bool by_front : {true, false}) {
-        points.clear();
-        Rng rng(seed, 0x5eed);
-        for (std::size_t i = 0; i < n; ++i) {
-            // Retries stay inside the stratum, so the points stay stratified over the surfaces kept.
+    // One pass: `strata` strata, each drawn until a point is kept (at most kTries times, so retries stay
+    // inside the stratum and the kept points stay stratified).
+    auto pass = [&](std::size_t strata, bool by_front, std::uint64_t round) {
+        std::vector<QueryPoint> kept;
+        Rng rng(seed, 0x5eed + round);
+        for (std::size_t i = 0; i < strata; ++i) {
             for (int attempt = 0; attempt < kTries; ++attempt) {
-                const double u = (double(i) + rng.uniform()) / double(n) * total;
+                const double u = (double(i) + rng.uniform()) / double(strata) * total;
                 const std::size_t k = std::min(std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin()),
                                                tris.size() - 1);
                 const Mesh& mesh = scene.meshes[tris[k].mesh];
@@ -85,9 +86,19 @@ std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& 
                 const int score_back = by_front ? back.front : kProbeRays - back.escaped;
                 if (score_back > score_front) normal = -normal;
                 if (2 * std::max(score_front, score_back) < kProbeRays) continue;  // outside, or inside a solid
-                points.push_back({mesh.name + "#" + std::to_string(i), p, normal});
+                kept.push_back({mesh.name + "#" + std::to_string(i), p, normal});
                 break;
             }
+        }
+        return kept;
+    };
+    for (bool by_front : {true, false}) {
+        // Strata on dropped surfaces (the exterior) come back empty: refine until n points are kept.
+        std::size_t strata = n;
+        for (std::uint64_t round = 0; round < 4; ++round) {
+            points = pass(strata, by_front, round);
+            if (points.size() >= n || points.empty()) break;
+            strata = std::size_t(std::ceil(double(strata) * double(n) / double(points.size()) * 1.05));
         }
         if (2 * points.size() >= n) break;
     }

@@ -21,8 +21,9 @@ namespace skelgi::reference {
 // meet more front faces: walls face the void they bound, so this picks the room over the exterior or the
 // inside of a solid. A point whose better side meets front faces with under half its rays (the outside
 // of a closed building, the inside of a wall) is redrawn within its stratum, up to 16 times, else
-// dropped. When that keeps under half of n (a file wound inconsistently), the sides are chosen instead
-// by rays that hit anything at all. Fewer than n points may come back.
+// dropped; the strata are then refined (up to 3 times) until at least n points are kept. When under
+// half of n are kept (a file wound inconsistently), the sides are chosen instead by rays that hit
+// anything at all. Usually slightly more than n points come back; fewer only in degenerate scenes.
 std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& tracer, std::size_t n,
                                               std::uint64_t seed);
 
