@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
     // Subcommands, in the order a user meets them.
     // (each add_*_command lives in cmd_<name>.cpp)
     //@commands
+    commands.push_back(add_bench_command(app));
     commands.push_back(add_skeleton_command(app));
     commands.push_back(add_estimate_command(app));
     commands.push_back(add_info_command(app));

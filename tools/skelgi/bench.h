@@ -1,0 +1,34 @@
+// skelgi bench: one function per section, each filling its part of the JSON report from a shared context.
+// To add a section: declare `nlohmann::json bench_<name>(BenchContext&)` here, define it in your own
+// bench_<name>.cpp, and add one line at the //@bench-sections marker in cmd_bench.cpp.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scene/scene.h"
+#include "skeleton/grid.h"
+#include "skeleton/skeleton.h"
+
+namespace skelgi::cli {
+
+struct BenchContext {
+    const Scene* scene = nullptr;
+    int res = 128;
+    int runs = 5;
+    std::size_t memory_budget = 0;
+    VoxelGrid grid;                  // the scene voxelized on the CPU at `res`
+    SkeletonOptions options;
+    std::optional<Skeleton> skeleton;  // built by bench_skeleton (sections after it may use it)
+};
+
+// Median of a sample (the middle value; the mean of the two middle ones for an even count).
+double median(std::vector<double> v);
+
+// Skeleton build timings (medians over runs), distance-map throughput, peak and resident memory, and
+// the skeleton statistics keys of `skelgi skeleton --json`.
+nlohmann::json bench_skeleton(BenchContext& ctx);
+
+}  // namespace skelgi::cli
