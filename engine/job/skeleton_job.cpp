@@ -287,7 +287,6 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
             dirty.push_back(&w);
         }
     if (dirty.empty()) return;
-    const auto t0 = Clock::now();
 
     const Geometry& g = geometry_;
     if (heuristic_.heuristic == Heuristic::Reflective && !g.reflectivity) {
@@ -296,6 +295,7 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
             *g.scene, *g.grid, g.skeleton->map, g.skeleton->graph.node_count()));
         timings.reflectivity = ms_since(t);
     }
+    const auto t0 = Clock::now();
 
     std::vector<LightWork> work(dirty.size());
     for (std::size_t i = 0; i < dirty.size(); ++i) {

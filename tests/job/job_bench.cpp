@@ -51,7 +51,7 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, int light_c
     for (const LightSource& l : lights) ids.push_back(job.add_light(l).id);
 
     // Full rebuilds: request -> published, and the job's own split of the work.
-    std::vector<double> wall, vox, skel, lit;
+    std::vector<double> wall, vox, skel, refl, lit;
     for (int i = 0; i < rebuilds; ++i) {
         const auto t0 = Clock::now();
         const Ticket t = job.set_scene(*scene);
@@ -65,6 +65,7 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, int light_c
         wall.push_back(ms(t0, t1));
         vox.push_back(snap->timings.voxelize);
         skel.push_back(snap->timings.skeleton);
+        refl.push_back(snap->timings.reflectivity);
         lit.push_back(snap->timings.lights);
     }
     const auto snap = job.latest();
@@ -78,7 +79,7 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, int light_c
     // each request waited for before the next, as a user dragging a light sees it.
     const LightSource base = snap->light(ids[0])->source;
     const double radius = 0.3;
-    std::vector<double> latency, compute;
+    std::vector<double> latency, compute, total;
     for (int i = 0; i < moves; ++i) {
         LightSource l = base;
         const double a = 2.0 * 3.141592653589793 * i / 16.0;
@@ -88,13 +89,14 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, int light_c
         if (!job.wait(t, std::chrono::minutes(1))) return 1;
         latency.push_back(ms(t0, Clock::now()));
         compute.push_back(job.latest()->timings.lights);
+        total.push_back(job.latest()->timings.total);
     }
     std::printf(
-        "%-22s res %4d  nodes %6u (components %zu, lit %6zu)  lights %zu  %-10s  rebuild %8.1f ms (voxelize %7.1f, skeleton %7.1f, lights %6.2f)  "
-        "move latency p50 %6.3f ms p90 %6.3f ms max %6.3f ms (compute p50 %6.3f ms)\n",
+        "%-22s res %4d  nodes %6u (components %zu, lit %6zu)  lights %zu  %-10s  rebuild %8.1f ms (voxelize %6.1f, skeleton %7.1f, reflectivity %6.1f, lights %6.2f)  "
+        "move latency p50 %6.3f ms p90 %6.3f ms max %6.3f ms (lights %6.3f ms, job %6.3f ms)\n",
         spec.c_str(), res, snap->skeleton->graph.node_count(), snap->skeleton->stats.graph_components, first->table->order.size(), lights.size(), std::string(heuristic_name(h)).c_str(),
-        quantile(wall, 0.5), quantile(vox, 0.5), quantile(skel, 0.5), quantile(lit, 0.5), quantile(latency, 0.5),
-        quantile(latency, 0.9), quantile(latency, 1.0), quantile(compute, 0.5));
+        quantile(wall, 0.5), quantile(vox, 0.5), quantile(skel, 0.5), quantile(refl, 0.5), quantile(lit, 0.5), quantile(latency, 0.5),
+        quantile(latency, 0.9), quantile(latency, 1.0), quantile(compute, 0.5), quantile(total, 0.5));
     return 0;
 }
 
