@@ -102,6 +102,13 @@ TEST(Json, PathsOutsideTheFolderNeedPermission) {
     ASSERT_FALSE(s);
     EXPECT_NE(s.error().message.find("absolute path"), std::string::npos) << s.error().message;
     EXPECT_TRUE(load_scene(abs.string(), allow));
+    // A symbolic link inside the folder that points outside it is refused like the path it points to.
+    std::filesystem::create_symlink(dir / "outside/tri.obj", dir / "scene/link.obj");
+    const auto linked = write_text(dir / "scene/link.json", R"({"meshes": [{"path": "link.obj"}]})");
+    s = load_scene(linked.string());
+    ASSERT_FALSE(s);
+    EXPECT_NE(s.error().message.find("leaves the folder"), std::string::npos) << s.error().message;
+    EXPECT_TRUE(load_scene(linked.string(), allow));
 }
 
 TEST(Json, BadDocumentsAreOneLineErrors) {
