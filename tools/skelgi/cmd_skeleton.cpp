@@ -10,6 +10,7 @@
 #include "output.h"
 #include "scene/scene.h"
 #include "scene_grid.h"
+#include "scene_grid_gpu.h"
 #include "skeleton/export.h"
 #include "skeleton/skeleton.h"
 
@@ -24,6 +25,7 @@ struct SkeletonArgs {
     bool force = false;
     bool merge = false;
     bool no_punch = false;
+    bool cpu_voxelizer = false;
     double lifespan_scale = SkeletonOptions{}.lifespan_scale;
     double node_spacing = SkeletonOptions{}.node_spacing;
     double opening_pass_through = SkeletonOptions{}.opening_pass_through;
@@ -47,7 +49,8 @@ int run_skeleton(const SkeletonArgs& a) {
         auto [p, ec] = std::from_chars(a.res.data(), end, res);
         if (ec != std::errc() || p != end) return fail("--res: expected a whole number or 'auto', got '" + a.res + "'");
     }
-    Result<VoxelGrid> grid = voxelize_scene(*scene, res, budget);
+    SceneGridChoice voxelizer{a.cpu_voxelizer, {}};  // the GPU grid by default: the same bits as the CPU one
+    Result<VoxelGrid> grid = voxelize_scene_with(*scene, res, budget, voxelizer);
     if (!grid) return fail(grid.error());
     SkeletonOptions opt;
     opt.lifespan_scale = a.lifespan_scale;
@@ -75,12 +78,14 @@ int run_skeleton(const SkeletonArgs& a) {
     nlohmann::json j = nlohmann::json::parse(skeleton_stats_json(*grid, *sk));
     j["scene"] = scene->source;
     if (!chosen.empty()) j["resolution_choice"] = chosen;
+    j["voxelizer"] = voxelizer.used;
     if (a.json) {
         fmt::print("{}\n", j.dump(2));
         return 0;
     }
     const auto& st = sk->stats;
     fmt::print("scene        {}\n", scene->source);
+    fmt::print("voxelizer    {}\n", voxelizer.used);
     fmt::print("grid         {} x {} x {} voxels of {:.4g}, {} void\n", grid->dims.x, grid->dims.y, grid->dims.z,
                grid->voxel_size, st.void_voxels);
     fmt::print("void         {} components, {} tunnels, {} cavities (euler {})\n", st.void_topology.components,
@@ -116,6 +121,8 @@ Command add_skeleton_command(CLI::App& app) {
                     "Opening map: cross voxels claimed by balls up to this many voxels larger (0: linear time)");
     cmd->add_flag("--merge", args->merge, "Merge nodes lying in a larger neighbour's maximal ball");
     cmd->add_flag("--no-punch", args->no_punch, "Keep cavity sheets instead of punching them");
+    cmd->add_flag("--cpu-voxelizer", args->cpu_voxelizer,
+                  "Voxelize with the CPU reference instead of the GPU (the grids are identical)");
     cmd->add_option("--memory-mib", args->memory_mib, "Memory budget for the build, MiB");
     return {cmd, [args]() { return run_skeleton(*args); }};
 }
