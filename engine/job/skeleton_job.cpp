@@ -218,6 +218,7 @@ void SkeletonJob::process(Pending batch) {
     timings.total = ms_since(t0);
     snap->timings = timings;
     generation_ = generation;
+    snap->published_at = Clock::now();
     publish(std::move(snap));
     mark_processed(ticket);
 }

@@ -93,6 +93,8 @@ struct SkeletonSnapshot {
     std::vector<SnapshotLight> lights;      // ascending id
     std::string error;  // a geometry edit that failed since the previous snapshot (the old geometry stays)
     SnapshotTimings timings;
+    // When the worker published it (steady clock): request -> image latency for benchmarks and the viewer.
+    std::chrono::steady_clock::time_point published_at;
 
     const SnapshotLight* light(LightId id) const;
 };

@@ -79,7 +79,7 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, int light_c
     // each request waited for before the next, as a user dragging a light sees it.
     const LightSource base = snap->light(ids[0])->source;
     const double radius = 0.3;
-    std::vector<double> latency, compute, total;
+    std::vector<double> latency, published, compute, total;
     for (int i = 0; i < moves; ++i) {
         LightSource l = base;
         const double a = 2.0 * 3.141592653589793 * i / 16.0;
@@ -88,15 +88,20 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, int light_c
         const Ticket t = job.update_light(ids[0], l);
         if (!job.wait(t, std::chrono::minutes(1))) return 1;
         latency.push_back(ms(t0, Clock::now()));
-        compute.push_back(job.latest()->timings.lights);
-        total.push_back(job.latest()->timings.total);
+        const auto moved = job.latest();
+        published.push_back(ms(t0, moved->published_at));
+        compute.push_back(moved->timings.lights);
+        total.push_back(moved->timings.total);
     }
-    std::printf(
-        "%-22s res %4d  nodes %6u (components %zu, lit %6zu)  lights %zu  %-10s  rebuild %8.1f ms (voxelize %6.1f, skeleton %7.1f, reflectivity %6.1f, lights %6.2f)  "
-        "move latency p50 %6.3f ms p90 %6.3f ms max %6.3f ms (lights %6.3f ms, job %6.3f ms)\n",
-        spec.c_str(), res, snap->skeleton->graph.node_count(), snap->skeleton->stats.graph_components, first->table->order.size(), lights.size(), std::string(heuristic_name(h)).c_str(),
-        quantile(wall, 0.5), quantile(vox, 0.5), quantile(skel, 0.5), quantile(refl, 0.5), quantile(lit, 0.5), quantile(latency, 0.5),
-        quantile(latency, 0.9), quantile(latency, 1.0), quantile(compute, 0.5), quantile(total, 0.5));
+    std::printf("%s res %d: %u nodes (%zu graph components, %zu reached by the first light), %zu lights, %s\n",
+                spec.c_str(), res, snap->skeleton->graph.node_count(), snap->skeleton->stats.graph_components,
+                first->table->order.size(), lights.size(), std::string(heuristic_name(h)).c_str());
+    std::printf("  rebuild p50 %.1f ms (voxelize %.1f, skeleton %.1f, reflectivity %.1f, lights %.2f)\n",
+                quantile(wall, 0.5), quantile(vox, 0.5), quantile(skel, 0.5), quantile(refl, 0.5), quantile(lit, 0.5));
+    std::printf("  move -> published p50 %.3f ms p90 %.3f ms; -> waiter woken p50 %.3f ms p90 %.3f ms max %.3f ms; "
+                "worker batch p50 %.3f ms (lights %.3f ms)\n",
+                quantile(published, 0.5), quantile(published, 0.9), quantile(latency, 0.5), quantile(latency, 0.9),
+                quantile(latency, 1.0), quantile(total, 0.5), quantile(compute, 0.5));
     return 0;
 }
 
