@@ -391,20 +391,31 @@ reference::Image interpolate(const ViewSurfaces& view, std::span<const Record> r
 }
 
 reference::Image reference_image(const reference::Tracer& tracer, const ViewSurfaces& view, std::uint64_t spp,
-                                 std::uint64_t seed, int threads) {
+                                 std::uint64_t seed, int threads, double* noise) {
     std::vector<std::uint32_t> hit;
+    std::vector<QueryPoint> points;
     for (std::size_t i = 0; i < view.pixels.size(); ++i)
-        if (view.pixels[i].hit) hit.push_back(std::uint32_t(i));
-    RecordOptions o;
-    o.spp = spp;
-    o.seed = seed;
-    o.threads = threads;
-    const std::vector<Record> all = compute_records(tracer, view, hit, o);
+        if (view.pixels[i].hit) {
+            hit.push_back(std::uint32_t(i));
+            points.push_back({std::to_string(i), view.pixels[i].p, view.pixels[i].n});
+        }
+    reference::PointOptions o;
+    o.trace.seed = seed;
+    o.trace.threads = threads;
+    o.trace.progress = false;
+    o.spp = std::max<std::uint64_t>(1, spp);
+    const std::vector<reference::PointIrradiance> E = tracer.irradiance(points, o);
     reference::Image img;
     img.width = view.width;
     img.height = view.height;
     img.pixels.assign(view.pixels.size(), glm::vec3(0.0f));
-    for (const Record& r : all) img.pixels[r.pixel] = glm::vec3(r.E);
+    double err2 = 0.0, sum2 = 0.0;
+    for (std::size_t k = 0; k < hit.size(); ++k) {
+        img.pixels[hit[k]] = glm::vec3(E[k].E);
+        err2 += glm::dot(E[k].stderr_E, E[k].stderr_E);
+        sum2 += glm::dot(E[k].E, E[k].E);
+    }
+    if (noise) *noise = sum2 > 0.0 ? std::sqrt(err2 / sum2) : 0.0;
     return img;
 }
 

@@ -136,8 +136,10 @@ reference::Image interpolate(const ViewSurfaces& view, std::span<const Record> r
                              const InterpolateOptions& options);
 
 // The reference at the same points the cache is queried at: the tracer's irradiance at each hit pixel.
+// *noise (optional) receives its own relative L2 standard error, sqrt(sum stderr^2 / sum E^2): the floor
+// under any error measured against it.
 reference::Image reference_image(const reference::Tracer& tracer, const ViewSurfaces& view, std::uint64_t spp,
-                                 std::uint64_t seed, int threads);
+                                 std::uint64_t seed, int threads, double* noise = nullptr);
 
 struct ImageError {
     double relative_l2 = 0.0;    // ||I - R|| / ||R|| over hit pixels and RGB
