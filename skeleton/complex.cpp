@@ -298,8 +298,11 @@ private:
         if (k == 1) {
             const Face g = co.f[which];
             const std::uint32_t dg = lat_.field_max(d_, g.p, bit_index(g.bit));
-            // Curves erode one voxel of time per edge; sheets and volumes follow the distance map.
-            const std::uint32_t key = t == 0 ? std::max(dg, now + std::uint32_t(kDistanceScale)) : std::max(dg, now);
+            // Volumes burn in distance-map order. Sheets and curves burn like a grassfire along themselves:
+            // one voxel of time per step, and never before the distance map reaches them, so a flat thin
+            // sheet does not vanish in one instant (which would leave every curve it uncovers "old").
+            const std::uint32_t key = kind_of(t).dim <= 1 ? std::max(dg, now + std::uint32_t(kDistanceScale))
+                                                           : std::max(dg, now);
             push(key, id);
         } else if (k == 0 && kind_of(t).dim == 1) {
             const double de = lat_.field_max(d_, p, t), oe = lat_.field_max(o_, p, t);

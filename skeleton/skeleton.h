@@ -17,8 +17,8 @@ struct SkeletonOptions {
     // Lifespan filter (docs/skeleton.md): a curve edge born at time b is kept for good once it has lived
     // longer than lifespan_scale * (O_e - D_e + b), times in voxels of fire-front distance. 1 is the
     // authors' rule; larger keeps fewer, longer branches. Res-independent: every term scales with res.
-    // 2 measured best (docs/skeleton.md): one-voxel wall bumps add few endpoints, loops are always kept.
-    double lifespan_scale = 2.0;
+    // Measured (docs/skeleton.md): with 1, one-voxel wall bumps add no endpoint; loops are always kept.
+    double lifespan_scale = 1.0;
     // A closed 2-D sheet left around a floating object (a cavity of the void) cannot become a curve
     // without changing topology; when true, each such sheet is punched once (one square removed) and the
     // collapse goes on, so the graph stays 1-D. Each punch lowers the void's b2 by exactly one.

@@ -36,7 +36,7 @@ TEST(LifespanFilter, BumpsAddFewSpursAndTheLoopStays) {
             std::printf("pillar room n=%d bumps=%d: %zu endpoints, %zu lattice nodes\n", n, bumps, s->stats.endpoints,
                         s->stats.lattice_nodes);
         }
-        // measured at lifespan_scale 2: n=32 28 -> 27, n=64 24 -> 27
+        // measured (lifespan_scale 1, grassfire time on sheets and curves): 0 endpoints with and without bumps
         EXPECT_LE(endpoints[1], endpoints[0] + endpoints[0] / 4 + 4) << "n " << n;
     }
 }

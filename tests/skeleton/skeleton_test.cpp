@@ -117,9 +117,14 @@ TEST(Skeleton, SurfacePointFindsTheVoidInFrontOfIt) {
 }
 
 TEST(Skeleton, DeterministicAndMirrorDependenceMeasured) {
-    const VoxelGrid g = room_with_objects();
+    // a room with an off-centre pillar: the loop around it is the skeleton
+    const VoxelGrid g = grid_from(glm::ivec3(40, 20, 16), [](int x, int y, int z) {
+        return x == 0 || y == 0 || z == 0 || x == 39 || y == 19 || z == 15 || in_box(x, y, z, {12, 0, 6}, {15, 19, 9});
+    });
     const VoxelGrid m = grid_from(g.dims, [&](int x, int y, int z) { return g.solid(g.dims.x - 1 - x, y, z); });
-    auto a = build_skeleton(g), b = build_skeleton(g), c = build_skeleton(m);
+    SkeletonOptions lattice;  // compare lattice points, not the resampled chains
+    lattice.node_spacing = 0.0;
+    auto a = build_skeleton(g, lattice), b = build_skeleton(g, lattice), c = build_skeleton(m, lattice);
     ASSERT_TRUE(a && b && c);
     EXPECT_EQ(a->graph.position, b->graph.position);
     // the mirror image has the same topology; report how far its nodes are from the mirrored ones
@@ -135,7 +140,8 @@ TEST(Skeleton, DeterministicAndMirrorDependenceMeasured) {
     }
     std::printf("mirror: %u vs %u nodes, mean distance to the mirrored skeleton %.2f voxels, worst %.2f\n",
                 a->graph.node_count(), c->graph.node_count(), sum / double(c->graph.node_count()), worst);
-    EXPECT_LT(sum / double(c->graph.node_count()), 2.0);
+    // measured: 50 vs 52 nodes, mean 0.08 voxel, worst 1 voxel
+    EXPECT_LT(sum / double(c->graph.node_count()), 1.5);
 }
 
 // The exports parse back to what was built.
