@@ -31,4 +31,8 @@ double median(std::vector<double> v);
 // the skeleton statistics keys of `skelgi skeleton --json`.
 nlohmann::json bench_skeleton(BenchContext& ctx);
 
+// GPU voxelizer against the CPU reference on ctx.scene at ctx.res (tools/skelgi/bench_voxelize.h has the
+// keys); {"skipped": why} when no Vulkan device can run it.
+nlohmann::json bench_voxelize(BenchContext& ctx);
+
 }  // namespace skelgi::cli

@@ -1,5 +1,7 @@
 #include "bench_voxelize.h"
 
+#include <memory>
+
 #include <algorithm>
 #include <chrono>
 #include <string>
@@ -7,20 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench.h"
 #include "skeleton/voxelize_cpu.h"
 
 namespace skelgi::cli {
-
-namespace {
-
-double median(std::vector<double> v) {
-    if (v.empty()) return -1.0;
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-}  // namespace
 
 nlohmann::json bench_voxelize_case(const vk::Context& ctx, const vk::GpuVoxelizer& gpu, const Scene& scene,
                                    const std::string& name, int res, int runs) {
@@ -83,6 +75,15 @@ nlohmann::json bench_voxelize_case(const vk::Context& ctx, const vk::GpuVoxelize
     j["cpu_over_gpu_wall"] = total > 0.0 ? cpu / total : 0.0;  // > 1: the GPU path is faster, upload included
     j["identical"] = identical;
     return j;
+}
+
+nlohmann::json bench_voxelize(BenchContext& ctx) {
+    // Its own context: validation off unless SKELGI_VALIDATION=1 (it would dominate the timings).
+    Result<std::unique_ptr<vk::Context>> vk_ctx = vk::Context::create();
+    if (!vk_ctx) return {{"skipped", vk_ctx.error().message}};
+    Result<vk::GpuVoxelizer> gpu = vk::GpuVoxelizer::create(**vk_ctx);
+    if (!gpu) return {{"skipped", gpu.error().message}};
+    return bench_voxelize_case(**vk_ctx, *gpu, *ctx.scene, ctx.scene->source, ctx.res, ctx.runs);
 }
 
 }  // namespace skelgi::cli

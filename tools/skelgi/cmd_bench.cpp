@@ -138,6 +138,7 @@ int run_bench(const BenchArgs& a) {
              const int counts[] = {1, 8, 64};
              return bench_lights_case(*c.scene, c.grid, *c.skeleton, c.runs, counts);
          }},
+        {"voxelize", bench_voxelize},
         //@bench-sections
     };
     for (const auto& [name, run] : sections) {
@@ -166,6 +167,7 @@ int run_bench(const BenchArgs& a) {
                double(s["memory_bytes"]["resident"].get<std::size_t>()) / 1048576.0);
     for (const auto& [name, j] : report.items())
         if (name != "skeleton" && j.is_object() && j.contains("per_light_ms")) fmt::print("{}: {}\n", name, j.dump());
+    if (report.contains("voxelize")) fmt::print("voxelize: {}\n", report["voxelize"].dump());
     return 0;
 }
 
