@@ -60,7 +60,12 @@ Result<std::vector<double>> skeleton_density_for(const Scene& scene, const icach
     if (*h == Heuristic::Reflective) return make_error("icache: --heuristic reflective is not supported here");
     auto grid = voxelize_scene(scene, a.res);
     if (!grid) return grid.error();
-    auto skeleton = build_skeleton(*grid);
+    SkeletonOptions so;
+    // A tiny pass-through (far below a voxel) makes the opening flood mark the voxels it visits, which
+    // bounds it: with 0 the flood at skeleton HEAD 1660e57 grows without end on the corridor, the Veach
+    // door and two-rooms (std::bad_alloc in opening_map). Its effect on the opening is nil at this size.
+    so.opening_pass_through = 1e-3;
+    auto skeleton = build_skeleton(*grid, so);
     if (!skeleton) return make_error(fmt::format("{}: res {}: {}", scene.source, a.res, skeleton.error().message));
     const SkeletonGraph& graph = skeleton->graph;
     HeuristicSettings settings;
@@ -98,7 +103,8 @@ Result<std::vector<unsigned char>> read_bytes(const std::filesystem::path& path)
 // The reference at the view's pixels, read from --reference when that file was made for the same
 // scene, camera, size, samples and seed (recorded in <file>.json), otherwise traced and written there.
 Result<reference::Image> load_or_trace_reference(const reference::Tracer& tracer, const icache::ViewSurfaces& view,
-                                                 const Camera& camera, const IcacheArgs& a, bool& traced) {
+                                                 const Camera& camera, const IcacheArgs& a, bool& traced,
+                                                 double& noise) {
     const nlohmann::json key = {{"scene", a.scene},       {"camera", camera.name}, {"width", a.width},
                                 {"height", a.height},     {"spp", a.reference_spp}, {"seed", a.seed},
                                 {"points", "pixel centres"}};
@@ -106,19 +112,28 @@ Result<reference::Image> load_or_trace_reference(const reference::Tracer& tracer
     traced = false;
     if (!a.reference.empty() && std::filesystem::exists(file) && std::filesystem::exists(sidecar)) {
         auto meta = read_bytes(sidecar);
-        if (meta && nlohmann::json::parse(meta->begin(), meta->end(), nullptr, false) == key) {
+        nlohmann::json stored = meta ? nlohmann::json::parse(meta->begin(), meta->end(), nullptr, false) : nlohmann::json();
+        double stored_noise = -1.0;
+        if (stored.is_object() && stored.contains("noise") && stored["noise"].is_number()) {
+            stored_noise = stored["noise"].get<double>();
+            stored.erase("noise");
+        }
+        if (stored == key && stored_noise >= 0.0) {
             auto bytes = read_bytes(file);
             if (!bytes) return bytes.error();
             auto img = reference::decode_pfm(*bytes);
             if (!img) return make_error(a.reference + ": " + img.error().message);
+            noise = stored_noise;
             if (img->width == view.width && img->height == view.height) return img;
         }
     }
-    reference::Image img = icache::reference_image(tracer, view, a.reference_spp, a.seed + 7919, a.threads);
+    reference::Image img = icache::reference_image(tracer, view, a.reference_spp, a.seed + 7919, a.threads, &noise);
     traced = true;
     if (!a.reference.empty()) {
+        nlohmann::json meta = key;
+        meta["noise"] = noise;
         if (auto ok = write_file_atomic(file, reference::encode_pfm(img)); !ok) return ok.error();
-        if (auto ok = write_file_atomic(sidecar, key.dump(2) + "\n"); !ok) return ok.error();
+        if (auto ok = write_file_atomic(sidecar, meta.dump(2) + "\n"); !ok) return ok.error();
     }
     return img;
 }
@@ -189,8 +204,9 @@ int run_icache(const IcacheArgs& a) {
 
     std::optional<reference::Image> ref;
     bool traced = false;
+    double noise = 0.0;
     if (a.json) {
-        auto r = load_or_trace_reference(*tracer, *view, *camera, a, traced);
+        auto r = load_or_trace_reference(*tracer, *view, *camera, a, traced, noise);
         if (!r) return fail(r.error());
         ref = std::move(*r);
     }
@@ -200,6 +216,11 @@ int run_icache(const IcacheArgs& a) {
     if (auto ok = write_png(overlay, a.width, a.height, icache::record_overlay(image, exposure, records)); !ok)
         return fail(ok.error());
 
+    if (ref) {
+        const std::filesystem::path ref_png = out.parent_path() / (out.stem().string() + "-reference.png");
+        if (auto ok = check_writable(ref_png, policy); !ok) return fail(ok.error());
+        if (auto ok = write_png(ref_png, a.width, a.height, icache::tone_map(*ref, exposure)); !ok) return fail(ok.error());
+    }
     if (!a.json) {
         fmt::print("wrote {} (irradiance from {} {} records) and {} in {:.0f} ms\n", out.string(), records.size(),
                    a.placement, overlay.string(), total_ms);
@@ -227,7 +248,8 @@ int run_icache(const IcacheArgs& a) {
                           {"skeleton", skel.ms},
                           {"records", records_ms},
                           {"interpolate", interpolate_ms}}},
-                        {"reference_traced", traced}};
+                        {"reference_traced", traced},
+                        {"reference_noise", noise}};
     if (*placement == icache::Placement::Skeleton) {
         j["skeleton_res"] = a.res;
         j["skeleton_nodes"] = skel.nodes;
@@ -249,7 +271,8 @@ Command add_icache_command(CLI::App& app) {
     sub->add_option("--width", args->width, "image width")->check(CLI::Range(1, 4096));
     sub->add_option("--height", args->height, "image height")->check(CLI::Range(1, 4096));
     sub->add_option("--out", args->out, "PNG of the cached irradiance; <stem>-records.png gets the overlay")->required();
-    sub->add_flag("--json", args->json, "print the error against the reference and the timings as JSON");
+    sub->add_flag("--json", args->json,
+                  "print the error against the reference and the timings as JSON (and write <stem>-reference.png)");
     sub->add_option("--record-spp", args->record_spp, "reference paths per record (its hemisphere gather)")
         ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 24));
     sub->add_option("--reference-spp", args->reference_spp, "paths per pixel of the reference (--json)")
