@@ -124,6 +124,11 @@ Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, const 
         casters.push_back(c);
     };
     for (const Light& l : scene.lights) {
+        if (!finite(l.intensity) || !finite(l.position) || !finite(l.direction) || !std::isfinite(l.inner_cone) ||
+            !std::isfinite(l.outer_cone))
+            return make_error("light " + l.name + ": position, intensity, direction and cones must be finite");
+        if (l.intensity.x < 0.0f || l.intensity.y < 0.0f || l.intensity.z < 0.0f)
+            return make_error("light " + l.name + ": negative intensity");
         if (l.type == LightType::Point) {
             add(l.position, l.intensity, SKELGI_CASTER_POINT, glm::vec3(0.0f), -1.0f, -1.0f);
         } else if (l.type == LightType::Spot) {
@@ -316,6 +321,8 @@ Status Renderer::Impl::upload_scene(const Scene& scene) {
         textures.push_back(std::move(img));
     }
     for (const Material& m : scene.materials) {
+        if (!finite(m.albedo) || !finite(m.emission) || m.emission.x < 0.0f || m.emission.y < 0.0f || m.emission.z < 0.0f)
+            return make_error("material " + m.name + ": albedo and emission must be finite, emission not negative");
         gpu::GBufferPush push{};
         const bool textured = m.albedo_texture >= 0 && std::size_t(m.albedo_texture) < scene.textures.size();
         if (m.albedo_texture >= 0 && !textured)

@@ -318,6 +318,12 @@ TEST_F(Renderer_, BadSettingsAndCamerasAreClearErrors) {
     Result<std::unique_ptr<Renderer>> bad = Renderer::create(*ctx, broken);
     ASSERT_FALSE(bad);
     EXPECT_NE(bad.error().message.find("light ghost: area light mesh 7 does not exist"), std::string::npos);
+    Scene nan_light = floor_scene();
+    nan_light.lights.push_back(point_light({0.0f, std::nanf(""), 0.0f}, glm::vec3(1.0f)));
+    nan_light.lights.back().name = "bad";
+    Result<std::unique_ptr<Renderer>> nan_r = Renderer::create(*ctx, nan_light);
+    ASSERT_FALSE(nan_r);
+    EXPECT_NE(nan_r.error().message.find("light bad: position, intensity"), std::string::npos) << nan_r.error().message;
     EXPECT_EQ(parse_view("final").value(), View::Final);
     EXPECT_FALSE(parse_view("sideways"));
 }
