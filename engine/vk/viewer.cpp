@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -217,9 +218,14 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
             const double since = std::chrono::duration<double>(Clock::now() - title_time).count();
             if (since > 0.5) {
                 std::string passes;
-                for (const PassTiming& p : renderer.read_timings()) passes += " " + p.pass + " " + std::to_string(int(p.gpu_ms * 10) / 10.0).substr(0, 5);
-                const std::string title = "skelgi: " + scene.source + " [" + view_name(view) + "] " +
-                                          std::to_string(int(title_frames / since)) + " fps | GPU ms" + passes;
+                char number[32];
+                for (const PassTiming& p : renderer.read_timings()) {
+                    std::snprintf(number, sizeof(number), " %.1f", p.gpu_ms);
+                    passes += " " + p.pass + number;
+                }
+                std::snprintf(number, sizeof(number), "%.1f", double(title_frames) / since);
+                const std::string title = "skelgi: " + scene.source + " [" + view_name(view) + "] " + number +
+                                          " fps | GPU ms" + passes;
                 glfwSetWindowTitle(window, title.c_str());
                 title_time = Clock::now();
                 title_frames = 0;
