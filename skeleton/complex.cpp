@@ -189,41 +189,48 @@ public:
                     const std::size_t p = l.index(x, y, z);
                     if (c_.bits[p] & kCube) comp_[p] = kUnlabelled;
                 }
-        std::vector<std::uint8_t> seen(l.size(), 0);
+        seen_.assign(l.size(), 0);
+        auto flood = [&](std::size_t p0, std::uint8_t mark, auto&& visit) {
+            stack.assign(1, p0);
+            seen_[p0] = mark;
+            while (!stack.empty()) {
+                const std::size_t q = stack.back();
+                stack.pop_back();
+                visit(q);
+                const glm::ivec3 v = l.coords(q);
+                for (int a = 0; a < 3; ++a)
+                    for (int sgn = -1; sgn <= 1; sgn += 2) {
+                        glm::ivec3 w = v;
+                        w[a] += sgn;
+                        if (w[a] < 0 || w[a] >= vd[a]) continue;
+                        const std::size_t j = l.index(w.x, w.y, w.z);
+                        if ((c_.bits[j] & kCube) || seen_[j] == mark) continue;
+                        seen_[j] = mark;
+                        stack.push_back(j);
+                    }
+            }
+        };
         for (int z = 0; z < vd.z; ++z)
             for (int y = 0; y < vd.y; ++y)
                 for (int x = 0; x < vd.x; ++x) {
                     const std::size_t p0 = l.index(x, y, z);
-                    if ((c_.bits[p0] & kCube) || seen[p0]) continue;
+                    if ((c_.bits[p0] & kCube) || seen_[p0]) continue;
+                    // first flood: does this solid component touch the grid border?
                     bool border = false;
-                    std::vector<std::size_t> members;
-                    stack.assign(1, p0);
-                    seen[p0] = 1;
-                    while (!stack.empty()) {
-                        const std::size_t q = stack.back();
-                        stack.pop_back();
-                        members.push_back(q);
+                    flood(p0, 1, [&](std::size_t q) {
                         const glm::ivec3 v = l.coords(q);
                         if (v.x == 0 || v.y == 0 || v.z == 0 || v.x == vd.x - 1 || v.y == vd.y - 1 || v.z == vd.z - 1)
                             border = true;
-                        for (int a = 0; a < 3; ++a)
-                            for (int sgn = -1; sgn <= 1; sgn += 2) {
-                                glm::ivec3 w = v;
-                                w[a] += sgn;
-                                if (w[a] < 0 || w[a] >= vd[a]) continue;
-                                const std::size_t j = l.index(w.x, w.y, w.z);
-                                if ((c_.bits[j] & kCube) || seen[j]) continue;
-                                seen[j] = 1;
-                                stack.push_back(j);
-                            }
-                    }
+                    });
                     std::uint32_t label = 0;
                     if (!border) {
                         if (next >= kUnlabelled) return false;  // too many cavities to tell apart
                         label = next++;
                     }
-                    for (std::size_t q : members) comp_[q] = std::uint16_t(label);
+                    // second flood: write its label
+                    flood(p0, 2, [&](std::size_t q) { comp_[q] = std::uint16_t(label); });
                 }
+        std::vector<std::uint8_t>().swap(seen_);
         parent_.resize(next);
         for (std::uint32_t i = 0; i < next; ++i) parent_[i] = i;
         return true;
@@ -360,6 +367,7 @@ private:
 
     static constexpr std::uint16_t kUnlabelled = 0xFFFF;
     std::vector<std::uint16_t> comp_;
+    std::vector<std::uint8_t> seen_;
     std::vector<std::uint32_t> parent_;
     bool tell_cavities_ = false;
     CubicalComplex& c_;

@@ -27,9 +27,6 @@ struct SkeletonOptions {
     // node_spacing * maxball apart (at least 2 voxels); edges are straight chords with Euclidean lengths,
     // which removes the L1 staircase overestimate of lattice paths. 0 keeps every lattice point.
     double node_spacing = 1.0;
-    // Merge nodes lying inside a larger neighbouring node's maximal ball (the authors' "segmented"
-    // skeleton): fewer nodes, one per room-sized region.
-    bool merge_overlapping = false;
     // Opening map accuracy/cost (skeleton/distance.h): a ball's flood crosses voxels claimed by balls up
     // to this many voxels larger. 0 is linear time; larger values approach the exact opening at a cost
     // that grows with the cube of room sizes (docs/benchmarks.md).

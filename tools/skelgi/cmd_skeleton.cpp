@@ -23,7 +23,6 @@ struct SkeletonArgs {
     std::string out;
     bool json = false;
     bool force = false;
-    bool merge = false;
     bool no_punch = false;
     bool cpu_voxelizer = false;
     double lifespan_scale = SkeletonOptions{}.lifespan_scale;
@@ -56,7 +55,6 @@ int run_skeleton(const SkeletonArgs& a) {
     opt.lifespan_scale = a.lifespan_scale;
     opt.node_spacing = a.node_spacing;
     opt.opening_pass_through = a.opening_pass_through;
-    opt.merge_overlapping = a.merge;
     opt.punch_cavities = !a.no_punch;
     opt.keep_fields = !a.out.empty();
     Result<Skeleton> sk = build_skeleton(*grid, opt);
@@ -119,7 +117,6 @@ Command add_skeleton_command(CLI::App& app) {
     cmd->add_option("--node-spacing", args->node_spacing, "Node spacing along chains, in maximal-ball radii (0: every lattice point)");
     cmd->add_option("--opening-pass-through", args->opening_pass_through,
                     "Opening map: cross voxels claimed by balls up to this many voxels larger (0: linear time)");
-    cmd->add_flag("--merge", args->merge, "Merge nodes lying in a larger neighbour's maximal ball");
     cmd->add_flag("--no-punch", args->no_punch, "Keep cavity sheets instead of punching them");
     cmd->add_flag("--cpu-voxelizer", args->cpu_voxelizer,
                   "Voxelize with the CPU reference instead of the GPU (the grids are identical)");
