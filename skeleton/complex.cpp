@@ -120,6 +120,9 @@ private:
 };
 
 // Open addressing map edge id -> protection deadline (fixed-point time); kProtected once kept for good.
+// Open addressing map edge id -> protection deadline (fixed-point time); kProtected once kept for good.
+// Entries of removed edges are erased (tombstones, cleared by rehashing), so the table holds only the
+// curve edges alive at the moment, not every edge that was ever a curve.
 class DeadlineTable {
 public:
     static constexpr float kProtected = -1.0f;
@@ -137,33 +140,41 @@ public:
             *v = value;
             return;
         }
-        if (2 * (count_ + 1) > keys_.size()) grow();
+        if (2 * (count_ + tombs_ + 1) > keys_.size()) rehash(4 * (count_ + 1) > keys_.size() ? bits_ + 1 : bits_);
         std::size_t i = slot(key);
-        while (keys_[i] != kEmpty) i = (i + 1) & (keys_.size() - 1);
+        while (keys_[i] != kEmpty && keys_[i] != kTomb) i = (i + 1) & (keys_.size() - 1);
+        if (keys_[i] == kTomb) --tombs_;
         keys_[i] = key;
         values_[i] = value;
         ++count_;
     }
-    std::size_t bytes() const { return keys_.size() * 8; }
+    void erase(std::uint32_t key) {
+        if (float* v = find(key)) {
+            keys_[std::size_t(v - values_.data())] = kTomb;
+            --count_;
+            ++tombs_;
+        }
+    }
 
 private:
     static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+    static constexpr std::uint32_t kTomb = 0xFFFFFFFEu;  // face ids stay below 2^32 - 8
     std::size_t slot(std::uint32_t key) const {
         return std::size_t((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> (64 - bits_));
     }
-    void grow() {
+    void rehash(int bits) {
         std::vector<std::uint32_t> k = std::move(keys_);
         std::vector<float> v = std::move(values_);
-        ++bits_;
-        keys_.assign(k.size() * 2, kEmpty);
-        values_.assign(k.size() * 2, 0.f);
-        count_ = 0;
+        bits_ = bits;
+        keys_.assign(std::size_t(1) << bits_, kEmpty);
+        values_.assign(keys_.size(), 0.f);
+        count_ = tombs_ = 0;
         for (std::size_t i = 0; i < k.size(); ++i)
-            if (k[i] != kEmpty) set(k[i], v[i]);
+            if (k[i] != kEmpty && k[i] != kTomb) set(k[i], v[i]);
     }
     std::vector<std::uint32_t> keys_;
     std::vector<float> values_;
-    std::size_t count_ = 0;
+    std::size_t count_ = 0, tombs_ = 0;
     int bits_ = 10;
 };
 
@@ -349,6 +360,7 @@ private:
         c_.bits[p] &= std::uint8_t(~bit);
         c_.bits[g.p] &= std::uint8_t(~g.bit);
         ++result_.removed_pairs;
+        if (t == 0) deadlines_.erase(std::uint32_t(g.p * 8 + std::size_t(tg)));
         if (tg == 7 && !comp_.empty()) {
             const std::size_t other = co.f[0].p == g.p ? co.f[1].p : co.f[0].p;
             comp_[g.p] = comp_[other];
