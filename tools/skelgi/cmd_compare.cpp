@@ -62,7 +62,8 @@ std::string command_line(const CompareArgs& a) {
     std::string s = "skelgi compare " + a.scene;
     if (!a.points.empty()) s += " --points " + a.points;
     else s += fmt::format(" --sample {}", a.sample);
-    s += fmt::format(" --res {} --spp {} --rel-error {} --seed {}", a.res, a.spp, a.rel_error, a.seed);
+    s += fmt::format(" --res {} --spp {} --min-spp {} --rel-error {} --seed {}", a.res, a.spp, a.min_spp, a.rel_error,
+                     a.seed);
     if (a.probe_rays > 0) s += fmt::format(" --probe-rays {}", a.probe_rays);
     return s;
 }

@@ -80,19 +80,24 @@ Result<ReferenceSet> load_reference_json(const std::string& path) {
     }
 }
 
-// Time the path tracer's curve needs to reach `target` median factor, by log-log interpolation along it;
-// negative when it never does; 0 when even its first point is already better.
-double tracer_time_to_reach(const std::vector<Row>& pt, double target) {
+// Time the path tracer's curve needs to reach `target` median factor, by log-log interpolation along it.
+struct Match {
+    enum Kind { Exact, AtMost, Never, NotComparable } kind = NotComparable;
+    double ms = 0.0;  // Exact: the time; AtMost: the first curve point already at or below the target
+};
+
+Match tracer_time_to_reach(const std::vector<Row>& pt, double target) {
+    if (!std::isfinite(target)) return {};  // a method that gives 0 where light arrives matches nothing
     for (std::size_t i = 0; i < pt.size(); ++i) {
         if (!(pt[i].s.median <= target)) continue;
-        if (i == 0) return 0.0;
+        // Below every earlier point that had a finite median: only an upper bound on the time.
+        if (i == 0 || !std::isfinite(pt[i - 1].s.median)) return {Match::AtMost, pt[i].ms};
         const Row& a = pt[i - 1];
         const Row& b = pt[i];
-        if (!std::isfinite(a.s.median)) return b.ms;
         const double t = (std::log(a.s.median) - std::log(target)) / (std::log(a.s.median) - std::log(b.s.median));
-        return std::exp(std::log(a.ms) + t * (std::log(b.ms) - std::log(a.ms)));
+        return {Match::Exact, std::exp(std::log(a.ms) + t * (std::log(b.ms) - std::log(a.ms)))};
     }
-    return -1.0;
+    return {Match::Never, pt.empty() ? 0.0 : pt.back().ms};
 }
 
 std::string num(double v) {
@@ -185,17 +190,17 @@ int run_sweep(const SweepArgs& a) {
         "| method | setting | median factor | time (ms) | path tracer time to match (ms) | ratio |\n|---|---|---|---|---|---|\n");
     for (const Row& r : rows) {
         if (r.method == "path tracer") continue;
-        const double t = tracer_time_to_reach(pt, r.s.median);
-        std::string match, ratio;
-        if (t < 0) {
-            match = fmt::format("> {:.0f}", pt.empty() ? 0.0 : pt.back().ms);
-            ratio = pt.empty() ? "-" : fmt::format("> {:.3g}", pt.back().ms / r.ms);
-        } else if (t == 0.0) {
-            match = fmt::format("< {:.3g}", pt.front().ms);
-            ratio = fmt::format("< {:.3g}", pt.front().ms / r.ms);
-        } else {
-            match = fmt::format("{:.3g}", t);
-            ratio = fmt::format("{:.3g}", t / r.ms);
+        const Match m = tracer_time_to_reach(pt, r.s.median);
+        std::string match = "-", ratio = "-";
+        if (m.kind == Match::Never) {
+            match = fmt::format("> {:.3g}", m.ms);
+            ratio = fmt::format("> {:.3g}", m.ms / r.ms);
+        } else if (m.kind == Match::AtMost) {
+            match = fmt::format("<= {:.3g}", m.ms);
+            ratio = fmt::format("<= {:.3g}", m.ms / r.ms);
+        } else if (m.kind == Match::Exact) {
+            match = fmt::format("{:.3g}", m.ms);
+            ratio = fmt::format("{:.3g}", m.ms / r.ms);
         }
         headline += fmt::format("| {} | {} | {} | {:.1f} | {} | {} |\n", r.method, r.param, num(r.s.median), r.ms, match, ratio);
     }
