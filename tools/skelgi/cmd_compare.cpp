@@ -22,6 +22,7 @@ namespace {
 struct CompareArgs {
     std::string scene;
     std::string points;
+    std::string reference;
     std::size_t sample = 200;
     int res = 128;
     std::uint64_t spp = std::uint64_t(1) << 20;
@@ -60,7 +61,8 @@ nlohmann::json vec_json(glm::dvec3 v) { return nlohmann::json::array({v.x, v.y, 
 
 std::string command_line(const CompareArgs& a) {
     std::string s = "skelgi compare " + a.scene;
-    if (!a.points.empty()) s += " --points " + a.points;
+    if (!a.reference.empty()) s += " --reference " + a.reference;
+    else if (!a.points.empty()) s += " --points " + a.points;
     else s += fmt::format(" --sample {}", a.sample);
     s += fmt::format(" --res {} --spp {} --min-spp {} --rel-error {} --seed {}", a.res, a.spp, a.min_spp, a.rel_error,
                      a.seed);
@@ -132,12 +134,18 @@ int run_compare(const CompareArgs& a) {
     auto tracer = reference::Tracer::create(*scene);
     if (!tracer) return fail(tracer.error());
 
+    ReferenceSet ref;
+    if (!a.reference.empty()) {
+        auto loaded = load_reference_json(a.reference);
+        if (!loaded) return fail(loaded.error());
+        ref = std::move(*loaded);
+    }
     std::vector<QueryPoint> points;
-    if (!a.points.empty()) {
+    if (a.reference.empty() && !a.points.empty()) {
         auto loaded = load_points_csv(a.points);
         if (!loaded) return fail(loaded.error());
         points = std::move(*loaded);
-    } else {
+    } else if (a.reference.empty()) {
         points = reference::sample_surface_points(*scene, *tracer, a.sample, a.seed);
         if (points.empty()) return fail(scene->source + ": no surfaces to sample points on");
     }
@@ -148,7 +156,7 @@ int run_compare(const CompareArgs& a) {
     ro.rel_error = a.rel_error;
     ro.trace.seed = a.seed;
     ro.trace.threads = a.threads;
-    const ReferenceSet ref = compute_reference(*tracer, std::move(points), ro);
+    if (a.reference.empty()) ref = compute_reference(*tracer, std::move(points), ro);
 
     SkeletonSetup setup;
     auto heuristics = run_heuristics(*scene, a.res, ref.points, &setup);
@@ -230,6 +238,8 @@ Command add_compare_command(CLI::App& app) {
         ->excludes(pts)
         ->check(CLI::Range(std::size_t(1), std::size_t(1000000)))
         ->capture_default_str();
+    sub->add_option("--reference", args->reference, "reuse the points and reference of an earlier `compare --json`")
+        ->excludes(pts);
     sub->add_option("--res", args->res, "voxels along the scene's longest side")->check(CLI::Range(8, 1024))->capture_default_str();
     sub->add_option("--spp", args->spp, "reference samples per point (the cap with --rel-error)")
         ->check(CLI::Range(std::uint64_t(16), std::uint64_t(1) << 40))

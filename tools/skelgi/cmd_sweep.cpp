@@ -24,9 +24,12 @@ namespace skelgi::cli {
 
 namespace {
 
+constexpr const char* kDefaultSweepOut = "skelgi-out/sweep";
+constexpr const char* kSweepFiles[] = {"sweep.csv", "sweep.svg", "headline.md"};
+
 struct SweepArgs {
     std::string scene;
-    std::string out = "skelgi-out/sweep";
+    std::string out = kDefaultSweepOut;
     std::string reference;  // a `compare --json` output to reuse instead of tracing a new reference
     std::size_t sample = 200;
     std::vector<int> res = {32, 64, 128, 256};
@@ -35,6 +38,7 @@ struct SweepArgs {
     double rel_error = 0.02;
     std::uint64_t seed = 1;
     int threads = 0;
+    bool force = false;
 };
 
 struct Row {
@@ -43,42 +47,6 @@ struct Row {
     double ms = 0.0;
     reference::FactorSummary s;
 };
-
-glm::dvec3 vec_from_json(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
-
-Result<ReferenceSet> load_reference_json(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) return make_error(path + ": cannot open");
-    nlohmann::json doc;
-    try {
-        in >> doc;
-        ReferenceSet r;
-        for (const auto& p : doc.at("points")) {
-            r.points.push_back({p.at("name").get<std::string>(), vec_from_json(p.at("p")), vec_from_json(p.at("n"))});
-            reference::PointIrradiance v;
-            const auto& ref = p.at("reference");
-            v.E = vec_from_json(ref.at("E"));
-            v.stderr_E = vec_from_json(ref.at("stderr"));
-            v.E_direct = vec_from_json(ref.at("E_direct"));
-            v.samples = ref.at("samples").get<std::uint64_t>();
-            v.stderr_luminance = ref.value("stderr_luminance", reference::luminance(v.stderr_E));
-            r.values.push_back(v);
-        }
-        r.stats.seconds = doc.at("reference").at("seconds").get<double>();
-        r.stats.samples = doc.at("reference").at("samples").get<std::uint64_t>();
-        std::vector<double> lum;
-        for (const auto& v : r.values) lum.push_back(reference::luminance(v.E));
-        const double bright = reference::quantile(lum, 0.9);
-        for (const auto& v : r.values) {
-            r.classes.push_back(reference::classify(v, bright));
-            r.usable.push_back(reference::luminance(v.E) > 0.0);
-        }
-        if (r.points.empty()) return make_error(path + ": no points");
-        return r;
-    } catch (const std::exception& e) {
-        return make_error(path + ": not a `skelgi compare --json` output (" + std::string(e.what()) + ")");
-    }
-}
 
 // Time the path tracer's curve needs to reach `target` median factor, by log-log interpolation along it.
 struct Match {
@@ -107,6 +75,10 @@ std::string num(double v) {
 }
 
 int run_sweep(const SweepArgs& a) {
+    // Refuse to replace earlier results before the (long) run, not after it.
+    const OutputPolicy policy{a.force, kDefaultSweepOut};
+    for (const char* file : kSweepFiles)
+        if (auto ok = check_writable(std::filesystem::path(a.out) / file, policy); !ok) return fail(ok.error());
     auto scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
     if (scene->lights.empty()) return fail(scene->source + ": the scene has no lights");
@@ -236,6 +208,7 @@ Command add_sweep_command(CLI::App& app) {
     sub->add_option("--rel-error", args->rel_error, "reference target relative error")->check(CLI::Range(0.0, 1.0))->capture_default_str();
     sub->add_option("--seed", args->seed, "random seed")->capture_default_str();
     sub->add_option("--threads", args->threads, "path-tracer threads (default: all cores)")->check(CLI::Range(0, 1024));
+    sub->add_flag("--force", args->force, "overwrite existing files outside the default folder");
     return {sub, [args] { return run_sweep(*args); }};
 }
 

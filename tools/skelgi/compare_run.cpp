@@ -4,7 +4,10 @@
 #include <chrono>
 #include <cmath>
 
+#include <fstream>
+
 #include <fmt/core.h>
+#include <nlohmann/json.hpp>
 
 #include "estimate_points.h"
 #include "scene_grid.h"
@@ -34,6 +37,45 @@ ReferenceSet compute_reference(const reference::Tracer& tracer, std::vector<Quer
         r.usable.push_back(reference::luminance(v.E) > 0.0);
     }
     return r;
+}
+
+namespace {
+glm::dvec3 vec_from_json(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+
+}  // namespace
+
+Result<ReferenceSet> load_reference_json(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) return make_error(path + ": cannot open");
+    nlohmann::json doc;
+    try {
+        in >> doc;
+        ReferenceSet r;
+        for (const auto& p : doc.at("points")) {
+            r.points.push_back({p.at("name").get<std::string>(), vec_from_json(p.at("p")), vec_from_json(p.at("n"))});
+            reference::PointIrradiance v;
+            const auto& ref = p.at("reference");
+            v.E = vec_from_json(ref.at("E"));
+            v.stderr_E = vec_from_json(ref.at("stderr"));
+            v.E_direct = vec_from_json(ref.at("E_direct"));
+            v.samples = ref.at("samples").get<std::uint64_t>();
+            v.stderr_luminance = ref.value("stderr_luminance", reference::luminance(v.stderr_E));
+            r.values.push_back(v);
+        }
+        r.stats.seconds = doc.at("reference").at("seconds").get<double>();
+        r.stats.samples = doc.at("reference").at("samples").get<std::uint64_t>();
+        std::vector<double> lum;
+        for (const auto& v : r.values) lum.push_back(reference::luminance(v.E));
+        const double bright = reference::quantile(lum, 0.9);
+        for (const auto& v : r.values) {
+            r.classes.push_back(reference::classify(v, bright));
+            r.usable.push_back(reference::luminance(v.E) > 0.0);
+        }
+        if (r.points.empty()) return make_error(path + ": no points");
+        return r;
+    } catch (const std::exception& e) {
+        return make_error(path + ": not a `skelgi compare --json` output (" + std::string(e.what()) + ")");
+    }
 }
 
 Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, std::span<const QueryPoint> points,

@@ -28,6 +28,10 @@ struct ReferenceSet {
 ReferenceSet compute_reference(const reference::Tracer& tracer, std::vector<QueryPoint> points,
                                const reference::PointOptions& options);
 
+// The points and reference of a `skelgi compare --json` output, to judge new estimates without tracing
+// again. Errors: unreadable file, missing keys.
+Result<ReferenceSet> load_reference_json(const std::string& path);
+
 // One method's answer at every point, and what it cost.
 struct MethodResult {
     std::string name;
