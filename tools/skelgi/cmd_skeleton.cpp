@@ -32,6 +32,13 @@ struct SkeletonArgs {
 };
 
 int run_skeleton(const SkeletonArgs& a) {
+    // Refuse to replace earlier outputs before the voxelization and skeleton, not after them.
+    namespace fs = std::filesystem;
+    const fs::path dir(a.out);
+    const fs::path files[3] = {dir / "skeleton.json", dir / "skeleton.ply", dir / "grid.vti"};
+    if (!a.out.empty())
+        for (const fs::path& f : files)
+            if (Status s = check_writable(f, OutputPolicy{a.force, {}}); !s) return fail(s.error());
     Result<Scene> scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
     const std::size_t budget = a.memory_mib << 20;
@@ -61,12 +68,6 @@ int run_skeleton(const SkeletonArgs& a) {
     if (!sk) return fail(scene->source + ": " + sk.error().message);
 
     if (!a.out.empty()) {
-        namespace fs = std::filesystem;
-        const fs::path dir(a.out);
-        const OutputPolicy policy{a.force, {}};
-        const fs::path files[3] = {dir / "skeleton.json", dir / "skeleton.ply", dir / "grid.vti"};
-        for (const fs::path& f : files)
-            if (Status s = check_writable(f, policy); !s) return fail(s.error());
         if (Status s = write_file_atomic(files[0], skeleton_json(*grid, *sk)); !s) return fail(s.error());
         if (Status s = write_file_atomic(files[1], skeleton_ply(*sk)); !s) return fail(s.error());
         const std::vector<unsigned char> vti = grid_vti(*grid, *sk);
