@@ -56,9 +56,15 @@ Result<VoxelGrid> make_grid(const Aabb& b, int res, std::size_t memory_budget_by
         grid.origin[a] = center - 0.5 * double(d) * grid.voxel_size;
     }
     const double voxels = double(grid.dims.x) * double(grid.dims.y) * double(grid.dims.z);
-    if (voxels > double(std::numeric_limits<std::int32_t>::max()))
-        return make_error("grid: " + std::to_string(grid.dims.x) + "x" + std::to_string(grid.dims.y) + "x" +
-                          std::to_string(grid.dims.z) + " voxels is more than 2^31");
+    if (voxels > double(std::numeric_limits<std::int32_t>::max())) {
+        // Name the memory it would take too (issue 9: res 2048 is refused with the bytes it needs).
+        const std::string need = voxels < 0x1p60 ? std::to_string(estimated_build_bytes(grid.dims)) + " bytes (" +
+                                                       mib(estimated_build_bytes(grid.dims)) + ")"
+                                                 : std::string("more than 2^63 bytes");
+        return make_error("grid: resolution " + std::to_string(res) + " (" + std::to_string(grid.dims.x) + "x" +
+                          std::to_string(grid.dims.y) + "x" + std::to_string(grid.dims.z) +
+                          " voxels) is more than 2^31 voxels, the grid limit; it would need " + need + " to build");
+    }
     const std::size_t need = estimated_build_bytes(grid.dims);
     if (need > memory_budget_bytes)
         return make_error("grid: resolution " + std::to_string(res) + " (" + std::to_string(grid.dims.x) + "x" +

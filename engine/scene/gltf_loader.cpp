@@ -249,7 +249,7 @@ Result<View> accessor_view(const tinygltf::Model& model, int index, std::size_t 
     const std::uint64_t stride = bv.byteStride ? std::uint64_t(bv.byteStride) : elem;
     if (stride < elem || stride > 252) return make_error(fmt::format("{}: byte stride {} is invalid for {}-byte elements", where, stride, elem));
     if (a.count == 0) return make_error(where + ": count is 0");
-    if (a.count > max_count) return make_error(fmt::format("{}: count {} exceeds the limit {}", where, a.count, max_count));
+    if (a.count > max_count) return make_error(fmt::format("{}: count {} exceeds the limit {} (from max_triangles)", where, a.count, max_count));
     // byteOffset + stride * (count - 1) + elem <= byteLength, without overflow.
     std::uint64_t span = 0, end = 0;
     if (__builtin_mul_overflow(stride, std::uint64_t(a.count - 1), &span) || __builtin_add_overflow(span, elem, &span) ||
