@@ -79,10 +79,6 @@ int run_sweep(const SweepArgs& a) {
     const OutputPolicy policy{a.force, kDefaultSweepOut};
     for (const char* file : kSweepFiles)
         if (auto ok = check_writable(std::filesystem::path(a.out) / file, policy); !ok) return fail(ok.error());
-    // Refuse to replace earlier results before the (long) run, not after it.
-    const OutputPolicy policy{a.force, kDefaultSweepOut};
-    for (const char* file : kSweepFiles)
-        if (auto ok = check_writable(std::filesystem::path(a.out) / file, policy); !ok) return fail(ok.error());
     auto scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
     if (scene->lights.empty()) return fail(scene->source + ": the scene has no lights");
@@ -212,7 +208,6 @@ Command add_sweep_command(CLI::App& app) {
     sub->add_option("--rel-error", args->rel_error, "reference target relative error")->check(CLI::Range(0.0, 1.0))->capture_default_str();
     sub->add_option("--seed", args->seed, "random seed")->capture_default_str();
     sub->add_option("--threads", args->threads, "path-tracer threads (default: all cores)")->check(CLI::Range(0, 1024));
-    sub->add_flag("--force", args->force, "overwrite existing files outside the default folder");
     sub->add_flag("--force", args->force, "overwrite existing files outside the default folder");
     return {sub, [args] { return run_sweep(*args); }};
 }
