@@ -1,4 +1,19 @@
 # One folder of tests per module; each owns its CMakeLists.txt.
+
+# Under AddressSanitizer, leak checking is off for every test that creates a Vulkan context (test binaries
+# linking tests/engine/sanitizer_options.cpp; `skelgi` runs that use Vulkan, marked with skelgi_vulkan_tests):
+# the Vulkan loader unloads lavapipe and the validation layer at exit and LeakSanitizer reports their
+# allocations from "<unknown module>". Leak checking stays on for every other (pure-CPU) test.
+set(SKELGI_VULKAN_TEST_ENV)
+if(SKELGI_SANITIZE STREQUAL "address")
+  set(SKELGI_VULKAN_TEST_ENV "ASAN_OPTIONS=detect_leaks=0")
+endif()
+function(skelgi_vulkan_tests)
+  if(SKELGI_VULKAN_TEST_ENV)
+    set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT "${SKELGI_VULKAN_TEST_ENV}")
+  endif()
+endfunction()
+
 file(GLOB TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${TEST_DIRS})
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)

@@ -2,3 +2,30 @@ add_executable(cli_tests points_csv_test.cpp ${CMAKE_SOURCE_DIR}/tools/skelgi/po
 target_include_directories(cli_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(cli_tests PRIVATE skelgi_skeleton GTest::gtest_main skelgi_warnings)
 gtest_discover_tests(cli_tests)
+
+# The CLI's limits and output safety (issue 9 items 2 and 6), end to end through `skelgi`.
+if(TARGET skelgi)
+  set(out ${CMAKE_BINARY_DIR}/test-out/cli)
+  # expect_error FRAGMENT CMD...: exit code 1 and a "skelgi: error: ...FRAGMENT..." line on stderr.
+  set(expect_error "expect_error() { e=\"$1\"; shift; m=$(\"$@\" 2>&1 >/dev/null); rc=$?; echo \"$m\"; test $rc -eq 1 && echo \"$m\" | grep -q \"^skelgi: error: .*$e\"; }")
+  function(skelgi_cli_limit_test name script)
+    add_test(NAME ${name} COMMAND sh -c "${expect_error}; ${script}")
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "S=$<TARGET_FILE:skelgi>;O=${out};T=${CMAKE_CURRENT_SOURCE_DIR}"
+                         TIMEOUT 300)
+  endfunction()
+  # Limits: res 2048 names the bytes it would need; the triangle and texture caps name themselves.
+  skelgi_cli_limit_test(cli.skeleton_res_2048_refused
+    "expect_error 'need [0-9][0-9]* bytes' $S skeleton builtin:cornell --res 2048 && expect_error 'needs [0-9][0-9]* bytes .* over the budget' $S skeleton builtin:cornell --res 1024 --memory-mib 64")
+  skelgi_vulkan_tests(cli.skeleton_res_2048_refused)  # the GPU voxelizer's context is made first
+  skelgi_cli_limit_test(cli.triangle_cap
+    "expect_error 'exceeds the limit 150000002 (from max_triangles)' $S info $T/too_many_triangles.gltf")
+  skelgi_cli_limit_test(cli.texture_cap
+    "expect_error 'max_texture_size' $S info ${CMAKE_SOURCE_DIR}/tests/corpus/cases/obj_texture_2.obj")
+  # Output safety: an existing file outside the default folder is refused (before any work), --force replaces it.
+  skelgi_cli_limit_test(cli.skeleton_out_exists
+    "rm -rf $O/sk && mkdir -p $O/sk && echo old > $O/sk/skeleton.json && expect_error 'skeleton.json: exists; pass --force' $S skeleton builtin:cornell --res 16 --cpu-voxelizer --out $O/sk && test \"$(cat $O/sk/skeleton.json)\" = old && $S skeleton builtin:cornell --res 16 --cpu-voxelizer --out $O/sk --force > /dev/null && grep -q edges $O/sk/skeleton.json && ! ls $O/sk | grep -q tmp")
+  skelgi_cli_limit_test(cli.sweep_out_exists
+    "rm -rf $O/sw && mkdir -p $O/sw && echo old > $O/sw/headline.md && expect_error 'headline.md: exists; pass --force' $S sweep builtin:cornell --out $O/sw && test \"$(cat $O/sw/headline.md)\" = old")
+  skelgi_cli_limit_test(cli.compare_out_exists
+    "mkdir -p $O && echo old > $O/compare.md && expect_error 'compare.md: exists; pass --force' $S compare builtin:cornell --out $O/compare.md && test \"$(cat $O/compare.md)\" = old")
+endif()
