@@ -18,6 +18,15 @@ using uvec4 = glm::uvec4;
 #define SKELGI_VIEW_ALBEDO 2
 #define SKELGI_VIEW_NORMAL 3
 #define SKELGI_VIEW_DEPTH 4
+#define SKELGI_VIEW_INDIRECT 5    // the skeleton's share only: albedo / pi * E_indirect
+#define SKELGI_VIEW_IRRADIANCE 6  // false colour of log10(E_direct + E_indirect), with a legend strip
+#define SKELGI_VIEW_NODES 7       // each node region a colour from a hash of its id
+#define SKELGI_VIEW_SKELETON 8    // final, with the graph's edges and nodes drawn over it as lines
+
+// Voxel -> node map value of solid voxels and void voxels that reach no node (skeleton/graph.h kNoNode).
+#define SKELGI_NO_NODE 0xFFFFFFFFu
+// LightingPush.info.z bits.
+#define SKELGI_LIGHTING_SMOOTH 1u  // blend the nodes of the 8 voxels around the lookup point
 
 // How the tone-map pass turns the HDR target into 8-bit output.
 #define SKELGI_TONEMAP_RADIANCE 0  // exposure, filmic curve, sRGB encoding
@@ -37,6 +46,18 @@ struct ShadowCaster {
     vec4 params;        // x: cos(inner cone) for spots; y: receiver offset per unit distance (shadow bias)
 };
 
+// Header of the skeleton storage buffer (binding 6), followed by NodeLight entries, light-major:
+// entry [light * node_count + node]. Binding 7 holds one uint per voxel (x + dims.x * (y + dims.y * z)).
+struct SkeletonHeader {
+    vec4 origin_voxel;  // xyz: grid origin (world); w: voxel size
+    uvec4 dims;         // xyz: voxels per axis; w: node count
+    uvec4 counts;       // x: light count
+};
+struct NodeLight {
+    vec4 irradiance;    // rgb: the heuristic's node value, W/m^2 (the indirect share)
+    vec4 direction;     // xyz: unit direction light arrives from, or 0 where undefined
+};
+
 struct GBufferPush {
     mat4 view_proj;
     vec4 albedo;             // rgb linear albedo; w: 1 when the material's texture multiplies it
@@ -51,7 +72,12 @@ struct ShadowPush {
 struct LightingPush {
     mat4 inverse_view_proj;
     vec4 eye;                // xyz: camera position; w: farthest scene distance (depth view scale)
-    uvec4 info;              // x: view (SKELGI_VIEW_*); y: caster count
+    uvec4 info;              // x: view (SKELGI_VIEW_*); y: caster count; z: SKELGI_LIGHTING_* bits
+    vec4 params;             // x, y: log10 of the irradiance view's range (W/m^2); z: legend strip height (px)
+};
+
+struct LinePush {
+    mat4 view_proj;
 };
 
 struct TonemapPush {

@@ -1,7 +1,9 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // Exact direct light at each G-buffer pixel: E = sum over casters of I(w) cos(theta_r) / d^2 times the
-// caster's visibility from its cube shadow map; outgoing radiance = emission + albedo / pi * E.
+// caster's visibility from its cube shadow map; plus the skeleton's coarse indirect light, read from the
+// node of the void voxel in front of the surface (docs/rendering.md, "Indirect light");
+// outgoing radiance = emission + albedo / pi * (E_direct + E_indirect).
 #include "gpu_types.h"
 
 layout(set = 0, binding = 0) uniform sampler2D gbuffer_normal;
@@ -10,6 +12,12 @@ layout(set = 0, binding = 2) uniform sampler2D gbuffer_emission;
 layout(set = 0, binding = 3) uniform sampler2D gbuffer_depth;
 layout(set = 0, binding = 4) uniform samplerCubeArrayShadow shadow_maps;
 layout(std430, set = 0, binding = 5) readonly buffer Casters { ShadowCaster casters[]; };
+
+layout(std430, set = 0, binding = 6) readonly buffer Skeleton {
+    SkeletonHeader skel;
+    NodeLight node_lights[];
+};
+layout(std430, set = 0, binding = 7) readonly buffer VoxelNodes { uint voxel_node[]; };
 
 layout(push_constant) uniform Push { LightingPush pc; };
 
@@ -51,14 +59,124 @@ vec3 direct_irradiance(vec3 p, vec3 n) {
     return e;
 }
 
+// The node of voxel v, SKELGI_NO_NODE outside the grid, in solid voxels and in void that reaches no node.
+uint node_at(ivec3 v) {
+    ivec3 dims = ivec3(skel.dims.xyz);
+    if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, dims))) return SKELGI_NO_NODE;
+    return voxel_node[uint(v.x) + uint(dims.x) * (uint(v.y) + uint(dims.y) * uint(v.z))];
+}
+
+ivec3 voxel_of(vec3 q) { return ivec3(floor((q - skel.origin_voxel.xyz) / skel.origin_voxel.w)); }
+
+// Cosine term of a node's indirect light on a surface with normal n: (1 + n.d) / 2, the irradiance of a
+// plane under a uniformly bright hemisphere centred on d relative to facing it. A surface facing the light
+// direction gets the full node value (which is defined for such a surface), one at right angles half, a
+// back-facing one 0 only when exactly opposed. Undefined direction (light on the node): the full value.
+float indirect_cosine(vec3 n, vec3 d) {
+    return dot(d, d) > 0.25 ? 0.5 + 0.5 * dot(n, d) : 1.0;
+}
+
+vec3 node_indirect(uint node, vec3 n) {
+    vec3 e = vec3(0.0);
+    uint nodes = skel.dims.w;
+    for (uint l = 0u; l < skel.counts.x; ++l) {
+        NodeLight v = node_lights[l * nodes + node];
+        e += v.irradiance.rgb * indirect_cosine(n, v.direction.xyz);
+    }
+    return e;
+}
+
+// The node a surface point (p, n) reads, exactly as skeleton's node_for_surface_point picks it: the first
+// mapped void voxel stepping a quarter voxel at a time along the normal, up to 4 voxels; failing that
+// (thick walls, corners), the nearest voxel centre with a node within 3 voxels on the normal's side.
+// q: where the lookup landed (the march point, or the fallback voxel's centre).
+uint surface_node(vec3 p, vec3 n, out vec3 q) {
+    float voxel = skel.origin_voxel.w;
+    for (int k = 0; k <= 16; ++k) {
+        q = p + n * (0.25 * voxel * float(k));
+        uint node = node_at(voxel_of(q));
+        if (node != SKELGI_NO_NODE) return node;
+    }
+    ivec3 c = voxel_of(p);
+    uint best = SKELGI_NO_NODE;
+    float best_d = 1e30;
+    for (int dz = -3; dz <= 3; ++dz)
+        for (int dy = -3; dy <= 3; ++dy)
+            for (int dx = -3; dx <= 3; ++dx) {
+                ivec3 v = c + ivec3(dx, dy, dz);
+                vec3 centre = skel.origin_voxel.xyz + voxel * (vec3(v) + 0.5);
+                vec3 w = centre - p;
+                if (dot(w, n) < 0.0) continue;
+                uint node = node_at(v);
+                if (node == SKELGI_NO_NODE) continue;
+                float d = dot(w, w);
+                if (d < best_d) {
+                    best_d = d;
+                    best = node;
+                    q = centre;
+                }
+            }
+    return best;
+}
+
+vec3 indirect_irradiance(vec3 p, vec3 n, out uint node) {
+    vec3 q;
+    node = skel.counts.x == 0u ? SKELGI_NO_NODE : surface_node(p, n, q);
+    if (node == SKELGI_NO_NODE) return vec3(0.0);
+    if ((pc.info.z & SKELGI_LIGHTING_SMOOTH) == 0u) return node_indirect(node, n);
+    // Trilinear blend over the 8 voxel centres around q, skipping solid and unmapped voxels (weights
+    // renormalised). They are all within one voxel of q's void voxel, so a wall (at least one voxel thick,
+    // conservative voxelization) never lets a node from its other side in.
+    vec3 g = (q - skel.origin_voxel.xyz) / skel.origin_voxel.w - 0.5;
+    ivec3 base = ivec3(floor(g));
+    vec3 f = g - vec3(base);
+    vec3 sum = vec3(0.0);
+    float weight = 0.0;
+    for (int c = 0; c < 8; ++c) {
+        ivec3 o = ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+        uint m = node_at(base + o);
+        if (m == SKELGI_NO_NODE) continue;
+        vec3 t = mix(1.0 - f, f, vec3(o));
+        float w = t.x * t.y * t.z;
+        sum += w * node_indirect(m, n);
+        weight += w;
+    }
+    return weight > 1e-6 ? sum / weight : node_indirect(node, n);
+}
+
+// A colour per node id (integer hash, then bright enough to read): the nodes view.
+vec3 node_colour(uint id) {
+    uint h = id * 0x9E3779B1u;
+    h ^= h >> 15;
+    h *= 0x85EBCA77u;
+    h ^= h >> 13;
+    return vec3(float(h & 255u), float((h >> 8) & 255u), float((h >> 16) & 255u)) / 255.0 * 0.8 + 0.2;
+}
+
+// False colour for t in [0, 1]: blue -> cyan -> green -> yellow -> red.
+vec3 false_colour(float t) {
+    t = clamp(t, 0.0, 1.0) * 4.0;
+    return clamp(vec3(t - 2.0, t < 2.0 ? t : 4.0 - t, 2.0 - t), 0.0, 1.0);
+}
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
+    vec2 size = vec2(textureSize(gbuffer_depth, 0));
+    if (pc.info.x == SKELGI_VIEW_IRRADIANCE && gl_FragCoord.y > size.y - pc.params.z) {
+        // Legend strip: left to right log10 E from params.x to params.y, a dark tick at every whole decade.
+        float t = gl_FragCoord.x / size.x;
+        float decade = mix(pc.params.x, pc.params.y, t);
+        float px_per_decade = size.x / (pc.params.y - pc.params.x);
+        bool tick = abs(fract(decade + 0.5) - 0.5) * px_per_decade < 1.0;
+        out_hdr = vec4(tick ? vec3(0.0) : false_colour(t), 1.0);
+        return;
+    }
     float depth = texelFetch(gbuffer_depth, pixel, 0).r;
     if (depth >= 1.0) {  // nothing drawn: background
         out_hdr = vec4(0.0, 0.0, 0.0, 1.0);
         return;
     }
-    vec2 uv = gl_FragCoord.xy / vec2(textureSize(gbuffer_depth, 0));
+    vec2 uv = gl_FragCoord.xy / size;
     vec4 world = pc.inverse_view_proj * vec4(uv * 2.0 - 1.0, depth, 1.0);
     vec3 p = world.xyz / world.w;
     vec3 n = normalize(texelFetch(gbuffer_normal, pixel, 0).xyz);
@@ -73,9 +191,25 @@ void main() {
         result = n * 0.5 + 0.5;
     } else if (view == SKELGI_VIEW_DEPTH) {
         result = vec3(clamp(length(p - pc.eye.xyz) / pc.eye.w, 0.0, 1.0));
-    } else {
+    } else if (view == SKELGI_VIEW_DIRECT) {
         vec3 emission = texelFetch(gbuffer_emission, pixel, 0).rgb;
         result = emission + albedo / kPi * direct_irradiance(p, n);
+    } else {
+        uint node;
+        vec3 e_indirect = indirect_irradiance(p, n, node);
+        if (view == SKELGI_VIEW_INDIRECT) {
+            result = albedo / kPi * e_indirect;
+        } else if (view == SKELGI_VIEW_NODES) {
+            result = node == SKELGI_NO_NODE ? vec3(0.0) : node_colour(node);
+        } else if (view == SKELGI_VIEW_IRRADIANCE) {
+            vec3 e = direct_irradiance(p, n) + e_indirect;
+            float mean = (e.r + e.g + e.b) / 3.0;
+            result = mean > 0.0 ? false_colour((log(mean) / log(10.0) - pc.params.x) / (pc.params.y - pc.params.x))
+                                : vec3(0.0);
+        } else {  // final: the skeleton adds the indirect share only; direct light stays exact
+            vec3 emission = texelFetch(gbuffer_emission, pixel, 0).rgb;
+            result = emission + albedo / kPi * (direct_irradiance(p, n) + e_indirect);
+        }
     }
     out_hdr = vec4(result, 1.0);
 }

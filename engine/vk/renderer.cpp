@@ -14,7 +14,8 @@ namespace skelgi::vk {
 
 static_assert(sizeof(gpu::ShadowCaster) == 64, "ShadowCaster must match its std430 layout");
 static_assert(sizeof(gpu::GBufferPush) == 96 && sizeof(gpu::ShadowPush) == 80, "push constants must match GLSL");
-static_assert(sizeof(gpu::LightingPush) == 96 && sizeof(gpu::TonemapPush) == 16, "push constants must match GLSL");
+static_assert(sizeof(gpu::SkeletonHeader) == 48 && sizeof(gpu::NodeLight) == 32, "skeleton layouts must match std430");
+static_assert(sizeof(gpu::LightingPush) == 112 && sizeof(gpu::TonemapPush) == 16, "push constants must match GLSL");
 
 namespace {
 
@@ -76,6 +77,10 @@ const char* view_name(View view) {
         case View::Albedo: return "albedo";
         case View::Normal: return "normal";
         case View::Depth: return "depth";
+        case View::Indirect: return "indirect";
+        case View::Irradiance: return "irradiance";
+        case View::Nodes: return "nodes";
+        case View::Skeleton: return "skeleton";
     }
     return "?";
 }
@@ -83,7 +88,13 @@ const char* view_name(View view) {
 Result<View> parse_view(std::string_view name) {
     for (View v : kAllViews)
         if (name == view_name(v)) return v;
-    return make_error("--view " + std::string(name) + ": unknown view (expected final, direct, albedo, normal or depth)");
+    return make_error("--view " + std::string(name) + ": unknown view (expected final, direct, indirect, irradiance, nodes, "
+                      "skeleton, albedo, normal or depth)");
+}
+
+bool view_uses_skeleton(View view) {
+    return view == View::Final || view == View::Indirect || view == View::Irradiance || view == View::Nodes ||
+           view == View::Skeleton;
 }
 
 Result<CameraMatrices> camera_matrices(const Camera& camera, float aspect, const Aabb& bounds) {
@@ -209,6 +220,10 @@ struct Renderer::Impl {
     Aabb bounds;
 
     Buffer vertices, indices, caster_buffer;
+    // Skeleton data (bindings 6, 7): header + per-light node values, and one node id per voxel.
+    Buffer skeleton_nodes, skeleton_map;
+    Buffer skeleton_lines;  // the skeleton view's line list (Vertex, colour in the normal slot)
+    std::uint32_t skeleton_line_vertices = 0;
     std::vector<Draw> draws;
     std::vector<gpu::GBufferPush> materials;  // view_proj filled per frame
     std::vector<std::size_t> material_texture;  // index into textures (the white one when untextured)
@@ -233,7 +248,8 @@ struct Renderer::Impl {
     VkPipelineLayout gbuffer_layout = VK_NULL_HANDLE, shadow_layout = VK_NULL_HANDLE,
                      lighting_pipeline_layout = VK_NULL_HANDLE, tonemap_pipeline_layout = VK_NULL_HANDLE;
     VkPipeline gbuffer_pipeline = VK_NULL_HANDLE, shadow_pipeline = VK_NULL_HANDLE, lighting_pipeline = VK_NULL_HANDLE,
-               tonemap_pipeline = VK_NULL_HANDLE;
+               tonemap_pipeline = VK_NULL_HANDLE, line_pipeline = VK_NULL_HANDLE;
+    VkPipelineLayout line_layout = VK_NULL_HANDLE;
 
     VkCommandPool command_pool = VK_NULL_HANDLE;
     VkCommandBuffer cmd = VK_NULL_HANDLE;
@@ -247,6 +263,8 @@ struct Renderer::Impl {
     void make_targets(VkExtent2D size);
     void record_shadows(VkCommandBuffer cb);
     void stamp(VkCommandBuffer cb, Pass pass, bool end);
+    void upload_skeleton(const gpu::SkeletonHeader& header, std::span<const gpu::NodeLight> nodes,
+                         std::span<const std::uint32_t> map);
 };
 
 Renderer::Impl::~Impl() {
@@ -255,8 +273,9 @@ Renderer::Impl::~Impl() {
     // Every frame is waited for before render() returns, but a presenter may still have one in flight.
     vkDeviceWaitIdle(d);
     for (VkImageView v : shadow_face_views) vkDestroyImageView(d, v, nullptr);
-    for (VkPipeline p : {gbuffer_pipeline, shadow_pipeline, lighting_pipeline, tonemap_pipeline}) vkDestroyPipeline(d, p, nullptr);
-    for (VkPipelineLayout l : {gbuffer_layout, shadow_layout, lighting_pipeline_layout, tonemap_pipeline_layout})
+    for (VkPipeline p : {gbuffer_pipeline, shadow_pipeline, lighting_pipeline, tonemap_pipeline, line_pipeline})
+        vkDestroyPipeline(d, p, nullptr);
+    for (VkPipelineLayout l : {gbuffer_layout, shadow_layout, lighting_pipeline_layout, tonemap_pipeline_layout, line_layout})
         vkDestroyPipelineLayout(d, l, nullptr);
     vkDestroyDescriptorPool(d, pool, nullptr);
     for (VkDescriptorSetLayout l : {material_layout, lighting_layout, tonemap_layout}) vkDestroyDescriptorSetLayout(d, l, nullptr);
@@ -353,11 +372,13 @@ namespace {
 
 struct PipelineDesc {
     VkShaderModule vert = VK_NULL_HANDLE, frag = VK_NULL_HANDLE;
-    enum class Vertices { None, PositionOnly, Full } vertices = Vertices::None;
+    enum class Vertices { None, PositionOnly, PositionNormal, Full } vertices = Vertices::None;
     std::vector<VkFormat> colors;
     VkFormat depth = VK_FORMAT_UNDEFINED;
     VkCullModeFlags cull = VK_CULL_MODE_NONE;
     VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkPrimitiveTopology topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    bool depth_write = true;  // with a depth format: test and write (false: test only)
 };
 
 VkPipeline make_pipeline(const Context& ctx, const PipelineDesc& d) {
@@ -373,11 +394,13 @@ VkPipeline make_pipeline(const Context& ctx, const PipelineDesc& d) {
     if (d.vertices != PipelineDesc::Vertices::None) {
         vi.vertexBindingDescriptionCount = 1;
         vi.pVertexBindingDescriptions = &binding;
-        vi.vertexAttributeDescriptionCount = d.vertices == PipelineDesc::Vertices::Full ? 3 : 1;
+        vi.vertexAttributeDescriptionCount = d.vertices == PipelineDesc::Vertices::Full             ? 3
+                                             : d.vertices == PipelineDesc::Vertices::PositionNormal ? 2
+                                                                                                    : 1;
         vi.pVertexAttributeDescriptions = attributes;
     }
     VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    ia.topology = d.topology;
     VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
     vp.viewportCount = 1;
     vp.scissorCount = 1;
@@ -390,7 +413,7 @@ VkPipeline make_pipeline(const Context& ctx, const PipelineDesc& d) {
     ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     ds.depthTestEnable = d.depth != VK_FORMAT_UNDEFINED;
-    ds.depthWriteEnable = d.depth != VK_FORMAT_UNDEFINED;
+    ds.depthWriteEnable = d.depth != VK_FORMAT_UNDEFINED && d.depth_write;
     ds.depthCompareOp = VK_COMPARE_OP_LESS;
     std::vector<VkPipelineColorBlendAttachmentState> blends(d.colors.size());
     for (auto& b : blends) b.colorWriteMask = 0xF;
@@ -475,11 +498,13 @@ Status Renderer::Impl::create_pipelines() {
     constexpr VkDescriptorType kSampled = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
     material_layout = make_set_layout(*ctx, {kSampled});
     // Issue 7 extends this set with the skeleton's buffers (node irradiance, directions, voxel->node map).
-    lighting_layout = make_set_layout(*ctx, {kSampled, kSampled, kSampled, kSampled, kSampled, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER});
+    constexpr VkDescriptorType kStorage = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    // 0-3 G-buffer, 4 shadow maps, 5 casters, 6 skeleton header + node values, 7 voxel -> node map.
+    lighting_layout = make_set_layout(*ctx, {kSampled, kSampled, kSampled, kSampled, kSampled, kStorage, kStorage, kStorage});
     tonemap_layout = make_set_layout(*ctx, {kSampled});
 
     const std::uint32_t material_count = std::uint32_t(std::max<std::size_t>(materials.size(), 1));
-    const VkDescriptorPoolSize sizes[] = {{kSampled, material_count + 6}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
+    const VkDescriptorPoolSize sizes[] = {{kSampled, material_count + 6}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = material_count + 2;
     pi.poolSizeCount = 2;
@@ -527,8 +552,8 @@ Status Renderer::Impl::create_pipelines() {
     };
     Result<VkShaderModule> gv = load("gbuffer.vert"), gf = load("gbuffer.frag"), sv = load("shadow.vert"),
                            sf = load("shadow.frag"), fv = load("fullscreen.vert"), lf = load("lighting.frag"),
-                           tf = load("tonemap.frag");
-    for (const Result<VkShaderModule>* r : {&gv, &gf, &sv, &sf, &fv, &lf, &tf})
+                           tf = load("tonemap.frag"), kv = load("skeleton_lines.vert"), kf = load("skeleton_lines.frag");
+    for (const Result<VkShaderModule>* r : {&gv, &gf, &sv, &sf, &fv, &lf, &tf, &kv, &kf})
         if (!*r) {
             release();
             return r->error();
@@ -541,8 +566,42 @@ Status Renderer::Impl::create_pipelines() {
                                              lighting_pipeline_layout});
     tonemap_pipeline = make_pipeline(*ctx, {*fv, *tf, V::None, {kLdrFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE,
                                             tonemap_pipeline_layout});
+    line_layout = make_pipeline_layout(*ctx, VK_NULL_HANDLE, sizeof(gpu::LinePush), VK_SHADER_STAGE_VERTEX_BIT);
+    // Lines over the tone-mapped image, depth-tested against the G-buffer's depth (read only).
+    line_pipeline = make_pipeline(*ctx, {*kv, *kf, V::PositionNormal, {kLdrFormat}, kDepthFormat, VK_CULL_MODE_NONE, line_layout,
+                                         VK_PRIMITIVE_TOPOLOGY_LINE_LIST, false});
     release();
+    // No skeleton yet: an empty one (no lights, every voxel unmapped) gives exactly zero indirect light.
+    upload_skeleton(gpu::SkeletonHeader{}, {}, {});
     return Ok{};
+}
+
+void Renderer::Impl::upload_skeleton(const gpu::SkeletonHeader& header, std::span<const gpu::NodeLight> nodes,
+                                     std::span<const std::uint32_t> map) {
+    // The frame in flight (a presenter's) may still read the old buffers and the descriptor set.
+    VK_CHECK(vkDeviceWaitIdle(ctx->device));
+    // Host-visible and written before the submit that reads them: the submission makes the writes visible.
+    const VkDeviceSize node_bytes = sizeof(gpu::SkeletonHeader) + sizeof(gpu::NodeLight) * std::max<std::size_t>(nodes.size(), 1);
+    skeleton_nodes = create_buffer(*ctx, node_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+    std::memset(skeleton_nodes.mapped, 0, std::size_t(node_bytes));
+    std::memcpy(skeleton_nodes.mapped, &header, sizeof(header));
+    if (!nodes.empty())
+        std::memcpy(static_cast<std::byte*>(skeleton_nodes.mapped) + sizeof(header), nodes.data(), nodes.size_bytes());
+    const VkDeviceSize map_bytes = sizeof(std::uint32_t) * std::max<std::size_t>(map.size(), 1);
+    skeleton_map = create_buffer(*ctx, map_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+    std::memset(skeleton_map.mapped, 0xFF, std::size_t(map_bytes));
+    if (!map.empty()) std::memcpy(skeleton_map.mapped, map.data(), map.size_bytes());
+    const VkDescriptorBufferInfo infos[2] = {{skeleton_nodes.buffer, 0, VK_WHOLE_SIZE}, {skeleton_map.buffer, 0, VK_WHOLE_SIZE}};
+    VkWriteDescriptorSet writes[2];
+    for (std::uint32_t i = 0; i < 2; ++i) {
+        writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[i].dstSet = lighting_set;
+        writes[i].dstBinding = 6 + i;
+        writes[i].descriptorCount = 1;
+        writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        writes[i].pBufferInfo = &infos[i];
+    }
+    vkUpdateDescriptorSets(ctx->device, 2, writes, 0, nullptr);
 }
 
 void Renderer::Impl::make_targets(VkExtent2D size) {
@@ -702,6 +761,66 @@ Result<std::unique_ptr<Renderer>> Renderer::create(Context& ctx, const Scene& sc
 Renderer::~Renderer() = default;
 
 std::uint32_t Renderer::caster_count() const { return std::uint32_t(impl_->casters.size()); }
+
+Status Renderer::set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
+                              std::span<const NodeIrradiance* const> lights) {
+    const std::uint32_t node_count = graph.node_count();
+    if (grid.dims != map.dims || grid.voxel_count() == 0 || !(grid.voxel_size > 0.0))
+        return make_error("skeleton: the voxel->node map does not match the grid");
+    const std::size_t voxels = grid.voxel_count();
+    // Plain uint per voxel: 4 bytes/voxel (64 MiB at 256^3) is simple for the shader; refuse far more.
+    if (voxels > (std::size_t(1) << 26)) return make_error("skeleton: grid over 2^26 voxels is too large to upload");
+    for (const NodeIrradiance* l : lights)
+        if (!l || l->irradiance.size() != node_count || l->direction.size() != node_count)
+            return make_error("skeleton: a light's node values do not match the graph's node count");
+    std::vector<std::uint32_t> expanded(voxels, SKELGI_NO_NODE);
+    for (std::size_t i = 0; i < voxels; ++i) {
+        if (grid.solid(i)) continue;  // the lookup skips walls
+        const std::uint32_t n = map.node_of(i);
+        expanded[i] = n < node_count ? n : SKELGI_NO_NODE;
+    }
+    std::vector<gpu::NodeLight> nodes;
+    nodes.reserve(std::size_t(node_count) * lights.size());
+    for (const NodeIrradiance* l : lights)
+        for (std::uint32_t n = 0; n < node_count; ++n)
+            nodes.push_back({glm::vec4(l->irradiance[n], 0.0f), glm::vec4(l->direction[n], 0.0f)});
+    gpu::SkeletonHeader header{};
+    header.origin_voxel = glm::vec4(glm::vec3(grid.origin), float(grid.voxel_size));
+    header.dims = glm::uvec4(glm::uvec3(grid.dims), node_count);
+    header.counts = glm::uvec4(std::uint32_t(lights.size()), 0u, 0u, 0u);
+    impl_->upload_skeleton(header, nodes, expanded);
+
+    // Skeleton view: every edge (yellow), and per node a cross of three axis segments (red) whose half
+    // length is a quarter of its maximal ball, so node size reads as maxball without hiding the scene.
+    std::vector<Vertex> lines;
+    const glm::vec3 edge_colour(1.0f, 0.85f, 0.1f), node_colour(1.0f, 0.15f, 0.1f);
+    for (const SkeletonGraph::Edge& e : graph.edges) {
+        if (e.a >= node_count || e.b >= node_count) return make_error("skeleton: an edge names a missing node");
+        lines.push_back({glm::vec3(graph.position[e.a]), edge_colour, glm::vec2(0.0f)});
+        lines.push_back({glm::vec3(graph.position[e.b]), edge_colour, glm::vec2(0.0f)});
+    }
+    for (std::uint32_t n = 0; n < node_count; ++n) {
+        const glm::vec3 c(graph.position[n]);
+        const float r = 0.25f * float(n < graph.maxball.size() ? graph.maxball[n] : grid.voxel_size);
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::vec3 d(0.0f);
+            d[axis] = r;
+            lines.push_back({c - d, node_colour, glm::vec2(0.0f)});
+            lines.push_back({c + d, node_colour, glm::vec2(0.0f)});
+        }
+    }
+    impl_->skeleton_line_vertices = std::uint32_t(lines.size());
+    impl_->skeleton_lines = lines.empty() ? Buffer{}
+                                          : create_buffer_with_data(*impl_->ctx, std::as_bytes(std::span(lines)),
+                                                                    VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    return Ok{};
+}
+
+void Renderer::clear_skeleton() {
+    impl_->upload_skeleton(gpu::SkeletonHeader{}, {}, {});
+    impl_->skeleton_lines = Buffer{};
+    impl_->skeleton_line_vertices = 0;
+}
 const Image& Renderer::output() const { return impl_->ldr; }
 
 Status Renderer::prepare(const RenderSettings& settings) {
@@ -719,6 +838,9 @@ Status Renderer::prepare(const RenderSettings& settings) {
                           " MiB, over the " + std::to_string(kTargetBudget >> 20) + " MiB limit");
     if (!std::isfinite(settings.exposure_ev) || std::abs(settings.exposure_ev) > 64.0f)
         return make_error("exposure " + std::to_string(settings.exposure_ev) + ": expected -64..64 EV");
+    if (!std::isfinite(settings.irradiance_log10_min) || !std::isfinite(settings.irradiance_log10_max) ||
+        !(settings.irradiance_log10_min < settings.irradiance_log10_max))
+        return make_error("irradiance view range: expected finite log10 min < max");
     if (impl_->extent.width != settings.width || impl_->extent.height != settings.height)
         impl_->make_targets({settings.width, settings.height});
     return Ok{};
@@ -766,7 +888,8 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
             image_barrier(m.normal, kFragment, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED, kColorOut, kColorWrite, kColorAtt),
             image_barrier(m.albedo, kFragment, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED, kColorOut, kColorWrite, kColorAtt),
             image_barrier(m.emission, kFragment, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED, kColorOut, kColorWrite, kColorAtt),
-            image_barrier(m.depth, kFragment, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED, kDepthStages,
+            // Depth: also read by last frame's skeleton-line depth tests.
+            image_barrier(m.depth, kFragment | kDepthStages, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED, kDepthStages,
                           VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
                           VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL)};
         pipeline_barrier(cb, b);
@@ -814,7 +937,11 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         gpu::LightingPush push{};
         push.inverse_view_proj = glm::inverse(cam->view_proj);
         push.eye = glm::vec4(cam->eye, m.bounds.empty() ? 1.0f : farthest_corner(m.bounds, cam->eye));
-        push.info = glm::uvec4(std::uint32_t(settings.view), std::uint32_t(m.casters.size()), 0u, 0u);
+        push.info = glm::uvec4(std::uint32_t(settings.view), std::uint32_t(m.casters.size()),
+                               settings.smooth_indirect ? SKELGI_LIGHTING_SMOOTH : 0u, 0u);
+        // The legend strip is 1/16 of the image height (at least 8 px) at the bottom of the irradiance view.
+        push.params = glm::vec4(settings.irradiance_log10_min, settings.irradiance_log10_max,
+                                float(std::max(8u, m.extent.height / 16u)), 0.0f);
         vkCmdPushConstants(cb, m.lighting_pipeline_layout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
         vkCmdDraw(cb, 3, 1, 0, 0);
         vkCmdEndRendering(cb);
@@ -835,11 +962,38 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.tonemap_pipeline);
         vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.tonemap_pipeline_layout, 0, 1, &m.tonemap_set, 0, nullptr);
         float mode = SKELGI_TONEMAP_RADIANCE;
-        if (settings.view == View::Albedo) mode = SKELGI_TONEMAP_COLOUR;
+        if (settings.view == View::Albedo || settings.view == View::Irradiance || settings.view == View::Nodes)
+            mode = SKELGI_TONEMAP_COLOUR;
         if (settings.view == View::Normal || settings.view == View::Depth) mode = SKELGI_TONEMAP_RAW;
         const gpu::TonemapPush push{glm::vec4(std::exp2(settings.exposure_ev), mode, 0.0f, 0.0f)};
         vkCmdPushConstants(cb, m.tonemap_pipeline_layout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
         vkCmdDraw(cb, 3, 1, 0, 0);
+        vkCmdEndRendering(cb);
+    }
+    if (settings.view == View::Skeleton && m.skeleton_line_vertices > 0) {
+        // Lines over the tone-mapped image, inside the tone-map timestamps. The 8-bit target was just
+        // written as an attachment (loaded now); depth was last sampled by the lighting pass and is only
+        // read here, in the layout it already has.
+        const VkImageMemoryBarrier2 b[2] = {
+            image_barrier(m.ldr, kColorOut, kColorWrite, kColorAtt, kColorOut,
+                          kColorWrite | VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT, kColorAtt),
+            image_barrier(m.depth, kFragment, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, kDepthStages,
+                          VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL)};
+        pipeline_barrier(cb, b);
+        VkRenderingAttachmentInfo color = attachment(m.ldr.view, kColorAtt, {});
+        color.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+        VkRenderingAttachmentInfo depth_att = attachment(m.depth.view, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL, {});
+        depth_att.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+        depth_att.storeOp = VK_ATTACHMENT_STORE_OP_NONE;
+        const VkRenderingInfo ri = rendering_info(m.extent, std::span(&color, 1), &depth_att);
+        vkCmdBeginRendering(cb, &ri);
+        set_viewport(cb, m.extent);
+        vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.line_pipeline);
+        const VkDeviceSize offset = 0;
+        vkCmdBindVertexBuffers(cb, 0, 1, &m.skeleton_lines.buffer, &offset);
+        const gpu::LinePush push{cam->view_proj};
+        vkCmdPushConstants(cb, m.line_layout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
+        vkCmdDraw(cb, m.skeleton_line_vertices, 1, 0, 0);
         vkCmdEndRendering(cb);
     }
     m.stamp(cb, kTonemapPass, true);

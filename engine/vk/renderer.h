@@ -10,6 +10,7 @@
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -18,15 +19,21 @@
 
 #include "scene/scene.h"
 #include "shaders/gpu_types.h"
+#include "skeleton/graph.h"
+#include "skeleton/grid.h"
+#include "skeleton/heuristics.h"
 #include "skeleton/result.h"
 #include "vk/context.h"
 #include "vk/resources.h"
 
 namespace skelgi::vk {
 
-// What a frame shows. Until the skeleton's indirect light lands (issue 7), final == direct.
-enum class View { Final, Direct, Albedo, Normal, Depth };
-inline constexpr View kAllViews[] = {View::Final, View::Direct, View::Albedo, View::Normal, View::Depth};
+// What a frame shows (docs/rendering.md). final = direct + the skeleton's indirect light (0 without a skeleton).
+enum class View { Final, Direct, Albedo, Normal, Depth, Indirect, Irradiance, Nodes, Skeleton };
+inline constexpr View kAllViews[] = {View::Final, View::Direct,     View::Albedo, View::Normal,  View::Depth,
+                                     View::Indirect, View::Irradiance, View::Nodes, View::Skeleton};
+// Views that read the skeleton (a caller builds one for them).
+bool view_uses_skeleton(View view);
 const char* view_name(View view);
 Result<View> parse_view(std::string_view name);
 
@@ -42,6 +49,10 @@ struct RenderSettings {
     std::uint32_t height = 256;
     View view = View::Final;
     float exposure_ev = 0.0f;  // radiance is multiplied by 2^EV before the tone curve
+    // Indirect light blends the nodes of the 8 voxels around the lookup point (off: the one node that
+    // skeleton's node_for_surface_point picks, for comparisons with `skelgi estimate`).
+    bool smooth_indirect = true;
+    float irradiance_log10_min = -2.0f, irradiance_log10_max = 2.0f;  // irradiance view range, W/m^2
 };
 
 struct PassTiming {
@@ -92,6 +103,14 @@ public:
     std::vector<PassTiming> read_timings() const;
 
     std::uint32_t caster_count() const;
+
+    // The skeleton's indirect light: the voxel->node map (expanded to one uint per voxel, solid voxels
+    // unmapped) and per light its node irradiance and direction (the heuristic's values, used as the
+    // indirect share like `skelgi estimate --terms direct+indirect`), and the graph's edges and nodes for
+    // the skeleton view. Waits for the GPU to finish the frame in flight before replacing the buffers.
+    Status set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
+                        std::span<const NodeIrradiance* const> lights);
+    void clear_skeleton();  // back to no indirect light
 
 private:
     Renderer() = default;

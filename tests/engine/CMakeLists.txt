@@ -4,8 +4,12 @@ if(NOT TARGET skelgi_engine)
   return()
 endif()
 file(GLOB ENGINE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(skelgi_engine_tests ${ENGINE_TEST_SOURCES})
-target_link_libraries(skelgi_engine_tests PRIVATE skelgi_engine stb nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main skelgi_warnings)
+# The skeleton-lit tests build a skeleton the way `skelgi render` does (tools/skelgi/skeleton_lighting.cpp)
+# and compare with the CLI's point estimates (estimate_points.cpp);
+# skelgi_job carries the scene -> grid and scene -> lights glue it calls.
+add_executable(skelgi_engine_tests ${ENGINE_TEST_SOURCES} ${CMAKE_SOURCE_DIR}/tools/skelgi/skeleton_lighting.cpp
+  ${CMAKE_SOURCE_DIR}/tools/skelgi/estimate_points.cpp)
+target_link_libraries(skelgi_engine_tests PRIVATE skelgi_engine skelgi_job stb nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main skelgi_warnings)
 target_compile_definitions(skelgi_engine_tests PRIVATE
   SKELGI_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/assets/golden"
   SKELGI_GOLDEN_JSON="${CMAKE_CURRENT_SOURCE_DIR}/golden.json"
@@ -45,5 +49,5 @@ if(TARGET skelgi)
   skelgi_cli_test(cli.render_missing_scene
     "${expect_error}; expect_error 'no-such-scene.gltf' $S render $O/no-such-scene.gltf --out $O/m.png")
   skelgi_cli_test(cli.view_headless_renders_default_views
-    "rm -rf $O/view && $S view builtin:two-rooms --headless --out $O/view --width 48 --height 32 | grep -q 'total' && test $(ls $O/view/*.png | wc -l) -eq 8")
+    "rm -rf $O/view && $S view builtin:two-rooms --headless --out $O/view --width 48 --height 32 | grep -q 'total' && test $(ls $O/view/*.png | wc -l) -eq 12")
 endif()

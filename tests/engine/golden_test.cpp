@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine_test.h"
+#include "tools/skelgi/skeleton_lighting.h"
 #include "image_compare.h"
 #include "vk/image_io.h"
 #include "vk/renderer.h"
@@ -25,6 +26,8 @@ struct GoldenCase {
     float exposure = 0.0f;
     Tolerance tolerance;
     bool needs_shared = false;  // the scene reads meshes from SKELGI_SHARED_SCENES
+    int skeleton_res = 0;       // > 0: build a skeleton (like `skelgi render --res`) for the indirect light
+    std::string heuristic = "backward";
     std::string error;  // the description itself is broken
 };
 
@@ -61,6 +64,10 @@ std::vector<GoldenCase> load_cases() {
             g.exposure = c.value("exposure", 0.0f);
             g.tolerance = read_tolerance(c.value("tolerance", nlohmann::json::object()), base);
             g.needs_shared = c.value("needs_shared", false);
+            if (c.contains("skeleton")) {
+                g.skeleton_res = c["skeleton"].value("res", 64);
+                g.heuristic = c["skeleton"].value("heuristic", "backward");
+            }
             cases.push_back(g);
         }
         return cases;
@@ -104,6 +111,14 @@ TEST_P(Golden, MatchesItsGoldenImage) {
     ASSERT_TRUE(view) << view.error().message;
     Result<std::unique_ptr<Renderer>> renderer = Renderer::create(*ctx, *scene);
     ASSERT_TRUE(renderer) << renderer.error().message;
+    if (g.skeleton_res > 0) {
+        const std::optional<Heuristic> h = parse_heuristic(g.heuristic);
+        ASSERT_TRUE(h) << g.name << ": unknown heuristic " << g.heuristic;
+        Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, g.skeleton_res, *h);
+        ASSERT_TRUE(sk) << sk.error().message;
+        const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+        ASSERT_TRUE((*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights));
+    }
     Result<RenderedImage> img = (*renderer)->render(*camera, {g.width, g.height, *view, g.exposure});
     ASSERT_TRUE(img) << img.error().message;
 

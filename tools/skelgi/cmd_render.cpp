@@ -1,6 +1,7 @@
 // `skelgi render`: one frame of the deferred renderer, offscreen, written as a PNG (and optionally a PFM
 // of the HDR values before tone mapping).
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -9,6 +10,7 @@
 #include "commands.h"
 #include "engine/scene/scene.h"
 #include "output.h"
+#include "skeleton_lighting.h"
 #include "vk/context.h"
 #include "vk/image_io.h"
 #include "vk/renderer.h"
@@ -28,6 +30,8 @@ struct RenderArgs {
     std::string view = "final";
     float exposure = 0.0f;
     bool force = false;
+    std::string heuristic = "backward";  // the measured best in closed rooms (docs/heuristics.md)
+    int res = 64;
 };
 
 Result<glm::vec3> parse_vec3(const std::string& option, const std::string& text) {
@@ -43,6 +47,8 @@ Result<glm::vec3> parse_vec3(const std::string& option, const std::string& text)
 int run_render(const RenderArgs& a) {
     Result<vk::View> view = vk::parse_view(a.view);
     if (!view) return fail(view.error());
+    const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
+    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
     if (Status s = check_writable(a.out, {a.force, {}}); !s) return fail(s.error());
     if (!a.pfm.empty())
         if (Status s = check_writable(a.pfm, {a.force, {}}); !s) return fail(s.error());
@@ -74,6 +80,18 @@ int run_render(const RenderArgs& a) {
     if (!ctx) return fail(ctx.error());
     Result<std::unique_ptr<vk::Renderer>> renderer = vk::Renderer::create(**ctx, *scene);
     if (!renderer) return fail(fmt::format("{}: {}", scene->source, renderer.error().message));
+    // Views that read the skeleton get one built here, synchronously, the way `skelgi estimate` builds it.
+    std::string skeleton_note = "no skeleton";
+    if (vk::view_uses_skeleton(*view)) {
+        Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, a.res, *heuristic);
+        if (!sk) return fail(fmt::format("{}: {}", scene->source, sk.error().message));
+        for (const std::string& w : (*sk)->warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
+        const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+        if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights); !s)
+            return fail(s.error());
+        skeleton_note = fmt::format("{} skeleton res {}, {} nodes, {:.0f} ms", a.heuristic, a.res,
+                                    (*sk)->skeleton.graph.node_count(), (*sk)->build_ms);
+    }
     Result<vk::RenderedImage> image = (*renderer)->render(camera, {a.width, a.height, *view, a.exposure});
     if (!image) return fail(image.error());
 
@@ -84,8 +102,8 @@ int run_render(const RenderArgs& a) {
         if (Status s = write_file_atomic(a.pfm, vk::encode_pfm(image->width, image->height, image->rgb)); !s) return fail(s.error());
     std::string passes;
     for (const vk::PassTiming& p : image->passes) passes += fmt::format(" {} {:.2f}", p.pass, p.gpu_ms);
-    fmt::print("wrote {} ({}x{}, view {}, camera '{}', {} on {}); GPU ms:{}\n", a.out, image->width, image->height,
-               a.view, camera.name, scene->source, (*ctx)->properties.deviceName, passes);
+    fmt::print("wrote {} ({}x{}, view {}, camera '{}', {} on {}, {}); GPU ms:{}\n", a.out, image->width, image->height,
+               a.view, camera.name, scene->source, (*ctx)->properties.deviceName, skeleton_note, passes);
     if ((*ctx)->validation_counts().errors > 0)
         return fail(fmt::format("{} Vulkan validation errors (see above)", (*ctx)->validation_counts().errors));
     return 0;
@@ -107,7 +125,9 @@ Command add_render_command(CLI::App& app) {
     eye->needs(target);
     target->needs(eye);
     sub->add_option("--fov", args->fov, "vertical field of view in degrees (with --eye)")->needs(eye)->check(CLI::Range(1.0f, 179.0f));
-    sub->add_option("--view", args->view, "final, direct, albedo, normal or depth");
+    sub->add_option("--view", args->view, "final, direct, indirect, irradiance, nodes, skeleton, albedo, normal or depth");
+    sub->add_option("--heuristic", args->heuristic, "skeleton heuristic for the indirect light: backward, forward or reflective");
+    sub->add_option("--res", args->res, "skeleton voxel resolution along the scene's longest side")->check(CLI::Range(8, 512));
     sub->add_option("--exposure", args->exposure, "exposure in EV (radiance times 2^EV before tone mapping)")
         ->check(CLI::Range(-64.0f, 64.0f));
     sub->add_flag("--force", args->force, "overwrite existing files");

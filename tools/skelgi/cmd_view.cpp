@@ -3,6 +3,7 @@
 // step took.
 #include <chrono>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 #include <fmt/core.h>
@@ -10,6 +11,7 @@
 #include "commands.h"
 #include "engine/scene/scene.h"
 #include "output.h"
+#include "skeleton_lighting.h"
 #include "vk/context.h"
 #include "vk/image_io.h"
 #include "vk/renderer.h"
@@ -23,7 +25,8 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kDefaultOut = "skelgi-out";
-constexpr vk::View kHeadlessViews[] = {vk::View::Final, vk::View::Direct, vk::View::Albedo, vk::View::Normal};
+constexpr vk::View kHeadlessViews[] = {vk::View::Final,  vk::View::Direct, vk::View::Indirect,
+                                       vk::View::Nodes,  vk::View::Albedo, vk::View::Normal};
 
 struct ViewArgs {
     std::string scene = "builtin:two-rooms";
@@ -32,6 +35,8 @@ struct ViewArgs {
     bool force = false;
     std::uint32_t width = 640, height = 480;
     int frames = 0;  // window: quit after this many frames (0: run until closed)
+    std::string heuristic = "backward";
+    int res = 64;
 };
 
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
@@ -65,6 +70,16 @@ int run_headless(const ViewArgs& a, const Scene& scene, double load_ms) {
     Result<std::unique_ptr<vk::Renderer>> renderer = vk::Renderer::create(**ctx, scene);
     if (!renderer) return fail(fmt::format("{}: {}", scene.source, renderer.error().message));
     const double upload_ms = ms_since(t);
+    const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
+    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
+    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(scene, a.res, *heuristic);
+    if (!sk) return fail(fmt::format("{}: {}", scene.source, sk.error().message));
+    for (const std::string& w : (*sk)->warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
+    t = Clock::now();
+    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights); !s)
+        return fail(s.error());
+    const double skeleton_upload_ms = ms_since(t);
 
     fmt::print("skelgi view {}: headless ({}), {}x{} into {}/\n", scene.source,
                a.headless ? "--headless" : "no DISPLAY or WAYLAND_DISPLAY", a.width, a.height, a.out);
@@ -74,6 +89,8 @@ int run_headless(const ViewArgs& a, const Scene& scene, double load_ms) {
     fmt::print("  load       {:8.1f} ms\n", load_ms);
     fmt::print("  context    {:8.1f} ms\n", context_ms);
     fmt::print("  upload     {:8.1f} ms  (geometry, textures, pipelines, shadow maps)\n", upload_ms);
+    fmt::print("  skeleton   {:8.1f} ms  ({} res {}, {} nodes; upload {:.1f} ms)\n", (*sk)->build_ms, a.heuristic, a.res,
+               (*sk)->skeleton.graph.node_count(), skeleton_upload_ms);
     int images = 0;
     for (const Camera& camera : cameras) {
         for (vk::View view : kHeadlessViews) {
@@ -127,6 +144,8 @@ Command add_view_command(CLI::App& app) {
     sub->add_option("--height", args->height, "image or window height")->check(CLI::Range(1u, 16384u));
     sub->add_option("--frames", args->frames, "window: quit after this many frames (for scripted runs)")->check(CLI::NonNegativeNumber);
     sub->add_flag("--force", args->force, "overwrite existing images outside the default folder");
+    sub->add_option("--heuristic", args->heuristic, "headless: skeleton heuristic (backward, forward, reflective)");
+    sub->add_option("--res", args->res, "headless: skeleton voxel resolution")->check(CLI::Range(8, 512));
     return {sub, [args] { return run_view(*args); }};
 }
 

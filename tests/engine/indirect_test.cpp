@@ -1,0 +1,150 @@
+// The skeleton's indirect light in the lighting pass: it equals the CPU point estimate (`skelgi estimate
+// --terms heuristic`, estimate_points) at the same surface points, times the documented cosine term; it
+// is exactly zero without a skeleton, and final = direct + indirect.
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "engine_test.h"
+#include "tools/skelgi/estimate_points.h"
+#include "tools/skelgi/skeleton_lighting.h"
+#include "vk/renderer.h"
+
+namespace skelgi::vk::test {
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+constexpr std::uint32_t kW = 64, kH = 64;
+
+glm::vec3 rgb_at(const RenderedImage& img, std::uint32_t x, std::uint32_t y) {
+    const std::size_t i = 3 * (std::size_t(y) * img.width + x);
+    return {img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]};
+}
+
+float farthest_corner(const Aabb& b, glm::vec3 from) {
+    float far = 0.0f;
+    for (int i = 0; i < 8; ++i)
+        far = std::max(far, glm::length(glm::vec3((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y,
+                                                  (i & 4) ? b.max.z : b.min.z) - from));
+    return far;
+}
+
+class Indirect : public EngineTest {
+protected:
+    Result<RenderedImage> render(Renderer& r, const Camera& cam, View view, bool smooth = false) {
+        RenderSettings s{kW, kH, view, 0.0f};
+        s.smooth_indirect = smooth;
+        return r.render(cam, s);
+    }
+};
+
+TEST_F(Indirect, WithoutASkeletonIndirectIsZeroAndFinalEqualsDirect) {
+    Result<Scene> scene = load_scene("builtin:cornell");
+    ASSERT_TRUE(scene) << scene.error().message;
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
+    ASSERT_TRUE(r) << r.error().message;
+    const Camera& cam = scene->cameras.front();
+    Result<RenderedImage> ind = render(**r, cam, View::Indirect, true), fin = render(**r, cam, View::Final, true),
+                          dir = render(**r, cam, View::Direct, true);
+    ASSERT_TRUE(ind && fin && dir);
+    EXPECT_TRUE(std::all_of(ind->rgb.begin(), ind->rgb.end(), [](float v) { return v == 0.0f; }));
+    EXPECT_EQ(fin->rgb, dir->rgb);
+}
+
+// Per pixel: the G-buffer point from the depth view, the camera-facing normal from the normal view, the
+// albedo from the albedo view; the CPU estimate at that point; the GPU's unsmoothed indirect radiance.
+// Tolerance: 1e-3 relative + 1e-6 absolute (float against double, half-float normals). Pixels whose node
+// changes within 0.05 voxel of the point (a node-region border, where float rounding of the reconstructed
+// position picks either side) are skipped; at least 40 of the 64 tested pixels must remain.
+TEST_F(Indirect, GpuIndirectEqualsTheCpuEstimateAtTheSamePoints) {
+    Result<Scene> scene = load_scene("builtin:cornell");
+    ASSERT_TRUE(scene) << scene.error().message;
+    ASSERT_EQ(scene->lights.size(), 1u);  // one light: the point's direction is that light's node direction
+    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, 32, Heuristic::Backward);
+    ASSERT_TRUE(sk) << sk.error().message;
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
+    ASSERT_TRUE(r) << r.error().message;
+    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights));
+    const Camera& cam = scene->cameras.front();
+    Result<RenderedImage> ind = render(**r, cam, View::Indirect), depth = render(**r, cam, View::Depth),
+                          normal = render(**r, cam, View::Normal), albedo = render(**r, cam, View::Albedo);
+    ASSERT_TRUE(ind && depth && normal && albedo);
+
+    const CameraMatrices m = camera_matrices(cam, float(kW) / float(kH), scene->bounds()).value();
+    const glm::mat4 inv = glm::inverse(m.view_proj);
+    const float far = farthest_corner(scene->bounds(), cam.eye);
+    std::vector<QueryPoint> points;
+    std::vector<glm::uvec2> pixels;
+    for (std::uint32_t y = 4; y < kH; y += 8)
+        for (std::uint32_t x = 4; x < kW; x += 8) {
+            const float d = rgb_at(*depth, x, y).x;
+            if (!(d > 0.0f && d < 1.0f)) continue;
+            const glm::vec2 ndc((float(x) + 0.5f) / kW * 2.0f - 1.0f, (float(y) + 0.5f) / kH * 2.0f - 1.0f);
+            const glm::vec4 a = inv * glm::vec4(ndc, 1.0f, 1.0f);
+            const glm::vec3 ray = glm::normalize(glm::vec3(a) / a.w - cam.eye);
+            const glm::dvec3 p = glm::dvec3(cam.eye + ray * (d * far));
+            const glm::dvec3 n = glm::normalize(glm::dvec3(rgb_at(*normal, x, y)) * 2.0 - 1.0);
+            points.push_back({std::to_string(x) + "," + std::to_string(y), p, n});
+            pixels.push_back({x, y});
+        }
+    ASSERT_GE(points.size(), 50u);
+    Result<std::vector<PointEstimate>> cpu =
+        estimate_points(*scene, (*sk)->grid, (*sk)->skeleton, points, Heuristic::Backward, {});
+    ASSERT_TRUE(cpu) << cpu.error().message;
+
+    const VoxelGrid& grid = (*sk)->grid;
+    std::size_t compared = 0, lit = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const PointEstimate& e = (*cpu)[i];
+        bool stable = e.node != kNoNode;
+        for (int k = 0; k < 6 && stable; ++k) {
+            glm::dvec3 q = e.p;
+            q[k / 2] += (k % 2 ? -0.05 : 0.05) * grid.voxel_size;
+            stable = node_for_surface_point(grid, (*sk)->skeleton.map, q, e.n) == e.node;
+        }
+        if (!stable) continue;
+        ++compared;
+        const double cosine = glm::dot(e.direction, e.direction) > 0.25 ? 0.5 + 0.5 * glm::dot(e.n, e.direction) : 1.0;
+        const glm::dvec3 expected = glm::dvec3(rgb_at(*albedo, pixels[i].x, pixels[i].y)) / double(kPi) * e.E * cosine;
+        const glm::dvec3 gpu(rgb_at(*ind, pixels[i].x, pixels[i].y));
+        if (expected.x + expected.y + expected.z > 0.0) ++lit;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(gpu[c], expected[c], 1e-3 * std::abs(expected[c]) + 1e-6)
+                << "pixel " << e.name << " channel " << c << " node " << e.node;
+    }
+    EXPECT_GE(compared, 40u);
+    EXPECT_GE(lit, 30u);  // the comparison is about light, not zeros
+}
+
+// Smoothing only blends nodes around the lookup point: the smoothed image stays within the range of
+// node values the unsmoothed one shows, differs from it at region borders, and final = direct + indirect.
+TEST_F(Indirect, SmoothedIndirectBlendsNodesAndFinalIsDirectPlusIndirect) {
+    Result<Scene> scene = load_scene("builtin:two-rooms");
+    ASSERT_TRUE(scene) << scene.error().message;
+    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, 32, Heuristic::Backward);
+    ASSERT_TRUE(sk) << sk.error().message;
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
+    ASSERT_TRUE(r) << r.error().message;
+    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights));
+    const Camera& cam = scene->cameras.front();
+    Result<RenderedImage> sharp = render(**r, cam, View::Indirect, false), smooth = render(**r, cam, View::Indirect, true),
+                          fin = render(**r, cam, View::Final, true), dir = render(**r, cam, View::Direct, true);
+    ASSERT_TRUE(sharp && smooth && fin && dir);
+    float lo = 1e30f, hi = 0.0f;
+    for (float v : sharp->rgb)
+        if (v > 0.0f) lo = std::min(lo, v), hi = std::max(hi, v);
+    ASSERT_LT(lo, hi);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < smooth->rgb.size(); ++i) {
+        if (smooth->rgb[i] != sharp->rgb[i]) ++differ;
+        EXPECT_LE(smooth->rgb[i], hi * 1.0001f);
+        EXPECT_NEAR(fin->rgb[i], dir->rgb[i] + smooth->rgb[i], 1e-5f * std::max(1.0f, fin->rgb[i]));
+    }
+    EXPECT_GT(differ, 0u);
+}
+
+}  // namespace
+}  // namespace skelgi::vk::test
