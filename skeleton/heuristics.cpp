@@ -135,7 +135,11 @@ NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const LightTable&
             toward = graph.position[e];
         }
         const double d = effective_distance(d_all, graph.maxball[c]);
-        const glm::dvec3 E = intensity_toward(light, exit[c]) / (d * d);
+        // Light seen directly leaves in the emitter's own direction; light that turned a corner was
+        // scattered on the way, and diffuse scattering forgets the emitter's lobe: it carries the mean
+        // intensity. (A panel facing a dead-end wall lights the corridor behind it only that way.)
+        const glm::dvec3 I = e == kLightVertex ? intensity_toward(light, exit[c]) : mean_intensity(light);
+        const glm::dvec3 E = I / (d * d);
         out.irradiance[c] = glm::vec3(E);
         if (E.x > 0.0 || E.y > 0.0 || E.z > 0.0) out.direction[c] = glm::vec3(safe_normalize(toward - pc));
     }
@@ -197,7 +201,10 @@ NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& g
     for (std::uint32_t c : table.order) {
         const glm::dvec3 pc = graph.position[c];
         const double d = effective_distance(table.distance[c], graph.maxball[c]);
-        const glm::dvec3 E = intensity_toward(light, pc - table.light_position) * (flow[c].tau / (d * d));
+        // The forward pass knows no visibility: the emitter's lobe where it is the larger, else the mean
+        // intensity that scattering spreads (see backward_irradiance).
+        const glm::dvec3 I = glm::max(intensity_toward(light, pc - table.light_position), mean_intensity(light));
+        const glm::dvec3 E = I * (flow[c].tau / (d * d));
         out.irradiance[c] = glm::vec3(E);
         const std::uint32_t p = table.predecessor[c];
         const glm::dvec3 toward = p == kNoNode ? table.light_position : graph.position[p];

@@ -43,6 +43,8 @@ glm::dvec3 intensity_toward(const LightSource& light, glm::dvec3 dir);
 
 // Total emitted flux (W, RGB): 4 pi I for a point light, the cone's integral for a spot, pi L A for an area.
 glm::dvec3 emitted_flux(const LightSource& light);
+// The isotropic intensity of the same flux, emitted_flux / (4 pi): what light carries once scattered.
+inline glm::dvec3 mean_intensity(const LightSource& light) { return emitted_flux(light) / (4.0 * 3.14159265358979323846); }
 
 // Rejects what would make the heuristics produce NaN or inf: non-finite or negative values, a zero
 // spot axis or area normal, a negative area. "<light name>: <problem>".
