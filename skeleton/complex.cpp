@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <numeric>
 
 #include "distance.h"
@@ -120,60 +121,71 @@ private:
 };
 
 // Open addressing map edge id -> protection deadline (fixed-point time); kProtected once kept for good.
-// Open addressing map edge id -> protection deadline (fixed-point time); kProtected once kept for good.
 // Entries of removed edges are erased (tombstones, cleared by rehashing), so the table holds only the
 // curve edges alive at the moment, not every edge that was ever a curve.
+// Layout for the cache (profiled: the table's probes were half of the collapse's time at res 256, one
+// cache miss each): key and value share a slot (one miss per lookup instead of two), and the slot keeps
+// the low 6 bits of the id (8 consecutive lattice points along x, all their faces) next to each other,
+// only the block above them is hashed, so a curve's neighbouring edges hit the same lines.
 class DeadlineTable {
 public:
     static constexpr float kProtected = -1.0f;
-    DeadlineTable() { keys_.assign(std::size_t(1) << bits_, kEmpty), values_.assign(keys_.size(), 0.f); }
+    DeadlineTable() { slots_.assign(std::size_t(1) << bits_, Slot{kEmpty, 0.f}); }
     float* find(std::uint32_t key) {
-        std::size_t i = slot(key);
-        while (keys_[i] != kEmpty) {
-            if (keys_[i] == key) return &values_[i];
-            i = (i + 1) & (keys_.size() - 1);
-        }
-        return nullptr;
+        const std::size_t i = index_of(key);
+        return i == kNone ? nullptr : &slots_[i].value;
     }
     void set(std::uint32_t key, float value) {
         if (float* v = find(key)) {
             *v = value;
             return;
         }
-        if (2 * (count_ + tombs_ + 1) > keys_.size()) rehash(4 * (count_ + 1) > keys_.size() ? bits_ + 1 : bits_);
+        if (2 * (count_ + tombs_ + 1) > slots_.size()) rehash(4 * (count_ + 1) > slots_.size() ? bits_ + 1 : bits_);
         std::size_t i = slot(key);
-        while (keys_[i] != kEmpty && keys_[i] != kTomb) i = (i + 1) & (keys_.size() - 1);
-        if (keys_[i] == kTomb) --tombs_;
-        keys_[i] = key;
-        values_[i] = value;
+        while (slots_[i].key != kEmpty && slots_[i].key != kTomb) i = (i + 1) & (slots_.size() - 1);
+        if (slots_[i].key == kTomb) --tombs_;
+        slots_[i] = Slot{key, value};
         ++count_;
     }
     void erase(std::uint32_t key) {
-        if (float* v = find(key)) {
-            keys_[std::size_t(v - values_.data())] = kTomb;
+        if (const std::size_t i = index_of(key); i != kNone) {
+            slots_[i].key = kTomb;
             --count_;
             ++tombs_;
         }
     }
 
 private:
+    struct Slot {
+        std::uint32_t key;
+        float value;
+    };
     static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
     static constexpr std::uint32_t kTomb = 0xFFFFFFFEu;  // face ids stay below 2^32 - 8
+    static constexpr int kLowBits = 6;
+    static constexpr std::size_t kNone = ~std::size_t(0);
+    // bits_ >= 10 > kLowBits: the top bits_ - kLowBits bits of the block's Fibonacci hash pick the group.
     std::size_t slot(std::uint32_t key) const {
-        return std::size_t((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> (64 - bits_));
+        const std::uint64_t block = std::uint64_t(key >> kLowBits) * 0x9E3779B97F4A7C15ull;
+        return std::size_t(((block >> (64 - (bits_ - kLowBits))) << kLowBits) | (key & ((1u << kLowBits) - 1)));
+    }
+    std::size_t index_of(std::uint32_t key) const {
+        std::size_t i = slot(key);
+        while (slots_[i].key != kEmpty) {
+            if (slots_[i].key == key) return i;
+            i = (i + 1) & (slots_.size() - 1);
+        }
+        return kNone;
     }
     void rehash(int bits) {
-        std::vector<std::uint32_t> k = std::move(keys_);
-        std::vector<float> v = std::move(values_);
+        std::vector<Slot> old = std::move(slots_);
         bits_ = bits;
-        keys_.assign(std::size_t(1) << bits_, kEmpty);
-        values_.assign(keys_.size(), 0.f);
+        slots_.assign(std::size_t(1) << bits_, Slot{kEmpty, 0.f});
         count_ = tombs_ = 0;
-        for (std::size_t i = 0; i < k.size(); ++i)
-            if (k[i] != kEmpty && k[i] != kTomb) set(k[i], v[i]);
+        for (const Slot& s : old)
+            if (s.key != kEmpty && s.key != kTomb) set(s.key, s.value);
     }
-    std::vector<std::uint32_t> keys_;
-    std::vector<float> values_;
+    std::vector<Slot> slots_;
     std::size_t count_ = 0, tombs_ = 0;
     int bits_ = 10;
 };

@@ -31,6 +31,29 @@ def ensure_venv():
     return py
 
 
+def voxel_set_b1(s):
+    """Tunnels (b1) of a voxel set as a union of closed unit cubes, the way the skeleton tests count them
+    (docs/skeleton.md): b0 with 26-adjacency, b2 from the 6-connected components of the complement that do
+    not touch the border, chi = points - edges + squares - cubes of the closed cubes, b1 = b0 + b2 - chi.
+    (E - V + C of the 26-neighbour voxel graph is no loop count: every 2x2 block of voxels is a clique of
+    triangles, which counted 10^5 "loops" on two-rooms.)"""
+    import itertools
+    import numpy as np
+    from scipy import ndimage
+    dims = s.shape
+    p = np.pad(s, 1)
+    chi = 0
+    for span in itertools.product((False, True), repeat=3):  # True: the face extends along that axis
+        acc = None
+        for offs in itertools.product(*[(1,) if sp else (0, 1) for sp in span]):
+            sl = tuple(slice(o, o + (d if sp else d + 1)) for o, d, sp in zip(offs, dims, span))
+            acc = p[sl] if acc is None else (acc | p[sl])
+        chi += (-1) ** sum(span) * int(acc.sum())
+    b0 = ndimage.label(s, structure=np.ones((3, 3, 3)))[1]
+    b2 = ndimage.label(~p)[1] - 1  # the padded border's component is the unbounded one
+    return int(b0 + b2 - chi)
+
+
 def worker(args):
     import numpy as np
     import edt
@@ -52,16 +75,15 @@ def worker(args):
     t0 = time.perf_counter()
     sk = skeletonize(void) > 0
     skel_ms = (time.perf_counter() - t0) * 1e3
-    # endpoints: skeleton voxels with exactly one 26-neighbour; loops: E - V + C of the voxel graph
+    # endpoints: skeleton voxels with exactly one 26-neighbour
     k = np.ones((3, 3, 3), dtype=np.int32)
     nb = ndimage.convolve(sk.astype(np.int32), k, mode="constant") - sk
     endpoints = int(np.sum(sk & (nb == 1)))
     v = int(sk.sum())
-    e = int(np.sum(nb[sk])) // 2
-    c = ndimage.label(sk, structure=k)[1]
+    loops = voxel_set_b1(sk)
     print(json.dumps({"voxels": int(void.size), "edt_ms": edt_ms, "edt_mvoxel_per_s": void.size / (edt_ms * 1e3),
                       "skimage_skeletonize_ms": skel_ms, "skimage_endpoints": endpoints,
-                      "skimage_loops_voxel_graph": e - v + c, "skimage_voxels": v, "max_distance": float(d.max())}))
+                      "skimage_loops": loops, "skimage_voxels": v, "max_distance": float(d.max())}))
 
 
 def main():
@@ -95,7 +117,7 @@ def main():
         "ours_skeleton_total_ms": sk["timings_ms"]["total"], "skimage_skeletonize_ms": ref["skimage_skeletonize_ms"],
         "skeleton_time_ratio_skimage_over_ours": ref["skimage_skeletonize_ms"] / sk["timings_ms"]["total"],
         "ours_endpoints": sk["endpoints"], "ours_graph_cycles": sk["graph_cycles"],
-        "skimage_endpoints": ref["skimage_endpoints"], "skimage_loops_voxel_graph": ref["skimage_loops_voxel_graph"],
+        "skimage_endpoints": ref["skimage_endpoints"], "skimage_loops": ref["skimage_loops"],
     }
     print(json.dumps(report, indent=2))
 
