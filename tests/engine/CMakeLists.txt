@@ -48,6 +48,9 @@ if(TARGET skelgi)
     "${expect_error}; expect_error \"no camera named 'attic'\" $S render builtin:two-rooms --out $O/c.png --camera attic && expect_error 'expected three finite numbers' $S render builtin:cornell --out $O/c.png --eye 1,2,nan --target 0,0,0 && expect_error 'eye equals target' $S render builtin:cornell --out $O/c.png --eye 0,1,0 --target 0,1,0")
   skelgi_cli_test(cli.render_missing_scene
     "${expect_error}; expect_error 'no-such-scene.gltf' $S render $O/no-such-scene.gltf --out $O/m.png")
+  # skelgi bench --frames: the frame_ms section and its five keys, with numbers (small and quick here).
+  skelgi_cli_test(cli.bench_frames_reports_frame_ms
+    "$S bench builtin:cornell --res 32 --runs 1 --frames 3 --width 64 --height 48 --json > $O/bench_frames.json && for k in direct_p50 final_p50 p99_idle p99_rebuild light_update_latency_ms; do grep -Eq \"\\\"$k\\\": [0-9]\" $O/bench_frames.json || { echo missing $k; exit 1; }; done")
   skelgi_cli_test(cli.view_headless_renders_default_views
     "rm -rf $O/view && $S view builtin:two-rooms --headless --out $O/view --width 48 --height 32 | grep -q 'total' && test $(ls $O/view/*.png | wc -l) -eq 12")
 endif()

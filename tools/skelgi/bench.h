@@ -22,6 +22,8 @@ struct BenchContext {
     VoxelGrid grid;                  // the scene voxelized on the CPU at `res`
     SkeletonOptions options;
     std::optional<Skeleton> skeleton;  // built by bench_skeleton (sections after it may use it)
+    int frames = 0;                          // bench_frames: frames per phase (0: section skipped)
+    std::uint32_t width = 1280, height = 720;  // bench_frames: image size
 };
 
 // Median of a sample (the middle value; the mean of the two middle ones for an even count).
@@ -34,5 +36,9 @@ nlohmann::json bench_skeleton(BenchContext& ctx);
 // GPU voxelizer against the CPU reference on ctx.scene at ctx.res (tools/skelgi/bench_voxelize.h has the
 // keys); {"skipped": why} when no Vulkan device can run it.
 nlohmann::json bench_voxelize(BenchContext& ctx);
+
+// The renderer's frame loop offscreen while the skeleton job rebuilds (tools/skelgi/bench_frames.cpp has
+// the keys): direct_p50, final_p50, p99_idle, p99_rebuild, light_update_latency_ms.
+nlohmann::json bench_frames(BenchContext& ctx);
 
 }  // namespace skelgi::cli

@@ -57,6 +57,8 @@ struct BenchArgs {
     int res = 128;
     int runs = 5;
     bool json = false;
+    int frames = 0;
+    std::uint32_t width = 1280, height = 720;
 };
 
 }  // namespace
@@ -113,6 +115,9 @@ int run_bench(const BenchArgs& a) {
     ctx.scene = &*scene;
     ctx.res = a.res;
     ctx.runs = a.runs;
+    ctx.frames = a.frames;
+    ctx.width = a.width;
+    ctx.height = a.height;
     ctx.memory_budget = kDefaultMemoryBudget;
     nlohmann::json report;
     report["scene"] = scene->source;
@@ -139,6 +144,7 @@ int run_bench(const BenchArgs& a) {
              return bench_lights_case(*c.scene, c.grid, *c.skeleton, c.runs, counts);
          }},
         {"voxelize", bench_voxelize},
+        {"frame_ms", bench_frames},
         //@bench-sections
     };
     for (const auto& [name, run] : sections) {
@@ -180,6 +186,9 @@ Command add_bench_command(CLI::App& app) {
     cmd->add_option("--res", args->res, "Voxels along the longest side (default 128)");
     cmd->add_option("--runs", args->runs, "Runs per measurement; the median is reported (default 5)");
     cmd->add_flag("--json", args->json, "Print one JSON object");
+    cmd->add_option("--frames", args->frames, "Frames per phase of the frame_ms section (default 0: skipped)")->check(CLI::Range(1, 100000));
+    cmd->add_option("--width", args->width, "frame_ms image width (default 1280)")->check(CLI::Range(1u, 16384u));
+    cmd->add_option("--height", args->height, "frame_ms image height (default 720)")->check(CLI::Range(1u, 16384u));
     return {cmd, [args]() { return run_bench(*args); }};
 }
 

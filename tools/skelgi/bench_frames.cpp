@@ -1,0 +1,147 @@
+// skelgi bench --frames N: the renderer's frame loop offscreen (1280x720 by default) while the skeleton
+// job rebuilds in the background; snapshots are swapped in when the job's generation changes.
+#include "bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "engine/job/skeleton_job.h"
+#include "scene_lights.h"
+#include "vk/context.h"
+#include "vk/renderer.h"
+
+namespace skelgi::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+double percentile(std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];  // nearest rank
+}
+
+// Uploads a snapshot's map and per-light values (every light that has them).
+Status upload(vk::Renderer& r, const SkeletonSnapshot& s) {
+    std::vector<const NodeIrradiance*> lights;
+    for (const SnapshotLight& l : s.lights)
+        if (l.irradiance) lights.push_back(l.irradiance.get());
+    return r.set_skeleton(*s.grid, s.skeleton->map, s.skeleton->graph, lights);
+}
+
+}  // namespace
+
+nlohmann::json bench_frames(BenchContext& ctx) {
+    if (ctx.frames <= 0) return {{"skipped", "pass --frames N"}};
+    const Scene& scene = *ctx.scene;
+    if (scene.cameras.empty()) return {{"error", "the scene has no camera"}};
+    if (scene.lights.empty()) return {{"error", "the scene has no light"}};
+    Result<std::unique_ptr<vk::Context>> vctx = vk::Context::create();
+    if (!vctx) return {{"skipped", vctx.error().message}};
+    Result<std::unique_ptr<vk::Renderer>> renderer = vk::Renderer::create(**vctx, scene);
+    if (!renderer) return {{"error", renderer.error().message}};
+    vk::Renderer& r = **renderer;
+    const Camera& camera = scene.cameras.front();
+    auto frame = [&](vk::View view, std::vector<double>& out) -> Status {
+        const auto t0 = Clock::now();
+        Result<vk::RenderedImage> img = r.render(camera, {ctx.width, ctx.height, view, 0.0f});
+        if (!img) return img.error();
+        out.push_back(ms_since(t0));
+        return Ok{};
+    };
+
+    JobOptions options;
+    options.res = ctx.res;
+    SkeletonJob job(options);
+    auto shared_scene = std::make_shared<const Scene>(scene);
+    job.set_geometry({shared_scene, nullptr});
+    const std::vector<LightSource> sources = light_sources(scene);
+    std::vector<LightId> ids;
+    Ticket last = 0;
+    for (const LightSource& s : sources) {
+        SkeletonJob::Added a = job.add_light(s);
+        ids.push_back(a.id);
+        last = a.ticket;
+    }
+    if (!job.wait(last, std::chrono::minutes(10))) return {{"error", "the skeleton job did not finish: " + job.last_error()}};
+    std::shared_ptr<const SkeletonSnapshot> snap = job.latest();
+    if (!snap) return {{"error", "no snapshot: " + job.last_error()}};
+    if (Status s = upload(r, *snap); !s) return {{"error", s.error().message}};
+
+    // Warm-up (shadow maps, pipelines' first use), then direct-only and final frames with nothing running.
+    std::vector<double> warm, direct, idle, rebuild;
+    for (int i = 0; i < 3; ++i)
+        if (Status s = frame(vk::View::Final, warm); !s) return {{"error", s.error().message}};
+    for (int i = 0; i < ctx.frames; ++i)
+        if (Status s = frame(vk::View::Direct, direct); !s) return {{"error", s.error().message}};
+    for (int i = 0; i < ctx.frames; ++i)
+        if (Status s = frame(vk::View::Final, idle); !s) return {{"error", s.error().message}};
+
+    // Frames while the job rebuilds the geometry again and again; a frame that finds a newer generation
+    // uploads it first (its time includes the upload).
+    std::uint64_t shown = snap->generation;
+    Ticket pending = job.set_geometry({shared_scene, nullptr});
+    int swaps = 0;
+    for (int i = 0; i < ctx.frames; ++i) {
+        const auto t0 = Clock::now();
+        if (job.published_generation() != shown) {
+            snap = job.latest();
+            shown = snap->generation;
+            if (Status s = upload(r, *snap); !s) return {{"error", s.error().message}};
+            ++swaps;
+            if (snap->ticket >= pending) pending = job.set_geometry({shared_scene, nullptr});
+        }
+        Result<vk::RenderedImage> img = r.render(camera, {ctx.width, ctx.height, vk::View::Final, 0.0f});
+        if (!img) return {{"error", img.error().message}};
+        rebuild.push_back(ms_since(t0));
+    }
+    job.wait(pending, std::chrono::minutes(10));
+    snap = job.latest();
+    shown = snap->generation;
+    if (Status s = upload(r, *snap); !s) return {{"error", s.error().message}};
+
+    // Light moves: request -> the first finished frame that shows the new values (frames in between keep
+    // drawing the old snapshot). The light moves by 2 % of the scene diagonal and back.
+    const Aabb b = scene.bounds();
+    const double step = 0.02 * glm::length(glm::dvec3(b.max - b.min));
+    std::vector<double> latency, latency_frames;
+    for (int k = 0; k < 5; ++k) {
+        LightSource moved = sources[0];
+        moved.position.x += (k % 2 == 0 ? step : 0.0);
+        const auto t0 = Clock::now();
+        const Ticket t = job.update_light(ids[0], moved);
+        int frames = 0;
+        for (;;) {
+            ++frames;
+            std::shared_ptr<const SkeletonSnapshot> latest = job.latest();
+            const bool fresh = latest && latest->ticket >= t;
+            if (fresh)
+                if (Status s = upload(r, *latest); !s) return {{"error", s.error().message}};
+            Result<vk::RenderedImage> img = r.render(camera, {ctx.width, ctx.height, vk::View::Final, 0.0f});
+            if (!img) return {{"error", img.error().message}};
+            if (fresh) break;
+            if (ms_since(t0) > 60000.0) return {{"error", "a light move took over 60 s to show"}};
+        }
+        latency.push_back(ms_since(t0));
+        latency_frames.push_back(double(frames));
+    }
+    nlohmann::json out;
+    out["width"] = ctx.width;
+    out["height"] = ctx.height;
+    out["frames"] = ctx.frames;
+    out["device"] = (*vctx)->properties.deviceName;
+    out["direct_p50"] = percentile(direct, 0.5);
+    out["final_p50"] = percentile(idle, 0.5);
+    out["p99_idle"] = percentile(idle, 0.99);
+    out["p99_rebuild"] = percentile(rebuild, 0.99);
+    out["rebuild_p50"] = percentile(rebuild, 0.5);
+    out["snapshot_swaps_during_rebuild"] = swaps;
+    out["light_update_latency_ms"] = percentile(latency, 0.5);
+    out["light_update_latency_frames"] = percentile(latency_frames, 0.5);
+    return out;
+}
+
+}  // namespace skelgi::cli
