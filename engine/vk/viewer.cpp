@@ -153,6 +153,8 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
     Result<std::unique_ptr<Renderer>> renderer_result = Renderer::create(ctx, scene);
     if (!renderer_result) return make_error(scene.source + ": " + renderer_result.error().message);
     Renderer& renderer = **renderer_result;
+    if (options.setup_renderer)
+        if (Status s = options.setup_renderer(renderer); !s) return s.error();
 
     Input input;
     glfwSetWindowUserPointer(window, &input);
@@ -248,7 +250,9 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
         const Clock::time_point now = Clock::now();
         const float dt = std::min(std::chrono::duration<float>(now - last).count(), 0.1f);
         last = now;
-        for (int k = 0; k < 5; ++k)
+        // Keys 1-9 pick kAllViews in order (final, direct, albedo, normal, depth, indirect, irradiance,
+        // nodes, skeleton).
+        for (int k = 0; k < int(std::size(kAllViews)) && k < 9; ++k)
             if (glfwGetKey(window, GLFW_KEY_1 + k) == GLFW_PRESS) view = kAllViews[k];
         double mx = 0.0, my = 0.0;
         glfwGetCursorPos(window, &mx, &my);

@@ -12,12 +12,16 @@ struct GLFWwindow;
 
 namespace skelgi::vk {
 
+class Renderer;  // vk/renderer.h
+
 struct ViewerOptions {
     std::uint32_t width = 1280, height = 720;  // initial window size
     int max_frames = 0;                        // quit after this many presented frames (0: until closed)
     // Called before each frame with the number of frames presented so far: scripted runs (tests, replays)
     // drive the window through it (resize, minimise, key state).
     std::function<void(GLFWwindow*, int frame)> before_frame;
+    // Called once with the viewer's renderer before the first frame (e.g. to give it a skeleton).
+    std::function<Status(Renderer&)> setup_renderer;
 };
 
 // Returns when the window is closed; an error when there is no usable display or device.

@@ -128,6 +128,16 @@ int run_view(const ViewArgs& a) {
     options.width = a.width;
     options.height = a.height;
     options.max_frames = a.frames;
+    // The skeleton is built before the window opens (synchronously, as headless), then handed to the
+    // viewer's renderer; the SceneSkeleton outlives run_viewer.
+    const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
+    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
+    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, a.res, *heuristic);
+    if (!sk) return fail(fmt::format("{}: {}", scene->source, sk.error().message));
+    options.setup_renderer = [&](vk::Renderer& r) {
+        const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+        return r.set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights);
+    };
     if (Status s = vk::run_viewer(*scene, options); !s) return fail(s.error());
     return 0;
 }
@@ -144,8 +154,8 @@ Command add_view_command(CLI::App& app) {
     sub->add_option("--height", args->height, "image or window height")->check(CLI::Range(1u, 16384u));
     sub->add_option("--frames", args->frames, "window: quit after this many frames (for scripted runs)")->check(CLI::NonNegativeNumber);
     sub->add_flag("--force", args->force, "overwrite existing images outside the default folder");
-    sub->add_option("--heuristic", args->heuristic, "headless: skeleton heuristic (backward, forward, reflective)");
-    sub->add_option("--res", args->res, "headless: skeleton voxel resolution")->check(CLI::Range(8, 512));
+    sub->add_option("--heuristic", args->heuristic, "skeleton heuristic (backward, forward, reflective)");
+    sub->add_option("--res", args->res, "skeleton voxel resolution")->check(CLI::Range(8, 512));
     return {sub, [args] { return run_view(*args); }};
 }
 
