@@ -152,10 +152,12 @@ int run_bench(const BenchArgs& a) {
         if (j.contains("error")) return fail(scene->source + ": bench " + name + ": " + j["error"].get<std::string>());
         report[name] = j;
     }
-    // The skeleton keys at the top level too, as `skelgi skeleton --json` prints them.
-    if (report.contains("skeleton"))
-        for (auto& [k, v] : report["skeleton"].items())
-            if (!report.contains(k)) report[k] = v;
+    // Each section's keys at the top level too (the skeleton's first, as `skelgi skeleton --json` prints
+    // them), so `per_light_ms`, `graph_nodes` and `voxelize_gpu_ms` sit where the issues name them.
+    for (const auto& section : sections)
+        if (report.contains(section.first) && report[section.first].is_object())
+            for (auto& [k, v] : report[section.first].items())
+                if (!report.contains(k)) report[k] = v;
     if (a.json) {
         fmt::print("{}\n", report.dump(2));
         return 0;
