@@ -152,4 +152,15 @@ void add_box(Mesh& mesh, glm::vec3 center, glm::vec3 half_extent, float yaw_deg)
 
 void add_box_minmax(Mesh& mesh, glm::vec3 lo, glm::vec3 hi) { add_box(mesh, 0.5f * (lo + hi), 0.5f * (hi - lo)); }
 
+void add_emissive_mesh_lights(Scene& scene) {
+    for (std::uint32_t i = 0; i < scene.meshes.size(); ++i) {
+        if (!scene.materials[scene.meshes[i].material].emissive()) continue;
+        Light l;
+        l.name = scene.meshes[i].name;
+        l.type = LightType::Area;
+        l.mesh = i;
+        scene.lights.push_back(l);
+    }
+}
+
 }  // namespace skelgi

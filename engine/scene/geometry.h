@@ -36,4 +36,7 @@ void add_box(Mesh& mesh, glm::vec3 center, glm::vec3 half_extent, float yaw_deg 
 // Appends an axis-aligned closed box given by its corners.
 void add_box_minmax(Mesh& mesh, glm::vec3 lo, glm::vec3 hi);
 
+// One Light{Area} per mesh whose material emits (glTF emissiveFactor, OBJ Ke): emitters are lights.
+void add_emissive_mesh_lights(Scene& scene);
+
 }  // namespace skelgi

@@ -341,14 +341,7 @@ Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
             scene.meshes.push_back(std::move(b.mesh));
         }
     }
-    for (std::uint32_t i = 0; i < scene.meshes.size(); ++i) {
-        if (!scene.materials[scene.meshes[i].material].emissive()) continue;
-        Light l;
-        l.name = scene.meshes[i].name;
-        l.type = LightType::Area;
-        l.mesh = i;
-        scene.lights.push_back(l);
-    }
+    add_emissive_mesh_lights(scene);
     return scene;
 }
 
