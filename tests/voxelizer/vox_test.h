@@ -1,5 +1,5 @@
-// Shared by the voxelizer tests: a validating Vulkan context that fails the test on any validation
-// message, triangle soups built in code, and the GPU-vs-CPU comparison.
+// Shared by the voxelizer tests: the engine tests' validating fixture with a GPU voxelizer, triangle
+// soups built in code, and the GPU-vs-CPU comparison.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -11,32 +11,26 @@
 #include <glm/glm.hpp>
 
 #include "skeleton/voxelize_cpu.h"
+#include "tests/engine/engine_test.h"
 #include "vk/context.h"
 #include "vk/voxelizer.h"
 
 namespace skelgi::vk::test {
 
-class VoxelizerTest : public ::testing::Test {
+// The engine tests' validating context (fails on any validation message), plus a GPU voxelizer.
+class VoxelizerTest : public EngineTest {
 protected:
     void SetUp() override {
-        Result<std::unique_ptr<Context>> c = Context::create({.validation = true});
-        ASSERT_TRUE(c) << c.error().message;
-        ctx = std::move(c).value();
-        ASSERT_TRUE(ctx->validation);
+        EngineTest::SetUp();
+        if (HasFatalFailure()) return;
         Result<GpuVoxelizer> v = GpuVoxelizer::create(*ctx);
         ASSERT_TRUE(v) << v.error().message;
         gpu = std::make_unique<GpuVoxelizer>(std::move(v).value());
     }
     void TearDown() override {
         gpu.reset();
-        if (!ctx) return;
-        const ValidationCounts counts = ctx->validation_counts();
-        std::string messages;
-        for (const std::string& m : ctx->validation_messages()) messages += "\n  " + m;
-        EXPECT_EQ(counts.errors, 0u) << "validation errors:" << messages;
-        EXPECT_EQ(counts.warnings, 0u) << "validation warnings:" << messages;
+        EngineTest::TearDown();
     }
-    std::unique_ptr<Context> ctx;
     std::unique_ptr<GpuVoxelizer> gpu;
 };
 
