@@ -1,336 +1,18 @@
-#include "tracer.h"
+#include "tracer_impl.h"
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cctype>
-#include <cmath>
-#include <numbers>
 #include <cstring>
-#include <limits>
 #include <mutex>
+#include <numbers>
 #include <string>
 
-#include <embree3/rtcore.h>
 #include <fmt/core.h>
 
 #include "parallel.h"
-#include "rng.h"
 
 namespace skelgi::reference {
-
-namespace {
-
-constexpr float kPi = 3.14159265358979323846f;
-constexpr float kInvPi = 1.0f / kPi;
-// Russian roulette starts after this many reflections: the first ones carry most of the energy and
-// cutting them would only add variance.
-constexpr int kRouletteAfter = 2;
-// Upper bound of the survival probability so that a white closed room still terminates.
-constexpr float kMaxSurvival = 0.95f;
-
-float lum(glm::vec3 c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
-
-// Orthonormal basis around a unit normal (Duff et al., "Building an Orthonormal Basis, Revisited", JCGT 2017).
-void basis(glm::vec3 n, glm::vec3& t, glm::vec3& b) {
-    const float sign = std::copysign(1.0f, n.z);
-    const float a = -1.0f / (sign + n.z);
-    const float c = n.x * n.y * a;
-    t = glm::vec3(1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x);
-    b = glm::vec3(c, sign + n.y * n.y * a, -n.y);
-}
-
-glm::vec3 cosine_direction(glm::vec3 n, float u1, float u2) {
-    glm::vec3 t, b;
-    basis(n, t, b);
-    const float r = std::sqrt(u1);
-    const float phi = 2.0f * kPi * u2;
-    const float z = std::sqrt(std::max(0.0f, 1.0f - u1));
-    return glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z);
-}
-
-float srgb_to_linear(float c) {
-    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
-
-struct LinearTexture {
-    int width = 0, height = 0;
-    std::vector<glm::vec3> texels;
-};
-
-struct MeshRecord {
-    std::uint32_t scene_mesh = 0;
-    std::uint32_t material = 0;
-    std::vector<glm::vec3> positions;
-    std::vector<glm::vec2> uvs;
-    std::vector<std::uint32_t> indices;
-    std::vector<glm::vec3> face_normal;  // unit, counter-clockwise front
-    int light = -1;                      // index into lights when the mesh is an emitter
-};
-
-struct MaterialRecord {
-    glm::vec3 albedo{0.0f};
-    int texture = -1;
-    glm::vec3 emission{0.0f};
-};
-
-struct LightRecord {
-    LightType type = LightType::Point;
-    glm::vec3 position{0.0f};
-    glm::vec3 intensity{0.0f};
-    glm::vec3 direction{0.0f, -1.0f, 0.0f};
-    float spot_scale = 0.0f, spot_offset = 0.0f;
-    // Area lights: the emitting geometry, triangles chosen in proportion to their area.
-    std::uint32_t geom = 0;
-    std::vector<std::uint32_t> triangles;
-    std::vector<float> area_cdf;
-    float area = 0.0f;
-    glm::vec3 radiance{0.0f};
-};
-
-struct Hit {
-    float t = 0.0f;
-    std::uint32_t geom = RTC_INVALID_GEOMETRY_ID;
-    std::uint32_t prim = 0;
-    float u = 0.0f, v = 0.0f;
-};
-
-}  // namespace
-
-struct Tracer::Impl {
-    RTCDevice device = nullptr;
-    RTCScene scene = nullptr;
-    std::vector<MeshRecord> meshes;  // indexed by Embree geometry id
-    std::vector<MaterialRecord> materials;
-    std::vector<LinearTexture> textures;
-    std::vector<LightRecord> lights;
-    std::vector<float> light_cdf;  // light choice in proportion to emitted power
-    std::vector<float> light_prob;
-    float eps = 1e-5f;
-    double diagonal = 0.0;
-
-    ~Impl() {
-        if (scene) rtcReleaseScene(scene);
-        if (device) rtcReleaseDevice(device);
-    }
-
-    // --- rays -----------------------------------------------------------------------------------------
-    bool intersect(glm::vec3 o, glm::vec3 d, Hit& hit) const {
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        RTCRayHit rh;
-        rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
-        rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-        rh.ray.tnear = 0.0f;
-        rh.ray.tfar = std::numeric_limits<float>::infinity();
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.flags = 0;
-        rh.ray.time = 0.0f;
-        rh.ray.id = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene, &ctx, &rh);
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-        hit.t = rh.ray.tfar;
-        hit.geom = rh.hit.geomID;
-        hit.prim = rh.hit.primID;
-        hit.u = rh.hit.u;
-        hit.v = rh.hit.v;
-        return true;
-    }
-
-    bool occluded(glm::vec3 o, glm::vec3 d, float tfar) const {
-        if (tfar <= 0.0f) return false;
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        RTCRay ray;
-        ray.org_x = o.x, ray.org_y = o.y, ray.org_z = o.z;
-        ray.dir_x = d.x, ray.dir_y = d.y, ray.dir_z = d.z;
-        ray.tnear = 0.0f;
-        ray.tfar = tfar;
-        ray.mask = 0xFFFFFFFFu;
-        ray.flags = 0;
-        ray.time = 0.0f;
-        ray.id = 0;
-        rtcOccluded1(scene, &ctx, &ray);
-        return ray.tfar < 0.0f;
-    }
-
-    // Whether nothing lies strictly between a and b (the ends shortened by eps against self-hits).
-    bool segment_clear(glm::vec3 a, glm::vec3 b) const {
-        glm::vec3 d = b - a;
-        const float len = glm::length(d);
-        if (len <= 2.0f * eps) return true;
-        d /= len;
-        return !occluded(a, d, len - eps);
-    }
-
-    // --- surfaces ---------------------------------------------------------------------------------------
-    glm::vec3 hit_position(const Hit& h) const {
-        const MeshRecord& m = meshes[h.geom];
-        const std::uint32_t* tri = &m.indices[3 * std::size_t(h.prim)];
-        return (1.0f - h.u - h.v) * m.positions[tri[0]] + h.u * m.positions[tri[1]] + h.v * m.positions[tri[2]];
-    }
-
-    glm::vec3 albedo(const Hit& h) const {
-        const MeshRecord& m = meshes[h.geom];
-        const MaterialRecord& mat = materials[m.material];
-        if (mat.texture < 0 || m.uvs.empty()) return mat.albedo;
-        const LinearTexture& tex = textures[std::size_t(mat.texture)];
-        const std::uint32_t* tri = &m.indices[3 * std::size_t(h.prim)];
-        const glm::vec2 uv = (1.0f - h.u - h.v) * m.uvs[tri[0]] + h.u * m.uvs[tri[1]] + h.v * m.uvs[tri[2]];
-        // Nearest texel with repeat wrapping: irradiance averages over many texels anyway.
-        const float fu = uv.x - std::floor(uv.x), fv = uv.y - std::floor(uv.y);
-        const int x = std::min(tex.width - 1, int(fu * float(tex.width)));
-        const int y = std::min(tex.height - 1, int(fv * float(tex.height)));
-        return mat.albedo * tex.texels[std::size_t(y) * std::size_t(tex.width) + std::size_t(x)];
-    }
-
-    // --- lights -----------------------------------------------------------------------------------------
-    std::size_t pick_light(float u) const {
-        const auto it = std::upper_bound(light_cdf.begin(), light_cdf.end(), u);
-        return std::min(std::size_t(it - light_cdf.begin()), light_cdf.size() - 1);
-    }
-
-    float spot_falloff(const LightRecord& l, glm::vec3 to_point) const {
-        // glTF KHR_lights_punctual's recommended smooth cone: squared linear ramp in cos(angle).
-        const float cd = glm::dot(l.direction, to_point);
-        const float a = std::clamp(cd * l.spot_scale + l.spot_offset, 0.0f, 1.0f);
-        return a * a;
-    }
-
-    // Solid-angle density with which light sampling would have produced the direction that hit the
-    // emitter triangle (geom, prim) at distance `dist` with cosine `cos_light` at the emitter.
-    float light_pdf(const MeshRecord& m, float dist, float cos_light) const {
-        const LightRecord& l = lights[std::size_t(m.light)];
-        return light_prob[std::size_t(m.light)] / l.area * dist * dist / cos_light;
-    }
-
-    // One light sample at surface point x with normal n: emitted light times cos at x over the sampling
-    // density, MIS-weighted against the vertex's cosine sample.
-    glm::vec3 sample_light(glm::vec3 x, glm::vec3 n, Rng& rng, std::uint64_t& rays) const {
-        if (lights.empty()) return glm::vec3(0.0f);
-        const std::size_t li = pick_light(rng.uniform());
-        const LightRecord& l = lights[li];
-        const float pl = light_prob[li];
-        // Geometry from the true point x; only the shadow ray starts off the surface, so the offset never
-        // biases the 1/d^2 and cosine terms.
-        if (l.type == LightType::Point || l.type == LightType::Spot) {
-            glm::vec3 d = l.position - x;
-            const float dist2 = glm::dot(d, d);
-            if (dist2 <= 0.0f) return glm::vec3(0.0f);
-            d /= std::sqrt(dist2);
-            const float cos_x = glm::dot(n, d);
-            if (cos_x <= 0.0f) return glm::vec3(0.0f);
-            float falloff = 1.0f;
-            if (l.type == LightType::Spot) {
-                falloff = spot_falloff(l, -d);
-                if (falloff <= 0.0f) return glm::vec3(0.0f);
-            }
-            ++rays;
-            if (!segment_clear(x + n * eps, l.position)) return glm::vec3(0.0f);
-            return l.intensity * (falloff * cos_x / (dist2 * pl));
-        }
-        // Area light: a triangle by area, then a uniform point on it.
-        const float ut = rng.uniform();
-        const auto it = std::upper_bound(l.area_cdf.begin(), l.area_cdf.end(), ut);
-        const std::size_t k = std::min(std::size_t(it - l.area_cdf.begin()), l.area_cdf.size() - 1);
-        const MeshRecord& m = meshes[l.geom];
-        const std::uint32_t tri = l.triangles[k];
-        const std::uint32_t* idx = &m.indices[3 * std::size_t(tri)];
-        const float su = std::sqrt(rng.uniform());
-        const float v = rng.uniform();
-        const glm::vec3 y = (1.0f - su) * m.positions[idx[0]] + su * (1.0f - v) * m.positions[idx[1]] +
-                            su * v * m.positions[idx[2]];
-        glm::vec3 d = y - x;
-        const float dist2 = glm::dot(d, d);
-        if (dist2 <= 0.0f) return glm::vec3(0.0f);
-        d /= std::sqrt(dist2);
-        const float cos_x = glm::dot(n, d);
-        const float cos_y = -glm::dot(m.face_normal[tri], d);
-        if (cos_x <= 0.0f || cos_y <= 0.0f) return glm::vec3(0.0f);
-        ++rays;
-        if (!segment_clear(x + n * eps, y + m.face_normal[tri] * eps)) return glm::vec3(0.0f);
-        const float pdf = pl / l.area * dist2 / cos_y;
-        const float pb = cos_x * kInvPi;
-        const float w = pdf * pdf / (pdf * pdf + pb * pb);
-        return l.radiance * (cos_x * w / pdf);
-    }
-
-    // --- the estimator ------------------------------------------------------------------------------------
-    // One sample of the irradiance at x (normal n): the integral of incoming radiance times cos over the
-    // hemisphere. The sensor acts as a vertex whose "BRDF" is 1; surface vertices have albedo / pi.
-    // `direct` receives the part carried by zero reflections.
-    glm::vec3 irradiance_path(glm::vec3 x, glm::vec3 n, Rng& rng, int max_bounces, glm::vec3& direct,
-                              std::uint64_t& rays) const {
-        glm::vec3 total(0.0f);
-        direct = glm::vec3(0.0f);
-        glm::vec3 throughput(1.0f);
-        glm::vec3 brdf(1.0f);
-        for (int depth = 0;; ++depth) {
-            // The cosine-sampled ray is traced even at the last allowed vertex, for the emitters it finds:
-            // without it the light sample alone would carry the 1/d^2 peak near an emitter.
-            const glm::vec3 nee = throughput * brdf * sample_light(x, n, rng, rays);
-            total += nee;
-            if (depth == 0) direct += nee;
-
-            const glm::vec3 wi = cosine_direction(n, rng.uniform(), rng.uniform());
-            const float cos_x = glm::dot(wi, n);
-            if (cos_x <= 0.0f) break;
-            const float pdf_dir = cos_x * kInvPi;
-            throughput *= brdf * kPi;  // brdf * cos / pdf
-            Hit h;
-            ++rays;
-            if (!intersect(x + n * eps, wi, h)) break;
-            const MeshRecord& m = meshes[h.geom];
-            const glm::vec3 ng = m.face_normal[h.prim];
-            const float facing = glm::dot(ng, wi);
-            if (m.light >= 0 && facing < 0.0f) {
-                const float pdf_light = light_pdf(m, h.t, -facing);
-                const float w = pdf_dir * pdf_dir / (pdf_dir * pdf_dir + pdf_light * pdf_light);
-                const glm::vec3 e = throughput * lights[std::size_t(m.light)].radiance * w;
-                total += e;
-                if (depth == 0) direct += e;
-            }
-            if (depth >= max_bounces) break;
-            const glm::vec3 a = albedo(h);
-            if (depth + 1 > kRouletteAfter) {
-                const float survive = std::min(kMaxSurvival, std::max({a.x, a.y, a.z}));
-                if (survive <= 0.0f || rng.uniform() >= survive) break;
-                throughput /= survive;
-            } else if (a.x <= 0.0f && a.y <= 0.0f && a.z <= 0.0f) {
-                break;
-            }
-            brdf = a * kInvPi;
-            x = hit_position(h);
-            n = facing < 0.0f ? ng : -ng;
-        }
-        return total;
-    }
-
-    // Radiance seen along a ray: emission of the surface hit (front side) plus its reflection of the
-    // irradiance there. `irradiance_out` gets that irradiance (zero on a miss).
-    glm::vec3 radiance_path(glm::vec3 o, glm::vec3 d, Rng& rng, int irradiance_bounces,
-                            glm::vec3& irradiance_out, std::uint64_t& rays, glm::vec3* emitted = nullptr) const {
-        irradiance_out = glm::vec3(0.0f);
-        if (emitted) *emitted = glm::vec3(0.0f);
-        Hit h;
-        ++rays;
-        if (!intersect(o, d, h)) return glm::vec3(0.0f);
-        const MeshRecord& m = meshes[h.geom];
-        const glm::vec3 ng = m.face_normal[h.prim];
-        const float facing = glm::dot(ng, d);
-        glm::vec3 L(0.0f);
-        if (m.light >= 0 && facing < 0.0f) L += lights[std::size_t(m.light)].radiance;
-        if (emitted) *emitted = L;
-        if (irradiance_bounces < 0) return L;
-        const glm::vec3 x = hit_position(h);
-        const glm::vec3 n = facing < 0.0f ? ng : -ng;
-        glm::vec3 direct;
-        irradiance_out = irradiance_path(x, n, rng, irradiance_bounces, direct, rays);
-        return L + albedo(h) * kInvPi * irradiance_out;
-    }
-};
 
 namespace {
 
@@ -525,10 +207,12 @@ Result<Tracer> Tracer::create(const Scene& scene) {
 
     if (lo.x > hi.x) lo = hi = glm::dvec3(0.0);
     impl->diagonal = glm::length(hi - lo);
-    // Ray offsets scale with the scene, and never drop below float resolution at its coordinates.
+    // Ray offsets scale with the scene and stay ~16 float ulps above its coordinates. They are kept that
+    // small because the cosine ray leaves x + eps n, so the sample sees the scene from a point eps off the
+    // surface: with 1e-5 of the diagonal the 400 m plane of the one-bounce test read 0.24 % high.
     const double coord = std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), std::abs(hi.x), std::abs(hi.y),
                                    std::abs(hi.z)});
-    impl->eps = float(std::max({1e-5 * impl->diagonal, 1e-5 * coord, 1e-9}));
+    impl->eps = float(std::max({1e-6 * impl->diagonal, 1e-6 * coord, 1e-9}));
     return Tracer(std::move(impl));
 }
 
@@ -546,24 +230,44 @@ std::vector<PointIrradiance> Tracer::irradiance(std::span<const QueryPoint> poin
     ProgressBar bar("reference", points.size(), options.trace.progress);
     parallel_for(points.size(), options.trace.threads, &bar, [&](std::size_t i) {
         const QueryPoint& q = points[i];
-        Rng rng(mix_seed(options.trace.seed, i), i);
+        // Every sample has its own random stream, so the one-ray loop and the batched loop draw the same
+        // numbers for it and a point's result does not depend on the batch size.
+        const std::uint64_t point_seed = mix_seed(options.trace.seed, i);
         const glm::vec3 n = glm::normalize(glm::vec3(q.n));
         const glm::vec3 x(q.p);
         glm::dvec3 sum(0.0), sum2(0.0), sum_direct(0.0);
         double lsum = 0.0, lsum2 = 0.0;
         std::uint64_t rays = 0, count = 0;
         constexpr std::uint64_t kBatch = 64;
+        std::vector<Impl::StreamPath> paths;
+        Impl::StreamScratch scratch;
+        auto add_sample = [&](glm::vec3 total, glm::vec3 direct) {
+            const glm::dvec3 e(total);
+            sum += e;
+            sum2 += e * e;
+            sum_direct += glm::dvec3(direct);
+            const double l = luminance(e);
+            lsum += l;
+            lsum2 += l * l;
+        };
         while (count < cap) {
             const std::uint64_t batch = std::min(kBatch, cap - count);
-            for (std::uint64_t s = 0; s < batch; ++s) {
-                glm::vec3 direct;
-                const glm::dvec3 e(impl_->irradiance_path(x, n, rng, options.trace.max_bounces, direct, rays));
-                sum += e;
-                sum2 += e * e;
-                sum_direct += glm::dvec3(direct);
-                const double l = luminance(e);
-                lsum += l;
-                lsum2 += l * l;
+            if (options.trace.streams) {
+                paths.clear();
+                for (std::uint64_t s = 0; s < batch; ++s) {
+                    Impl::StreamPath& sp = paths.emplace_back(Impl::StreamPath{{}, Rng(mix_seed(point_seed, count + s), i)});
+                    sp.state.x = x;
+                    sp.state.n = n;
+                }
+                impl_->irradiance_paths(paths, options.trace.max_bounces, scratch, rays);
+                for (const Impl::StreamPath& sp : paths) add_sample(sp.state.total, sp.state.direct);
+            } else {
+                for (std::uint64_t s = 0; s < batch; ++s) {
+                    Rng rng(mix_seed(point_seed, count + s), i);
+                    glm::vec3 direct;
+                    const glm::vec3 e = impl_->irradiance_path(x, n, rng, options.trace.max_bounces, direct, rays);
+                    add_sample(e, direct);
+                }
             }
             count += batch;
             if (!adaptive || count < min_spp) continue;
@@ -676,21 +380,90 @@ Result<RenderedImages> Tracer::render(const Camera& camera, const ImageOptions& 
     ProgressBar bar("render", std::size_t(options.height), options.trace.progress);
     parallel_for(std::size_t(options.height), options.trace.threads, &bar, [&](std::size_t row) {
         std::uint64_t rays = 0;
-        for (int col = 0; col < options.width; ++col) {
-            const std::size_t pixel = row * std::size_t(options.width) + std::size_t(col);
-            Rng rng(mix_seed(options.trace.seed, pixel), pixel);
-            glm::dvec3 L(0.0), E(0.0);
-            for (int s = 0; s < options.spp; ++s) {
-                const float px = (float(col) + rng.uniform()) / float(options.width);
-                const float py = (float(row) + rng.uniform()) / float(options.height);
-                const glm::vec3 d = glm::normalize(fwd + right * ((2.0f * px - 1.0f) * tan_half * aspect) +
-                                                   up * ((1.0f - 2.0f * py) * tan_half));
-                glm::vec3 e;
-                L += glm::dvec3(impl_->radiance_path(eye, d, rng, options.trace.max_bounces, e, rays));
-                E += glm::dvec3(e);
+        const int w = options.width;
+        std::vector<glm::dvec3> L(std::size_t(w), glm::dvec3(0.0)), E(std::size_t(w), glm::dvec3(0.0));
+        std::vector<Impl::StreamPath> paths;
+        std::vector<int> path_col;
+        std::vector<glm::vec3> path_albedo;
+        Impl::StreamScratch scratch;
+        std::vector<RTCRayHit> primary(static_cast<std::size_t>(w));
+        std::vector<Rng> rngs;
+        rngs.reserve(std::size_t(w));
+        // Every (pixel, sample) has its own random stream: the first two numbers jitter the camera ray.
+        auto sample_rng = [&](int col, int s) {
+            const std::size_t pixel = row * std::size_t(w) + std::size_t(col);
+            return Rng(mix_seed(mix_seed(options.trace.seed, pixel), std::uint64_t(s)), pixel);
+        };
+        auto camera_ray = [&](int col, Rng& rng) {
+            const float px = (float(col) + rng.uniform()) / float(w);
+            const float py = (float(row) + rng.uniform()) / float(options.height);
+            return glm::normalize(fwd + right * ((2.0f * px - 1.0f) * tan_half * aspect) +
+                                  up * ((1.0f - 2.0f * py) * tan_half));
+        };
+        for (int s = 0; s < options.spp; ++s) {
+            if (!options.trace.streams) {
+                for (int col = 0; col < w; ++col) {
+                    Rng rng = sample_rng(col, s);
+                    const glm::vec3 d = camera_ray(col, rng);
+                    glm::vec3 e;
+                    L[std::size_t(col)] += glm::dvec3(impl_->radiance_path(eye, d, rng, options.trace.max_bounces, e, rays));
+                    E[std::size_t(col)] += glm::dvec3(e);
+                }
+                continue;
             }
-            out.radiance.pixels[pixel] = glm::vec3(L / double(options.spp));
-            out.irradiance.pixels[pixel] = glm::vec3(E / double(options.spp));
+            // The row's camera rays as one coherent stream, then the irradiance paths of every hit batched.
+            paths.clear();
+            path_col.clear();
+            path_albedo.clear();
+            rngs.clear();
+            for (int col = 0; col < w; ++col) {
+                Rng& rng = rngs.emplace_back(sample_rng(col, s));
+                const glm::vec3 d = camera_ray(col, rng);
+                RTCRayHit& rh = primary[std::size_t(col)];
+                rh.ray.org_x = eye.x, rh.ray.org_y = eye.y, rh.ray.org_z = eye.z;
+                rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+                rh.ray.tnear = 0.0f;
+                rh.ray.tfar = std::numeric_limits<float>::infinity();
+                rh.ray.mask = 0xFFFFFFFFu;
+                rh.ray.flags = 0;
+                rh.ray.time = 0.0f;
+                rh.ray.id = 0;
+                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            }
+            RTCIntersectContext ctx;
+            rtcInitIntersectContext(&ctx);
+            ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+            rtcIntersect1M(impl_->scene, &ctx, primary.data(), unsigned(w), sizeof(RTCRayHit));
+            rays += std::uint64_t(w);
+            for (int col = 0; col < w; ++col) {
+                const RTCRayHit& rh = primary[std::size_t(col)];
+                if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+                const Hit h{rh.ray.tfar, rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v};
+                const glm::vec3 d(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
+                const MeshRecord& m = impl_->meshes[h.geom];
+                const glm::vec3 ng = m.face_normal[h.prim];
+                const float facing = glm::dot(ng, d);
+                if (m.light >= 0 && facing < 0.0f)
+                    L[std::size_t(col)] += glm::dvec3(impl_->lights[std::size_t(m.light)].radiance);
+                if (options.trace.max_bounces < 0) continue;
+                Impl::StreamPath& sp = paths.emplace_back(Impl::StreamPath{{}, rngs[std::size_t(col)]});
+                sp.state.x = impl_->hit_position(h);
+                sp.state.n = facing < 0.0f ? ng : -ng;
+                path_col.push_back(col);
+                path_albedo.push_back(impl_->albedo(h));
+            }
+            impl_->irradiance_paths(paths, options.trace.max_bounces, scratch, rays);
+            for (std::size_t k = 0; k < paths.size(); ++k) {
+                const glm::vec3 e = paths[k].state.total;
+                L[std::size_t(path_col[k])] += glm::dvec3(path_albedo[k] * kInvPi * e);
+                E[std::size_t(path_col[k])] += glm::dvec3(e);
+            }
+        }
+        for (int col = 0; col < w; ++col) {
+            const std::size_t pixel = row * std::size_t(w) + std::size_t(col);
+            out.radiance.pixels[pixel] = glm::vec3(L[std::size_t(col)] / double(options.spp));
+            out.irradiance.pixels[pixel] = glm::vec3(E[std::size_t(col)] / double(options.spp));
         }
         total_rays.fetch_add(rays, std::memory_order_relaxed);
     });

@@ -29,6 +29,9 @@ struct TraceOptions {
     std::uint64_t seed = 1;
     int threads = 0;        // 0 = every hardware thread
     bool progress = true;   // progress bar on stderr (only drawn on a terminal, for runs over a second)
+    // Trace the rays of a batch of paths as Embree streams (rtcIntersect1M/rtcOccluded1M); false: one
+    // rtcIntersect1/rtcOccluded1 call per ray. Both draw the same random numbers per sample.
+    bool streams = true;
 };
 
 struct PointOptions {

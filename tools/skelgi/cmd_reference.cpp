@@ -27,6 +27,7 @@ struct ReferenceArgs {
     int threads = 0;
     bool json = false;
     bool force = false;
+    bool single_rays = false;
     std::string image;
     std::string irradiance_image;
     std::string camera;
@@ -42,6 +43,7 @@ int run_points(const reference::Tracer& tracer, const ReferenceArgs& a) {
     o.trace.max_bounces = a.bounces < 0 ? reference::kUnlimitedBounces : a.bounces;
     o.trace.seed = a.seed;
     o.trace.threads = a.threads;
+    o.trace.streams = !a.single_rays;
     o.rel_error = a.rel_error;
     o.min_spp = a.min_spp;
     o.spp = a.spp != 0 ? a.spp : (a.rel_error > 0.0 ? (std::uint64_t(1) << 22) : 4096);
@@ -65,6 +67,7 @@ int run_points(const reference::Tracer& tracer, const ReferenceArgs& a) {
         out["seconds"] = stats.seconds;
         out["samples"] = stats.samples;
         out["rays"] = stats.rays;
+        out["mrays_per_s"] = mrays;
         fmt::print("{}\n", out.dump(2));
     } else {
         fmt::print("{:<16} {:>38} {:>9} {:>10} {:>7}\n", "point", "E (W/m^2, RGB)", "rel.err", "samples", "direct");
@@ -98,6 +101,7 @@ int run_image(const Scene& scene, const reference::Tracer& tracer, const Referen
     o.trace.max_bounces = a.bounces < 0 ? reference::kUnlimitedBounces : a.bounces;
     o.trace.seed = a.seed;
     o.trace.threads = a.threads;
+    o.trace.streams = !a.single_rays;
     o.width = a.width;
     o.height = a.height;
     o.spp = a.spp != 0 ? int(std::min<std::uint64_t>(a.spp, 1u << 20)) : 64;
@@ -138,6 +142,8 @@ Command add_reference_command(CLI::App& app) {
         ->check(CLI::Range(0.0, 1.0));
     sub->add_option("--seed", args->seed, "random seed (results are identical for a seed)");
     sub->add_option("--threads", args->threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+    sub->add_flag("--single-rays", args->single_rays,
+                  "one rtcIntersect1/rtcOccluded1 call per ray instead of batched streams (same samples; for timing)");
     sub->add_flag("--json", args->json, "print the points as JSON");
     sub->add_flag("--force", args->force, "overwrite existing image files");
     return {sub, [args]() -> int {
