@@ -82,6 +82,9 @@ Result<CameraMatrices> camera_matrices(const Camera& camera, float aspect, const
 // One shadow caster per point or spot light and options.area_light_samples per area light, in the lighting
 // pass's layout (far distances and shadow bias filled in). Fails on a light naming a missing mesh.
 Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, const RendererOptions& options);
+// The same for `lights` in place of the scene's own (area lights name meshes of `scene`).
+Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, std::span<const Light> lights,
+                                                      const RendererOptions& options);
 
 class Renderer {
 public:
@@ -95,7 +98,11 @@ public:
 
     // For a presenter that submits on its own: make the targets (GPU must not be using them), then record a
     // frame. After record(), output() holds the 8-bit image in TRANSFER_SRC_OPTIMAL, made available to
-    // copy/blit commands that follow in the same queue.
+    // copy/blit commands that follow in the same queue. Contract: at most one frame in flight, i.e. when
+    // record() or a set_* call runs, every frame recorded before the last one has finished on the GPU
+    // (render() keeps none in flight; the viewer waits for frame N before recording frame N+1). Under it,
+    // set_lights and set_skeleton never wait for the GPU: the last recorded frame keeps the buffers and the
+    // descriptor set it was recorded with, the next one gets the new ones (two lighting descriptor sets).
     Status prepare(const RenderSettings& settings);
     Status record(VkCommandBuffer cmd, const Camera& camera, const RenderSettings& settings);
     const Image& output() const;
@@ -104,10 +111,18 @@ public:
 
     std::uint32_t caster_count() const;
 
+    // Replaces the lights (any count; an area light names a mesh of the scene given to create()). The shadow
+    // casters are rebuilt and the shadow maps re-rendered at the start of the next recorded frame; a frame
+    // in flight keeps its own caster buffer (and its shadow maps, when the caster count changes). Invalid
+    // input (non-finite position, intensity, direction or cone; negative intensity; a zero spot axis; an
+    // area light naming a missing mesh; more casters than the device's image layers allow) is an Error
+    // naming the light, and the previous lights stay.
+    Status set_lights(std::span<const Light> lights);
+
     // The skeleton's indirect light: the voxel->node map (expanded to one uint per voxel, solid voxels
     // unmapped) and per light its node irradiance and direction (the heuristic's values, used as the
     // indirect share like `skelgi estimate --terms direct+indirect`), and the graph's edges and nodes for
-    // the skeleton view. Waits for the GPU to finish the frame in flight before replacing the buffers.
+    // the skeleton view. New buffers for the next recorded frame; the frame in flight keeps its own.
     Status set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
                         std::span<const NodeIrradiance* const> lights);
     void clear_skeleton();  // back to no indirect light
