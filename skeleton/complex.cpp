@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <numeric>
 
+#include "collapse_store.h"
 #include "distance.h"
 
 namespace skelgi {
@@ -120,77 +121,10 @@ private:
     std::size_t s_[3];
 };
 
-// Open addressing map edge id -> protection deadline (fixed-point time); kProtected once kept for good.
-// Entries of removed edges are erased (tombstones, cleared by rehashing), so the table holds only the
-// curve edges alive at the moment, not every edge that was ever a curve.
-// Layout for the cache (profiled: the table's probes were half of the collapse's time at res 256, one
-// cache miss each): key and value share a slot (one miss per lookup instead of two), and the slot keeps
-// the low 6 bits of the id (8 consecutive lattice points along x, all their faces) next to each other,
-// only the block above them is hashed, so a curve's neighbouring edges hit the same lines.
-class DeadlineTable {
-public:
-    static constexpr float kProtected = -1.0f;
-    DeadlineTable() { slots_.assign(std::size_t(1) << bits_, Slot{kEmpty, 0.f}); }
-    float* find(std::uint32_t key) {
-        const std::size_t i = index_of(key);
-        return i == kNone ? nullptr : &slots_[i].value;
-    }
-    void set(std::uint32_t key, float value) {
-        if (float* v = find(key)) {
-            *v = value;
-            return;
-        }
-        if (2 * (count_ + tombs_ + 1) > slots_.size()) rehash(4 * (count_ + 1) > slots_.size() ? bits_ + 1 : bits_);
-        std::size_t i = slot(key);
-        while (slots_[i].key != kEmpty && slots_[i].key != kTomb) i = (i + 1) & (slots_.size() - 1);
-        if (slots_[i].key == kTomb) --tombs_;
-        slots_[i] = Slot{key, value};
-        ++count_;
-    }
-    void erase(std::uint32_t key) {
-        if (const std::size_t i = index_of(key); i != kNone) {
-            slots_[i].key = kTomb;
-            --count_;
-            ++tombs_;
-        }
-    }
-
-private:
-    struct Slot {
-        std::uint32_t key;
-        float value;
-    };
-    static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
-    static constexpr std::uint32_t kTomb = 0xFFFFFFFEu;  // face ids stay below 2^32 - 8
-    static constexpr int kLowBits = 6;
-    static constexpr std::size_t kNone = ~std::size_t(0);
-    // bits_ >= 10 > kLowBits: the top bits_ - kLowBits bits of the block's Fibonacci hash pick the group.
-    std::size_t slot(std::uint32_t key) const {
-        const std::uint64_t block = std::uint64_t(key >> kLowBits) * 0x9E3779B97F4A7C15ull;
-        return std::size_t(((block >> (64 - (bits_ - kLowBits))) << kLowBits) | (key & ((1u << kLowBits) - 1)));
-    }
-    std::size_t index_of(std::uint32_t key) const {
-        std::size_t i = slot(key);
-        while (slots_[i].key != kEmpty) {
-            if (slots_[i].key == key) return i;
-            i = (i + 1) & (slots_.size() - 1);
-        }
-        return kNone;
-    }
-    void rehash(int bits) {
-        std::vector<Slot> old = std::move(slots_);
-        bits_ = bits;
-        slots_.assign(std::size_t(1) << bits_, Slot{kEmpty, 0.f});
-        count_ = tombs_ = 0;
-        for (const Slot& s : old)
-            if (s.key != kEmpty && s.key != kTomb) set(s.key, s.value);
-    }
-    std::vector<Slot> slots_;
-    std::size_t count_ = 0, tombs_ = 0;
-    int bits_ = 10;
-};
-
 class Collapser {
+    // kNone: no bounded complement component, nothing to punch; kUntold: too many to label, every
+    // remaining sheet is punched; kLabelled: comp_ holds them.
+    enum class Cavities { kNone, kUntold, kLabelled };
 public:
     Collapser(CubicalComplex& c, const std::vector<std::uint16_t>& d, const std::vector<std::uint16_t>& o,
               const SkeletonOptions& opt)
@@ -200,22 +134,16 @@ public:
     // complex gets the component of the solid it belongs to (0: the unbounded one, touching the grid
     // border); a removed cube joins the cell across the square it was removed with. Complement
     // components never merge during collapse (homotopy is preserved), so they are exactly b2 + 1.
-    bool label_complement() {
+    // Memory: a first flood per solid component (one bit per cell) finds the bounded ones; without any,
+    // every label would be 0 and no sheet can be punched, so no label is stored; else each cell's label
+    // takes the fewest bits that hold them (one bit for one cavity).
+    Cavities label_complement() {
         const PaddedLayout& l = c_.layout;
         const glm::ivec3 vd = l.dims - 3;
-        comp_.assign(l.size(), 0);
-        std::uint32_t next = 1;
-        std::vector<std::size_t> stack;
-        for (int z = 0; z < vd.z; ++z)
-            for (int y = 0; y < vd.y; ++y)
-                for (int x = 0; x < vd.x; ++x) {
-                    const std::size_t p = l.index(x, y, z);
-                    if (c_.bits[p] & kCube) comp_[p] = kUnlabelled;
-                }
-        seen_.assign(l.size(), 0);
-        auto flood = [&](std::size_t p0, std::uint8_t mark, auto&& visit) {
-            stack.assign(1, p0);
-            seen_[p0] = mark;
+        std::vector<std::uint32_t> stack;  // padded indices fit 32 bits (checked by build_skeleton)
+        auto flood = [&](std::size_t p0, auto&& seen, auto&& visit) {
+            stack.assign(1, std::uint32_t(p0));
+            seen(p0);
             while (!stack.empty()) {
                 const std::size_t q = stack.back();
                 stack.pop_back();
@@ -227,40 +155,56 @@ public:
                         w[a] += sgn;
                         if (w[a] < 0 || w[a] >= vd[a]) continue;
                         const std::size_t j = l.index(w.x, w.y, w.z);
-                        if ((c_.bits[j] & kCube) || seen_[j] == mark) continue;
-                        seen_[j] = mark;
-                        stack.push_back(j);
+                        if ((c_.bits[j] & kCube) || seen(j)) continue;
+                        stack.push_back(std::uint32_t(j));
                     }
             }
         };
-        for (int z = 0; z < vd.z; ++z)
-            for (int y = 0; y < vd.y; ++y)
-                for (int x = 0; x < vd.x; ++x) {
-                    const std::size_t p0 = l.index(x, y, z);
-                    if ((c_.bits[p0] & kCube) || seen_[p0]) continue;
-                    // first flood: does this solid component touch the grid border?
-                    bool border = false;
-                    flood(p0, 1, [&](std::size_t q) {
-                        const glm::ivec3 v = l.coords(q);
-                        if (v.x == 0 || v.y == 0 || v.z == 0 || v.x == vd.x - 1 || v.y == vd.y - 1 || v.z == vd.z - 1)
-                            border = true;
-                    });
-                    std::uint32_t label = 0;
-                    if (!border) {
-                        if (next >= kUnlabelled) return false;  // too many cavities to tell apart
-                        label = next++;
+        // First floods: which solid components touch the grid border? Keep the first cell of the others.
+        std::vector<std::uint32_t> bounded;
+        {
+            std::vector<std::uint64_t> seen((l.size() + 63) / 64, 0);
+            auto test_and_set = [&](std::size_t i) {
+                const std::uint64_t m = std::uint64_t(1) << (i & 63);
+                const bool was = (seen[i >> 6] & m) != 0;
+                seen[i >> 6] |= m;
+                return was;
+            };
+            for (int z = 0; z < vd.z; ++z)
+                for (int y = 0; y < vd.y; ++y)
+                    for (int x = 0; x < vd.x; ++x) {
+                        const std::size_t p0 = l.index(x, y, z);
+                        if ((c_.bits[p0] & kCube) || ((seen[p0 >> 6] >> (p0 & 63)) & 1)) continue;
+                        bool border = false;
+                        flood(p0, test_and_set, [&](std::size_t q) {
+                            const glm::ivec3 v = l.coords(q);
+                            if (v.x == 0 || v.y == 0 || v.z == 0 || v.x == vd.x - 1 || v.y == vd.y - 1 ||
+                                v.z == vd.z - 1)
+                                border = true;
+                        });
+                        if (!border) bounded.push_back(std::uint32_t(p0));
                     }
-                    // second flood: write its label
-                    flood(p0, 2, [&](std::size_t q) { comp_[q] = std::uint16_t(label); });
-                }
-        std::vector<std::uint8_t>().swap(seen_);
-        parent_.resize(next);
-        for (std::uint32_t i = 0; i < next; ++i) parent_[i] = i;
-        return true;
+        }
+        if (bounded.empty()) return Cavities::kNone;
+        if (bounded.size() >= kUnlabelled) return Cavities::kUntold;  // too many cavities to tell apart
+        comp_.allocate(l.size(), bounded.size() + 1);
+        // Second floods: label the bounded components 1, 2, ... (a cell is seen once its label is set).
+        for (std::size_t k = 0; k < bounded.size(); ++k) {
+            const std::uint32_t label = std::uint32_t(k + 1);
+            auto seen = [&](std::size_t i) {
+                if (comp_.get(i) != 0) return true;
+                comp_.set(i, label);
+                return false;
+            };
+            flood(bounded[k], seen, [](std::size_t) {});
+        }
+        parent_.resize(bounded.size() + 1);
+        std::iota(parent_.begin(), parent_.end(), 0u);
+        return Cavities::kLabelled;
     }
 
     CollapseResult run(bool punch) {
-        if (punch) tell_cavities_ = label_complement();
+        const Cavities cavities = punch ? label_complement() : Cavities::kNone;
         // Initially only squares on the void's boundary are free (every edge and point lies in a cube).
         const std::size_t n = c_.bits.size();
         for (std::size_t p = 0; p < n; ++p) {
@@ -270,7 +214,7 @@ public:
                 if (b & (1u << t)) check(p, t, 0);
         }
         drain(0);
-        if (punch) {
+        if (cavities != Cavities::kNone) {
             // Punch the remaining closed sheets, thinnest first; a fresh fire front starts at each hole.
             std::vector<std::uint64_t> sheets;
             for (std::size_t p = 0; p < n; ++p)
@@ -283,10 +227,10 @@ public:
                 const int t = int(s & 7);
                 const std::uint8_t bit = std::uint8_t(1u << t);
                 if (!(c_.bits[p] & bit) || count_present(lat_.cofaces(p, t)) != 0) continue;
-                if (tell_cavities_) {
+                if (cavities == Cavities::kLabelled) {
                     // the two open cubes beside the sheet must lie in different complement components
                     const int nrm = kind_of(t).axis;
-                    const std::uint32_t a = find(comp_[p]), b = find(comp_[p - lat_.stride(nrm)]);
+                    const std::uint32_t a = find(comp_.get(p)), b = find(comp_.get(p - lat_.stride(nrm)));
                     if (a == b) continue;
                     parent_[std::max(a, b)] = std::min(a, b);
                 }
@@ -313,10 +257,6 @@ private:
         for (int i = 0; i < l.n; ++i) k += present(l.f[i]) ? 1 : 0;
         return k;
     }
-    void push(std::uint32_t key, std::uint32_t id) {
-        if (key >= buckets_.size()) buckets_.resize(std::size_t(key) + 1 + buckets_.size() / 2);
-        buckets_[key].push_back(id);
-    }
     // A face whose coface set just shrank: free -> queue it; an edge with no square left -> a curve is born.
     void check(std::size_t p, int t, std::uint32_t now) {
         if (!(c_.bits[p] & (1u << t))) return;
@@ -333,7 +273,7 @@ private:
             // sheet does not vanish in one instant (which would leave every curve it uncovers "old").
             const std::uint32_t key = kind_of(t).dim <= 1 ? std::max(dg, now + std::uint32_t(kDistanceScale))
                                                            : std::max(dg, now);
-            push(key, id);
+            queue_.push(key, id);
         } else if (k == 0 && kind_of(t).dim == 1) {
             const double de = lat_.field_max(d_, p, t), oe = lat_.field_max(o_, p, t);
             const double deadline = double(now) + scale_ * (oe - de + double(now));
@@ -341,10 +281,7 @@ private:
         }
     }
     void drain(std::uint32_t from) {
-        for (std::size_t key = from; key < buckets_.size(); ++key) {
-            for (std::size_t k = 0; k < buckets_[key].size(); ++k) step(buckets_[key][k], std::uint32_t(key));
-            std::vector<std::uint32_t>().swap(buckets_[key]);
-        }
+        queue_.drain(from, [this](std::uint32_t id, std::uint32_t now) { step(id, now); });
     }
     void step(std::uint32_t id, std::uint32_t now) {
         const std::size_t p = id >> 3;
@@ -362,9 +299,9 @@ private:
             // Lifespan filter: an old enough curve edge is kept for good.
             const std::uint32_t gid = std::uint32_t(g.p * 8 + std::size_t(tg));
             float* deadline = deadlines_.find(gid);
-            if (deadline && *deadline == DeadlineTable::kProtected) return;
+            if (deadline && *deadline == collapse_store::DeadlineTable::kProtected) return;
             if (deadline && double(now) > double(*deadline)) {
-                *deadline = DeadlineTable::kProtected;
+                *deadline = collapse_store::DeadlineTable::kProtected;
                 ++result_.protected_edges;
                 return;
             }
@@ -375,7 +312,7 @@ private:
         if (t == 0) deadlines_.erase(std::uint32_t(g.p * 8 + std::size_t(tg)));
         if (tg == 7 && !comp_.empty()) {
             const std::size_t other = co.f[0].p == g.p ? co.f[1].p : co.f[0].p;
-            comp_[g.p] = comp_[other];
+            comp_.set(g.p, comp_.get(other));
         }
         const FaceList gf = lat_.facets(g.p, tg);
         for (int i = 0; i < gf.n; ++i)
@@ -389,18 +326,16 @@ private:
         return a;
     }
 
-    static constexpr std::uint16_t kUnlabelled = 0xFFFF;
-    std::vector<std::uint16_t> comp_;
-    std::vector<std::uint8_t> seen_;
+    static constexpr std::size_t kUnlabelled = 0xFFFF;
+    collapse_store::PackedLabels comp_;
     std::vector<std::uint32_t> parent_;
-    bool tell_cavities_ = false;
     CubicalComplex& c_;
     const std::vector<std::uint16_t>& d_;
     const std::vector<std::uint16_t>& o_;
     Lattice lat_;
     double scale_;
-    std::vector<std::vector<std::uint32_t>> buckets_;
-    DeadlineTable deadlines_;
+    collapse_store::BucketQueue queue_;
+    collapse_store::DeadlineTable deadlines_;
     CollapseResult result_;
 };
 

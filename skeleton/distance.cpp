@@ -1,6 +1,7 @@
 #include "distance.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace skelgi {
@@ -110,10 +111,13 @@ std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid) {
     return out;
 }
 
-std::vector<std::uint64_t> maximal_ball_centres(const VoxelGrid& grid, const std::vector<std::uint32_t>& d2) {
+BallCentres maximal_ball_centres(const VoxelGrid& grid, const std::vector<std::uint32_t>& d2) {
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
+    const std::size_t n = grid.voxel_count();
     const std::size_t sx = 1, sy = std::size_t(W), sz = std::size_t(W) * std::size_t(H);
-    std::vector<std::uint64_t> centres;
+    // First pass: which voxels are centres (a bit each), and how many per squared radius.
+    std::vector<std::uint64_t> is_centre((n + 63) / 64, 0);
+    std::vector<std::uint32_t> count;
     for (int z = 0; z < D; ++z)
         for (int y = 0; y < H; ++y)
             for (int x = 0; x < W; ++x) {
@@ -127,56 +131,61 @@ std::vector<std::uint64_t> maximal_ball_centres(const VoxelGrid& grid, const std
                 const bool inside = (x > 0 && covers(i - sx)) || (x + 1 < W && covers(i + sx)) ||
                                     (y > 0 && covers(i - sy)) || (y + 1 < H && covers(i + sy)) ||
                                     (z > 0 && covers(i - sz)) || (z + 1 < D && covers(i + sz));
-                if (!inside) centres.push_back((std::uint64_t(a) << 32) | std::uint64_t(i));
+                if (inside) continue;
+                is_centre[i >> 6] |= std::uint64_t(1) << (i & 63);
+                if (a >= count.size()) count.resize(std::size_t(a) + 1, 0);
+                ++count[a];
             }
-    // Decreasing radius; equal radii by increasing index (a fixed order, so the result is deterministic).
-    std::sort(centres.begin(), centres.end(), [](std::uint64_t l, std::uint64_t r) {
-        const std::uint64_t dl = l >> 32, dr = r >> 32;
-        return dl != dr ? dl > dr : (l & 0xFFFFFFFFu) < (r & 0xFFFFFFFFu);
-    });
-    return centres;
+    // Counting sort: decreasing squared radius, equal radii by increasing index (a fixed order, so the
+    // result is deterministic), 4 bytes per centre.
+    BallCentres c;
+    std::vector<std::uint32_t> fill(count.size(), 0);
+    std::uint32_t total = 0;
+    for (std::size_t a = count.size(); a-- > 0;) {
+        if (count[a] == 0) continue;
+        fill[a] = total;
+        total += count[a];
+        c.runs.push_back({std::uint32_t(a), total});
+    }
+    std::vector<std::uint32_t>().swap(count);
+    c.index.resize(total);
+    for (std::size_t w = 0; w < is_centre.size(); ++w)
+        for (std::uint64_t bits = is_centre[w]; bits; bits &= bits - 1) {
+            const std::size_t i = w * 64 + std::size_t(std::countr_zero(bits));
+            c.index[fill[d2[i]]++] = std::uint32_t(i);
+        }
+    return c;
 }
 
-void power_opening(const VoxelGrid& grid, std::vector<std::uint32_t>& d2, const std::vector<std::uint64_t>& centres,
-                   std::vector<std::uint16_t>& radius) {
+namespace {
+
+// The three envelope passes of power_opening over a working buffer of powers (0: no ball covers the
+// voxel). T is the storage type: 16 bits when every centre's squared radius fits, else 32 (the powers
+// never exceed the largest squared radius, so both give the same integers).
+template <class T>
+void power_passes(const VoxelGrid& grid, std::vector<T>& power, std::vector<std::uint16_t>& radius) {
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
-    const std::size_t n = grid.voxel_count();
-    // Only maximal balls compete: every other ball lies inside one of them.
-    std::vector<std::uint64_t> is_centre((n + 63) / 64, 0);
-    for (std::uint64_t c : centres) {
-        const std::size_t i = c & 0xFFFFFFFFu;
-        is_centre[i >> 6] |= std::uint64_t(1) << (i & 63);
-    }
-    radius.assign(n, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-        if ((is_centre[i >> 6] >> (i & 63)) & 1) {
-            radius[i] = std::uint16_t(std::min(65535.0, std::round(std::sqrt(double(d2[i])) * kDistanceScale)));
-        } else {
-            d2[i] = 0;
-        }
-    }
-    // d2 now holds the power of the best ball so far (0: none covers the voxel); each pass is the upper
-    // envelope of inverted parabolas, computed as the lower envelope of their negatives.
     const int longest = std::max(W, std::max(H, D));
     std::vector<std::int64_t> f(static_cast<std::size_t>(longest)), g(static_cast<std::size_t>(longest));
     std::vector<int> v(static_cast<std::size_t>(longest)), arg(static_cast<std::size_t>(longest));
     std::vector<std::int64_t> z(static_cast<std::size_t>(longest) + 1);
     std::vector<std::uint16_t> r(static_cast<std::size_t>(longest));
+    // Each pass is the upper envelope of inverted parabolas, computed as the lower envelope of their negatives.
     auto line = [&](std::size_t start, std::size_t stride, int len) {
         for (int k = 0; k < len; ++k) {
             const std::size_t i = start + stride * std::size_t(k);
-            f[std::size_t(k)] = d2[i] == 0 ? kInf : -std::int64_t(d2[i]);
+            f[std::size_t(k)] = power[i] == 0 ? kInf : -std::int64_t(power[i]);
             r[std::size_t(k)] = radius[i];
         }
         envelope_1d(f.data(), g.data(), len, v, z, arg.data());
         for (int k = 0; k < len; ++k) {
             const std::size_t i = start + stride * std::size_t(k);
-            const std::int64_t power = -g[std::size_t(k)];
+            const std::int64_t pw = -g[std::size_t(k)];
             const int a = arg[std::size_t(k)];
-            if (a < 0 || g[std::size_t(k)] >= kInf || power <= 0) {
-                d2[i] = 0;
+            if (a < 0 || g[std::size_t(k)] >= kInf || pw <= 0) {
+                power[i] = 0;
             } else {
-                d2[i] = std::uint32_t(power);
+                power[i] = T(pw);
                 radius[i] = r[std::size_t(a)];
             }
         }
@@ -188,8 +197,31 @@ void power_opening(const VoxelGrid& grid, std::vector<std::uint32_t>& d2, const 
         for (int x = 0; x < W; ++x) line(grid.index(x, 0, zz), sy, H);
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) line(grid.index(x, y, 0), sz, D);
-    for (std::size_t i = 0; i < n; ++i)
-        if (d2[i] == 0) radius[i] = 0;
+    for (std::size_t i = 0; i < power.size(); ++i)
+        if (power[i] == 0) radius[i] = 0;
+}
+
+template <class T>
+void power_opening_as(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius) {
+    // Only maximal balls compete: every other ball lies inside one of them. The working buffer starts
+    // with each centre's squared radius (its power at the centre) and 0 elsewhere.
+    std::vector<T> power(grid.voxel_count(), 0);
+    centres.for_each([&](std::uint32_t i, std::uint32_t d2) {
+        power[i] = T(d2);
+        radius[i] = std::uint16_t(std::min(65535.0, std::round(std::sqrt(double(d2)) * kDistanceScale)));
+    });
+    power_passes(grid, power, radius);
+}
+
+}  // namespace
+
+void power_opening(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius) {
+    radius.assign(grid.voxel_count(), 0);
+    if (centres.max_d2() <= 0xFFFFu) {
+        power_opening_as<std::uint16_t>(grid, centres, radius);
+    } else {
+        power_opening_as<std::uint32_t>(grid, centres, radius);
+    }
 }
 
 std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& d2) {
@@ -202,7 +234,7 @@ std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& 
 }
 
 std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<std::uint16_t>& distance,
-                                       const std::vector<std::uint64_t>& centres, double pass_through) {
+                                       const BallCentres& centres, double pass_through) {
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
     std::vector<std::uint16_t> open(distance.size(), 0);
     // Which ball last visited a voxel (wrapping generation counter), so a flood may cross voxels that a
@@ -212,13 +244,15 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
     std::uint16_t generation = 0;
     const std::uint32_t slack = std::uint32_t(std::lround(pass_through * kDistanceScale));
     std::vector<std::uint32_t> frontier, next;
-    for (std::uint64_t packed : centres) {
+    std::size_t run = 0;
+    for (std::size_t k = 0; k < centres.size(); ++k) {
+        while (k >= centres.runs[run].end) ++run;
         if (crossing && ++generation == 0) {
             std::fill(stamp.begin(), stamp.end(), std::uint16_t(0));
             generation = 1;
         }
-        const std::int64_t r2 = std::int64_t(packed >> 32);
-        const std::uint32_t c = std::uint32_t(packed & 0xFFFFFFFFu);
+        const std::int64_t r2 = std::int64_t(centres.runs[run].d2);
+        const std::uint32_t c = centres.index[k];
         const int cx = int(c % std::uint32_t(W)), cy = int((c / std::uint32_t(W)) % std::uint32_t(H)),
                   cz = int(c / (std::uint32_t(W) * std::uint32_t(H)));
         const std::uint16_t value = distance[c];

@@ -26,15 +26,34 @@ inline constexpr double kDistanceScale = 32.0;           // 16-bit fixed-point m
 std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid);
 
 // Centres of maximal balls: void voxels whose ball is not inside a face neighbour's ball
-// (D(q) >= D(c) + 1). Sorted by decreasing squared distance, ties by index. Packed (d2 << 32) | index.
-std::vector<std::uint64_t> maximal_ball_centres(const VoxelGrid& grid, const std::vector<std::uint32_t>& d2);
+// (D(q) >= D(c) + 1), sorted by decreasing squared distance, ties by increasing index. Stored as 4-byte
+// indices in runs of equal squared radius (a full 256^3 grid of a box has ~8 M centres: 32 MB, where
+// packed 8-byte pairs and their sort took 64 MB and 100 MB while growing).
+struct BallCentres {
+    struct Run {
+        std::uint32_t d2;   // squared radius of index[previous run's end .. end)
+        std::uint32_t end;
+    };
+    std::vector<std::uint32_t> index;  // voxel indices (the caller may remap them to another layout)
+    std::vector<Run> runs;             // decreasing d2
+    std::size_t size() const { return index.size(); }
+    std::uint32_t max_d2() const { return runs.empty() ? 0 : runs.front().d2; }
+    template <class F>
+    void for_each(F&& f) const {  // f(index, d2) in order
+        std::size_t k = 0;
+        for (const Run& r : runs)
+            for (; k < r.end; ++k) f(index[k], r.d2);
+    }
+};
+BallCentres maximal_ball_centres(const VoxelGrid& grid, const std::vector<std::uint32_t>& d2);
 
 // The power-diagram opening: for each voxel, the radius of the maximal ball B(c, D(c)) that maximises the
 // power D(c)^2 - |p - c|^2 (> 0 exactly when the ball covers p). A covering ball, so a lower bound of the
 // opening; exact separable transform (three passes of upper envelopes of parabolas), linear time.
-// d2 (the squared distance map) is overwritten; radius is in fixed point, voxel layout, 0 when uncovered.
-void power_opening(const VoxelGrid& grid, std::vector<std::uint32_t>& d2, const std::vector<std::uint64_t>& centres,
-                   std::vector<std::uint16_t>& radius);
+// Needs only the centres (their squared radii are packed in them), so the caller may free the distance
+// map first; the working buffer is 2 bytes per voxel while every squared radius fits 16 bits (radii
+// under 256 voxels), else 4. radius: fixed point, voxel layout, 0 when uncovered.
+void power_opening(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius);
 
 // round(sqrt(d2) * kDistanceScale), saturated at 65535.
 std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& d2);
@@ -43,6 +62,6 @@ std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& 
 // flood crosses voxels already claimed by balls at most `pass_through` voxels larger than itself and stops
 // at larger ones: 0 is fastest and least exact, infinity is the exact (and cubic-cost) painting.
 std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<std::uint16_t>& distance,
-                                       const std::vector<std::uint64_t>& centres, double pass_through = 4.0);
+                                       const BallCentres& centres, double pass_through = 4.0);
 
 }  // namespace skelgi

@@ -11,6 +11,10 @@
 #include "complex.h"
 #include "distance.h"
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 namespace skelgi {
 
 namespace {
@@ -208,23 +212,23 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
                 }
         sk.timings.distance = ms_since(t0);
         t0 = Clock::now();
-        std::vector<std::uint64_t> centres = maximal_ball_centres(grid, d2);
+        BallCentres centres = maximal_ball_centres(grid, d2);
+        peak = std::max(peak, 4 * n + 2 * layout.size() + 4 * centres.size());
+        std::vector<std::uint32_t>().swap(d2);  // the centres carry the squared radii the rest needs
         // Two linear-time lower bounds of the opening, the larger kept: the power-diagram ball and the
         // flood of maximal balls (skeleton/distance.h).
         std::vector<std::uint16_t> power;
-        power_opening(grid, d2, centres, power);
-        peak = std::max(peak, 4 * n + 2 * n + 2 * layout.size() + 8 * centres.size());
-        std::vector<std::uint32_t>().swap(d2);
-        for (std::uint64_t& c : centres) {  // voxel indices -> padded layout
-            const std::size_t i = c & 0xFFFFFFFFu;
-            const int x = int(i % std::size_t(dims.x)), y = int((i / std::size_t(dims.x)) % std::size_t(dims.y)),
-                      z = int(i / (std::size_t(dims.x) * std::size_t(dims.y)));
-            c = (c & ~std::uint64_t(0xFFFFFFFFu)) | std::uint64_t(layout.index(x, y, z));
+        power_opening(grid, centres, power);
+        peak = std::max(peak, 2 * layout.size() + (max_d2 <= 0xFFFFu ? 4 : 6) * n + 4 * centres.size());
+        for (std::uint32_t& i : centres.index) {  // voxel indices -> padded layout
+            const int x = int(i % std::uint32_t(dims.x)), y = int((i / std::uint32_t(dims.x)) % std::uint32_t(dims.y)),
+                      z = int(i / (std::uint32_t(dims.x) * std::uint32_t(dims.y)));
+            i = std::uint32_t(layout.index(x, y, z));
         }
         VoxelGrid padded;  // opening_map floods in whatever layout its grid argument describes
         padded.dims = layout.dims;
         open = opening_map(padded, dist, centres, options.opening_pass_through);
-        peak = std::max(peak, 2 * n + 4 * layout.size() + 8 * centres.size() +
+        peak = std::max(peak, 2 * n + 4 * layout.size() + 4 * centres.size() +
                                   (options.opening_pass_through > 0 ? 2 * layout.size() : 0));
         for (int z = 0; z < dims.z; ++z)
             for (int y = 0; y < dims.y; ++y)
@@ -245,11 +249,6 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     sk.stats.punched = cr.punched;
     sk.stats.remaining_squares = cr.remaining_squares;
     sk.stats.protected_edges = cr.protected_edges;
-    // Void topology from the grid (components, cavities) and the complex before collapse (chi).
-    sk.stats.void_topology.components = void_components(grid);
-    sk.stats.void_topology.cavities = void_cavities(grid);
-    sk.stats.void_topology.tunnels =
-        sk.stats.void_topology.components + sk.stats.void_topology.cavities - sk.stats.void_topology.euler;
 
     // Graph.
     t0 = Clock::now();
@@ -374,6 +373,13 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     build_adjacency(g);
     sk.timings.graph = ms_since(t0);
 
+    // Void topology from the grid (components, cavities) and the complex before collapse (chi); its
+    // floods run here, once the collapse's per-point arrays are gone, so their stacks add to less.
+    sk.stats.void_topology.components = void_components(grid);
+    sk.stats.void_topology.cavities = void_cavities(grid);
+    sk.stats.void_topology.tunnels =
+        sk.stats.void_topology.components + sk.stats.void_topology.cavities - sk.stats.void_topology.euler;
+
     // Graph statistics.
     {
         std::vector<std::uint32_t> parent(g.node_count());
@@ -467,6 +473,11 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
                          g.edges.size() * sizeof(SkeletonGraph::Edge) +
                          4 * (g.adjacency_offset.size() + g.adjacency.size() + g.adjacency_edge.size());
     sk.memory.peak_estimate = peak + sk.memory.grid;
+#if defined(__GLIBC__)
+    // The phases' freed arrays sit in the C heap in pieces the allocator keeps (measured: RSS 66 MiB above
+    // the 20 MiB result at 256^3); hand them back so what stays resident is the result.
+    malloc_trim(0);
+#endif
     sk.timings.total = ms_since(t_total);
     return sk;
 }

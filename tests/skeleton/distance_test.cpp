@@ -66,9 +66,8 @@ TEST(OpeningMap, LowerBoundCloseToExact) {
         const auto centres = maximal_ball_centres(g, d2);
         auto o16 = opening_map(g, d16, centres, std::max(pass, 0.0));
         if (pass < 0) {  // what build_skeleton uses: the larger of the power opening and the plain flood
-            std::vector<std::uint32_t> work = d2;
             std::vector<std::uint16_t> pw;
-            power_opening(g, work, centres, pw);
+            power_opening(g, centres, pw);
             for (std::size_t i = 0; i < o16.size(); ++i) o16[i] = std::max(o16[i], pw[i]);
         }
         std::size_t voids = 0, exact = 0;
