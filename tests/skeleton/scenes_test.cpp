@@ -1,9 +1,15 @@
 // Topology on the real scenes: the void before and the collapsed complex after must agree (b2 lowered
 // only by the cavity punches), the graph carries the void's components and tunnels, and every void voxel
-// reaches a node. Built-in scenes always; the shared ones when SKELGI_SHARED_SCENES is present.
+// reaches a node. Every built-in scene, the corridor and the Veach door at res 64, 128 and 256 (issue 3's
+// "Done when"); the last two skip, saying so, when SKELGI_SHARED_SCENES is absent.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "scene/scene.h"
 #include "skeleton/skeleton.h"
@@ -37,25 +43,48 @@ void check_scene(const std::string& spec, int res) {
                 s->graph.node_count(), s->stats.endpoints, s->timings.total);
 }
 
-TEST(Scenes, BuiltinTopologyAt64And128) {
-    for (const char* spec : {"builtin:cornell", "builtin:two-rooms", "builtin:corridor"})
-        for (int res : {64, 128}) check_scene(spec, res);
-}
+// One CTest case per scene and resolution (they run in parallel; the 256^3 cornell box is the longest).
+struct SceneRes {
+    const char* spec;
+    int res;
+    bool shared;  // reads its meshes from the shared scenes folder
+};
 
-TEST(Scenes, SharedScenesAt64And128) {
-    const std::filesystem::path root(SKELGI_SHARED_SCENES);
-    if (!std::filesystem::exists(root / "corridor")) GTEST_SKIP() << "shared scenes not found at " << root;
-    for (const char* spec : {"tests/scenes/corridor.json", "tests/scenes/veach-door.json"}) {
-        const std::filesystem::path p = std::filesystem::path(SKELGI_SOURCE_DIR) / spec;
-        if (!std::filesystem::exists(p)) {
-            std::printf("skipping %s: not in this checkout\n", spec);
-            continue;
-        }
-        for (int res : {64, 128}) check_scene(p.string(), res);
+void PrintTo(const SceneRes& p, std::ostream* os) { *os << p.spec << " at res " << p.res; }
+
+class Topology : public ::testing::TestWithParam<SceneRes> {};
+
+TEST_P(Topology, VoidBeforeMatchesComplexAfter) {
+    const SceneRes& p = GetParam();
+    if (p.shared) {
+        const std::filesystem::path root(SKELGI_SHARED_SCENES);
+        if (!std::filesystem::exists(root)) GTEST_SKIP() << "shared scenes not found at " << root << " (needed by " << p.spec << ")";
+        check_scene((std::filesystem::path(SKELGI_SOURCE_DIR) / p.spec).string(), p.res);
+    } else {
+        check_scene(p.spec, p.res);
     }
 }
 
-TEST(Scenes, CorridorAt256) { check_scene("builtin:corridor", 256); }
+std::vector<SceneRes> all_scenes() {
+    std::vector<SceneRes> v;
+    for (int res : {64, 128, 256}) {
+        for (const char* spec : {"builtin:cornell", "builtin:two-rooms", "builtin:two-rooms?door=closed", "builtin:corridor"})
+            v.push_back({spec, res, false});
+        for (const char* spec : {"tests/scenes/corridor.json", "tests/scenes/veach-door.json"}) v.push_back({spec, res, true});
+    }
+    return v;
+}
+
+std::string case_name(const ::testing::TestParamInfo<SceneRes>& info) {
+    std::string name;
+    for (const char* c = info.param.spec; *c; ++c) {
+        if (std::string_view(c).starts_with(".json")) break;
+        name += std::isalnum(static_cast<unsigned char>(*c)) ? *c : '_';
+    }
+    return name + "_" + std::to_string(info.param.res);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, Topology, ::testing::ValuesIn(all_scenes()), case_name);
 
 }  // namespace
 }  // namespace skelgi
