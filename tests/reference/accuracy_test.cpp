@@ -9,6 +9,7 @@
 
 #include "tools/reference/accuracy.h"
 #include "tools/reference/probe_grid.h"
+#include "scene/scene.h"
 
 namespace skelgi::reference {
 namespace {
@@ -164,6 +165,35 @@ TEST(Accuracy, SurfacePointsSkipTheInsideOfSolidsAndTheOutside) {
         else
             EXPECT_GT(glm::dot(q.n, glm::dvec3(2.0, 1.0, 2.0) - q.p), 0.0) << "faces into the room";
     }
+}
+
+}  // namespace
+}  // namespace skelgi::reference
+
+namespace skelgi::reference {
+namespace {
+
+TEST(Accuracy, SurfacePointsAreExactlyNAndAllLit) {
+    // The door closed: the right room is sealed, no light reaches it, so no point may land there.
+    auto scene = load_scene("builtin:two-rooms?door=closed");
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    auto tracer = Tracer::create(*scene);
+    ASSERT_TRUE(tracer.ok());
+    // 4096 samples for the light test keep this test short; the commands use the reference's 65 536.
+    const auto pts = sample_surface_points(*scene, *tracer, 60, 9, 4096);
+    ASSERT_EQ(pts.size(), 60u);
+    PointOptions o;
+    o.spp = 64;
+    o.rel_error = 0.5;
+    o.min_spp = 16;
+    o.trace.progress = false;
+    const auto r = tracer->irradiance(pts, o);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        EXPECT_LE(pts[i].p.x, 0.0) << pts[i].name << ": the sealed room (x > 0) is dark";
+        EXPECT_GT(luminance(r[i].E), 0.0) << pts[i].name;
+    }
+    EXPECT_TRUE(tracer->reaches_light({-2, 0, 0}, {0, 1, 0}, 64, 1));
+    EXPECT_FALSE(tracer->reaches_light({2, 0, 0}, {0, 1, 0}, 65536, 1)) << "the sealed room";
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ SideView look_around(const Tracer& tracer, glm::dvec3 p, glm::dvec3 n, Rng& rng,
 }  // namespace
 
 std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& tracer, std::size_t n,
-                                              std::uint64_t seed) {
+                                              std::uint64_t seed, std::uint64_t unlit_after) {
     struct Tri {
         std::uint32_t mesh, tri;
     };
@@ -62,6 +62,7 @@ std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& 
     points.reserve(n);
     constexpr int kProbeRays = 16;
     constexpr int kTries = 16;
+    const bool by_light = tracer.has_lights();
     // First by front faces seen (needs consistently wound solids), and if that keeps too few points,
     // once more by rays that stay inside the scene (any winding, but cannot tell solids from rooms).
     // One pass: `strata` strata, each drawn until a point is kept (at most kTries times, so retries stay
@@ -86,6 +87,12 @@ std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& 
                 const int score_back = by_front ? back.front : kProbeRays - back.escaped;
                 if (score_back > score_front) normal = -normal;
                 if (2 * std::max(score_front, score_back) < kProbeRays) continue;  // outside, or inside a solid
+                // No light reaches it (inside two overlapping solids, a sealed room): the reference would
+                // be exactly 0 and the point useless to every comparison.
+                const std::uint64_t light_seed = mix_seed(mix_seed(seed, 0x117 + round), i * kTries + std::size_t(attempt));
+                // Dropped at once, not redrawn: its neighbours in the stratum are as dark, and each test
+                // costs unlit_after samples.
+                if (by_light && !tracer.reaches_light(p, normal, unlit_after, light_seed)) break;
                 kept.push_back({mesh.name + "#" + std::to_string(i), p, normal});
                 break;
             }
@@ -102,7 +109,12 @@ std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& 
         }
         if (2 * points.size() >= n) break;
     }
-    return points;
+    if (points.size() <= n) return points;
+    // Exactly n: every (size / n)-th kept point, which keeps the strata evenly represented.
+    std::vector<QueryPoint> exact;
+    exact.reserve(n);
+    for (std::size_t k = 0; k < n; ++k) exact.push_back(points[(2 * k + 1) * points.size() / (2 * n)]);
+    return exact;
 }
 
 PointClass classify(const PointIrradiance& reference, double bright) {

@@ -21,11 +21,14 @@ namespace skelgi::reference {
 // meet more front faces: walls face the void they bound, so this picks the room over the exterior or the
 // inside of a solid. A point whose better side meets front faces with under half its rays (the outside
 // of a closed building, the inside of a wall) is redrawn within its stratum, up to 16 times, else
-// dropped; the strata are then refined (up to 3 times) until at least n points are kept. When under
-// half of n are kept (a file wound inconsistently), the sides are chosen instead by rays that hit
-// anything at all. Usually slightly more than n points come back; fewer only in degenerate scenes.
+// dropped, and so is a point no light reaches (Tracer::reaches_light over `unlit_after` samples: 65 536 is
+// the reference's rule for an exact 0; only when the scene emits: inside two overlapping solids, a sealed
+// room; such a point's stratum is not redrawn, its neighbours are as dark). The
+// strata are then refined (up to 3 times) until at least n points are kept, and every (kept / n)-th is
+// returned. When under half of n are kept (a file wound inconsistently), the sides are chosen instead by
+// rays that hit anything at all. Exactly n points come back; fewer only in degenerate scenes.
 std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& tracer, std::size_t n,
-                                              std::uint64_t seed);
+                                              std::uint64_t seed, std::uint64_t unlit_after = 65536);
 
 enum class PointClass { Direct, Indirect, Dark };
 inline constexpr std::string_view kClassNames[3] = {"direct", "indirect", "dark"};

@@ -313,6 +313,28 @@ glm::dvec3 Tracer::incoming_radiance(glm::dvec3 p, glm::dvec3 dir, std::uint64_t
     return glm::dvec3(L);
 }
 
+bool Tracer::has_lights() const { return !impl_->lights.empty(); }
+
+bool Tracer::reaches_light(glm::dvec3 p, glm::dvec3 n, std::uint64_t max_samples, std::uint64_t seed) const {
+    if (impl_->lights.empty()) return false;
+    const glm::vec3 x(p), nn = glm::normalize(glm::vec3(n));
+    std::vector<Impl::StreamPath> paths;
+    Impl::StreamScratch scratch;
+    std::uint64_t rays = 0;
+    for (std::uint64_t done = 0; done < max_samples; done += 64) {
+        paths.clear();
+        for (std::uint64_t s = 0; s < std::min<std::uint64_t>(64, max_samples - done); ++s) {
+            Impl::StreamPath& sp = paths.emplace_back(Impl::StreamPath{{}, Rng(mix_seed(seed, done + s), 0)});
+            sp.state.x = x;
+            sp.state.n = nn;
+        }
+        impl_->irradiance_paths(paths, kUnlimitedBounces, scratch, rays);
+        for (const Impl::StreamPath& sp : paths)
+            if (lum(sp.state.total) > 0.0f) return true;
+    }
+    return false;
+}
+
 std::vector<Tracer::DeltaArrival> Tracer::delta_lights_at(glm::dvec3 p) const {
     std::vector<DeltaArrival> out;
     const glm::vec3 x(p);

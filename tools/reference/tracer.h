@@ -118,6 +118,12 @@ public:
     };
     SurfaceHit surface_hit(glm::dvec3 origin, glm::dvec3 dir) const;
 
+    // Whether any of up to max_samples irradiance samples at (p, n) carries light (searched in batches
+    // of 64, stopping at the first): the reference's own test of a usable point, since it stops a point
+    // with nothing after 65 536 samples as exactly 0. False when the scene has no emitter.
+    bool reaches_light(glm::dvec3 p, glm::dvec3 n, std::uint64_t max_samples, std::uint64_t seed) const;
+    bool has_lights() const;
+
     Result<RenderedImages> render(const Camera& camera, const ImageOptions& options,
                                   TraceStats* stats = nullptr) const;
 

@@ -54,7 +54,9 @@ nlohmann::json summary_json(const reference::FactorSummary& s) {
             {"p90_factor", num_json(s.p90)},
             {"max_factor", num_json(s.max)},
             {"within_2x", num_json(s.within_2x)},
-            {"upper_bound", num_json(s.upper_bound)}};
+            {"upper_bound", num_json(s.upper_bound)},
+            // The poster's claim for backward: E >= R on at least 90 % of points (issue 5's goal).
+            {"upper_bound_fraction", num_json(s.upper_bound)}};
 }
 
 nlohmann::json vec_json(glm::dvec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
