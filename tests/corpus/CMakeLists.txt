@@ -44,3 +44,33 @@ add_test(NAME info_outside_path_needs_flag
   COMMAND $<TARGET_FILE:skelgi> info --allow-outside-paths ${CMAKE_CURRENT_SOURCE_DIR}/cases/obj_mtllib_escape_0.obj)
 # With the flag the missing ../x.mtl is only a missing MTL (default albedo), so the scene loads.
 set_tests_properties(info_outside_path_needs_flag PROPERTIES PASS_REGULAR_EXPRESSION "triangles +1")
+
+# Vulkan allocation failures (issue 9 item 4), through `skelgi render`.
+if(TARGET skelgi_engine)
+  set(vk_env "XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/xdg-runtime;S=$<TARGET_FILE:skelgi>;O=${CMAKE_BINARY_DIR}/test-out/corpus")
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/xdg-runtime)
+  # Sizes the renderer refuses before it allocates: CLI11's range (exit 1), then its 2 GiB render-target check.
+  add_test(NAME cli.render_huge_image_refused COMMAND sh -c [=[
+    mkdir -p $O; m=$($S render builtin:cornell --out $O/huge.png --width 100000 --height 100000 2>&1); rc=$?; echo "$m"
+    test $rc -eq 1 && echo "$m" | grep -q 'Value 100000 not in range 1 to 16384' || exit 1
+    m=$($S render builtin:cornell --out $O/huge.png --width 16384 --height 16384 2>&1 >/dev/null); rc=$?; echo "$m"
+    test $rc -eq 1 && test "$(echo "$m" | wc -l)" -eq 1 && echo "$m" | grep -q '^skelgi: error: image size 16384x16384: its render targets would need 17408 MiB, over the 2048 MiB limit$' && test ! -e $O/huge.png]=])
+  set_tests_properties(cli.render_huge_image_refused PROPERTIES ENVIRONMENT "${vk_env}" TIMEOUT 120)
+  skelgi_vulkan_tests(cli.render_huge_image_refused)
+  # A real VK_ERROR_OUT_OF_DEVICE_MEMORY: a 5000x5000 frame passes that check (1.7 GB of targets), but under a
+  # 1 GiB address-space limit lavapipe (device memory is host memory) cannot allocate it. The run must end with
+  # one message naming the call, the result and what to do, and no uncaught exception or partial output.
+  # Sanitizers reserve terabytes of address space, so the limit (and the test) is for plain builds only.
+  if(SKELGI_SANITIZE)
+    add_test(NAME cli.render_out_of_device_memory
+             COMMAND sh -c "echo 'skipped: an address-space limit cannot run under a sanitizer (shadow memory)'; exit 77")
+    set_tests_properties(cli.render_out_of_device_memory PROPERTIES SKIP_RETURN_CODE 77)
+  else()
+    add_test(NAME cli.render_out_of_device_memory COMMAND sh -c [=[
+      mkdir -p $O; rm -f $O/oom.png; ulimit -v 1048576
+      m=$($S render builtin:cornell --out $O/oom.png --width 5000 --height 5000 2>&1 >/dev/null); rc=$?; echo "$m"; echo "exit code $rc"
+      test $rc -ne 0 && test "$(echo "$m" | wc -l)" -eq 1 && test ! -e $O/oom.png &&
+        echo "$m" | grep -q '^skelgi: .*vkAllocateMemory.* failed: VK_ERROR_OUT_OF_DEVICE_MEMORY (out of GPU memory: try a smaller image']=])
+    set_tests_properties(cli.render_out_of_device_memory PROPERTIES ENVIRONMENT "${vk_env}" TIMEOUT 120)
+  endif()
+endif()
