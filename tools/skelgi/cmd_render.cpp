@@ -11,6 +11,7 @@
 #include "engine/scene/scene.h"
 #include "output.h"
 #include "skeleton_lighting.h"
+#include "tools/reference/irradiance_view.h"
 #include "vk/context.h"
 #include "vk/image_io.h"
 #include "vk/renderer.h"
@@ -32,6 +33,10 @@ struct RenderArgs {
     bool force = false;
     std::string heuristic = "backward";  // the measured best in closed rooms (docs/heuristics.md)
     int res = 64;
+    int spp = 64;              // --view reference: path-traced samples per pixel
+    bool spp_given = false;
+    std::string cache_dir;     // --view reference: where traced images are cached
+    bool no_cache = false;
 };
 
 Result<glm::vec3> parse_vec3(const std::string& option, const std::string& text) {
@@ -44,9 +49,31 @@ Result<glm::vec3> parse_vec3(const std::string& option, const std::string& text)
     return v;
 }
 
+// The path tracer's irradiance in the irradiance view's false colour (tools/reference/irradiance_view.h):
+// no Vulkan, cached on disk so the second call is instant.
+int run_reference_view(const RenderArgs& a, const Scene& scene, const Camera& camera) {
+    reference::ReferenceViewOptions o;
+    o.cache_dir = a.cache_dir;
+    o.use_cache = !a.no_cache;
+    Result<reference::ReferenceView> view = reference::reference_irradiance_view(scene, camera, a.width, a.height, a.spp, o);
+    if (!view) return fail(fmt::format("{}: {}", scene.source, view.error().message));
+    Result<std::vector<unsigned char>> png = vk::encode_png(view->width, view->height, view->rgba8);
+    if (!png) return fail(png.error());
+    if (Status s = write_file_atomic(a.out, *png); !s) return fail(s.error());
+    if (!a.pfm.empty())
+        if (Status s = write_file_atomic(a.pfm, reference::encode_pfm(view->irradiance)); !s) return fail(s.error());
+    fmt::print("wrote {} ({}x{}, view reference, camera '{}', {} on the path tracer, {} spp, {} in {:.2f} s{})\n", a.out,
+               view->width, view->height, camera.name, scene.source, a.spp, view->from_cache ? "cache hit" : "traced",
+               view->seconds, view->cache_file.empty() ? ", not cached" : ", cache " + view->cache_file.string());
+    return 0;
+}
+
 int run_render(const RenderArgs& a) {
-    Result<vk::View> view = vk::parse_view(a.view);
-    if (!view) return fail(view.error());
+    const bool reference_view = a.view == "reference";
+    Result<vk::View> view = reference_view ? Result<vk::View>(vk::View::Irradiance) : vk::parse_view(a.view);
+    if (!view) return fail(view.error().message + "; or reference (the path tracer's irradiance)");
+    if (!reference_view && (a.spp_given || !a.cache_dir.empty() || a.no_cache))
+        return fail("--spp, --cache-dir and --no-cache apply to --view reference only");
     const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
     if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
     if (Status s = check_writable(a.out, {a.force, {}}); !s) return fail(s.error());
@@ -75,6 +102,8 @@ int run_render(const RenderArgs& a) {
         if (scene->cameras.empty()) return fail(scene->source + ": no camera; pass --camera or --eye/--target");
         camera = scene->cameras.front();
     }
+
+    if (a.view == "reference") return run_reference_view(a, *scene, camera);
 
     Result<std::unique_ptr<vk::Context>> ctx = vk::Context::create();
     if (!ctx) return fail(ctx.error());
@@ -125,13 +154,22 @@ Command add_render_command(CLI::App& app) {
     eye->needs(target);
     target->needs(eye);
     sub->add_option("--fov", args->fov, "vertical field of view in degrees (with --eye)")->needs(eye)->check(CLI::Range(1.0f, 179.0f));
-    sub->add_option("--view", args->view, "final, direct, indirect, irradiance, nodes, skeleton, albedo, normal or depth");
+    sub->add_option("--view", args->view, "final, direct, indirect, irradiance, nodes, skeleton, albedo, normal, depth, or reference (the path "
+                    "tracer's irradiance in the irradiance view's colours)");
     sub->add_option("--heuristic", args->heuristic, "skeleton heuristic for the indirect light: backward, forward or reflective");
     sub->add_option("--res", args->res, "skeleton voxel resolution along the scene's longest side")->check(CLI::Range(8, 512));
     sub->add_option("--exposure", args->exposure, "exposure in EV (radiance times 2^EV before tone mapping)")
         ->check(CLI::Range(-64.0f, 64.0f));
+    CLI::Option* spp = sub->add_option("--spp", args->spp, "--view reference: path-traced samples per pixel (default 64)")
+                           ->check(CLI::Range(1, 65536));
+    sub->add_option("--cache-dir", args->cache_dir,
+                    "--view reference: cache folder (default $XDG_CACHE_HOME/skelgi/reference or ~/.cache/skelgi/reference)");
+    sub->add_flag("--no-cache", args->no_cache, "--view reference: trace even when a cached image exists, store nothing");
     sub->add_flag("--force", args->force, "overwrite existing files");
-    return {sub, [args] { return run_render(*args); }};
+    return {sub, [args, spp] {
+                args->spp_given = spp->count() > 0;
+                return run_render(*args);
+            }};
 }
 
 }  // namespace skelgi::cli
