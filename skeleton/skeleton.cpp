@@ -10,6 +10,7 @@
 
 #include "complex.h"
 #include "distance.h"
+#include "merge.h"
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -184,6 +185,8 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     if (!(options.lifespan_scale >= 0.0) || !(options.node_spacing >= 0.0) || !std::isfinite(options.lifespan_scale) ||
         !std::isfinite(options.node_spacing))
         return make_error("skeleton: lifespan_scale and node_spacing must be finite and >= 0");
+    if (!(options.merge_fraction >= 0.0) || !std::isfinite(options.merge_fraction))
+        return make_error("skeleton: merge_fraction must be finite and >= 0 (0: no merging)");
     std::size_t solid = 0;
     for (std::uint64_t w : grid.solid_bits) solid += std::size_t(std::popcount(w));
     // bits past the last voxel are never set by the voxelizer; count only real voxels
@@ -371,6 +374,12 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
         g.edges.push_back({u, v, glm::length(g.position[u] - g.position[v])});
     }
     build_adjacency(g);
+    std::vector<std::uint32_t> merged_id;  // input node -> merged node, empty when not merging
+    if (options.merge_fraction > 0.0) {
+        const std::uint32_t before = g.node_count();
+        merged_id = merge_overlapping_nodes(g, options.merge_fraction);
+        sk.stats.merged_nodes = before - g.node_count();
+    }
     sk.timings.graph = ms_since(t0);
 
     // Void topology from the grid (components, cavities) and the complex before collapse (chi); its
@@ -403,8 +412,9 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     std::vector<std::uint32_t> label(n, kNoNode);
     std::vector<std::uint32_t> frontier, next;
     for (std::uint32_t i = 0; i < ln; ++i) {
-        const std::uint32_t node = keep[i] ? final_id[i] : owner[i] == kNoNode ? kNoNode : final_id[owner[i]];
+        std::uint32_t node = keep[i] ? final_id[i] : owner[i] == kNoNode ? kNoNode : final_id[owner[i]];
         if (node == kNoNode) continue;
+        if (!merged_id.empty()) node = merged_id[node];
         for (int k = 0; k < 8; ++k) {
             const glm::ivec3 v = lcoord[i] - glm::ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1);
             if (!grid.inside(v)) continue;

@@ -33,6 +33,10 @@ struct SkeletonOptions {
     double opening_pass_through = 0.0;
     // Keep the distance and opening maps in the result (for grid.vti and tests); they cost 4 bytes/voxel.
     bool keep_fields = false;
+    // Merge nodes whose maximal balls overlap (skeleton/merge.h, docs/skeleton.md "Merging"): contract an
+    // edge when its nodes are closer than merge_fraction x the larger maximal ball, keeping components
+    // and cycles; the voxel -> node map follows. 0 (the default) is off: the output is unchanged.
+    double merge_fraction = 0.0;
 };
 
 // Topology of a cubical complex or of the void of a grid: b1 = b0 + b2 - chi.
@@ -52,6 +56,7 @@ struct SkeletonStats {
     std::size_t remaining_squares = 0;  // 2-D leftovers the collapse could not remove (0 unless stuck)
     std::size_t protected_edges = 0;
     std::size_t lattice_nodes = 0;  // graph nodes before resampling
+    std::size_t merged_nodes = 0;   // nodes removed by merge_fraction (0 when off)
     std::size_t endpoints = 0;      // graph nodes of degree 1
     std::size_t graph_components = 0;
     std::int64_t graph_cycles = 0;  // E - V + C

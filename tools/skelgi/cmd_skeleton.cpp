@@ -28,6 +28,8 @@ struct SkeletonArgs {
     double lifespan_scale = SkeletonOptions{}.lifespan_scale;
     double node_spacing = SkeletonOptions{}.node_spacing;
     double opening_pass_through = SkeletonOptions{}.opening_pass_through;
+    bool merge = false;
+    double merge_fraction = 1.0;
     std::size_t memory_mib = kDefaultMemoryBudget >> 20;
 };
 
@@ -63,6 +65,7 @@ int run_skeleton(const SkeletonArgs& a) {
     opt.node_spacing = a.node_spacing;
     opt.opening_pass_through = a.opening_pass_through;
     opt.punch_cavities = !a.no_punch;
+    opt.merge_fraction = a.merge ? a.merge_fraction : 0.0;
     opt.keep_fields = !a.out.empty();
     Result<Skeleton> sk = build_skeleton(*grid, opt);
     if (!sk) return fail(scene->source + ": " + sk.error().message);
@@ -95,6 +98,7 @@ int run_skeleton(const SkeletonArgs& a) {
                sk->graph.node_count(), st.lattice_nodes, sk->graph.edges.size(), st.graph_components, st.graph_cycles,
                st.endpoints);
     const auto& t = sk->timings;
+    if (a.merge) fmt::print("merge        {} nodes merged away (fraction {})\n", st.merged_nodes, a.merge_fraction);
     fmt::print("time (ms)    distance {:.1f}, opening {:.1f}, collapse {:.1f}, graph {:.1f}, mapping {:.1f}, total {:.1f}\n",
                t.distance, t.opening, t.collapse, t.graph, t.mapping, t.total);
     fmt::print("memory       grid {:.2f} MiB, skeleton + map {:.2f} MiB\n", double(sk->memory.grid) / 1048576.0,
@@ -119,6 +123,11 @@ Command add_skeleton_command(CLI::App& app) {
     cmd->add_option("--opening-pass-through", args->opening_pass_through,
                     "Opening map: cross voxels claimed by balls up to this many voxels larger (0: linear time)");
     cmd->add_flag("--no-punch", args->no_punch, "Keep cavity sheets instead of punching them");
+    cmd->add_flag("--merge", args->merge,
+                  "Merge nodes whose maximal balls overlap (keeps components and cycles; off by default)");
+    cmd->add_option("--merge-fraction", args->merge_fraction,
+                    "With --merge: contract edges shorter than this x the larger maximal ball (default 1)")
+        ->check(CLI::PositiveNumber);
     cmd->add_flag("--cpu-voxelizer", args->cpu_voxelizer,
                   "Voxelize with the CPU reference instead of the GPU (the grids are identical)");
     cmd->add_option("--memory-mib", args->memory_mib, "Memory budget for the build, MiB");
