@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <cmath>
 #include <filesystem>
+#include <map>
 #include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "scene/geometry.h"
 #include "scene/scene.h"
 #include "skeleton/skeleton.h"
 #include "tools/skelgi/scene_grid.h"
@@ -52,9 +55,9 @@ struct SceneRes {
 
 void PrintTo(const SceneRes& p, std::ostream* os) { *os << p.spec << " at res " << p.res; }
 
-class Topology : public ::testing::TestWithParam<SceneRes> {};
+class SceneTopology : public ::testing::TestWithParam<SceneRes> {};
 
-TEST_P(Topology, VoidBeforeMatchesComplexAfter) {
+TEST_P(SceneTopology, VoidBeforeMatchesComplexAfter) {
     const SceneRes& p = GetParam();
     if (p.shared) {
         const std::filesystem::path root(SKELGI_SHARED_SCENES);
@@ -84,7 +87,69 @@ std::string case_name(const ::testing::TestParamInfo<SceneRes>& info) {
     return name + "_" + std::to_string(info.param.res);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, Topology, ::testing::ValuesIn(all_scenes()), case_name);
+INSTANTIATE_TEST_SUITE_P(Scenes, SceneTopology, ::testing::ValuesIn(all_scenes()), case_name);
+
+// --res auto (tools/skelgi/scene_grid.h). A 10 x 3 x 4 m box of thin walls split at x = 5 by a wall
+// with a full-height slot `door` metres wide.
+Scene slot_rooms(float door) {
+    Scene s;
+    s.source = "slot rooms";
+    Mesh m;
+    const float t = 0.02f;
+    add_box_minmax(m, {0, 0, 0}, {10, t, 4});
+    add_box_minmax(m, {0, 3 - t, 0}, {10, 3, 4});
+    add_box_minmax(m, {0, 0, 0}, {t, 3, 4});
+    add_box_minmax(m, {10 - t, 0, 0}, {10, 3, 4});
+    add_box_minmax(m, {0, 0, 0}, {10, 3, t});
+    add_box_minmax(m, {0, 0, 4 - t}, {10, 3, 4});
+    add_box_minmax(m, {5 - t, 0, 0}, {5 + t, 3, 2 - door / 2});
+    add_box_minmax(m, {5 - t, 0, 2 + door / 2}, {5 + t, 3, 4});
+    s.meshes.push_back(std::move(m));
+    return s;
+}
+
+TEST(ResolutionAuto, NeedsTheTopologyOfTwoDoublings) {
+    // A 0.45 m slot is closed at res 16 and 32 (voxels of 0.77 and 0.34 m) and open from 64 on: one
+    // doubling agrees at 16 on two sealed rooms; the rule wants 4r too and picks 64, the door open.
+    Result<ResolutionChoice> c = choose_resolution(slot_rooms(0.45f));
+    ASSERT_TRUE(c) << c.error().message;
+    std::map<int, Topology> t;
+    for (const ResolutionTrial& k : c->trials) t[k.res] = k.topology;
+    for (const auto& [res, topo] : t) std::printf("res %d: void b0 %lld b1 %lld\n", res, (long long)topo.components, (long long)topo.tunnels);
+    std::printf("%s\n", c->reason.c_str());
+    ASSERT_TRUE(t.count(16) && t.count(32) && t.count(64));
+    EXPECT_EQ(t[16].components, 3);  // outside, two sealed rooms: the precondition that makes this a test
+    EXPECT_EQ(t[32].components, 3);
+    EXPECT_EQ(t[64].components, 2);  // outside, the rooms joined
+    EXPECT_EQ(c->res, 64);
+}
+
+TEST(ResolutionAuto, TwoRoomsKeepsItsDoorAndANodePerRoom) {
+    // builtin:two-rooms: the rule picks 16 (0.65 m voxels for a 1 m doorway). That is as coarse as the
+    // rule allows, and it still models what light needs: the doorway open (the rooms are one void
+    // component, as at 64) and a node inside each room.
+    LoadOptions lo;
+    Result<Scene> scene = load_scene("builtin:two-rooms", lo);
+    ASSERT_TRUE(scene) << scene.error().message;
+    Result<ResolutionChoice> c = choose_resolution(*scene);
+    ASSERT_TRUE(c) << c.error().message;
+    std::printf("%s\n", c->reason.c_str());
+    EXPECT_EQ(c->res, 16);
+    Result<VoxelGrid> closed = voxelize_scene(*load_scene("builtin:two-rooms?door=closed", lo), c->res);
+    Result<VoxelGrid> grid = voxelize_scene(*scene, c->res);
+    ASSERT_TRUE(grid && closed);
+    EXPECT_EQ(void_topology(*closed).components, void_topology(*grid).components + 1);  // the door is what joins them
+    Result<Skeleton> s = build_skeleton(*grid);
+    ASSERT_TRUE(s) << s.error().message;
+    int left = 0, right = 0;  // rooms: x in (-4, 0) and (0, 4), y in (0, 3), z in (-2, 2)
+    for (const glm::dvec3& p : s->graph.position) {
+        if (p.y <= 0 || p.y >= 3 || std::abs(p.z) >= 2) continue;
+        left += p.x > -4 && p.x < -0.1;
+        right += p.x > 0.1 && p.x < 4;
+    }
+    EXPECT_GE(left, 1);
+    EXPECT_GE(right, 1);
+}
 
 }  // namespace
 }  // namespace skelgi

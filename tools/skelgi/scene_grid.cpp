@@ -25,18 +25,25 @@ Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res, std:
         choice.trials.push_back({res, t});
         return t;
     };
+    // A doorway narrower than about two voxels at 2r is closed at r and at 2r alike, so one doubling can
+    // agree on the wrong topology; r must agree with 4r too where 4r <= max_res.
+    auto same = [](const Topology& x, const Topology& y) { return x.components == y.components && x.tunnels == y.tunnels; };
     for (int r = 16; 2 * r <= max_res; r *= 2) {
         Result<Topology> a = trial(r);
         if (!a) return a.error();
         Result<Topology> b = trial(2 * r);
         if (!b) return b.error();
-        if (a->components == b->components && a->tunnels == b->tunnels) {
-            choice.res = r;
-            choice.reason = fmt::format(
-                "res {}: its void has the same components ({}) and tunnels ({}) as at res {}", r, a->components,
-                a->tunnels, 2 * r);
-            return choice;
+        if (!same(*a, *b)) continue;
+        if (4 * r <= max_res) {
+            Result<Topology> c = trial(4 * r);
+            if (!c) return c.error();
+            if (!same(*a, *c)) continue;
         }
+        choice.res = r;
+        choice.reason = fmt::format("res {}: its void has the same components ({}) and tunnels ({}) as at res {}{}", r,
+                                    a->components, a->tunnels, 2 * r,
+                                    4 * r <= max_res ? fmt::format(" and {}", 4 * r) : std::string());
+        return choice;
     }
     choice.res = max_res;
     choice.reason = fmt::format("res {}: no coarser resolution kept the topology of twice its resolution", max_res);

@@ -28,7 +28,8 @@ struct ResolutionChoice {
 };
 
 // --res auto: the coarsest resolution r in 16, 32, 64, ... whose void has the same components and tunnels
-// as at 2r (cavities are not compared: they are punched). Falls back to max_res when none agrees.
+// as at 2r and at 4r (where 4r <= max_res; a doorway that only 4r resolves is closed at r and 2r alike).
+// Cavities are not compared: they are punched. Falls back to max_res when none agrees.
 Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res = 256,
                                            std::size_t memory_budget = kDefaultMemoryBudget);
 
