@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,100 +13,17 @@
 
 #include "vk/check.h"
 #include "vk/context.h"
-#include "vk/renderer.h"
+#include "vk/resources.h"
+#include "vk/ui_layer.h"
+#include "vk/viewer_swapchain.h"
 
 namespace skelgi::vk {
 
-namespace {
-
-struct Swapchain {
-    VkSwapchainKHR handle = VK_NULL_HANDLE;
-    VkFormat format = VK_FORMAT_UNDEFINED;
-    VkExtent2D extent{0, 0};
-    std::vector<VkImage> images;
-    std::vector<VkSemaphore> ready_to_present;  // one per image: a present may still wait on the last one
-};
-
-void destroy_swapchain(const Context& ctx, Swapchain& sc) {
-    for (VkSemaphore s : sc.ready_to_present) vkDestroySemaphore(ctx.device, s, nullptr);
-    sc.ready_to_present.clear();
-    if (sc.handle) vkDestroySwapchainKHR(ctx.device, sc.handle, nullptr);
-    sc.handle = VK_NULL_HANDLE;
-}
-
-Result<Swapchain> create_swapchain(const Context& ctx, VkExtent2D wanted, VkSwapchainKHR old) {
-    VkSurfaceCapabilitiesKHR caps;
-    VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(ctx.physical, ctx.surface, &caps));
-    std::uint32_t count = 0;
-    VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(ctx.physical, ctx.surface, &count, nullptr));
-    std::vector<VkSurfaceFormatKHR> formats(count);
-    VK_CHECK(vkGetPhysicalDeviceSurfaceFormatsKHR(ctx.physical, ctx.surface, &count, formats.data()));
-    // The renderer's 8-bit output already holds sRGB-encoded values: present them through a UNORM format
-    // so that the blit copies them unchanged.
-    const VkSurfaceFormatKHR* chosen = nullptr;
-    for (const VkSurfaceFormatKHR& f : formats)
-        if ((f.format == VK_FORMAT_B8G8R8A8_UNORM || f.format == VK_FORMAT_R8G8B8A8_UNORM) &&
-            f.colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR)
-            chosen = &f;
-    if (!chosen) return make_error("window: the surface offers no 8-bit UNORM format");
-    if (!(caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_DST_BIT))
-        return make_error("window: swapchain images cannot be blitted to");
-    Swapchain sc;
-    sc.format = chosen->format;
-    sc.extent = caps.currentExtent.width != 0xFFFFFFFFu
-                    ? caps.currentExtent
-                    : VkExtent2D{std::clamp(wanted.width, caps.minImageExtent.width, caps.maxImageExtent.width),
-                                 std::clamp(wanted.height, caps.minImageExtent.height, caps.maxImageExtent.height)};
-    VkSwapchainCreateInfoKHR si{VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR};
-    si.surface = ctx.surface;
-    si.minImageCount = caps.maxImageCount ? std::min(caps.minImageCount + 1, caps.maxImageCount) : caps.minImageCount + 1;
-    si.imageFormat = chosen->format;
-    si.imageColorSpace = chosen->colorSpace;
-    si.imageExtent = sc.extent;
-    si.imageArrayLayers = 1;
-    si.imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-    si.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    si.preTransform = caps.currentTransform;
-    si.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
-    si.presentMode = VK_PRESENT_MODE_FIFO_KHR;  // always supported; paces frames to the display
-    si.clipped = VK_TRUE;
-    si.oldSwapchain = old;
-    VK_CHECK(vkCreateSwapchainKHR(ctx.device, &si, nullptr, &sc.handle));
-    VK_CHECK(vkGetSwapchainImagesKHR(ctx.device, sc.handle, &count, nullptr));
-    sc.images.resize(count);
-    VK_CHECK(vkGetSwapchainImagesKHR(ctx.device, sc.handle, &count, sc.images.data()));
-    for (std::uint32_t i = 0; i < count; ++i) {
-        VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-        VkSemaphore s = VK_NULL_HANDLE;
-        VK_CHECK(vkCreateSemaphore(ctx.device, &sem, nullptr, &s));
-        sc.ready_to_present.push_back(s);
-    }
-    return sc;
-}
-
-struct FlyCamera {
-    glm::vec3 position{0.0f};
-    float yaw = 0.0f, pitch = 0.0f;  // radians; yaw 0 looks down -z
-    float fov_y_deg = 60.0f;
-    float speed = 1.0f;  // scene units per second
-
-    glm::vec3 forward() const {
-        return {std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw)};
-    }
-    Camera camera() const {
-        Camera c;
-        c.name = "fly";
-        c.eye = position;
-        c.target = position + forward();
-        c.fov_y_deg = fov_y_deg;
-        return c;
-    }
-};
-
-FlyCamera fly_from(const Camera& c, const Aabb& bounds) {
+FlyCamera FlyCamera::from(const Camera& c, const Aabb& bounds) {
     FlyCamera f;
     f.position = c.eye;
-    const glm::vec3 d = glm::normalize(c.target - c.eye);
+    const glm::vec3 to = c.target - c.eye;
+    const glm::vec3 d = glm::length(to) > 0.0f ? glm::normalize(to) : glm::vec3(0, 0, -1);
     f.pitch = std::asin(std::clamp(d.y, -1.0f, 1.0f));
     f.yaw = std::atan2(d.x, -d.z);
     f.fov_y_deg = c.fov_y_deg;
@@ -114,23 +31,71 @@ FlyCamera fly_from(const Camera& c, const Aabb& bounds) {
     return f;
 }
 
-struct Input {
+glm::vec3 FlyCamera::forward() const {
+    return {std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw)};
+}
+
+glm::vec3 FlyCamera::right() const { return {std::cos(yaw), 0.0f, std::sin(yaw)}; }
+
+Camera FlyCamera::camera() const {
+    Camera c;
+    c.name = "fly";
+    c.eye = position;
+    c.target = position + forward();
+    c.fov_y_deg = fov_y_deg;
+    return c;
+}
+
+bool resize_window(GLFWwindow* window, int width, int height) {
+    glfwSetWindowSize(window, width, height);
+    for (int i = 0; i < 40; ++i) {  // let the X server apply it
+        int w = 0, h = 0;
+        glfwGetFramebufferSize(window, &w, &h);
+        if (w == width && h == height) return true;
+        glfwWaitEventsTimeout(0.025);
+    }
+    return false;
+}
+void minimise_window(GLFWwindow* window) { glfwIconifyWindow(window); }
+void restore_window(GLFWwindow* window) { glfwRestoreWindow(window); }
+
+namespace {
+
+struct Callbacks {
+    ViewerApp* app = nullptr;
+    UiLayer* ui = nullptr;
     bool resized = false;
-    double last_x = 0.0, last_y = 0.0;
-    bool dragging = false;
 };
+
+Callbacks& callbacks(GLFWwindow* w) { return *static_cast<Callbacks*>(glfwGetWindowUserPointer(w)); }
+
+// The frame the app drew on the CPU (the reference view), copied into the swapchain image through a
+// host-visible buffer, bytes swizzled to the swapchain's order.
+void stage_image(const Context& ctx, Buffer& staging, const std::vector<std::uint8_t>& rgba, VkFormat format) {
+    if (staging.size < rgba.size()) staging = create_buffer(ctx, rgba.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+    auto* dst = static_cast<std::uint8_t*>(staging.mapped);
+    if (format == VK_FORMAT_B8G8R8A8_UNORM) {
+        for (std::size_t i = 0; i + 3 < rgba.size(); i += 4) {
+            dst[i] = rgba[i + 2];
+            dst[i + 1] = rgba[i + 1];
+            dst[i + 2] = rgba[i];
+            dst[i + 3] = rgba[i + 3];
+        }
+    } else {
+        std::memcpy(dst, rgba.data(), rgba.size());
+    }
+}
 
 }  // namespace
 
-Status run_viewer(const Scene& scene, const ViewerOptions& options) {
+Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
     if (!glfwInit()) return make_error("window: cannot initialise GLFW (no display? use --headless)");
     struct GlfwTerminate {
         ~GlfwTerminate() { glfwTerminate(); }
     } terminate_glfw;
     if (!glfwVulkanSupported()) return make_error("window: GLFW finds no Vulkan loader");
     glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
-    GLFWwindow* window = glfwCreateWindow(int(options.width), int(options.height), ("skelgi: " + scene.source).c_str(),
-                                          nullptr, nullptr);
+    GLFWwindow* window = glfwCreateWindow(int(options.width), int(options.height), options.title.c_str(), nullptr, nullptr);
     if (!window) return make_error("window: cannot open a window on this display");
     struct WindowDestroy {
         GLFWwindow* w;
@@ -140,6 +105,7 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
     std::uint32_t ext_count = 0;
     const char** exts = glfwGetRequiredInstanceExtensions(&ext_count);
     ContextOptions co;
+    co.validation = options.validation;
     for (std::uint32_t i = 0; i < ext_count; ++i) co.instance_extensions.emplace_back(exts[i]);
     co.make_surface = [window](VkInstance instance) -> Result<VkSurfaceKHR> {
         VkSurfaceKHR surface = VK_NULL_HANDLE;
@@ -150,25 +116,16 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
     Result<std::unique_ptr<Context>> ctx_result = Context::create(co);
     if (!ctx_result) return ctx_result.error();
     Context& ctx = **ctx_result;
-    Result<std::unique_ptr<Renderer>> renderer_result = Renderer::create(ctx, scene);
-    if (!renderer_result) return make_error(scene.source + ": " + renderer_result.error().message);
-    Renderer& renderer = **renderer_result;
-    if (options.setup_renderer)
-        if (Status s = options.setup_renderer(renderer); !s) return s.error();
 
-    Input input;
-    glfwSetWindowUserPointer(window, &input);
-    glfwSetFramebufferSizeCallback(window, [](GLFWwindow* w, int, int) {
-        static_cast<Input*>(glfwGetWindowUserPointer(w))->resized = true;
+    // Our callbacks first: the UI layer chains them when it installs its own.
+    Callbacks cb{&app, nullptr, false};
+    glfwSetWindowUserPointer(window, &cb);
+    glfwSetFramebufferSizeCallback(window, [](GLFWwindow* w, int, int) { callbacks(w).resized = true; });
+    glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) {
+        Callbacks& c = callbacks(w);
+        if (c.ui && c.ui->wants_keyboard()) return;
+        c.app->key_event(key, action, mods);
     });
-    glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int) {
-        if (key == GLFW_KEY_ESCAPE && action == GLFW_PRESS) glfwSetWindowShouldClose(w, GLFW_TRUE);
-    });
-
-    Camera start;
-    if (!scene.cameras.empty()) start = scene.cameras.front();
-    FlyCamera fly = fly_from(start, scene.bounds());
-    View view = View::Final;
 
     VkCommandPool pool = VK_NULL_HANDLE;
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
@@ -188,54 +145,52 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
     VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
     VkSemaphore acquired = VK_NULL_HANDLE;
     VK_CHECK(vkCreateSemaphore(ctx.device, &sem, nullptr, &acquired));
+    Buffer staging;
+    Swapchain swapchain;
+    std::unique_ptr<UiLayer> ui;
 
+    Status status = app.start(ctx);
     int fb_w = 0, fb_h = 0;
     glfwGetFramebufferSize(window, &fb_w, &fb_h);
-    Result<Swapchain> sc_result = create_swapchain(ctx, {std::uint32_t(fb_w), std::uint32_t(fb_h)}, VK_NULL_HANDLE);
-    Status status = Ok{};
-    Swapchain swapchain;
-    if (sc_result) swapchain = std::move(sc_result).value();
-    else status = sc_result.error();
+    if (status) {
+        Result<Swapchain> sc = create_swapchain(ctx, {std::uint32_t(fb_w), std::uint32_t(fb_h)}, VK_NULL_HANDLE);
+        if (sc) swapchain = std::move(sc).value();
+        else status = sc.error();
+    }
+    if (status && options.ui) {
+        Result<std::unique_ptr<UiLayer>> u = UiLayer::create(ctx, window, swapchain);
+        if (u) ui = std::move(u).value();
+        else status = u.error();
+        cb.ui = ui.get();
+    }
 
     using Clock = std::chrono::steady_clock;
-    Clock::time_point last = Clock::now(), title_time = last;
-    int frames = 0, title_frames = 0, minimised_waits = 0;
-    bool frame_pending = false;
-    // A scripted run (max_frames) must end even if its window stays minimised.
-    const int max_minimised_waits = options.max_frames > 0 ? 50 : -1;
-    while (status && !glfwWindowShouldClose(window) && (options.max_frames == 0 || frames < options.max_frames) &&
-           minimised_waits != max_minimised_waits) {
-        if (options.before_frame) options.before_frame(window, frames);
+    Clock::time_point last = Clock::now();
+    std::uint64_t tick = 0;
+    int minimised_ticks = 0;
+    while (status && !glfwWindowShouldClose(window) && !app.done()) {
         glfwPollEvents();
+        const Clock::time_point now = Clock::now();
+        FrameInput in;
+        in.window = window;
+        in.tick = tick;
+        in.dt = std::min(std::chrono::duration<double>(now - last).count(), 0.1);
+        last = now;
         glfwGetFramebufferSize(window, &fb_w, &fb_h);
-        if (fb_w == 0 || fb_h == 0) {  // minimised: nothing to draw until it comes back
-            glfwWaitEventsTimeout(0.1);
-            ++minimised_waits;
+        FrameSetup setup;
+        if (fb_w == 0 || fb_h == 0) {  // minimised: the app's clock runs on, nothing is drawn
+            in.minimised = true;
+            status = app.frame(in, setup);
+            ++tick;
+            if (options.max_minimised_ticks > 0 && ++minimised_ticks >= options.max_minimised_ticks)
+                status = make_error("window: still minimised after " + std::to_string(minimised_ticks) + " frames");
+            glfwWaitEventsTimeout(0.02);
             continue;
         }
+        minimised_ticks = 0;
         VK_CHECK(vkWaitForFences(ctx.device, 1, &frame_done, VK_TRUE, UINT64_MAX));
-        if (frame_pending) {
-            // The previous frame's GPU times, shown in the title twice a second.
-            ++title_frames;
-            const double since = std::chrono::duration<double>(Clock::now() - title_time).count();
-            if (since > 0.5) {
-                std::string passes;
-                char number[32];
-                for (const PassTiming& p : renderer.read_timings()) {
-                    std::snprintf(number, sizeof(number), " %.1f", p.gpu_ms);
-                    passes += " " + p.pass + number;
-                }
-                std::snprintf(number, sizeof(number), "%.1f", double(title_frames) / since);
-                const std::string title = "skelgi: " + scene.source + " [" + view_name(view) + "] " + number +
-                                          " fps | GPU ms" + passes;
-                glfwSetWindowTitle(window, title.c_str());
-                title_time = Clock::now();
-                title_frames = 0;
-            }
-            frame_pending = false;
-        }
-        if (input.resized || swapchain.extent.width != std::uint32_t(fb_w) || swapchain.extent.height != std::uint32_t(fb_h)) {
-            input.resized = false;
+        if (cb.resized || swapchain.extent.width != std::uint32_t(fb_w) || swapchain.extent.height != std::uint32_t(fb_h)) {
+            cb.resized = false;
             VK_CHECK(vkDeviceWaitIdle(ctx.device));
             Result<Swapchain> next = create_swapchain(ctx, {std::uint32_t(fb_w), std::uint32_t(fb_h)}, swapchain.handle);
             destroy_swapchain(ctx, swapchain);
@@ -244,65 +199,57 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
                 break;
             }
             swapchain = std::move(next).value();
+            if (ui) ui->swapchain_changed(swapchain);
         }
-
-        // Fly camera.
-        const Clock::time_point now = Clock::now();
-        const float dt = std::min(std::chrono::duration<float>(now - last).count(), 0.1f);
-        last = now;
-        // Keys 1-9 pick kAllViews in order (final, direct, albedo, normal, depth, indirect, irradiance,
-        // nodes, skeleton).
-        for (int k = 0; k < int(std::size(kAllViews)) && k < 9; ++k)
-            if (glfwGetKey(window, GLFW_KEY_1 + k) == GLFW_PRESS) view = kAllViews[k];
-        double mx = 0.0, my = 0.0;
-        glfwGetCursorPos(window, &mx, &my);
-        const bool drag = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS ||
-                          glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
-        if (drag && input.dragging) {
-            fly.yaw += float(mx - input.last_x) * 0.005f;
-            fly.pitch = std::clamp(fly.pitch - float(my - input.last_y) * 0.005f, -1.5f, 1.5f);
+        in.width = swapchain.extent.width;
+        in.height = swapchain.extent.height;
+        glfwGetCursorPos(window, &in.mouse_x, &in.mouse_y);
+        const bool ui_mouse = ui && ui->wants_mouse();
+        in.mouse_left = !ui_mouse && glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
+        in.mouse_right = !ui_mouse && glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+        in.ui_wants_keyboard = ui && ui->wants_keyboard();
+        status = app.frame(in, setup);
+        ++tick;
+        if (!status) break;
+        const bool show_image = setup.image && setup.image->size() == std::size_t(in.width) * in.height * 4;
+        if (!show_image && !setup.renderer) {
+            status = make_error("viewer: the app gave nothing to draw");
+            break;
         }
-        input.dragging = drag;
-        input.last_x = mx;
-        input.last_y = my;
-        const glm::vec3 forward = fly.forward();
-        const glm::vec3 right = glm::normalize(glm::cross(forward, glm::vec3(0, 1, 0)));
-        glm::vec3 move(0.0f);
-        if (glfwGetKey(window, GLFW_KEY_W) == GLFW_PRESS) move += forward;
-        if (glfwGetKey(window, GLFW_KEY_S) == GLFW_PRESS) move -= forward;
-        if (glfwGetKey(window, GLFW_KEY_D) == GLFW_PRESS) move += right;
-        if (glfwGetKey(window, GLFW_KEY_A) == GLFW_PRESS) move -= right;
-        if (glfwGetKey(window, GLFW_KEY_E) == GLFW_PRESS) move.y += 1.0f;
-        if (glfwGetKey(window, GLFW_KEY_Q) == GLFW_PRESS) move.y -= 1.0f;
-        const float boost = glfwGetKey(window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ? 4.0f : 1.0f;
-        if (glm::length(move) > 0.0f) fly.position += glm::normalize(move) * fly.speed * boost * dt;
 
         std::uint32_t image = 0;
         const VkResult acquire = vkAcquireNextImageKHR(ctx.device, swapchain.handle, UINT64_MAX, acquired, VK_NULL_HANDLE, &image);
         if (acquire == VK_ERROR_OUT_OF_DATE_KHR) {
-            input.resized = true;
+            cb.resized = true;
             continue;
         }
         if (acquire != VK_SUCCESS && acquire != VK_SUBOPTIMAL_KHR) vk_fail(acquire, "vkAcquireNextImageKHR", __FILE__, __LINE__);
 
-        const RenderSettings settings{swapchain.extent.width, swapchain.extent.height, view, 0.0f};
-        if (Status s = renderer.prepare(settings); !s) {
-            status = s;
-            break;
+        RenderSettings settings = setup.settings;
+        settings.width = in.width;
+        settings.height = in.height;
+        if (!show_image) {
+            if (Status s = setup.renderer->prepare(settings); !s) {
+                status = s;
+                break;  // the acquired image is never presented: the device wait below covers it
+            }
+        } else {
+            stage_image(ctx, staging, *setup.image, swapchain.format);
         }
         VK_CHECK(vkResetCommandBuffer(cmd, 0));
         VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
         bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
         VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
-        if (Status s = renderer.record(cmd, fly.camera(), settings); !s) {
-            VK_CHECK(vkEndCommandBuffer(cmd));
-            status = s;
-            break;
-        }
+        if (!show_image)
+            if (Status s = setup.renderer->record(cmd, setup.camera, settings); !s) {
+                VK_CHECK(vkEndCommandBuffer(cmd));
+                status = s;
+                break;
+            }
         VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-        b.srcStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;  // chained to the acquire semaphore's wait stage
+        b.srcStageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;  // chained to the acquire semaphore's wait stage
         b.srcAccessMask = VK_ACCESS_2_NONE;
-        b.dstStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+        b.dstStageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
         b.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
         b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
         b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
@@ -310,26 +257,39 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
         b.image = swapchain.images[image];
         b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
         pipeline_barrier(cmd, std::span(&b, 1));
-        VkImageBlit blit{};
-        blit.srcSubresource = blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        blit.srcOffsets[1] = blit.dstOffsets[1] = {std::int32_t(swapchain.extent.width), std::int32_t(swapchain.extent.height), 1};
-        vkCmdBlitImage(cmd, renderer.output().image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, swapchain.images[image],
-                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
-        b.srcStageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
-        b.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        b.dstStageMask = VK_PIPELINE_STAGE_2_NONE;  // presentation waits on the semaphore, not on a stage
-        b.dstAccessMask = VK_ACCESS_2_NONE;
-        b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-        b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-        pipeline_barrier(cmd, std::span(&b, 1));
+        if (show_image) {
+            VkBufferImageCopy copy{};
+            copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+            copy.imageExtent = {in.width, in.height, 1};
+            vkCmdCopyBufferToImage(cmd, staging.buffer, swapchain.images[image], VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
+        } else {
+            VkImageBlit blit{};
+            blit.srcSubresource = blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+            blit.srcOffsets[1] = blit.dstOffsets[1] = {std::int32_t(in.width), std::int32_t(in.height), 1};
+            vkCmdBlitImage(cmd, setup.renderer->output().image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, swapchain.images[image],
+                           VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_NEAREST);
+        }
+        if (ui && setup.ui) {
+            ui->new_frame();
+            app.ui(in);
+            ui->record(cmd, swapchain, image);  // ends in PRESENT_SRC_KHR
+        } else {
+            b.srcStageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
+            b.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+            b.dstStageMask = VK_PIPELINE_STAGE_2_NONE;  // presentation waits on the semaphore, not on a stage
+            b.dstAccessMask = VK_ACCESS_2_NONE;
+            b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+            b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+            pipeline_barrier(cmd, std::span(&b, 1));
+        }
         VK_CHECK(vkEndCommandBuffer(cmd));
 
         VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
         wait.semaphore = acquired;
-        wait.stageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+        wait.stageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
         VkSemaphoreSubmitInfo signal{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
         signal.semaphore = swapchain.ready_to_present[image];
-        signal.stageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+        signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
         VkCommandBufferSubmitInfo cbi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
         cbi.commandBuffer = cmd;
         VkSubmitInfo2 si{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
@@ -341,7 +301,6 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
         si.pSignalSemaphoreInfos = &signal;
         VK_CHECK(vkResetFences(ctx.device, 1, &frame_done));
         VK_CHECK(vkQueueSubmit2(ctx.queue, 1, &si, frame_done));
-        frame_pending = true;
 
         VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
         pi.waitSemaphoreCount = 1;
@@ -350,13 +309,16 @@ Status run_viewer(const Scene& scene, const ViewerOptions& options) {
         pi.pSwapchains = &swapchain.handle;
         pi.pImageIndices = &image;
         const VkResult present = vkQueuePresentKHR(ctx.queue, &pi);
-        if (present == VK_ERROR_OUT_OF_DATE_KHR || present == VK_SUBOPTIMAL_KHR) input.resized = true;
+        if (present == VK_ERROR_OUT_OF_DATE_KHR || present == VK_SUBOPTIMAL_KHR) cb.resized = true;
         else if (present != VK_SUCCESS) vk_fail(present, "vkQueuePresentKHR", __FILE__, __LINE__);
-        ++frames;
     }
 
     // Nothing is destroyed while the GPU or the presentation engine may still use it.
     VK_CHECK(vkDeviceWaitIdle(ctx.device));
+    cb.ui = nullptr;
+    ui.reset();
+    app.stop();
+    staging.reset();
     destroy_swapchain(ctx, swapchain);
     vkDestroySemaphore(ctx.device, acquired, nullptr);
     vkDestroyFence(ctx.device, frame_done, nullptr);

@@ -1,131 +1,148 @@
-// The windowed viewer under a private Xvfb: it opens, presents frames through the swapchain and closes
-// with validation (synchronization included) clean.
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
+// The windowed viewer under a private Xvfb: it opens, presents frames through the swapchain (with the
+// Dear ImGui layer on), shows an app's own image, survives resizes and minimising, and closes with
+// validation (synchronization included) clean.
 #include <cstdlib>
-#include <filesystem>
+#include <functional>
 #include <string>
-#include <thread>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
-
-#include "scene/scene.h"
+#include <imgui.h>
 #include <GLFW/glfw3.h>
 
+#include "scene/scene.h"
+#include "tests/viewer/xvfb.h"
 #include "vk/viewer.h"
 
 namespace skelgi::vk::test {
 namespace {
 
-namespace fs = std::filesystem;
-
-// Starts Xvfb on the first free display number; stops it when destroyed.
-class Xvfb {
-public:
-    Xvfb() {
-        const char* candidates[] = {"/usr/bin/Xvfb", "/usr/local/bin/Xvfb"};
-        std::string exe;
-        for (const char* c : candidates)
-            if (fs::exists(c)) exe = c;
-        if (exe.empty()) return;
-        for (int n = 140; n < 200 && pid_ <= 0; ++n) {
-            if (fs::exists("/tmp/.X" + std::to_string(n) + "-lock") || fs::exists("/tmp/.X11-unix/X" + std::to_string(n))) continue;
-            const std::string display = ":" + std::to_string(n);
-            const pid_t pid = fork();
-            if (pid == 0) {
-                execl(exe.c_str(), exe.c_str(), display.c_str(), "-screen", "0", "640x480x24", "-nolisten", "tcp",
-                      static_cast<char*>(nullptr));
-                _exit(127);
-            }
-            for (int i = 0; i < 100; ++i) {  // up to 5 s for the server socket
-                if (fs::exists("/tmp/.X11-unix/X" + std::to_string(n))) {
-                    pid_ = pid;
-                    display_ = display;
-                    break;
-                }
-                int status = 0;
-                if (waitpid(pid, &status, WNOHANG) == pid) break;  // it exited (display taken): try the next
-                std::this_thread::sleep_for(std::chrono::milliseconds(50));
-            }
-            if (pid_ <= 0 && pid > 0) {
-                kill(pid, SIGTERM);
-                waitpid(pid, nullptr, 0);
-            }
-        }
+// Draws the scene's first camera with the final view; `before` runs at the start of every tick.
+struct BasicApp : ViewerApp {
+    explicit BasicApp(Scene s, int frame_count) : scene(std::move(s)), max_frames(frame_count) {}
+    Status start(Context& ctx) override {
+        Result<std::unique_ptr<Renderer>> r = Renderer::create(ctx, scene);
+        if (!r) return r.error();
+        renderer = std::move(r).value();
+        return Ok{};
     }
-    ~Xvfb() {
-        if (pid_ > 0) {
-            kill(pid_, SIGTERM);
-            waitpid(pid_, nullptr, 0);
+    void key_event(int, int, int) override {}
+    Status frame(const FrameInput& in, FrameSetup& out) override {
+        if (before) before(in);
+        if (in.minimised) {
+            ++minimised_ticks;
+            return Ok{};
         }
+        out.renderer = renderer.get();
+        out.camera = scene.cameras.front();
+        if (!image.empty() && image.size() == std::size_t(in.width) * in.height * 4) out.image = &image;
+        sizes.emplace_back(in.width, in.height);
+        ++frames;
+        return Ok{};
     }
-    const std::string& display() const { return display_; }
+    void ui(const FrameInput&) override {
+        ImGui::Begin("test");
+        ImGui::Text("frame %d", frames);
+        ImGui::End();
+        ++ui_frames;
+    }
+    bool done() const override { return frames >= max_frames; }
+    void stop() override { renderer.reset(); }
 
-private:
-    pid_t pid_ = -1;
-    std::string display_;
+    Scene scene;
+    int max_frames;
+    std::unique_ptr<Renderer> renderer;
+    std::function<void(const FrameInput&)> before;
+    std::vector<std::uint8_t> image;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> sizes;
+    int frames = 0, ui_frames = 0, minimised_ticks = 0;
 };
 
-TEST(Viewer, PresentsFramesInAWindowUnderXvfb) {
-    Xvfb xvfb;
-    if (xvfb.display().empty()) GTEST_SKIP() << "Xvfb is not installed or would not start (package xvfb)";
-    setenv("DISPLAY", xvfb.display().c_str(), 1);
-    unsetenv("WAYLAND_DISPLAY");
-    setenv("SKELGI_VALIDATION", "1", 1);  // run_viewer makes its own context; this turns validation on there
-    Result<Scene> scene = load_scene("builtin:cornell");
-    ASSERT_TRUE(scene) << scene.error().message;
-    ViewerOptions options;
-    options.width = 200;
-    options.height = 150;
-    options.max_frames = 12;
-    const Status s = run_viewer(*scene, options);
-    EXPECT_TRUE(s) << s.error().message;
-    unsetenv("SKELGI_VALIDATION");
+class Viewer : public ::testing::Test {
+protected:
+    void SetUp() override {
+        if (!xvfb.installed()) GTEST_SKIP() << xvfb.why_not();
+        ASSERT_FALSE(xvfb.display().empty()) << xvfb.why_not();
+        setenv("DISPLAY", xvfb.display().c_str(), 1);
+        unsetenv("WAYLAND_DISPLAY");
+    }
+    skelgi::test::Xvfb xvfb;
+};
+
+ViewerOptions small(std::uint32_t w, std::uint32_t h) {
+    ViewerOptions o;
+    o.width = w;
+    o.height = h;
+    o.validation = true;
+    o.max_minimised_ticks = 200;
+    return o;
 }
 
-// Resizing recreates the swapchain and the render targets; zero-sized (minimised) frames are skipped.
-TEST(Viewer, SurvivesResizeAndMinimise) {
-    Xvfb xvfb;
-    if (xvfb.display().empty()) GTEST_SKIP() << "Xvfb is not installed or would not start (package xvfb)";
-    setenv("DISPLAY", xvfb.display().c_str(), 1);
-    unsetenv("WAYLAND_DISPLAY");
-    setenv("SKELGI_VALIDATION", "1", 1);
+TEST_F(Viewer, PresentsFramesWithTheUiLayer) {
+    Result<Scene> scene = load_scene("builtin:cornell");
+    ASSERT_TRUE(scene) << scene.error().message;
+    BasicApp app(*scene, 8);
+    const Status s = run_viewer(app, small(200, 150));
+    ASSERT_TRUE(s) << s.error().message;
+    EXPECT_EQ(app.frames, 8);
+    EXPECT_EQ(app.ui_frames, 8);
+    EXPECT_EQ(app.sizes.front(), std::make_pair(200u, 150u));
+}
+
+// The app's own RGBA8 image (the reference view's path) goes through the staging copy, not the renderer.
+TEST_F(Viewer, ShowsTheAppsImage) {
+    Result<Scene> scene = load_scene("builtin:cornell");
+    ASSERT_TRUE(scene) << scene.error().message;
+    BasicApp app(*scene, 4);
+    app.image.assign(std::size_t(120) * 90 * 4, 200);
+    ViewerOptions o = small(120, 90);
+    o.ui = false;
+    const Status s = run_viewer(app, o);
+    ASSERT_TRUE(s) << s.error().message;
+    EXPECT_EQ(app.frames, 4);
+    EXPECT_EQ(app.ui_frames, 0);
+}
+
+// Resizing recreates the swapchain and the render targets; minimised ticks draw nothing but still tick.
+TEST_F(Viewer, SurvivesResizeAndMinimise) {
     Result<Scene> scene = load_scene("builtin:two-rooms");
     ASSERT_TRUE(scene) << scene.error().message;
-    ViewerOptions options;
-    options.width = 160;
-    options.height = 120;
-    options.max_frames = 16;
-    std::vector<std::pair<int, int>> sizes;
-    options.before_frame = [&](GLFWwindow* w, int frame) {
-        if (frame == 4) glfwSetWindowSize(w, 240, 100);
-        if (frame == 8) glfwIconifyWindow(w);  // without a window manager this may do nothing
-        if (frame == 9) glfwRestoreWindow(w);
-        if (frame == 12) glfwSetWindowSize(w, 96, 200);
-        int fw = 0, fh = 0;
-        glfwGetFramebufferSize(w, &fw, &fh);
-        if (sizes.empty() || sizes.back() != std::make_pair(fw, fh)) sizes.emplace_back(fw, fh);
-        if (frame == 4 || frame == 12) {
-            // Let the X server apply the new size before the frame.
-            for (int i = 0; i < 20; ++i) {
-                glfwWaitEventsTimeout(0.05);
-                glfwGetFramebufferSize(w, &fw, &fh);
-                if (fw != sizes.back().first || fh != sizes.back().second) break;
-            }
+    BasicApp app(*scene, 14);
+    app.before = [&](const FrameInput& in) {
+        if (in.tick == 3) {
+            EXPECT_TRUE(resize_window(in.window, 240, 100));
+        }
+        if (in.tick == 6) minimise_window(in.window);
+        if (in.tick == 7) restore_window(in.window);
+        if (in.tick == 10) {
+            EXPECT_TRUE(resize_window(in.window, 96, 200));
         }
     };
-    const Status s = run_viewer(*scene, options);
-    EXPECT_TRUE(s) << s.error().message;
-    unsetenv("SKELGI_VALIDATION");
+    const Status s = run_viewer(app, small(160, 120));
+    ASSERT_TRUE(s) << s.error().message;
     bool saw_wide = false, saw_tall = false;
-    for (const auto& [w, h] : sizes) {
+    for (const auto& [w, h] : app.sizes) {
         saw_wide = saw_wide || (w == 240 && h == 100);
         saw_tall = saw_tall || (w == 96 && h == 200);
     }
-    EXPECT_TRUE(saw_wide && saw_tall) << "the window did not take the sizes asked for";
+    EXPECT_TRUE(saw_wide && saw_tall) << "the frames were not drawn at the sizes asked for";
+}
+
+// An app that fails ends the viewer with its error, not a crash, and everything is torn down cleanly.
+TEST_F(Viewer, AnAppErrorEndsTheViewerWithThatError) {
+    Result<Scene> scene = load_scene("builtin:cornell");
+    ASSERT_TRUE(scene) << scene.error().message;
+    struct Failing : BasicApp {
+        using BasicApp::BasicApp;
+        Status frame(const FrameInput& in, FrameSetup& out) override {
+            if (in.tick == 2) return make_error("app: deliberate failure");
+            return BasicApp::frame(in, out);
+        }
+    } app(*scene, 100);
+    const Status s = run_viewer(app, small(64, 48));
+    ASSERT_FALSE(s);
+    EXPECT_EQ(s.error().message, "app: deliberate failure");
 }
 
 }  // namespace

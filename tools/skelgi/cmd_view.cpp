@@ -1,6 +1,6 @@
-// `skelgi view`: the walkthrough. With a display it opens a window (fly camera); without one, or with
-// --headless, it renders the scene's default views into a folder and says what it did and how long each
-// step took.
+// `skelgi view`: the walkthrough. With a display it opens a window driven by the asynchronous skeleton job
+// (viewer_app.h; --script replays input events, replay.h); without one, or with --headless, it renders the
+// scene's default views into a folder and says what it did and how long each step took.
 #include <chrono>
 #include <cstdlib>
 #include <optional>
@@ -15,6 +15,8 @@
 #include "vk/context.h"
 #include "vk/image_io.h"
 #include "vk/renderer.h"
+#include "replay.h"
+#include "viewer_app.h"
 #include "vk/viewer.h"
 
 namespace skelgi::cli {
@@ -37,6 +39,8 @@ struct ViewArgs {
     int frames = 0;  // window: quit after this many frames (0: run until closed)
     std::string heuristic = "backward";
     int res = 64;
+    std::string script;      // window: replay these input events (replay.h)
+    int reference_spp = 16;  // window: the reference view's samples per pixel
 };
 
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
@@ -123,22 +127,37 @@ int run_view(const ViewArgs& a) {
     Result<Scene> scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
     const double load_ms = ms_since(t);
-    if (a.headless || !have_display()) return run_headless(a, *scene, load_ms);
+    const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
+    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
+    WalkthroughOptions wo;
+    if (!a.script.empty()) {
+        Result<std::vector<ReplayEvent>> events = load_replay(a.script);
+        if (!events) return fail(events.error());
+        wo.script = std::move(events).value();
+        wo.script_name = fs::path(a.script).filename().string();
+    }
+    if (a.headless || !have_display()) {
+        if (!a.script.empty())
+            return fail(fmt::format("--script {}: a replay needs a display (none: {})", a.script,
+                                    a.headless ? "--headless" : "no DISPLAY or WAYLAND_DISPLAY"));
+        return run_headless(a, *scene, load_ms);
+    }
+    wo.scene = std::make_shared<const Scene>(std::move(scene).value());
+    wo.res = a.res;
+    wo.heuristic = *heuristic;
+    wo.out = a.out;
+    wo.force = a.force;
+    wo.reference_spp = a.reference_spp;
+    wo.max_frames = a.frames;
+    Walkthrough app(std::move(wo));
     vk::ViewerOptions options;
     options.width = a.width;
     options.height = a.height;
-    options.max_frames = a.frames;
-    // The skeleton is built before the window opens (synchronously, as headless), then handed to the
-    // viewer's renderer; the SceneSkeleton outlives run_viewer.
-    const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
-    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
-    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, a.res, *heuristic);
-    if (!sk) return fail(fmt::format("{}: {}", scene->source, sk.error().message));
-    options.setup_renderer = [&](vk::Renderer& r) {
-        const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
-        return r.set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights);
-    };
-    if (Status s = vk::run_viewer(*scene, options); !s) return fail(s.error());
+    options.title = "skelgi: " + a.scene;
+    if (!a.script.empty()) options.max_minimised_ticks = 500;  // a replay must end
+    if (Status s = vk::run_viewer(app, options); !s) return fail(s.error());
+    if (!a.script.empty())
+        fmt::print("skelgi view: replay {} done, {} screenshots; {}\n", a.script, app.screenshots_written(), app.stats());
     return 0;
 }
 
@@ -156,6 +175,9 @@ Command add_view_command(CLI::App& app) {
     sub->add_flag("--force", args->force, "overwrite existing images outside the default folder");
     sub->add_option("--heuristic", args->heuristic, "skeleton heuristic (backward, forward, reflective)");
     sub->add_option("--res", args->res, "skeleton voxel resolution")->check(CLI::Range(8, 512));
+    sub->add_option("--script", args->script, "window: replay the input events of FILE (docs/walkthrough.md)");
+    sub->add_option("--reference-spp", args->reference_spp, "window: samples per pixel of the reference view")
+        ->check(CLI::Range(1, 4096));
     return {sub, [args] { return run_view(*args); }};
 }
 

@@ -1,0 +1,23 @@
+# The walkthrough (issue 7 item 4): the replay format, and `skelgi view --script` replays under a private
+# Xvfb (started by the tests on a display number it picks itself, stopped also on failure; the window tests
+# skip, saying why, only when Xvfb is not installed).
+if(NOT TARGET skelgi OR NOT TARGET skelgi_engine OR NOT TARGET skelgi_reference)
+  return()
+endif()
+add_executable(viewer_tests replay_parse_test.cpp replay_run_test.cpp reference_test.cpp
+  ${CMAKE_SOURCE_DIR}/tools/skelgi/replay.cpp ${CMAKE_SOURCE_DIR}/tools/skelgi/viewer_reference.cpp)
+target_include_directories(viewer_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(viewer_tests PRIVATE skelgi_engine skelgi_reference fmt::fmt GTest::gtest GTest::gtest_main skelgi_warnings)
+target_compile_definitions(viewer_tests PRIVATE
+  SKELGI_BIN="$<TARGET_FILE:skelgi>"
+  SKELGI_REPLAY_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  SKELGI_TEST_OUT="${CMAKE_BINARY_DIR}/test-out/viewer")
+add_dependencies(viewer_tests skelgi)
+set(viewer_xdg ${CMAKE_BINARY_DIR}/xdg-runtime-viewer)
+file(MAKE_DIRECTORY ${viewer_xdg})
+file(CHMOD ${viewer_xdg} DIRECTORY_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE)
+set(viewer_env "XDG_RUNTIME_DIR=${viewer_xdg}")
+if(SKELGI_VULKAN_TEST_ENV)
+  list(APPEND viewer_env "${SKELGI_VULKAN_TEST_ENV}")
+endif()
+gtest_discover_tests(viewer_tests PROPERTIES ENVIRONMENT "${viewer_env}" TIMEOUT 120 DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,122 @@
+// The replay script format (tools/skelgi/replay.h): every command parses, and every kind of mistake is one
+// error naming the script and the line.
+#include <gtest/gtest.h>
+#include <GLFW/glfw3.h>
+
+#include "tools/skelgi/replay.h"
+
+namespace skelgi::cli {
+namespace {
+
+TEST(ReplayParse, EveryCommand) {
+    const char* text =
+        "# comment line\n"
+        "\n"
+        "frame 0 key W down shift   # trailing comment\n"
+        "frame 0 key w up\n"
+        "frame 1 key F12 press\n"
+        "frame 2 camera eye 1 2 3 target 0 1.5 -2 fov 50\n"
+        "frame 3 light 0 move 0.5 -1 2\n"
+        "frame 3 light 2 intensity 1 2 3\n"
+        "frame 4 light add\n"
+        "frame 4 light 1 remove\n"
+        "frame 5 select 1\n"
+        "frame 5 view Indirect\n"
+        "frame 6 heuristic forward\n"
+        "frame 6 door closed\n"
+        "frame 7 wait-job\n"
+        "frame 7 wait-reference\n"
+        "frame 8 screenshot sub/a.png\n"
+        "frame 9 resize 800 600\n"
+        "frame 10 minimise\n"
+        "frame 11 restore\n"
+        "frame 12 panel off\n"
+        "frame 13 quit\n";
+    Result<std::vector<ReplayEvent>> r = parse_replay(text, "t.replay");
+    ASSERT_TRUE(r) << r.error().message;
+    const std::vector<ReplayEvent>& e = *r;
+    ASSERT_EQ(e.size(), 20u);
+    EXPECT_EQ(e[0].command, ReplayCommand::Key);
+    EXPECT_EQ(e[0].key, GLFW_KEY_W);
+    EXPECT_EQ(e[0].action, KeyAction::Down);
+    EXPECT_EQ(e[0].mods, GLFW_MOD_SHIFT);
+    EXPECT_EQ(e[0].line, 3);
+    EXPECT_EQ(e[1].action, KeyAction::Up);
+    EXPECT_EQ(e[2].key, GLFW_KEY_F12);
+    EXPECT_EQ(e[3].command, ReplayCommand::Camera);
+    EXPECT_EQ(e[3].a, glm::vec3(1, 2, 3));
+    EXPECT_EQ(e[3].b, glm::vec3(0, 1.5f, -2));
+    EXPECT_EQ(e[3].fov_deg, 50.0f);
+    EXPECT_EQ(e[4].command, ReplayCommand::LightMove);
+    EXPECT_EQ(e[4].light, 0);
+    EXPECT_EQ(e[4].a, glm::vec3(0.5f, -1, 2));
+    EXPECT_EQ(e[5].command, ReplayCommand::LightIntensity);
+    EXPECT_EQ(e[5].light, 2);
+    EXPECT_EQ(e[6].command, ReplayCommand::LightAdd);
+    EXPECT_EQ(e[7].command, ReplayCommand::LightRemove);
+    EXPECT_EQ(e[8].command, ReplayCommand::Select);
+    EXPECT_EQ(e[9].text, "indirect");
+    EXPECT_EQ(e[10].text, "forward");
+    EXPECT_EQ(e[11].text, "closed");
+    EXPECT_EQ(e[12].command, ReplayCommand::WaitJob);
+    EXPECT_EQ(e[13].command, ReplayCommand::WaitReference);
+    EXPECT_EQ(e[14].text, "sub/a.png");
+    EXPECT_EQ(e[15].width, 800);
+    EXPECT_EQ(e[15].height, 600);
+    EXPECT_EQ(e[16].command, ReplayCommand::Minimise);
+    EXPECT_EQ(e[17].command, ReplayCommand::Restore);
+    EXPECT_FALSE(e[18].on);
+    EXPECT_EQ(e[19].command, ReplayCommand::Quit);
+    EXPECT_EQ(e[19].frame, 13u);
+}
+
+void expect_error(const std::string& text, const std::string& message) {
+    Result<std::vector<ReplayEvent>> r = parse_replay(text, "bad.replay");
+    ASSERT_FALSE(r) << "accepted: " << text;
+    EXPECT_EQ(r.error().message, message) << text;
+}
+
+TEST(ReplayParse, MistakesNameTheLine) {
+    expect_error("frame 1 quit\nframe 0 quit\n", "bad.replay:2: frame 0 comes after frame 1: frames must not go back");
+    expect_error("\n\nfrme 1 quit\n", "bad.replay:3: expected 'frame N <command>', got 'frme'");
+    expect_error("frame x quit\n", "bad.replay:1: frame: expected a frame number (an integer 0..100000000), got 'x'");
+    expect_error("frame 1\n", "bad.replay:1: frame: expected a command");
+    expect_error("frame 1 jump\n", "bad.replay:1: unknown command 'jump'");
+    expect_error("frame 1 key Hyper down\n", "bad.replay:1: key: unknown key 'Hyper'");
+    expect_error("frame 1 key W sideways\n", "bad.replay:1: key: expected down, up or press, got 'sideways'");
+    expect_error("frame 1 key W down super\n", "bad.replay:1: key: expected shift, ctrl or alt, got 'super'");
+    expect_error("frame 1 camera eye 1 2 target 0 0 0\n", "bad.replay:1: camera: expected eye x y z (a number), got 'target'");
+    expect_error("frame 1 camera eye 1 2 3 target 1 2 3\n", "bad.replay:1: camera: eye and target are the same point");
+    expect_error("frame 1 camera eye 1 2 3 target 0 0 0 fov 200\n", "bad.replay:1: camera: fov must be in (0, 180) degrees");
+    expect_error("frame 1 camera eye 1 2 nan target 0 0 0\n", "bad.replay:1: camera: expected eye x y z (a number), got 'nan'");
+    expect_error("frame 1 light x move 1 2 3\n", "bad.replay:1: light: expected an index or 'add', got 'x'");
+    expect_error("frame 1 light 0 spin\n", "bad.replay:1: light: expected move, intensity or remove, got 'spin'");
+    expect_error("frame 1 light 0 move 1 2\n", "bad.replay:1: light: expected dx dy dz");
+    expect_error("frame 1 light 0 intensity 1 -2 3\n", "bad.replay:1: light: intensity must not be negative");
+    expect_error("frame 1 door ajar\n", "bad.replay:1: door: expected open or closed, got 'ajar'");
+    expect_error("frame 1 heuristic sideways\n", "bad.replay:1: heuristic: expected backward, forward or reflective, got 'sideways'");
+    expect_error("frame 1 screenshot /tmp/x.png\n", "bad.replay:1: screenshot: expected a relative .png name inside --out, got '/tmp/x.png'");
+    expect_error("frame 1 screenshot ../x.png\n", "bad.replay:1: screenshot: expected a relative .png name inside --out, got '../x.png'");
+    expect_error("frame 1 screenshot x.jpg\n", "bad.replay:1: screenshot: expected a relative .png name inside --out, got 'x.jpg'");
+    expect_error("frame 1 resize 0 10\n", "bad.replay:1: resize: expected width (an integer 1..16384), got '0'");
+    expect_error("frame 1 quit now\n", "bad.replay:1: quit: unexpected 'now'");
+    expect_error("frame 1 panel maybe\n", "bad.replay:1: panel: expected on or off, got 'maybe'");
+    expect_error("# nothing\n", "bad.replay: no events (expected lines like 'frame 10 key W down')");
+}
+
+TEST(ReplayParse, KeyNames) {
+    EXPECT_EQ(key_code("a"), GLFW_KEY_A);
+    EXPECT_EQ(key_code("Z"), GLFW_KEY_Z);
+    EXPECT_EQ(key_code("7"), GLFW_KEY_7);
+    EXPECT_EQ(key_code("F1"), GLFW_KEY_F1);
+    EXPECT_EQ(key_code("f12"), GLFW_KEY_F12);
+    EXPECT_EQ(key_code("PageUp"), GLFW_KEY_PAGE_UP);
+    EXPECT_EQ(key_code("tab"), GLFW_KEY_TAB);
+    EXPECT_FALSE(key_code("F13"));
+    EXPECT_FALSE(key_code("F0"));
+    EXPECT_EQ(key_code("F"), GLFW_KEY_F);
+    EXPECT_FALSE(key_code(""));
+}
+
+}  // namespace
+}  // namespace skelgi::cli
