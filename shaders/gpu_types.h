@@ -10,6 +10,7 @@ namespace skelgi::gpu {
 using vec4 = glm::vec4;
 using mat4 = glm::mat4;
 using uvec4 = glm::uvec4;
+using uint = std::uint32_t;
 #endif
 
 // What the lighting pass writes into the HDR target (the --view names).
@@ -22,6 +23,7 @@ using uvec4 = glm::uvec4;
 #define SKELGI_VIEW_IRRADIANCE 6  // false colour of log10(E_direct + E_indirect), with a legend strip
 #define SKELGI_VIEW_NODES 7       // each node region a colour from a hash of its id
 #define SKELGI_VIEW_SKELETON 8    // final, with the graph's edges and nodes drawn over it as lines
+#define SKELGI_VIEW_DIRECTION 9   // final, with an arrow per lit node along its light direction
 
 // Voxel -> node map value of solid voxels and void voxels that reach no node (skeleton/graph.h kNoNode).
 #define SKELGI_NO_NODE 0xFFFFFFFFu
@@ -46,16 +48,29 @@ struct ShadowCaster {
     vec4 params;        // x: cos(inner cone) for spots; y: receiver offset per unit distance (shadow bias)
 };
 
-// Header of the skeleton storage buffer (binding 6), followed by NodeLight entries, light-major:
-// entry [light * node_count + node]. Binding 7 holds one uint per voxel (x + dims.x * (y + dims.y * z)).
+// Header of the skeleton storage buffer (binding 6), followed by one NodeTerm per node. Binding 7 holds
+// one LookupCell per voxel (x + dims.x * (y + dims.y * z)); engine/vk/indirect_lookup.h defines both.
 struct SkeletonHeader {
     vec4 origin_voxel;  // xyz: grid origin (world); w: voxel size
     uvec4 dims;         // xyz: voxels per axis; w: node count
     uvec4 counts;       // x: light count
 };
-struct NodeLight {
-    vec4 irradiance;    // rgb: the heuristic's node value, W/m^2 (the indirect share)
-    vec4 direction;     // xyz: unit direction light arrives from, or 0 where undefined
+// A node's indirect irradiance on a surface with unit normal n, all lights summed: a + (bx, by, bz) n (rgb).
+struct NodeTerm {
+    vec4 a;
+    vec4 bx;
+    vec4 by;
+    vec4 bz;
+};
+// Bits of LookupCell.walk: 3 per axis direction (+x, -x, +y, -y, +z, -z), then the nearest-node offset.
+#define SKELGI_WALK_NONE 7u           // no voxel with a node within 4 steps
+#define SKELGI_NEAREST_SHIFT 18u      // 3 x 3 bits: offset + 3 per axis
+#define SKELGI_NEAREST_VALID (1u << 27)
+#define SKELGI_BLOCK_UNIFORM (1u << 28)  // those of the 2x2x2 voxels from here to +(1,1,1) with a node share one
+#define SKELGI_LOOKUP_AXIS_MIN 0.3    // axes whose normal component is below this are not walked
+struct LookupCell {
+    uint node;  // the voxel's node if void, mapped and lit; SKELGI_NO_NODE otherwise
+    uint walk;
 };
 
 struct GBufferPush {

@@ -15,9 +15,9 @@ layout(std430, set = 0, binding = 5) readonly buffer Casters { ShadowCaster cast
 
 layout(std430, set = 0, binding = 6) readonly buffer Skeleton {
     SkeletonHeader skel;
-    NodeLight node_lights[];
+    NodeTerm node_terms[];
 };
-layout(std430, set = 0, binding = 7) readonly buffer VoxelNodes { uint voxel_node[]; };
+layout(std430, set = 0, binding = 7) readonly buffer Lookup { LookupCell cells[]; };
 
 layout(push_constant) uniform Push { LightingPush pc; };
 
@@ -59,76 +59,64 @@ vec3 direct_irradiance(vec3 p, vec3 n) {
     return e;
 }
 
-// The node of voxel v, SKELGI_NO_NODE outside the grid, in solid voxels and in void that reaches no node.
-uint node_at(ivec3 v) {
-    ivec3 dims = ivec3(skel.dims.xyz);
-    if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, dims))) return SKELGI_NO_NODE;
-    return voxel_node[uint(v.x) + uint(dims.x) * (uint(v.y) + uint(dims.y) * uint(v.z))];
-}
+bool inside_grid(ivec3 v) { return all(greaterThanEqual(v, ivec3(0))) && all(lessThan(v, ivec3(skel.dims.xyz))); }
+uint cell_index(ivec3 v) { return uint(v.x) + skel.dims.x * (uint(v.y) + skel.dims.y * uint(v.z)); }
+
+// The node of voxel v: set only for void, mapped voxels whose node some light reaches.
+uint node_at(ivec3 v) { return inside_grid(v) ? cells[cell_index(v)].node : SKELGI_NO_NODE; }
 
 ivec3 voxel_of(vec3 q) { return ivec3(floor((q - skel.origin_voxel.xyz) / skel.origin_voxel.w)); }
 
-// Cosine term of a node's indirect light on a surface with normal n: (1 + n.d) / 2, the irradiance of a
-// plane under a uniformly bright hemisphere centred on d relative to facing it. A surface facing the light
-// direction gets the full node value (which is defined for such a surface), one at right angles half, a
-// back-facing one 0 only when exactly opposed. Undefined direction (light on the node): the full value.
-float indirect_cosine(vec3 n, vec3 d) {
-    return dot(d, d) > 0.25 ? 0.5 + 0.5 * dot(n, d) : 1.0;
-}
-
+// A node's indirect irradiance at normal n, all lights summed: A + B n (engine/vk/indirect_lookup.h; equal
+// to the sum over lights of E (1 + n.d)/2, the full E where d is undefined).
 vec3 node_indirect(uint node, vec3 n) {
-    vec3 e = vec3(0.0);
-    uint nodes = skel.dims.w;
-    for (uint l = 0u; l < skel.counts.x; ++l) {
-        NodeLight v = node_lights[l * nodes + node];
-        e += v.irradiance.rgb * indirect_cosine(n, v.direction.xyz);
-    }
-    return e;
+    NodeTerm t = node_terms[node];
+    return t.a.rgb + t.bx.rgb * n.x + t.by.rgb * n.y + t.bz.rgb * n.z;
 }
 
-// The node a surface point (p, n) reads, exactly as skeleton's node_for_surface_point picks it: the first
-// mapped void voxel stepping a quarter voxel at a time along the normal, up to 4 voxels; failing that
-// (thick walls, corners), the nearest voxel centre with a node within 3 voxels on the normal's side.
-// q: where the lookup landed (the march point, or the fallback voxel's centre).
+// The node a surface point (p, n) reads, by the precomputed walks of its voxel (engine/vk/indirect_lookup.h):
+// along the axes in order of decreasing |n| (those with |n_axis| >= SKELGI_LOOKUP_AXIS_MIN), in the
+// normal's sign, the first voxel with a node within 4 steps; else the nearest voxel with a node within 3.
+// q: p moved by the same whole-voxel offset (the smoothing's centre).
 uint surface_node(vec3 p, vec3 n, out vec3 q) {
-    float voxel = skel.origin_voxel.w;
-    for (int k = 0; k <= 16; ++k) {
-        q = p + n * (0.25 * voxel * float(k));
-        uint node = node_at(voxel_of(q));
-        if (node != SKELGI_NO_NODE) return node;
+    q = p;
+    ivec3 v = voxel_of(p);
+    if (!inside_grid(v)) return SKELGI_NO_NODE;
+    uint walk = cells[cell_index(v)].walk;
+    vec3 a = abs(n);
+    // Axes by decreasing |n| (ties: x before y before z), as lookup_node on the CPU.
+    ivec3 order = a.x >= a.y ? (a.y >= a.z ? ivec3(0, 1, 2) : (a.x >= a.z ? ivec3(0, 2, 1) : ivec3(2, 0, 1)))
+                             : (a.x >= a.z ? ivec3(1, 0, 2) : (a.y >= a.z ? ivec3(1, 2, 0) : ivec3(2, 1, 0)));
+    for (int i = 0; i < 3; ++i) {
+        int axis = order[i];
+        if (!(a[axis] >= SKELGI_LOOKUP_AXIS_MIN)) continue;
+        int dir = 2 * axis + (n[axis] < 0.0 ? 1 : 0);
+        uint k = (walk >> uint(3 * dir)) & 7u;
+        if (k == SKELGI_WALK_NONE) continue;
+        ivec3 offset = ivec3(0);
+        offset[axis] = (n[axis] < 0.0 ? -1 : 1) * int(k);
+        q = p + vec3(offset) * skel.origin_voxel.w;
+        return cells[cell_index(v + offset)].node;
     }
-    ivec3 c = voxel_of(p);
-    uint best = SKELGI_NO_NODE;
-    float best_d = 1e30;
-    for (int dz = -3; dz <= 3; ++dz)
-        for (int dy = -3; dy <= 3; ++dy)
-            for (int dx = -3; dx <= 3; ++dx) {
-                ivec3 v = c + ivec3(dx, dy, dz);
-                vec3 centre = skel.origin_voxel.xyz + voxel * (vec3(v) + 0.5);
-                vec3 w = centre - p;
-                if (dot(w, n) < 0.0) continue;
-                uint node = node_at(v);
-                if (node == SKELGI_NO_NODE) continue;
-                float d = dot(w, w);
-                if (d < best_d) {
-                    best_d = d;
-                    best = node;
-                    q = centre;
-                }
-            }
-    return best;
+    if ((walk & SKELGI_NEAREST_VALID) == 0u) return SKELGI_NO_NODE;
+    ivec3 offset = ivec3((walk >> SKELGI_NEAREST_SHIFT) & 7u, (walk >> (SKELGI_NEAREST_SHIFT + 3u)) & 7u,
+                         (walk >> (SKELGI_NEAREST_SHIFT + 6u)) & 7u) - 3;
+    q = p + vec3(offset) * skel.origin_voxel.w;
+    return cells[cell_index(v + offset)].node;
 }
 
 vec3 indirect_irradiance(vec3 p, vec3 n, out uint node) {
     vec3 q;
-    node = skel.counts.x == 0u ? SKELGI_NO_NODE : surface_node(p, n, q);
+    node = skel.dims.w == 0u ? SKELGI_NO_NODE : surface_node(p, n, q);
     if (node == SKELGI_NO_NODE) return vec3(0.0);
     if ((pc.info.z & SKELGI_LIGHTING_SMOOTH) == 0u) return node_indirect(node, n);
-    // Trilinear blend over the 8 voxel centres around q, skipping solid and unmapped voxels (weights
+    // Trilinear blend over the 8 voxel centres around q, skipping voxels without a node (weights
     // renormalised). They are all within one voxel of q's void voxel, so a wall (at least one voxel thick,
     // conservative voxelization) never lets a node from its other side in.
     vec3 g = (q - skel.origin_voxel.xyz) / skel.origin_voxel.w - 0.5;
     ivec3 base = ivec3(floor(g));
+    // Away from region borders the 8 voxels share q's node: the blend is that node's value.
+    if (inside_grid(base) && (cells[cell_index(base)].walk & SKELGI_BLOCK_UNIFORM) != 0u) return node_indirect(node, n);
     vec3 f = g - vec3(base);
     vec3 sum = vec3(0.0);
     float weight = 0.0;

@@ -18,7 +18,8 @@ namespace skelgi::vk {
 
 static_assert(sizeof(gpu::ShadowCaster) == 64, "ShadowCaster must match its std430 layout");
 static_assert(sizeof(gpu::GBufferPush) == 96 && sizeof(gpu::ShadowPush) == 80, "push constants must match GLSL");
-static_assert(sizeof(gpu::SkeletonHeader) == 48 && sizeof(gpu::NodeLight) == 32, "skeleton layouts must match std430");
+static_assert(sizeof(gpu::SkeletonHeader) == 48 && sizeof(gpu::NodeTerm) == 64 && sizeof(gpu::LookupCell) == 8,
+              "skeleton layouts must match std430");
 static_assert(sizeof(gpu::LightingPush) == 112 && sizeof(gpu::TonemapPush) == 16, "push constants must match GLSL");
 
 float farthest_corner(const Aabb& b, glm::vec3 from) {
@@ -69,6 +70,7 @@ const char* view_name(View view) {
         case View::Irradiance: return "irradiance";
         case View::Nodes: return "nodes";
         case View::Skeleton: return "skeleton";
+        case View::Direction: return "direction";
     }
     return "?";
 }
@@ -77,12 +79,12 @@ Result<View> parse_view(std::string_view name) {
     for (View v : kAllViews)
         if (name == view_name(v)) return v;
     return make_error("--view " + std::string(name) + ": unknown view (expected final, direct, indirect, irradiance, nodes, "
-                      "skeleton, albedo, normal or depth)");
+                      "skeleton, direction, albedo, normal or depth)");
 }
 
 bool view_uses_skeleton(View view) {
     return view == View::Final || view == View::Indirect || view == View::Irradiance || view == View::Nodes ||
-           view == View::Skeleton;
+           view == View::Skeleton || view == View::Direction;
 }
 
 Result<CameraMatrices> camera_matrices(const Camera& camera, float aspect, const Aabb& bounds) {
@@ -421,7 +423,11 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         vkCmdDraw(cb, 3, 1, 0, 0);
         vkCmdEndRendering(cb);
     }
-    if (settings.view == View::Skeleton && m.data->skeleton_line_vertices > 0) {
+    const bool arrows = settings.view == View::Direction;
+    const std::uint32_t line_vertices = arrows ? m.data->direction_line_vertices
+                                        : settings.view == View::Skeleton ? m.data->skeleton_line_vertices
+                                                                          : 0u;
+    if (line_vertices > 0) {
         // Lines over the tone-mapped image, inside the tone-map timestamps. The 8-bit target was just
         // written as an attachment (loaded now); depth was last sampled by the lighting pass and is only
         // read here, in the layout it already has.
@@ -441,10 +447,10 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         set_viewport(cb, m.extent);
         vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.line_pipeline);
         const VkDeviceSize offset = 0;
-        vkCmdBindVertexBuffers(cb, 0, 1, &m.data->skeleton_lines->buffer, &offset);
+        vkCmdBindVertexBuffers(cb, 0, 1, arrows ? &m.data->direction_lines->buffer : &m.data->skeleton_lines->buffer, &offset);
         const gpu::LinePush push{cam->view_proj};
         vkCmdPushConstants(cb, m.line_layout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof(push), &push);
-        vkCmdDraw(cb, m.data->skeleton_line_vertices, 1, 0, 0);
+        vkCmdDraw(cb, line_vertices, 1, 0, 0);
         vkCmdEndRendering(cb);
     }
     m.stamp(cb, kTonemapPass, true);

@@ -29,9 +29,10 @@
 namespace skelgi::vk {
 
 // What a frame shows (docs/rendering.md). final = direct + the skeleton's indirect light (0 without a skeleton).
-enum class View { Final, Direct, Albedo, Normal, Depth, Indirect, Irradiance, Nodes, Skeleton };
-inline constexpr View kAllViews[] = {View::Final, View::Direct,     View::Albedo, View::Normal,  View::Depth,
-                                     View::Indirect, View::Irradiance, View::Nodes, View::Skeleton};
+// direction = final with an arrow per lit node towards where its light comes from.
+enum class View { Final, Direct, Albedo, Normal, Depth, Indirect, Irradiance, Nodes, Skeleton, Direction };
+inline constexpr View kAllViews[] = {View::Final,    View::Direct,     View::Albedo, View::Normal,   View::Depth,
+                                     View::Indirect, View::Irradiance, View::Nodes,  View::Skeleton, View::Direction};
 // Views that read the skeleton (a caller builds one for them).
 bool view_uses_skeleton(View view);
 const char* view_name(View view);
@@ -119,12 +120,16 @@ public:
     // naming the light, and the previous lights stay.
     Status set_lights(std::span<const Light> lights);
 
-    // The skeleton's indirect light: the voxel->node map (expanded to one uint per voxel, solid voxels
-    // unmapped) and per light its node irradiance and direction (the heuristic's values, used as the
-    // indirect share like `skelgi estimate --terms direct+indirect`), and the graph's edges and nodes for
-    // the skeleton view. New buffers for the next recorded frame; the frame in flight keeps its own.
+    // The skeleton's indirect light: the voxel->node map (turned into the lookup field of
+    // vk/indirect_lookup.h) and per light its node irradiance and direction (the heuristic's values, used as
+    // the indirect share like `skelgi estimate --terms direct+indirect`, summed into A + B n per node), and
+    // the graph's edges and nodes for the skeleton view. New buffers for the next recorded frame; the frame in flight keeps its own.
     Status set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
                         std::span<const NodeIrradiance* const> lights);
+    // Only the per-light node values changed (same grid, map and graph as the last set_skeleton: a light
+    // moved, was added or removed): new node terms; the lookup field is rebuilt only when the set of nodes
+    // some light reaches changed.
+    Status set_skeleton_lights(std::span<const NodeIrradiance* const> lights);
     void clear_skeleton();  // back to no indirect light
 
 private:

@@ -68,6 +68,22 @@ struct FrameData {
     std::shared_ptr<const Buffer> skeleton_nodes, skeleton_map;
     std::shared_ptr<const Buffer> skeleton_lines;  // the skeleton view's line list (Vertex, colour in the normal slot)
     std::uint32_t skeleton_line_vertices = 0;
+    std::shared_ptr<const Buffer> direction_lines;  // the direction view's arrows, the same layout
+    std::uint32_t direction_line_vertices = 0;
+};
+
+// The skeleton as uploaded, on the CPU: what set_skeleton_lights needs to rebuild the node terms and, when
+// the set of lit nodes changes, the lookup field, without the caller handing the map over again.
+struct SkeletonState {
+    VoxelGrid grid;                         // dims, origin, voxel size, solid bits
+    glm::vec3 origin{0.0f};
+    float voxel = 0.0f;
+    std::vector<std::uint32_t> voxel_node;  // void_voxel_nodes (indirect_lookup.h)
+    std::vector<glm::vec3> positions;       // per node
+    std::vector<float> maxball;             // per node
+    std::vector<gpu::NodeTerm> terms;       // per node, all lights
+    std::vector<std::uint8_t> live;         // per node: lit by some light
+    std::uint32_t light_count = 0;
 };
 
 // A lighting descriptor set and the FrameData (and targets version) it was last written with. There are
@@ -93,6 +109,8 @@ struct Renderer::Impl {
     std::vector<Image> textures;              // per scene texture, plus a white one at the end
 
     std::shared_ptr<const FrameData> data;  // what the next recorded frame reads
+    SkeletonState skeleton;
+    bool has_skeleton = false;
     bool shadows_dirty = true;              // the next recorded frame renders the shadow maps first
 
     // Frame targets, remade when the size changes (the GPU must be idle then).
@@ -129,8 +147,10 @@ struct Renderer::Impl {
     Status publish_casters(std::vector<gpu::ShadowCaster> casters);
     void record_shadows(VkCommandBuffer cb);
     void stamp(VkCommandBuffer cb, Pass pass, bool end);
-    void publish_skeleton(const gpu::SkeletonHeader& header, std::span<const gpu::NodeLight> nodes,
-                          std::span<const std::uint32_t> map);
+    // From `skeleton`: the header, node terms and direction arrows; the lookup field.
+    void publish_skeleton_terms();
+    void publish_skeleton_field();
+    Status set_terms(std::span<const NodeIrradiance* const> lights);
     // The lighting set for the frame being recorded (rewrites the slot the previous frame did not use when
     // the data or the targets changed since it was written).
     VkDescriptorSet lighting_set_for_frame();

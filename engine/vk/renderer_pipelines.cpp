@@ -211,7 +211,8 @@ Status Renderer::Impl::create_pipelines() {
                                          VK_PRIMITIVE_TOPOLOGY_LINE_LIST, false});
     release();
     // No skeleton yet: an empty one (no lights, every voxel unmapped) gives exactly zero indirect light.
-    publish_skeleton(gpu::SkeletonHeader{}, {}, {});
+    publish_skeleton_terms();
+    publish_skeleton_field();
     return Ok{};
 }
 

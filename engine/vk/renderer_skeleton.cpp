@@ -1,31 +1,95 @@
-// The skeleton's indirect light on the GPU: the lookup map and the per-node light terms (docs/rendering.md,
-// "Indirect light"), and the skeleton view's lines. Each upload makes new buffers and publishes them for the
-// next recorded frame; the frame in flight keeps its own (renderer_impl.h, FrameData).
+// The skeleton's indirect light on the GPU: the lookup field and the per-node light terms (docs/rendering.md,
+// "Indirect light"; engine/vk/indirect_lookup.h), and the skeleton and direction views' lines. Each upload
+// makes new buffers and publishes them for the next recorded frame; the frame in flight keeps its own
+// (renderer_impl.h, FrameData). Only what changed is rebuilt: set_skeleton_lights keeps the field unless the
+// set of lit nodes changed.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "vk/check.h"
+#include "vk/indirect_lookup.h"
 #include "vk/renderer_impl.h"
 
 namespace skelgi::vk {
+namespace {
 
-void Renderer::Impl::publish_skeleton(const gpu::SkeletonHeader& header, std::span<const gpu::NodeLight> nodes,
-                                      std::span<const std::uint32_t> map) {
-    // Host-visible and written before the submit that reads them: the submission makes the writes visible.
-    const VkDeviceSize node_bytes = sizeof(gpu::SkeletonHeader) + sizeof(gpu::NodeLight) * std::max<std::size_t>(nodes.size(), 1);
-    auto node_buffer = std::make_shared<Buffer>(create_buffer(*ctx, node_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true));
-    std::memset(node_buffer->mapped, 0, std::size_t(node_bytes));
-    std::memcpy(node_buffer->mapped, &header, sizeof(header));
-    if (!nodes.empty())
-        std::memcpy(static_cast<std::byte*>(node_buffer->mapped) + sizeof(header), nodes.data(), nodes.size_bytes());
-    const VkDeviceSize map_bytes = sizeof(std::uint32_t) * std::max<std::size_t>(map.size(), 1);
-    auto map_buffer = std::make_shared<Buffer>(create_buffer(*ctx, map_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true));
-    std::memset(map_buffer->mapped, 0xFF, std::size_t(map_bytes));
-    if (!map.empty()) std::memcpy(map_buffer->mapped, map.data(), map.size_bytes());
+// A host-visible buffer holding bytes (written once, before any submit that reads it).
+std::shared_ptr<const Buffer> host_buffer(const Context& ctx, std::span<const std::byte> bytes, VkBufferUsageFlags usage) {
+    auto b = std::make_shared<Buffer>(create_buffer(ctx, std::max<VkDeviceSize>(bytes.size(), 16), usage, true));
+    std::memset(b->mapped, 0, std::size_t(b->size));
+    if (!bytes.empty()) std::memcpy(b->mapped, bytes.data(), bytes.size());
+    return b;
+}
+
+// False colour of the irradiance view (shaders/lighting.frag false_colour) for t in [0, 1].
+glm::vec3 false_colour(float t) {
+    t = std::clamp(t, 0.0f, 1.0f) * 4.0f;
+    return glm::clamp(glm::vec3(t - 2.0f, t < 2.0f ? t : 4.0f - t, 2.0f - t), 0.0f, 1.0f);
+}
+
+}  // namespace
+
+void Renderer::Impl::publish_skeleton_terms() {
+    gpu::SkeletonHeader header{};
+    header.origin_voxel = glm::vec4(skeleton.origin, skeleton.voxel);
+    header.dims = glm::uvec4(glm::uvec3(skeleton.grid.dims), std::uint32_t(skeleton.terms.size()));
+    header.counts = glm::uvec4(skeleton.light_count, 0u, 0u, 0u);
+    std::vector<std::byte> bytes(sizeof(header) + sizeof(gpu::NodeTerm) * skeleton.terms.size());
+    std::memcpy(bytes.data(), &header, sizeof(header));
+    if (!skeleton.terms.empty())
+        std::memcpy(bytes.data() + sizeof(header), skeleton.terms.data(), sizeof(gpu::NodeTerm) * skeleton.terms.size());
     auto next = std::make_shared<FrameData>(*data);
-    next->skeleton_nodes = std::move(node_buffer);
-    next->skeleton_map = std::move(map_buffer);
+    next->skeleton_nodes = host_buffer(*ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    // Direction view: per lit node an arrow towards where its light comes from (the luminance-weighted
+    // mean of the lights' directions, B in A + B n), as long as its maximal ball, coloured by log10 of the
+    // irradiance on a surface facing that way on the irradiance view's default scale (-2..2).
+    std::vector<Vertex> arrows;
+    for (std::size_t k = 0; k < skeleton.terms.size() && k < skeleton.positions.size(); ++k) {
+        const gpu::NodeTerm& t = skeleton.terms[k];
+        const glm::vec3 b(glm::dot(glm::vec3(t.bx), glm::vec3(1.0f)), glm::dot(glm::vec3(t.by), glm::vec3(1.0f)),
+                          glm::dot(glm::vec3(t.bz), glm::vec3(1.0f)));
+        if (!(glm::length(b) > 0.0f)) continue;
+        const glm::vec3 d = glm::normalize(b);
+        const glm::vec3 e = node_term_value(t, d);
+        const float mean = (e.x + e.y + e.z) / 3.0f;
+        if (!(mean > 0.0f)) continue;
+        const glm::vec3 colour = false_colour((std::log10(mean) + 2.0f) / 4.0f);
+        const glm::vec3 from = skeleton.positions[k], to = from + d * skeleton.maxball[k];
+        // Head: two strokes back from the tip at 25 degrees, a quarter of the length.
+        glm::vec3 side = glm::cross(d, std::abs(d.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0));
+        side = glm::normalize(side);
+        const float head = 0.25f * skeleton.maxball[k];
+        for (const glm::vec3& p : {from, to, to, to - head * (0.906f * d + 0.423f * side), to,
+                                   to - head * (0.906f * d - 0.423f * side)})
+            arrows.push_back({p, colour, glm::vec2(0.0f)});
+    }
+    next->direction_line_vertices = std::uint32_t(arrows.size());
+    next->direction_lines = arrows.empty() ? nullptr
+                                           : host_buffer(*ctx, std::as_bytes(std::span(arrows)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     data = std::move(next);
+}
+
+void Renderer::Impl::publish_skeleton_field() {
+    const std::vector<gpu::LookupCell> field = lookup_field(skeleton.grid, skeleton.voxel_node, skeleton.live);
+    auto next = std::make_shared<FrameData>(*data);
+    next->skeleton_map = host_buffer(*ctx, std::as_bytes(std::span(field)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    data = std::move(next);
+}
+
+Status Renderer::Impl::set_terms(std::span<const NodeIrradiance* const> lights) {
+    const std::uint32_t node_count = std::uint32_t(skeleton.positions.size());
+    for (const NodeIrradiance* l : lights)
+        if (!l || l->irradiance.size() != node_count || l->direction.size() != node_count)
+            return make_error("skeleton: a light's node values do not match the graph's node count");
+    std::vector<std::uint8_t> live;
+    skeleton.terms = node_terms(node_count, lights, live);
+    skeleton.light_count = std::uint32_t(lights.size());
+    const bool field_stale = live != skeleton.live;
+    skeleton.live = std::move(live);
+    publish_skeleton_terms();
+    if (field_stale) publish_skeleton_field();
+    return Ok{};
 }
 
 Status Renderer::set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
@@ -33,41 +97,39 @@ Status Renderer::set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, co
     const std::uint32_t node_count = graph.node_count();
     if (grid.dims != map.dims || grid.voxel_count() == 0 || !(grid.voxel_size > 0.0))
         return make_error("skeleton: the voxel->node map does not match the grid");
-    const std::size_t voxels = grid.voxel_count();
-    // Plain uint per voxel: 4 bytes/voxel (64 MiB at 256^3) is simple for the shader; refuse far more.
-    if (voxels > (std::size_t(1) << 26)) return make_error("skeleton: grid over 2^26 voxels is too large to upload");
+    // 8 bytes a voxel (128 MiB at 256^3): refuse more.
+    if (grid.voxel_count() > (std::size_t(1) << 24)) return make_error("skeleton: grid over 2^24 voxels is too large to upload");
     for (const NodeIrradiance* l : lights)
         if (!l || l->irradiance.size() != node_count || l->direction.size() != node_count)
             return make_error("skeleton: a light's node values do not match the graph's node count");
-    std::vector<std::uint32_t> expanded(voxels, SKELGI_NO_NODE);
-    for (std::size_t i = 0; i < voxels; ++i) {
-        if (grid.solid(i)) continue;  // the lookup skips walls
-        const std::uint32_t n = map.node_of(i);
-        expanded[i] = n < node_count ? n : SKELGI_NO_NODE;
+    for (const SkeletonGraph::Edge& e : graph.edges)
+        if (e.a >= node_count || e.b >= node_count) return make_error("skeleton: an edge names a missing node");
+    Impl& m = *impl_;
+    m.skeleton.grid = grid;
+    m.skeleton.origin = glm::vec3(grid.origin);
+    m.skeleton.voxel = float(grid.voxel_size);
+    m.skeleton.voxel_node = void_voxel_nodes(grid, map, node_count);
+    m.skeleton.positions.resize(node_count);
+    m.skeleton.maxball.resize(node_count);
+    for (std::uint32_t n = 0; n < node_count; ++n) {
+        m.skeleton.positions[n] = glm::vec3(graph.position[n]);
+        m.skeleton.maxball[n] = float(n < graph.maxball.size() ? graph.maxball[n] : grid.voxel_size);
     }
-    std::vector<gpu::NodeLight> nodes;
-    nodes.reserve(std::size_t(node_count) * lights.size());
-    for (const NodeIrradiance* l : lights)
-        for (std::uint32_t n = 0; n < node_count; ++n)
-            nodes.push_back({glm::vec4(l->irradiance[n], 0.0f), glm::vec4(l->direction[n], 0.0f)});
-    gpu::SkeletonHeader header{};
-    header.origin_voxel = glm::vec4(glm::vec3(grid.origin), float(grid.voxel_size));
-    header.dims = glm::uvec4(glm::uvec3(grid.dims), node_count);
-    header.counts = glm::uvec4(std::uint32_t(lights.size()), 0u, 0u, 0u);
-    impl_->publish_skeleton(header, nodes, expanded);
+    m.skeleton.live.clear();
+    if (Status s = m.set_terms(lights); !s) return s;
+    if (m.data->skeleton_map == nullptr || m.skeleton.live.empty()) m.publish_skeleton_field();
 
     // Skeleton view: every edge (yellow), and per node a cross of three axis segments (red) whose half
     // length is a quarter of its maximal ball, so node size reads as maxball without hiding the scene.
     std::vector<Vertex> lines;
     const glm::vec3 edge_colour(1.0f, 0.85f, 0.1f), node_colour(1.0f, 0.15f, 0.1f);
     for (const SkeletonGraph::Edge& e : graph.edges) {
-        if (e.a >= node_count || e.b >= node_count) return make_error("skeleton: an edge names a missing node");
         lines.push_back({glm::vec3(graph.position[e.a]), edge_colour, glm::vec2(0.0f)});
         lines.push_back({glm::vec3(graph.position[e.b]), edge_colour, glm::vec2(0.0f)});
     }
     for (std::uint32_t n = 0; n < node_count; ++n) {
-        const glm::vec3 c(graph.position[n]);
-        const float r = 0.25f * float(n < graph.maxball.size() ? graph.maxball[n] : grid.voxel_size);
+        const glm::vec3 c = m.skeleton.positions[n];
+        const float r = 0.25f * m.skeleton.maxball[n];
         for (int axis = 0; axis < 3; ++axis) {
             glm::vec3 d(0.0f);
             d[axis] = r;
@@ -75,21 +137,30 @@ Status Renderer::set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, co
             lines.push_back({c + d, node_colour, glm::vec2(0.0f)});
         }
     }
-    auto next = std::make_shared<FrameData>(*impl_->data);
+    auto next = std::make_shared<FrameData>(*m.data);
     next->skeleton_line_vertices = std::uint32_t(lines.size());
     next->skeleton_lines = lines.empty() ? nullptr
-                                         : std::make_shared<Buffer>(create_buffer_with_data(
-                                               *impl_->ctx, std::as_bytes(std::span(lines)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT));
-    impl_->data = std::move(next);
+                                         : host_buffer(*m.ctx, std::as_bytes(std::span(lines)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    m.data = std::move(next);
+    m.has_skeleton = true;
     return Ok{};
 }
 
+Status Renderer::set_skeleton_lights(std::span<const NodeIrradiance* const> lights) {
+    if (!impl_->has_skeleton) return make_error("skeleton: set_skeleton_lights before set_skeleton");
+    return impl_->set_terms(lights);
+}
+
 void Renderer::clear_skeleton() {
-    impl_->publish_skeleton(gpu::SkeletonHeader{}, {}, {});
-    auto next = std::make_shared<FrameData>(*impl_->data);
+    Impl& m = *impl_;
+    m.skeleton = {};
+    m.has_skeleton = false;
+    m.publish_skeleton_terms();
+    m.publish_skeleton_field();
+    auto next = std::make_shared<FrameData>(*m.data);
     next->skeleton_lines = nullptr;
     next->skeleton_line_vertices = 0;
-    impl_->data = std::move(next);
+    m.data = std::move(next);
 }
 
 }  // namespace skelgi::vk

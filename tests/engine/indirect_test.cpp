@@ -1,14 +1,18 @@
-// The skeleton's indirect light in the lighting pass: it equals the CPU point estimate (`skelgi estimate
-// --terms heuristic`, estimate_points) at the same surface points, times the documented cosine term; it
-// is exactly zero without a skeleton, and final = direct + indirect.
+// The skeleton's indirect light in the lighting pass: it equals the CPU implementation of the renderer's
+// lookup rule (vk/indirect_lookup.h) at the same surface points, and, where that rule picks the node
+// skeleton's node_for_surface_point picks, the CPU point estimate (`skelgi estimate --terms heuristic`,
+// estimate_points) times the documented cosine term; it is exactly zero without a skeleton, and
+// final = direct + indirect.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
 #include "engine_test.h"
 #include "tools/skelgi/estimate_points.h"
 #include "tools/skelgi/skeleton_lighting.h"
+#include "vk/indirect_lookup.h"
 #include "vk/renderer.h"
 
 namespace skelgi::vk::test {
@@ -53,11 +57,12 @@ TEST_F(Indirect, WithoutASkeletonIndirectIsZeroAndFinalEqualsDirect) {
 }
 
 // Per pixel: the G-buffer point from the depth view, the camera-facing normal from the normal view, the
-// albedo from the albedo view; the CPU estimate at that point; the GPU's unsmoothed indirect radiance.
-// Tolerance: 1e-3 relative + 1e-6 absolute (float against double, half-float normals). Pixels whose node
-// changes within 0.05 voxel of the point (a node-region border, where float rounding of the reconstructed
-// position picks either side) are skipped; at least 40 of the 64 tested pixels must remain.
-TEST_F(Indirect, GpuIndirectEqualsTheCpuEstimateAtTheSamePoints) {
+// albedo from the albedo view; the GPU's unsmoothed indirect radiance against (a) the CPU lookup rule with
+// the same node terms, every pixel, and (b) the CPU point estimate (node_for_surface_point and the
+// heuristic's value) where both rules pick the same node. Tolerance: 1e-3 relative + 1e-6 absolute (float
+// against double, half-float normals). Pixels whose CPU node changes within 0.05 voxel of the point (a
+// region border, where float rounding of the reconstructed position picks either side) are skipped.
+TEST_F(Indirect, GpuIndirectEqualsTheCpuLookupAndTheCpuEstimate) {
     Result<Scene> scene = load_scene("builtin:cornell");
     ASSERT_TRUE(scene) << scene.error().message;
     ASSERT_EQ(scene->lights.size(), 1u);  // one light: the point's direction is that light's node direction
@@ -72,13 +77,23 @@ TEST_F(Indirect, GpuIndirectEqualsTheCpuEstimateAtTheSamePoints) {
                           normal = render(**r, cam, View::Normal), albedo = render(**r, cam, View::Albedo);
     ASSERT_TRUE(ind && depth && normal && albedo);
 
+    const VoxelGrid& grid = (*sk)->grid;
+    const std::uint32_t node_count = (*sk)->skeleton.graph.node_count();
+    std::vector<std::uint8_t> live;
+    const std::vector<gpu::NodeTerm> terms = node_terms(node_count, lights, live);
+    const std::vector<gpu::LookupCell> field =
+        lookup_field(grid, void_voxel_nodes(grid, (*sk)->skeleton.map, node_count), live);
+    auto cpu_node = [&](glm::vec3 p, glm::vec3 n) {
+        return lookup_node(grid.dims, glm::vec3(grid.origin), float(grid.voxel_size), field, p, n).node;
+    };
+
     const CameraMatrices m = camera_matrices(cam, float(kW) / float(kH), scene->bounds()).value();
     const glm::mat4 inv = glm::inverse(m.view_proj);
     const float far = farthest_corner(scene->bounds(), cam.eye);
     std::vector<QueryPoint> points;
     std::vector<glm::uvec2> pixels;
-    for (std::uint32_t y = 4; y < kH; y += 8)
-        for (std::uint32_t x = 4; x < kW; x += 8) {
+    for (std::uint32_t y = 2; y < kH; y += 4)
+        for (std::uint32_t x = 2; x < kW; x += 4) {
             const float d = rgb_at(*depth, x, y).x;
             if (!(d > 0.0f && d < 1.0f)) continue;
             const glm::vec2 ndc((float(x) + 0.5f) / kW * 2.0f - 1.0f, (float(y) + 0.5f) / kH * 2.0f - 1.0f);
@@ -89,33 +104,47 @@ TEST_F(Indirect, GpuIndirectEqualsTheCpuEstimateAtTheSamePoints) {
             points.push_back({std::to_string(x) + "," + std::to_string(y), p, n});
             pixels.push_back({x, y});
         }
-    ASSERT_GE(points.size(), 50u);
+    ASSERT_GE(points.size(), 200u);
     Result<std::vector<PointEstimate>> cpu =
         estimate_points(*scene, (*sk)->grid, (*sk)->skeleton, points, Heuristic::Backward, {});
     ASSERT_TRUE(cpu) << cpu.error().message;
 
-    const VoxelGrid& grid = (*sk)->grid;
-    std::size_t compared = 0, lit = 0;
+    std::size_t compared = 0, lit = 0, same_node = 0;
     for (std::size_t i = 0; i < points.size(); ++i) {
-        const PointEstimate& e = (*cpu)[i];
-        bool stable = e.node != kNoNode;
+        const glm::vec3 p(points[i].p), n(points[i].n);
+        const std::uint32_t node = cpu_node(p, n);
+        bool stable = true;
         for (int k = 0; k < 6 && stable; ++k) {
-            glm::dvec3 q = e.p;
-            q[k / 2] += (k % 2 ? -0.05 : 0.05) * grid.voxel_size;
-            stable = node_for_surface_point(grid, (*sk)->skeleton.map, q, e.n) == e.node;
+            glm::vec3 q = p;
+            q[k / 2] += (k % 2 ? -0.05f : 0.05f) * float(grid.voxel_size);
+            stable = cpu_node(q, n) == node;
         }
         if (!stable) continue;
         ++compared;
-        const double cosine = glm::dot(e.direction, e.direction) > 0.25 ? 0.5 + 0.5 * glm::dot(e.n, e.direction) : 1.0;
-        const glm::dvec3 expected = glm::dvec3(rgb_at(*albedo, pixels[i].x, pixels[i].y)) / double(kPi) * e.E * cosine;
-        const glm::dvec3 gpu(rgb_at(*ind, pixels[i].x, pixels[i].y));
-        if (expected.x + expected.y + expected.z > 0.0) ++lit;
+        const glm::vec3 albedo_px = rgb_at(*albedo, pixels[i].x, pixels[i].y);
+        const glm::vec3 gpu = rgb_at(*ind, pixels[i].x, pixels[i].y);
+        const glm::vec3 expected =
+            node == SKELGI_NO_NODE ? glm::vec3(0.0f) : albedo_px / kPi * node_term_value(terms[node], n);
+        if (expected.x + expected.y + expected.z > 0.0f) ++lit;
         for (int c = 0; c < 3; ++c)
             EXPECT_NEAR(gpu[c], expected[c], 1e-3 * std::abs(expected[c]) + 1e-6)
+                << "pixel " << points[i].name << " channel " << c << " node " << node;
+        // The same node as skeleton's rule: then also the heuristic's value through estimate_points.
+        const PointEstimate& e = (*cpu)[i];
+        if (e.node != node || node == SKELGI_NO_NODE) continue;
+        ++same_node;
+        const double cosine = glm::dot(e.direction, e.direction) > 0.25 ? 0.5 + 0.5 * glm::dot(e.n, e.direction) : 1.0;
+        const glm::dvec3 estimate = glm::dvec3(albedo_px) / double(kPi) * e.E * cosine;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(gpu[c], estimate[c], 1e-3 * std::abs(estimate[c]) + 1e-6)
                 << "pixel " << e.name << " channel " << c << " node " << e.node;
     }
-    EXPECT_GE(compared, 40u);
-    EXPECT_GE(lit, 30u);  // the comparison is about light, not zeros
+    EXPECT_GE(compared, 150u);
+    EXPECT_GE(lit, 120u);  // the comparison is about light, not zeros
+    // How often the precomputed lookup reads the node of skeleton's march (docs/rendering.md).
+    std::printf("lookup: %zu stable pixels, %zu lit, %zu (%.1f %%) on node_for_surface_point's node\n", compared, lit,
+                same_node, 100.0 * double(same_node) / double(std::max<std::size_t>(compared, 1)));
+    EXPECT_GE(double(same_node), 0.85 * double(compared));
 }
 
 // Smoothing only blends nodes around the lookup point: the smoothed image stays within the range of

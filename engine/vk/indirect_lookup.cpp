@@ -1,0 +1,172 @@
+#include "vk/indirect_lookup.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace skelgi::vk {
+namespace {
+
+constexpr glm::ivec3 kAxisStep[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+constexpr int kMaxWalk = 4;     // voxels along an axis, like the 4-voxel march of node_for_surface_point
+constexpr int kNearestReach = 3;  // voxels per axis for the nearest-node offset
+
+bool inside(glm::ivec3 dims, glm::ivec3 v) {
+    return v.x >= 0 && v.y >= 0 && v.z >= 0 && v.x < dims.x && v.y < dims.y && v.z < dims.z;
+}
+std::size_t index(glm::ivec3 dims, glm::ivec3 v) {
+    return std::size_t(v.x) + std::size_t(dims.x) * (std::size_t(v.y) + std::size_t(dims.y) * std::size_t(v.z));
+}
+
+}  // namespace
+
+std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights,
+                                      std::vector<std::uint8_t>& live) {
+    std::vector<gpu::NodeTerm> terms(node_count, gpu::NodeTerm{});
+    live.assign(node_count, 0);
+    for (const NodeIrradiance* l : lights)
+        for (std::uint32_t k = 0; k < node_count; ++k) {
+            const glm::vec3 e = l->irradiance[k], d = l->direction[k];
+            gpu::NodeTerm& t = terms[k];
+            // The shader's old per-light rule: (1 + n.d)/2 where |d|^2 > 1/4, the full value where d is undefined.
+            if (glm::dot(d, d) > 0.25f) {
+                t.a += glm::vec4(0.5f * e, 0.0f);
+                t.bx += glm::vec4(0.5f * e * d.x, 0.0f);
+                t.by += glm::vec4(0.5f * e * d.y, 0.0f);
+                t.bz += glm::vec4(0.5f * e * d.z, 0.0f);
+            } else {
+                t.a += glm::vec4(e, 0.0f);
+            }
+        }
+    for (std::uint32_t k = 0; k < node_count; ++k) {
+        const gpu::NodeTerm& t = terms[k];
+        // A + B n >= 0 for every unit n iff A >= |B| per channel; a node is lit when A > 0 somewhere.
+        live[k] = (t.a.x > 0.0f || t.a.y > 0.0f || t.a.z > 0.0f) ? 1 : 0;
+    }
+    return terms;
+}
+
+std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, std::uint32_t node_count) {
+    const std::size_t voxels = grid.voxel_count();
+    std::vector<std::uint32_t> out(voxels, SKELGI_NO_NODE);
+    for (std::size_t i = 0; i < voxels; ++i) {
+        if (grid.solid(i)) continue;  // the lookup never reads a node through a wall
+        const std::uint32_t n = map.node_of(i);
+        out[i] = n < node_count ? n : SKELGI_NO_NODE;
+    }
+    return out;
+}
+
+std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const std::uint32_t> voxel_node,
+                                          std::span<const std::uint8_t> live) {
+    const glm::ivec3 dims = grid.dims;
+    std::vector<std::uint8_t> solid(voxel_node.size());
+    for (std::size_t i = 0; i < solid.size(); ++i) solid[i] = grid.solid(i) ? 1 : 0;
+    const std::size_t voxels = voxel_node.size();
+    std::vector<gpu::LookupCell> field(voxels);
+    for (std::size_t i = 0; i < voxels; ++i) {
+        const std::uint32_t n = voxel_node[i];
+        field[i].node = (n != SKELGI_NO_NODE && n < live.size() && live[n]) ? n : SKELGI_NO_NODE;
+    }
+    auto has_node = [&](glm::ivec3 v) { return inside(dims, v) && field[index(dims, v)].node != SKELGI_NO_NODE; };
+    // Nearest-node offsets in order of distance (ties: the scan order below), searched until the first hit.
+    std::vector<glm::ivec3> by_distance;
+    for (int dz = -kNearestReach; dz <= kNearestReach; ++dz)
+        for (int dy = -kNearestReach; dy <= kNearestReach; ++dy)
+            for (int dx = -kNearestReach; dx <= kNearestReach; ++dx) by_distance.push_back({dx, dy, dz});
+    std::stable_sort(by_distance.begin(), by_distance.end(),
+                     [](glm::ivec3 a, glm::ivec3 b) { return a.x * a.x + a.y * a.y + a.z * a.z < b.x * b.x + b.y * b.y + b.z * b.z; });
+    // A surface point the camera sees lies in a voxel next to void (the ray came through it): only voxels
+    // with a void voxel among their 26 neighbours get walks, which keeps this linear in practice.
+    auto near_void = [&](glm::ivec3 v) {
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const glm::ivec3 u = v + glm::ivec3(dx, dy, dz);
+                    if (inside(dims, u) && !solid[index(dims, u)]) return true;
+                }
+        return false;
+    };
+    for (int z = 0; z < dims.z; ++z)
+        for (int y = 0; y < dims.y; ++y)
+            for (int x = 0; x < dims.x; ++x) {
+                const glm::ivec3 v(x, y, z);
+                std::uint32_t walk = 0;
+                if (!near_void(v)) {
+                    field[index(dims, v)].walk = 0x3FFFFu;  // every walk SKELGI_WALK_NONE, no nearest node
+                    continue;
+                }
+                for (int dir = 0; dir < 6; ++dir) {
+                    std::uint32_t k = SKELGI_WALK_NONE;
+                    for (int s = 0; s <= kMaxWalk; ++s)
+                        if (has_node(v + s * kAxisStep[dir])) {
+                            k = std::uint32_t(s);
+                            break;
+                        }
+                    walk |= k << (3 * dir);
+                }
+                for (glm::ivec3 o : by_distance)
+                    if (has_node(v + o)) {
+                        walk |= SKELGI_NEAREST_VALID | (std::uint32_t(o.x + 3) << SKELGI_NEAREST_SHIFT) |
+                                (std::uint32_t(o.y + 3) << (SKELGI_NEAREST_SHIFT + 3)) |
+                                (std::uint32_t(o.z + 3) << (SKELGI_NEAREST_SHIFT + 6));
+                        break;
+                    }
+                field[index(dims, v)].walk = walk;
+            }
+    // Smoothing shortcut: those of the 2x2x2 voxels from v to v + (1,1,1) that have a node all have the
+    // same one, so the blend (which skips the others) around any point among their centres is that node's
+    // value: the shader skips the 8 taps.
+    for (int z = 0; z < dims.z; ++z)
+        for (int y = 0; y < dims.y; ++y)
+            for (int x = 0; x < dims.x; ++x) {
+                std::uint32_t first = SKELGI_NO_NODE;
+                bool uniform = true;
+                for (int c = 0; c < 8 && uniform; ++c) {
+                    const glm::ivec3 u(x + (c & 1), y + ((c >> 1) & 1), z + ((c >> 2) & 1));
+                    const std::uint32_t n = inside(dims, u) ? field[index(dims, u)].node : SKELGI_NO_NODE;
+                    if (n == SKELGI_NO_NODE) continue;  // skipped by the blend
+                    if (first == SKELGI_NO_NODE) first = n;
+                    uniform = n == first;
+                }
+                uniform = uniform && first != SKELGI_NO_NODE;
+                if (uniform) field[index(dims, {x, y, z})].walk |= SKELGI_BLOCK_UNIFORM;
+            }
+    return field;
+}
+
+LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
+                      glm::vec3 p, glm::vec3 n) {
+    LookupHit hit;
+    const glm::ivec3 v(glm::floor((p - origin) / voxel));
+    if (!inside(dims, v) || field.size() != std::size_t(dims.x) * dims.y * dims.z) return hit;
+    const gpu::LookupCell& cell = field[index(dims, v)];
+    // Axes by decreasing |n| (ties: x, y, z), as the shader orders them.
+    std::array<int, 3> axes = {0, 1, 2};
+    const glm::vec3 a = glm::abs(n);
+    std::stable_sort(axes.begin(), axes.end(), [&](int i, int j) { return a[i] > a[j]; });
+    for (int axis : axes) {
+        if (!(a[axis] >= kLookupAxisMin)) continue;
+        const int dir = 2 * axis + (n[axis] < 0.0f ? 1 : 0);
+        const std::uint32_t k = (cell.walk >> (3 * dir)) & 7u;
+        if (k == SKELGI_WALK_NONE) continue;
+        const glm::ivec3 offset = int(k) * kAxisStep[dir];
+        hit.node = field[index(dims, v + offset)].node;
+        hit.q = p + glm::vec3(offset) * voxel;
+        return hit;
+    }
+    if (cell.walk & SKELGI_NEAREST_VALID) {
+        const glm::ivec3 offset(int((cell.walk >> SKELGI_NEAREST_SHIFT) & 7u) - 3,
+                                int((cell.walk >> (SKELGI_NEAREST_SHIFT + 3)) & 7u) - 3,
+                                int((cell.walk >> (SKELGI_NEAREST_SHIFT + 6)) & 7u) - 3);
+        hit.node = field[index(dims, v + offset)].node;
+        hit.q = p + glm::vec3(offset) * voxel;
+    }
+    return hit;
+}
+
+glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n) {
+    return glm::vec3(t.a) + glm::vec3(t.bx) * n.x + glm::vec3(t.by) * n.y + glm::vec3(t.bz) * n.z;
+}
+
+}  // namespace skelgi::vk

@@ -1,0 +1,61 @@
+// The renderer's indirect-light lookup, precomputed on the CPU when a skeleton is uploaded, and the same
+// rule evaluated on the CPU for tests (docs/rendering.md, "Indirect light"). No Vulkan here.
+//
+// Node terms: the shader's cosine term (1 + n.d)/2 times E is linear in n, so the sum over lights
+// collapses exactly to A + B n per node, A = sum_l E_l c_l, B = sum_l E_l d_l / 2 (c_l = 1/2 where d_l is
+// defined, 1 where it is not: the full value), whatever the light count.
+//
+// Lookup field, one cell per voxel:
+//   node   the voxel's node when the voxel is void, mapped and *lit* (some light gives its node a nonzero
+//          term), else SKELGI_NO_NODE. Unlit nodes (skeleton components no light reaches: e.g. the small
+//          pockets the collapse leaves in concave corners) are skipped, so a surface next to lit void never
+//          reads a dark pocket.
+//   walk   per axis direction (+x, -x, +y, -y, +z, -z) the steps k = 0..4 from this voxel to the first
+//          voxel with a node along it (7: none within 4); and the offset (each -3..3) to the voxel with a
+//          node whose centre is nearest this voxel's centre within 3 voxels (bit 27 says one exists); bit 28:
+//          the 2x2x2 voxels from this one to +(1,1,1) that have a node share one (the smoothing there is
+//          that node's value).
+// Rule for a surface point p with unit normal n (v = the voxel containing p): for each axis in order of
+// decreasing |n_axis| with |n_axis| >= kLookupAxisMin, walk from v in the normal's sign along that axis;
+// the first walk that finds a node within 4 voxels wins; else the nearest-node offset; else no node. The
+// lookup point q is p moved by the same whole-voxel offset (so smoothing stays continuous across a wall).
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "shaders/gpu_types.h"
+#include "skeleton/graph.h"
+#include "skeleton/grid.h"
+#include "skeleton/heuristics.h"
+
+namespace skelgi::vk {
+
+// Axes whose normal component is below this are not walked along (they run nearly along the surface).
+inline constexpr float kLookupAxisMin = float(SKELGI_LOOKUP_AXIS_MIN);
+
+// Per node A + B n (gpu::NodeTerm); `live` gets 1 for nodes with a nonzero term.
+std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights,
+                                      std::vector<std::uint8_t>& live);
+
+// voxel_node: per voxel the node of a void voxel, SKELGI_NO_NODE for solid or unmapped ones.
+std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, std::uint32_t node_count);
+// The lookup field (gpu::LookupCell per voxel) from void_voxel_nodes and the live mask.
+// Walks are computed for voxels with a void voxel among their 26 neighbours (a visible surface point lies
+// in one); the others get none.
+std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const std::uint32_t> voxel_node,
+                                          std::span<const std::uint8_t> live);
+
+struct LookupHit {
+    std::uint32_t node = SKELGI_NO_NODE;
+    glm::vec3 q{0.0f};  // the lookup point (valid when node is set)
+};
+// The rule above on the CPU, in float like the shader.
+LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
+                      glm::vec3 p, glm::vec3 n);
+// The node term at normal n: A + B n.
+glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n);
+
+}  // namespace skelgi::vk
