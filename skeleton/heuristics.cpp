@@ -44,6 +44,19 @@ NodeIrradiance empty_irradiance(std::size_t n) {
 // Near the light d -> 0: a node stands for the surfaces around it, which are about its maxball away.
 double effective_distance(double d, double maxball) { return std::max(d, maxball); }
 
+// The intensity that the surfaces of node c receive from a light at distance d_all. They lie all around c,
+// about r = maxball(c) away, so seen from the light they fill a ball of apparent size ~ (r / d_all)^2: a
+// far node's surfaces all see the lobe toward c, a ball that holds the light surrounds it and its surfaces
+// average the whole lobe, Phi / (4 pi). The weight of that average is min(1, (r / d_all)^2). Equal to I
+// for a point light; for a panel it stops the node next to the lamp (often the room's one big node) from
+// giving every wall the panel's on-axis L A.
+glm::dvec3 intensity_seen_by_ball(const LightSource& light, glm::dvec3 toward_node, double d_all, double r) {
+    const glm::dvec3 lobe = intensity_toward(light, toward_node);
+    if (light.kind == LightKind::Point) return lobe;  // no lobe: exactly I, bit for bit
+    const double s = d_all <= r ? 1.0 : (r / d_all) * (r / d_all);
+    return lobe + s * (mean_intensity(light) - lobe);
+}
+
 }  // namespace
 
 std::string_view heuristic_name(Heuristic h) {
@@ -138,7 +151,8 @@ NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const LightTable&
         // Light seen directly leaves in the emitter's own direction; light that turned a corner was
         // scattered on the way, and diffuse scattering forgets the emitter's lobe: it carries the mean
         // intensity. (A panel facing a dead-end wall lights the corridor behind it only that way.)
-        const glm::dvec3 I = e == kLightVertex ? intensity_toward(light, exit[c]) : mean_intensity(light);
+        const glm::dvec3 I = e == kLightVertex ? intensity_seen_by_ball(light, exit[c], d_all, graph.maxball[c])
+                                               : mean_intensity(light);
         const glm::dvec3 E = I / (d * d);
         out.irradiance[c] = glm::vec3(E);
         if (E.x > 0.0 || E.y > 0.0 || E.z > 0.0) out.direction[c] = glm::vec3(safe_normalize(toward - pc));
@@ -203,7 +217,9 @@ NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& g
         const double d = effective_distance(table.distance[c], graph.maxball[c]);
         // The forward pass knows no visibility: the emitter's lobe where it is the larger, else the mean
         // intensity that scattering spreads (see backward_irradiance).
-        const glm::dvec3 I = glm::max(intensity_toward(light, pc - table.light_position), mean_intensity(light));
+        const glm::dvec3 I = glm::max(intensity_seen_by_ball(light, pc - table.light_position, table.distance[c],
+                                                             graph.maxball[c]),
+                                      mean_intensity(light));
         const glm::dvec3 E = I * (flow[c].tau / (d * d));
         out.irradiance[c] = glm::vec3(E);
         const std::uint32_t p = table.predecessor[c];

@@ -41,6 +41,41 @@ TEST(Backward, NodeThatSeesAPointLightGetsExactlyIOverDSquared) {
     }
 }
 
+// A panel seen by a node whose maximal ball holds it lights that node's surfaces from every side: they
+// get the mean intensity Phi / (4 pi) = L A / 4, not the on-axis L A; far nodes see the lobe toward them.
+TEST(Backward, APanelInsideANodesBallGivesItsMeanIntensity) {
+    World w = corridor(60);
+    LightSource panel;
+    panel.name = "panel";
+    panel.kind = LightKind::Area;
+    panel.position = {2.0, 2.5, 2.5};
+    panel.normal = {1.0, 0.0, 0.0};
+    panel.area = 1.0;
+    panel.radiance = glm::dvec3(1.0);
+    const LightTable t = table_for(w, panel);
+    const NodeIrradiance out = backward_irradiance(w.graph, w.grid, t, panel);
+    int inside = 0, far = 0;
+    double last_scaled = 0.0;
+    for (std::uint32_t c : t.order) {  // Dijkstra order: in front of the panel, by distance
+        if (w.graph.position[c].x <= t.light_position.x) continue;
+        const double d = glm::length(w.graph.position[c] - t.light_position), r = w.graph.maxball[c];
+        const double scaled = out.irradiance[c].x * std::max(d, r) * std::max(d, r);  // the intensity used
+        if (d <= r) {
+            EXPECT_NEAR(scaled, 0.25, 1e-6) << "node " << c << ": mean intensity L A / 4";
+            ++inside;
+        } else {
+            EXPECT_GE(scaled, last_scaled - 1e-6) << "node " << c << ": toward the lobe as the ball shrinks in view";
+            if (d >= 20.0 * r) {
+                EXPECT_NEAR(scaled, 1.0, 3e-3) << "node " << c << ": on axis, L A";
+                ++far;
+            }
+        }
+        last_scaled = scaled;
+    }
+    EXPECT_GT(inside, 0);
+    EXPECT_GT(far, 0);
+}
+
 TEST(Backward, AroundACornerUsesTheFarthestVisibleNode) {
     std::uint32_t corner = 0;
     World w = l_corridor(corner);
