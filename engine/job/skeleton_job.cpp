@@ -3,6 +3,12 @@
 #include <algorithm>
 #include <utility>
 
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 #include "tools/skelgi/scene_grid.h"
 #include "tools/skelgi/scene_lights.h"
 
@@ -10,6 +16,17 @@ namespace skelgi {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Lowers the calling thread's priority (only ever lowers: raising needs privileges). On Linux a nice value
+// set with PRIO_PROCESS and a thread id applies to that thread alone. Failure is harmless: the job then
+// runs at the caller's priority.
+void lower_this_thread(int nice) {
+#ifdef __linux__
+    if (nice > 0) setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), std::min(nice, 19));
+#else
+    (void)nice;
+#endif
+}
 
 double ms_since(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -145,6 +162,7 @@ JobCounters SkeletonJob::counters() const {
 }
 
 void SkeletonJob::run() {
+    lower_this_thread(options_.worker_nice);
     for (;;) {
         Pending batch;
         {
@@ -340,6 +358,7 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
     // Each slot is written by exactly one thread (claimed through `next`) and read only after join().
     std::atomic<std::size_t> next{0};
     auto drain = [&] {
+        lower_this_thread(options_.worker_nice);  // a no-op on the worker itself (already lowered)
         while (!stopping()) {
             const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
             if (i >= work.size()) break;

@@ -61,6 +61,10 @@ struct JobOptions {
     // heuristic change): the worker plus light_threads - 1 helpers. Lights are independent pure functions
     // of (skeleton, light), each written to its own slot, so the result does not depend on this number.
     int light_threads = 1;
+    // Nice value of the worker and its helpers (Linux, per thread: setpriority on the thread id), so a
+    // renderer's threads (lavapipe's included) keep the CPU during rebuilds; 0 keeps the caller's priority.
+    // docs/skeleton_job.md says why nice rather than SCHED_IDLE.
+    int worker_nice = 19;
 };
 
 // One light in a snapshot. `table` and `irradiance` are shared with the snapshots before it as long as they

@@ -24,12 +24,14 @@ double percentile(std::vector<double> v, double q) {
     return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];  // nearest rank
 }
 
-// Uploads a snapshot's map and per-light values (every light that has them).
-Status upload(vk::Renderer& r, const SkeletonSnapshot& s) {
+// Uploads what changed since `uploaded` (null: nothing yet): the whole skeleton when the geometry
+// generation changed, otherwise only the per-light values (Renderer::set_skeleton_lights).
+Status upload(vk::Renderer& r, const SkeletonSnapshot* uploaded, const SkeletonSnapshot& s) {
     std::vector<const NodeIrradiance*> lights;
     for (const SnapshotLight& l : s.lights)
         if (l.irradiance) lights.push_back(l.irradiance.get());
-    return r.set_skeleton(*s.grid, s.skeleton->map, s.skeleton->graph, lights);
+    if (changes_between(uploaded, s).geometry) return r.set_skeleton(*s.grid, s.skeleton->map, s.skeleton->graph, lights);
+    return r.set_skeleton_lights(lights);
 }
 
 }  // namespace
@@ -69,7 +71,8 @@ nlohmann::json bench_frames(BenchContext& ctx) {
     if (!job.wait(last, std::chrono::minutes(10))) return {{"error", "the skeleton job did not finish: " + job.last_error()}};
     std::shared_ptr<const SkeletonSnapshot> snap = job.latest();
     if (!snap) return {{"error", "no snapshot: " + job.last_error()}};
-    if (Status s = upload(r, *snap); !s) return {{"error", s.error().message}};
+    if (Status s = upload(r, nullptr, *snap); !s) return {{"error", s.error().message}};
+    std::shared_ptr<const SkeletonSnapshot> uploaded = snap;
 
     // Warm-up (shadow maps, pipelines' first use), then direct-only and final frames with nothing running.
     std::vector<double> warm, direct, idle, rebuild;
@@ -90,7 +93,8 @@ nlohmann::json bench_frames(BenchContext& ctx) {
         if (job.published_generation() != shown) {
             snap = job.latest();
             shown = snap->generation;
-            if (Status s = upload(r, *snap); !s) return {{"error", s.error().message}};
+            if (Status s = upload(r, uploaded.get(), *snap); !s) return {{"error", s.error().message}};
+            uploaded = snap;
             ++swaps;
             if (snap->ticket >= pending) pending = job.set_geometry({shared_scene, nullptr});
         }
@@ -101,25 +105,35 @@ nlohmann::json bench_frames(BenchContext& ctx) {
     job.wait(pending, std::chrono::minutes(10));
     snap = job.latest();
     shown = snap->generation;
-    if (Status s = upload(r, *snap); !s) return {{"error", s.error().message}};
+    if (Status s = upload(r, uploaded.get(), *snap); !s) return {{"error", s.error().message}};
+    uploaded = snap;
 
-    // Light moves: request -> the first finished frame that shows the new values (frames in between keep
-    // drawing the old snapshot). The light moves by 2 % of the scene diagonal and back.
+    // Light moves: request -> the first finished frame that shows the new skeleton values (frames in
+    // between keep drawing the old snapshot). The light moves by 2 % of the scene diagonal and back; a point
+    // or spot light moves in the renderer too (set_lights: direct light and shadow maps follow at once),
+    // an area light is a mesh of the scene and only moves in the skeleton job.
+    const bool renderer_moves = scene.lights[0].type != LightType::Area;
     const Aabb b = scene.bounds();
     const double step = 0.02 * glm::length(glm::dvec3(b.max - b.min));
     std::vector<double> latency, latency_frames;
     for (int k = 0; k < 5; ++k) {
         LightSource moved = sources[0];
         moved.position.x += (k % 2 == 0 ? step : 0.0);
+        std::vector<Light> lights = scene.lights;
+        lights[0].position.x += float(k % 2 == 0 ? step : 0.0);
         const auto t0 = Clock::now();
         const Ticket t = job.update_light(ids[0], moved);
+        if (renderer_moves)
+            if (Status s = r.set_lights(lights); !s) return {{"error", s.error().message}};
         int frames = 0;
         for (;;) {
             ++frames;
             std::shared_ptr<const SkeletonSnapshot> latest = job.latest();
             const bool fresh = latest && latest->ticket >= t;
-            if (fresh)
-                if (Status s = upload(r, *latest); !s) return {{"error", s.error().message}};
+            if (fresh) {
+                if (Status s = upload(r, uploaded.get(), *latest); !s) return {{"error", s.error().message}};
+                uploaded = latest;
+            }
             Result<vk::RenderedImage> img = r.render(camera, {ctx.width, ctx.height, vk::View::Final, 0.0f});
             if (!img) return {{"error", img.error().message}};
             if (fresh) break;
@@ -141,6 +155,7 @@ nlohmann::json bench_frames(BenchContext& ctx) {
     out["snapshot_swaps_during_rebuild"] = swaps;
     out["light_update_latency_ms"] = percentile(latency, 0.5);
     out["light_update_latency_frames"] = percentile(latency_frames, 0.5);
+    out["renderer_light_moved"] = renderer_moves;
     return out;
 }
 
