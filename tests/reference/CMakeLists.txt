@@ -20,6 +20,7 @@ set_tests_properties(reference_cli_bad_scene PROPERTIES TIMEOUT 60
 add_test(NAME compare_cli_json
   COMMAND ${SKELGI_BIN} compare builtin:two-rooms --sample 12 --res 32 --spp 512 --rel-error 0 --probe-rays 16 --json)
 set_tests_properties(compare_cli_json PROPERTIES TIMEOUT 120
+  FAIL_REGULAR_EXPRESSION "\"class\": \"unlit\""
   PASS_REGULAR_EXPRESSION "\"summary\".*\"backward\".*\"median_factor\".*\"p90_factor\".*\"upper_bound_fraction\": (0|1|0\\.[0-9]+|1\\.0)[,\n].*\"within_2x\".*\"probes\"")
 
 # skelgi render --view reference: traced once, then read from the cache (the second run says "cache hit").
