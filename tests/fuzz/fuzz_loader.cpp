@@ -3,6 +3,7 @@
 // then load_scene reads it. Any crash, sanitizer report, leak or timeout is a bug; errors are expected.
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -12,12 +13,21 @@
 
 namespace {
 
+std::filesystem::path fuzz_folder() {
+    return std::filesystem::temp_directory_path() / ("skelgi_fuzz_" + std::to_string(::getpid()));
+}
+
 std::filesystem::path prepare_folder() {
     namespace fs = std::filesystem;
-    const fs::path dir = fs::temp_directory_path() / ("skelgi_fuzz_" + std::to_string(::getpid()));
+    const fs::path dir = fuzz_folder();
     fs::create_directories(dir);
     for (const char* side : {"quad.obj", "quad.mtl", "tex.png", "quad.bin"})
         fs::copy_file(fs::path(SKELGI_FUZZ_SEEDS) / side, dir / side, fs::copy_options::overwrite_existing);
+    // Removed on a normal exit (the end of -max_total_time or -runs); after a crash it stays for inspection.
+    std::atexit([] {
+        std::error_code ignored;
+        std::filesystem::remove_all(fuzz_folder(), ignored);
+    });
     return dir;
 }
 
