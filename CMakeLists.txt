@@ -22,6 +22,8 @@ if(SKELGI_SANITIZE STREQUAL "address")
 elseif(SKELGI_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+elseif(SKELGI_SANITIZE)
+  message(FATAL_ERROR "SKELGI_SANITIZE is '${SKELGI_SANITIZE}': expected address, thread or empty")
 endif()
 
 # Real scenes live beside the project; tests skip (visibly) when the folder is absent.
