@@ -478,8 +478,34 @@ std::vector<PassTiming> Renderer::read_timings() const {
     return out;
 }
 
-Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSettings& settings) {
+bool view_is_radiance(View view) {
+    return view == View::Final || view == View::Direct || view == View::Indirect || view == View::Skeleton ||
+           view == View::Direction;
+}
+
+float auto_exposure_ev(const RenderedImage& img) {
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i + 2 < img.rgb.size(); i += 3) {
+        const double y = 0.2126 * img.rgb[i] + 0.7152 * img.rgb[i + 1] + 0.0722 * img.rgb[i + 2];
+        if (!(y > 0.0) || !std::isfinite(y)) continue;
+        sum += std::log(y);
+        ++count;
+    }
+    if (count == 0) return 0.0f;
+    return float(std::clamp(std::log2(0.18 / std::exp(sum / double(count))), -24.0, 24.0));
+}
+
+Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSettings& requested) {
     Impl& m = *impl_;
+    RenderSettings settings = requested;
+    if (settings.auto_exposure && view_is_radiance(settings.view)) {
+        settings.auto_exposure = false;
+        settings.exposure_ev = 0.0f;
+        Result<RenderedImage> probe = render(camera, settings);
+        if (!probe) return probe.error();
+        settings.exposure_ev = auto_exposure_ev(*probe);
+    }
     if (Status s = prepare(settings); !s) return s.error();
     using Clock = std::chrono::steady_clock;
     const Clock::time_point start = Clock::now();
@@ -535,6 +561,7 @@ Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSetting
     out.passes = read_timings();
     out.frame_ms = std::chrono::duration<double, std::milli>(done - start).count();
     out.readback_ms = std::chrono::duration<double, std::milli>(Clock::now() - done).count();
+    out.exposure_ev = settings.exposure_ev;
     return out;
 }
 

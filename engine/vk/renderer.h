@@ -50,10 +50,13 @@ struct RenderSettings {
     std::uint32_t height = 256;
     View view = View::Final;
     float exposure_ev = 0.0f;  // radiance is multiplied by 2^EV before the tone curve
+    // render() only, radiance views: exposure_ev is replaced by auto_exposure_ev of this frame at 0 EV
+    // (the frame is drawn twice); RenderedImage::exposure_ev says what was used.
     // Indirect light blends the nodes of the 8 voxels around the lookup point (off: the one node that
     // skeleton's node_for_surface_point picks, for comparisons with `skelgi estimate`).
     bool smooth_indirect = true;
     float irradiance_log10_min = -2.0f, irradiance_log10_max = 2.0f;  // irradiance view range, W/m^2
+    bool auto_exposure = false;
 };
 
 struct PassTiming {
@@ -68,7 +71,17 @@ struct RenderedImage {
     std::vector<PassTiming> passes;
     double frame_ms = 0.0;     // host wall time from recording to the frame's fence
     double readback_ms = 0.0;  // host time copying the pixels out of the mapped readback buffers
+    float exposure_ev = 0.0f;  // the exposure the tone map used
 };
+
+// Views whose lighting-pass output is radiance (final, direct, indirect, skeleton, direction).
+bool view_is_radiance(View view);
+// The exposure that maps the log-average luminance of a radiance image (rgb before tone mapping, over the
+// pixels with Y > 0: the background and unlit surfaces are left out) to middle grey 0.18:
+// EV = log2(0.18 / exp(mean ln Y)), Y = Rec. 709 luminance. The key-value rule of Reinhard et al.,
+// "Photographic Tone Reproduction for Digital Images" (SIGGRAPH 2002). Clamped to -24..24; 0 when no pixel
+// has light.
+float auto_exposure_ev(const RenderedImage& radiance);
 
 struct CameraMatrices {
     glm::mat4 view{1.0f};
