@@ -147,6 +147,72 @@ TEST_F(Indirect, GpuIndirectEqualsTheCpuLookupAndTheCpuEstimate) {
     EXPECT_GE(double(same_node), 0.85 * double(compared));
 }
 
+// The corridor's corner wedges: no surface pixel that faces lit void (a voxel with a lit node within 3
+// voxels on its normal's side, the reach of the old fallback) may read no node, and a pixel whose indirect
+// light is zero must be one whose node term is zero for its normal (a wall facing exactly away from the
+// node's light direction), never a dark pocket.
+TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLight) {
+    Result<Scene> scene = load_scene("builtin:corridor");
+    ASSERT_TRUE(scene) << scene.error().message;
+    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, 64, Heuristic::Backward);
+    ASSERT_TRUE(sk) << sk.error().message;
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
+    ASSERT_TRUE(r) << r.error().message;
+    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights));
+    const Camera& cam = scene->cameras.front();
+    Result<RenderedImage> ind = render(**r, cam, View::Indirect), depth = render(**r, cam, View::Depth),
+                          normal = render(**r, cam, View::Normal), albedo = render(**r, cam, View::Albedo);
+    ASSERT_TRUE(ind && depth && normal && albedo);
+    const VoxelGrid& grid = (*sk)->grid;
+    const std::uint32_t node_count = (*sk)->skeleton.graph.node_count();
+    std::vector<std::uint8_t> live;
+    const std::vector<gpu::NodeTerm> terms = node_terms(node_count, lights, live);
+    const std::vector<std::uint32_t> voxel_node = void_voxel_nodes(grid, (*sk)->skeleton.map, node_count);
+    const std::vector<gpu::LookupCell> field = lookup_field(grid, voxel_node, live);
+    const CameraMatrices m = camera_matrices(cam, float(kW) / float(kH), scene->bounds()).value();
+    const glm::mat4 inv = glm::inverse(m.view_proj);
+    const float far = farthest_corner(scene->bounds(), cam.eye);
+    std::size_t surface = 0, facing_lit_void = 0, missed = 0, zero = 0, dark_pocket = 0;
+    for (std::uint32_t y = 0; y < kH; ++y)
+        for (std::uint32_t x = 0; x < kW; ++x) {
+            const float d = rgb_at(*depth, x, y).x;
+            if (!(d > 0.0f && d < 1.0f)) continue;
+            ++surface;
+            const glm::vec2 ndc((float(x) + 0.5f) / kW * 2.0f - 1.0f, (float(y) + 0.5f) / kH * 2.0f - 1.0f);
+            const glm::vec4 a = inv * glm::vec4(ndc, 1.0f, 1.0f);
+            const glm::vec3 p = cam.eye + glm::normalize(glm::vec3(a) / a.w - cam.eye) * (d * far);
+            const glm::vec3 n = glm::normalize(rgb_at(*normal, x, y) * 2.0f - 1.0f);
+            bool lit_void = false;
+            const glm::ivec3 c = grid.voxel_of(glm::dvec3(p));
+            for (int dz = -3; dz <= 3 && !lit_void; ++dz)
+                for (int dy = -3; dy <= 3 && !lit_void; ++dy)
+                    for (int dx = -3; dx <= 3 && !lit_void; ++dx) {
+                        const glm::ivec3 v = c + glm::ivec3(dx, dy, dz);
+                        if (!grid.inside(v) || glm::dot(glm::vec3(grid.voxel_center(v)) - p, n) < 0.0f) continue;
+                        const std::uint32_t k = voxel_node[grid.index(v.x, v.y, v.z)];
+                        lit_void = k != SKELGI_NO_NODE && live[k];
+                    }
+            const LookupHit hit = lookup_node(grid.dims, glm::vec3(grid.origin), float(grid.voxel_size), field, p, n);
+            if (lit_void) ++facing_lit_void;
+            if (lit_void && hit.node == SKELGI_NO_NODE) ++missed;
+            const glm::vec3 e = rgb_at(*ind, x, y);
+            if (e.x + e.y + e.z > 0.0f || glm::length(rgb_at(*albedo, x, y)) == 0.0f) continue;
+            ++zero;
+            // Zero light on a lit node: only where A + B n vanishes for this normal (an opposed wall).
+            if (hit.node != SKELGI_NO_NODE) {
+                const glm::vec3 v = node_term_value(terms[hit.node], n);
+                const float scale = glm::length(glm::vec3(terms[hit.node].a));
+                if (v.x + v.y + v.z > 1e-3f * scale) ++dark_pocket;
+            }
+        }
+    std::printf("corridor: %zu surface pixels, %zu face lit void, %zu of those without a node, %zu with zero indirect "
+                "(%zu not explained by an opposed normal)\n", surface, facing_lit_void, missed, zero, dark_pocket);
+    EXPECT_GT(facing_lit_void, surface / 2);
+    EXPECT_EQ(missed, 0u);
+    EXPECT_EQ(dark_pocket, 0u);
+}
+
 // Smoothing only blends nodes around the lookup point: the smoothed image stays within the range of
 // node values the unsmoothed one shows, differs from it at region borders, and final = direct + indirect.
 TEST_F(Indirect, SmoothedIndirectBlendsNodesAndFinalIsDirectPlusIndirect) {
