@@ -75,6 +75,11 @@ public:
         }
     }
 
+    // Bytes held at the fullest (chunks are reused, never freed before the queue goes).
+    std::size_t peak_bytes() const {
+        return slabs_.size() * kChunksPerSlab * kChunkBytes + next_.capacity() * 6 + buckets_.capacity() * sizeof(Bucket);
+    }
+
 private:
     static constexpr std::uint32_t kNil = 0xFFFFFFFFu;
     static constexpr std::size_t kChunkBytes = 1024, kChunksPerSlab = 256, kMaxCode = 5;  // 33-bit zigzag
@@ -151,6 +156,9 @@ public:
         slots_[i].key = kEmpty;
         --count_;
     }
+
+    // Bytes at the fullest: the slots, plus the previous half while the last growth copied them.
+    std::size_t peak_bytes() const { return slots_.size() * sizeof(Slot) * 3 / 2; }
 
 private:
     struct Slot {

@@ -247,6 +247,7 @@ public:
             result_.remaining_cubes += (b & kCube) ? 1 : 0;
             result_.remaining_squares += std::size_t(std::popcount(unsigned(b & (kSquareXY | kSquareYZ | kSquareXZ))));
         }
+        result_.working_bytes = comp_.bytes() + queue_.peak_bytes() + deadlines_.peak_bytes();
         return result_;
     }
 

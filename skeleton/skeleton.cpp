@@ -248,7 +248,7 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     sk.stats.void_topology.euler = euler_characteristic(cx);
     const CollapseResult cr = collapse(cx, dist, open, options);
     sk.timings.collapse = ms_since(t0);
-    peak = std::max(peak, 4 * layout.size() + cx.bits.size());
+    peak = std::max(peak, 4 * layout.size() + cx.bits.size() + cr.working_bytes);
     sk.stats.punched = cr.punched;
     sk.stats.remaining_squares = cr.remaining_squares;
     sk.stats.protected_edges = cr.protected_edges;
