@@ -213,6 +213,45 @@ TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLight) {
     EXPECT_EQ(dark_pocket, 0u);
 }
 
+// set_skeleton_lights (only the per-light values change) renders exactly what a full set_skeleton with the
+// same values renders: when the values only scale (same lit nodes, field kept) and when a light goes dark
+// (fewer lit nodes, field rebuilt).
+TEST_F(Indirect, SetSkeletonLightsEqualsAFullUpload) {
+    Result<Scene> scene = load_scene("builtin:two-rooms");
+    ASSERT_TRUE(scene) << scene.error().message;
+    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, 32, Heuristic::Backward);
+    ASSERT_TRUE(sk) << sk.error().message;
+    const Skeleton& s = (*sk)->skeleton;
+    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    ASSERT_EQ(lights.size(), 1u);
+    NodeIrradiance brighter = *lights[0], dark = *lights[0];
+    for (glm::vec3& e : brighter.irradiance) e *= 3.0f;
+    for (glm::vec3& e : dark.irradiance) e = glm::vec3(0.0f);
+    for (glm::vec3& d : dark.direction) d = glm::vec3(0.0f);
+    const Camera& cam = scene->cameras.front();
+    Result<std::unique_ptr<Renderer>> a = Renderer::create(*ctx, *scene), b = Renderer::create(*ctx, *scene);
+    ASSERT_TRUE(a && b);
+    ASSERT_TRUE((*a)->set_skeleton((*sk)->grid, s.map, s.graph, lights));
+    Result<RenderedImage> before = render(**a, cam, View::Final, true);
+    ASSERT_TRUE(before);
+    for (const NodeIrradiance* next : {&brighter, &dark}) {
+        const std::vector<const NodeIrradiance*> one = {next};
+        ASSERT_TRUE((*a)->set_skeleton_lights(one));
+        ASSERT_TRUE((*b)->set_skeleton((*sk)->grid, s.map, s.graph, one));
+        Result<RenderedImage> ia = render(**a, cam, View::Final, true), ib = render(**b, cam, View::Final, true);
+        ASSERT_TRUE(ia && ib);
+        EXPECT_EQ(ia->rgb, ib->rgb);
+        EXPECT_NE(ia->rgb, before->rgb);
+    }
+    // Wrong node count: an error, the values stay.
+    NodeIrradiance short_one;
+    const std::vector<const NodeIrradiance*> bad = {&short_one};
+    EXPECT_FALSE((*a)->set_skeleton_lights(bad));
+    Result<std::unique_ptr<Renderer>> c = Renderer::create(*ctx, *scene);
+    ASSERT_TRUE(c);
+    EXPECT_FALSE((*c)->set_skeleton_lights(lights));  // before any set_skeleton
+}
+
 // Smoothing only blends nodes around the lookup point: the smoothed image stays within the range of
 // node values the unsmoothed one shows, differs from it at region borders, and final = direct + indirect.
 TEST_F(Indirect, SmoothedIndirectBlendsNodesAndFinalIsDirectPlusIndirect) {
