@@ -86,6 +86,70 @@ void stage_image(const Context& ctx, Buffer& staging, const std::vector<std::uin
     }
 }
 
+// A frame's presented image copied into a host-visible buffer, handed to the app after its fence.
+struct Capture {
+    Buffer buffer;
+    bool pending = false;
+    std::uint32_t width = 0, height = 0;
+    VkFormat format = VK_FORMAT_UNDEFINED;
+};
+
+void record_capture(const Context& ctx, VkCommandBuffer cmd, Capture& cap, VkImage image, VkExtent2D extent, VkFormat format) {
+    const VkDeviceSize bytes = VkDeviceSize(extent.width) * extent.height * 4;
+    if (cap.buffer.size < bytes) cap.buffer = create_buffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+    VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+    // After the UI pass (colour attachment writes) or the blit/copy (transfer writes), whichever came last.
+    b.srcStageMask = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
+    b.srcAccessMask = VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    b.dstStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    b.dstAccessMask = VK_ACCESS_2_TRANSFER_READ_BIT;
+    b.oldLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = image;
+    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    pipeline_barrier(cmd, std::span(&b, 1));
+    VkBufferImageCopy copy{};
+    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.imageExtent = {extent.width, extent.height, 1};
+    vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, cap.buffer.buffer, 1, &copy);
+    b.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    b.srcAccessMask = VK_ACCESS_2_TRANSFER_READ_BIT;
+    b.dstStageMask = VK_PIPELINE_STAGE_2_NONE;  // presentation waits on the semaphore
+    b.dstAccessMask = VK_ACCESS_2_NONE;
+    b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    VkBufferMemoryBarrier2 hb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
+    hb.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    hb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    hb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+    hb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    hb.srcQueueFamilyIndex = hb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    hb.buffer = cap.buffer.buffer;
+    hb.size = bytes;
+    pipeline_barrier(cmd, std::span(&b, 1), std::span(&hb, 1));
+    cap.pending = true;
+    cap.width = extent.width;
+    cap.height = extent.height;
+    cap.format = format;
+}
+
+// Call only after the capturing frame's fence.
+void deliver_capture(Capture& cap, ViewerApp& app) {
+    if (!cap.pending) return;
+    cap.pending = false;
+    std::vector<std::uint8_t> rgba(std::size_t(cap.width) * cap.height * 4);
+    const auto* src = static_cast<const std::uint8_t*>(cap.buffer.mapped);
+    const bool bgra = cap.format == VK_FORMAT_B8G8R8A8_UNORM;
+    for (std::size_t i = 0; i < rgba.size(); i += 4) {
+        rgba[i] = src[i + (bgra ? 2 : 0)];
+        rgba[i + 1] = src[i + 1];
+        rgba[i + 2] = src[i + (bgra ? 0 : 2)];
+        rgba[i + 3] = 255;
+    }
+    app.window_captured(cap.width, cap.height, std::move(rgba));
+}
+
 }  // namespace
 
 Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
@@ -146,6 +210,7 @@ Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
     VkSemaphore acquired = VK_NULL_HANDLE;
     VK_CHECK(vkCreateSemaphore(ctx.device, &sem, nullptr, &acquired));
     Buffer staging;
+    Capture capture;
     Swapchain swapchain;
     std::unique_ptr<UiLayer> ui;
 
@@ -189,6 +254,7 @@ Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
         }
         minimised_ticks = 0;
         VK_CHECK(vkWaitForFences(ctx.device, 1, &frame_done, VK_TRUE, UINT64_MAX));
+        deliver_capture(capture, app);
         if (cb.resized || swapchain.extent.width != std::uint32_t(fb_w) || swapchain.extent.height != std::uint32_t(fb_h)) {
             cb.resized = false;
             VK_CHECK(vkDeviceWaitIdle(ctx.device));
@@ -282,6 +348,15 @@ Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
             b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
             pipeline_barrier(cmd, std::span(&b, 1));
         }
+        if (setup.capture) {
+            if (swapchain.can_capture) {
+                record_capture(ctx, cmd, capture, swapchain.images[image], swapchain.extent, swapchain.format);
+            } else {
+                VK_CHECK(vkEndCommandBuffer(cmd));
+                status = make_error("window: this surface's images cannot be read back (no TRANSFER_SRC usage)");
+                break;
+            }
+        }
         VK_CHECK(vkEndCommandBuffer(cmd));
 
         VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
@@ -315,10 +390,12 @@ Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
 
     // Nothing is destroyed while the GPU or the presentation engine may still use it.
     VK_CHECK(vkDeviceWaitIdle(ctx.device));
+    if (status) deliver_capture(capture, app);
     cb.ui = nullptr;
     ui.reset();
     app.stop();
     staging.reset();
+    capture.buffer.reset();
     destroy_swapchain(ctx, swapchain);
     vkDestroySemaphore(ctx.device, acquired, nullptr);
     vkDestroyFence(ctx.device, frame_done, nullptr);

@@ -52,6 +52,8 @@ struct FrameSetup {
     // at the top, exactly the frame's extent).
     const std::vector<std::uint8_t>* image = nullptr;
     bool ui = true;  // draw the ImGui layer (and call ViewerApp::ui) this frame
+    // Read back the presented image (panel included) once this frame is done: ViewerApp::window_captured.
+    bool capture = false;
 };
 
 class ViewerApp {
@@ -66,6 +68,9 @@ public:
     virtual Status frame(const FrameInput& in, FrameSetup& out) = 0;
     // ImGui calls for this frame (between NewFrame and Render); only when the UI is on.
     virtual void ui(const FrameInput&) {}
+    // The presented image of a frame that asked for `capture` (RGBA8, sRGB-encoded, row 0 at the top), after
+    // its GPU work finished (before the next tick, or before stop() for the last frame).
+    virtual void window_captured(std::uint32_t /*width*/, std::uint32_t /*height*/, std::vector<std::uint8_t> /*rgba*/) {}
     // True when the viewer should close after this tick.
     virtual bool done() const { return false; }
     // Called once after the loop, before the context goes away: drop every Vulkan object the app holds.

@@ -35,6 +35,8 @@ Result<Swapchain> create_swapchain(const Context& ctx, VkExtent2D wanted, VkSwap
     if ((caps.supportedUsageFlags & usage) != usage)
         return make_error("window: swapchain images cannot be blitted to and drawn on");
     Swapchain sc;
+    // Reading the presented image back (window captures) is optional.
+    sc.can_capture = caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     sc.format = chosen->format;
     sc.extent = caps.currentExtent.width != 0xFFFFFFFFu
                     ? caps.currentExtent
@@ -51,7 +53,7 @@ Result<Swapchain> create_swapchain(const Context& ctx, VkExtent2D wanted, VkSwap
     si.imageColorSpace = chosen->colorSpace;
     si.imageExtent = sc.extent;
     si.imageArrayLayers = 1;
-    si.imageUsage = usage;
+    si.imageUsage = sc.can_capture ? usage | VkImageUsageFlags(VK_IMAGE_USAGE_TRANSFER_SRC_BIT) : usage;
     si.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
     si.preTransform = caps.currentTransform;
     si.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;

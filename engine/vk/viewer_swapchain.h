@@ -15,6 +15,7 @@ struct Swapchain {
     VkFormat format = VK_FORMAT_UNDEFINED;
     VkExtent2D extent{0, 0};
     std::uint32_t min_image_count = 2;
+    bool can_capture = false;  // images can be copied from (TRANSFER_SRC)
     std::vector<VkImage> images;
     std::vector<VkImageView> views;             // for the UI layer's render pass
     std::vector<VkSemaphore> ready_to_present;  // one per image: a present may still wait on the last one

@@ -104,6 +104,14 @@ TEST(ReplayParse, MistakesNameTheLine) {
     expect_error("# nothing\n", "bad.replay: no events (expected lines like 'frame 10 key W down')");
 }
 
+TEST(ReplayParse, Capture) {
+    Result<std::vector<ReplayEvent>> r = parse_replay("frame 3 capture w.png\n", "c.replay");
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->front().command, ReplayCommand::Capture);
+    EXPECT_EQ(r->front().text, "w.png");
+    expect_error("frame 1 capture w.bmp\n", "bad.replay:1: capture: expected a relative .png name inside --out, got 'w.bmp'");
+}
+
 TEST(ReplayParse, KeyNames) {
     EXPECT_EQ(key_code("a"), GLFW_KEY_A);
     EXPECT_EQ(key_code("Z"), GLFW_KEY_Z);

@@ -161,7 +161,10 @@ TEST_F(Replay, ResizeMinimiseRestoreAndTheReferenceView) {
     EXPECT_EQ(resized.width, 200u);
     EXPECT_EQ(resized.height, 140u);
     expect_same(resized, render("builtin:two-rooms", "--width 200 --height 140", "r_resized.png"), "after the resize");
-    EXPECT_EQ(diff(resized, load("restored.png")).mean, 0.0) << "the image changed across minimise/restore";
+    const vk::Rgba8Image restored = load("restored.png"), bare = load("window_nopanel.png"), panel = load("window_panel.png");
+    EXPECT_EQ(diff(resized, restored).mean, 0.0) << "the image changed across minimise/restore";
+    EXPECT_EQ(diff(restored, bare).mean, 0.0) << "the presented window is not the renderer's image";
+    EXPECT_GT(diff(bare, panel).changed, 0.02) << "the panel did not show in the presented window";
     ASSERT_EQ(reference.width, 200u);
     ASSERT_EQ(reference.height, 140u);
     // The legend strip (bottom 8 rows at this size) is the irradiance view's; the picture above it is

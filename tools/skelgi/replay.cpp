@@ -164,21 +164,23 @@ Status parse_command(LineParser& p, ReplayEvent& e) {
         e.light = int(*i);
         return p.end();
     }
-    if (cmd == "view" || cmd == "heuristic" || cmd == "door" || cmd == "screenshot") {
+    if (cmd == "view" || cmd == "heuristic" || cmd == "door" || cmd == "screenshot" || cmd == "capture") {
+        const bool file = cmd == "screenshot" || cmd == "capture";
         e.command = cmd == "view" ? ReplayCommand::View
                     : cmd == "heuristic" ? ReplayCommand::Heuristic
-                    : cmd == "door" ? ReplayCommand::Door : ReplayCommand::Screenshot;
-        Result<std::string> w = p.need(cmd == "screenshot" ? "a file name" : "a name");
+                    : cmd == "door" ? ReplayCommand::Door
+                    : cmd == "capture" ? ReplayCommand::Capture : ReplayCommand::Screenshot;
+        Result<std::string> w = p.need(file ? "a file name" : "a name");
         if (!w) return w.error();
-        e.text = cmd == "screenshot" ? *w : lower(*w);
+        e.text = file ? *w : lower(*w);
         if (e.command == ReplayCommand::Door && e.text != "open" && e.text != "closed")
             return p.error(fmt::format("door: expected open or closed, got '{}'", *w));
         if (e.command == ReplayCommand::Heuristic && e.text != "backward" && e.text != "forward" && e.text != "reflective")
             return p.error(fmt::format("heuristic: expected backward, forward or reflective, got '{}'", *w));
-        if (e.command == ReplayCommand::Screenshot) {
+        if (file) {
             const std::filesystem::path f(e.text);
             if (f.is_absolute() || e.text.find("..") != std::string::npos || f.extension() != ".png")
-                return p.error(fmt::format("screenshot: expected a relative .png name inside --out, got '{}'", e.text));
+                return p.error(fmt::format("{}: expected a relative .png name inside --out, got '{}'", cmd, e.text));
         }
         return p.end();
     }

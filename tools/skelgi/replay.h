@@ -32,6 +32,7 @@ enum class ReplayCommand {
     WaitJob,         // wait-job: block until the skeleton job has published every request made so far
     WaitReference,   // wait-reference: block until the reference image for this camera is done
     Screenshot,      // screenshot FILE.png          (relative to --out; the renderer's image, no panel)
+    Capture,         // capture FILE.png             (the presented window, panel included, after this frame)
     Resize,          // resize W H
     Minimise,        // minimise
     Restore,         // restore

@@ -106,7 +106,11 @@ Status Walkthrough::sync_snapshot() {
     std::vector<const NodeIrradiance*> values;
     for (const SnapshotLight& l : next->lights)
         if (l.irradiance) values.push_back(l.irradiance.get());
-    if (Status s = renderer_->set_skeleton(*next->grid, next->skeleton->map, next->skeleton->graph, values); !s)
+    // Same geometry as the uploaded snapshot (a light or heuristic change): only the node values.
+    const bool lights_only = snapshot_ && snapshot_->geometry_generation == next->geometry_generation;
+    if (Status s = lights_only ? renderer_->set_skeleton_lights(values)
+                               : renderer_->set_skeleton(*next->grid, next->skeleton->map, next->skeleton->graph, values);
+        !s)
         return s;
     last_swap_ms_ = ms_since(t0);
     snapshot_ = std::move(next);
@@ -169,20 +173,23 @@ void Walkthrough::key_event(int key, int action, int mods) {
         case GLFW_KEY_V: cycle_view(shift ? -1 : 1); break;
         case GLFW_KEY_0: set_reference(); break;
         case GLFW_KEY_F12:
-        case GLFW_KEY_P: {  // the first free screenshot_NNN_<view>.png: never replaces an earlier one
-            const char* view = mode_ == Mode::Reference ? "reference" : vk::view_name(view_);
-            std::filesystem::path name;
-            do {
-                name = fmt::format("screenshot_{:03}_{}.png", next_key_screenshot_++, view);
-            } while (std::filesystem::exists(options_.out / name) && next_key_screenshot_ < 100000);
-            pending_screenshots_.push_back(name);
+        case GLFW_KEY_P:  // the first free name: never replaces an earlier screenshot
+            if (shift) pending_capture_ = free_name("window", "");
+            else pending_screenshots_.push_back(free_name("screenshot", mode_ == Mode::Reference ? "reference" : vk::view_name(view_)));
             break;
-        }
         default:
             if (key >= GLFW_KEY_1 && key <= GLFW_KEY_9 && key - GLFW_KEY_1 < int(std::size(vk::kAllViews)))
                 set_view(vk::kAllViews[key - GLFW_KEY_1]);
             break;
     }
+}
+
+std::filesystem::path Walkthrough::free_name(const char* prefix, const char* suffix) {
+    std::filesystem::path name;
+    do {
+        name = fmt::format("{}_{:03}{}{}.png", prefix, next_key_screenshot_++, *suffix ? "_" : "", suffix);
+    } while (std::filesystem::exists(options_.out / name) && next_key_screenshot_ < 100000);
+    return name;
 }
 
 void Walkthrough::select(int delta) {
@@ -411,6 +418,7 @@ Status Walkthrough::apply_event(const ReplayEvent& e, const vk::FrameInput& in) 
             if (in.minimised) return at(make_error("screenshot: the window is minimised"));
             if (Status s = settle(); !s) return at(s);
             return at(screenshot(e.text, in));
+        case ReplayCommand::Capture: pending_capture_ = e.text; return Ok{};
         case ReplayCommand::Resize:
             if (!vk::resize_window(in.window, e.width, e.height))
                 return at(make_error(fmt::format("resize: the window did not take {}x{}", e.width, e.height)));
@@ -457,17 +465,34 @@ Status Walkthrough::screenshot(const std::filesystem::path& name, const vk::Fram
         if (!img) return img.error();
         rgba = std::move(img->rgba8);
     }
-    Result<std::vector<unsigned char>> png = vk::encode_png(in.width, in.height, rgba);
+    return write_png(name, in.width, in.height, rgba);
+}
+
+Status Walkthrough::write_png(const std::filesystem::path& name, std::uint32_t width, std::uint32_t height,
+                              const std::vector<std::uint8_t>& rgba) {
+    const std::filesystem::path file = options_.out / name;
+    if (Status s = check_writable(file, {options_.force, "skelgi-out"}); !s) return s;
+    Result<std::vector<unsigned char>> png = vk::encode_png(width, height, rgba);
     if (!png) return png.error();
     std::error_code ec;
     std::filesystem::create_directories(file.parent_path(), ec);
     if (Status s = write_file_atomic(file, *png); !s) return s;
     ++screenshots_;
-    say(fmt::format("screenshot {}x{} -> {}", in.width, in.height, file.string()));
+    say(fmt::format("screenshot {}x{} -> {}", width, height, file.string()));
     return Ok{};
 }
 
+void Walkthrough::window_captured(std::uint32_t width, std::uint32_t height, std::vector<std::uint8_t> rgba) {
+    if (Status s = write_png(capture_in_flight_, width, height, rgba); !s) capture_error_ = s.error().message;
+    capture_in_flight_.clear();
+}
+
 Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
+    if (!capture_error_.empty()) {
+        if (!options_.script.empty()) return make_error(capture_error_);
+        say(capture_error_);
+        capture_error_.clear();
+    }
     if (!options_.script.empty())
         if (Status s = run_script(in); !s) return s;
     if (in.minimised) return Ok{};
@@ -488,6 +513,11 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     out.camera = fly_.camera();
     out.settings.view = mode_ == Mode::Reference ? vk::View::Irradiance : view_;
     out.ui = ui_on_;
+    if (!pending_capture_.empty() && capture_in_flight_.empty()) {
+        out.capture = true;
+        capture_in_flight_ = std::move(pending_capture_);
+        pending_capture_.clear();
+    }
     reference_image_ = nullptr;
     if (mode_ == Mode::Reference) {
         reference_image_ = reference_->get(reference_key(in), true);

@@ -42,6 +42,7 @@ public:
     void key_event(int key, int action, int mods) override;
     Status frame(const vk::FrameInput& in, vk::FrameSetup& out) override;
     void ui(const vk::FrameInput& in) override;  // viewer_panel.cpp
+    void window_captured(std::uint32_t width, std::uint32_t height, std::vector<std::uint8_t> rgba) override;
     bool done() const override { return quit_ || (options_.max_frames > 0 && frames_ >= options_.max_frames); }
     void stop() override;
 
@@ -67,6 +68,9 @@ private:
     Status settle();
     Status make_renderer(std::shared_ptr<const Scene> geometry);
     Status screenshot(const std::filesystem::path& file, const vk::FrameInput& in);
+    Status write_png(const std::filesystem::path& name, std::uint32_t width, std::uint32_t height,
+                     const std::vector<std::uint8_t>& rgba);
+    std::filesystem::path free_name(const char* prefix, const char* suffix);
     const ReferenceKey& reference_key(const vk::FrameInput& in);
     bool held(const vk::FrameInput& in, int key) const;
 
@@ -106,6 +110,8 @@ private:
     std::set<int> script_keys_;  // keys a script holds down
     std::size_t next_event_ = 0;
     std::vector<std::filesystem::path> pending_screenshots_;
+    std::filesystem::path pending_capture_, capture_in_flight_;  // window captures (panel included)
+    std::string capture_error_;  // a capture that could not be written, returned by the next frame
     int screenshots_ = 0;
     int next_key_screenshot_ = 0;
     int frames_ = 0;  // drawn

@@ -27,9 +27,10 @@ const char* kHelp =
     "Delete         remove the selected light\n"
     "+ / -          its intensity x1.25 / /1.25\n"
     "O              open/close the door (two-rooms)\n"
-    "1-9, V/Shift+V views; 0 reference\n"
+    "1-9, V/Shift+V views (V reaches direction); 0 reference\n"
     "H              next heuristic\n"
-    "P or F12       screenshot; F1 panel; Esc quit";
+    "P or F12       screenshot (Shift: the window, panel included)\n"
+    "F1 panel; Esc quit";
 
 }  // namespace
 
@@ -84,9 +85,12 @@ void Walkthrough::ui(const vk::FrameInput& in) {
             const SnapshotTimings& t = snapshot_->timings;
             ImGui::Text("res %d: %zu nodes, %zu edges", options_.res, std::size_t(snapshot_->skeleton->graph.node_count()),
                         snapshot_->skeleton->graph.edges.size());
-            ImGui::Text("last batch ms: voxelize %.1f skeleton %.1f", t.voxelize, t.skeleton);
-            ImGui::Text("  reflectivity %.1f lights %.2f total %.1f", t.reflectivity, t.lights, t.total);
-            ImGui::Text("  (%u tables, %u heuristic runs)", t.tables_built, t.heuristics_run);
+            const SkeletonTimings& b = snapshot_->skeleton->timings;
+            ImGui::Text("skeleton build ms: %.1f (distance %.1f, opening %.1f,", b.total, b.distance, b.opening);
+            ImGui::Text("  collapse %.1f, graph %.1f, mapping %.1f)", b.collapse, b.graph, b.mapping);
+            ImGui::Text("last batch ms: voxelize %.1f skeleton %.1f reflectivity %.1f", t.voxelize, t.skeleton, t.reflectivity);
+            ImGui::Text("  lights %.2f (%u tables, %u heuristic runs), total %.1f", t.lights, t.tables_built,
+                        t.heuristics_run, t.total);
             if (!snapshot_->error.empty()) ImGui::TextWrapped("error: %s", snapshot_->error.c_str());
         } else {
             ImGui::Text("building the first skeleton (direct light only meanwhile)");
