@@ -441,17 +441,7 @@ Result<RenderedImages> Tracer::render(const Camera& camera, const ImageOptions& 
             for (int col = 0; col < w; ++col) {
                 Rng& rng = rngs.emplace_back(sample_rng(col, s));
                 const glm::vec3 d = camera_ray(col, rng);
-                RTCRayHit& rh = primary[std::size_t(col)];
-                rh.ray.org_x = eye.x, rh.ray.org_y = eye.y, rh.ray.org_z = eye.z;
-                rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-                rh.ray.tnear = 0.0f;
-                rh.ray.tfar = std::numeric_limits<float>::infinity();
-                rh.ray.mask = 0xFFFFFFFFu;
-                rh.ray.flags = 0;
-                rh.ray.time = 0.0f;
-                rh.ray.id = 0;
-                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                primary[std::size_t(col)] = make_ray_hit(eye, d);
             }
             RTCIntersectContext ctx;
             rtcInitIntersectContext(&ctx);
@@ -461,7 +451,7 @@ Result<RenderedImages> Tracer::render(const Camera& camera, const ImageOptions& 
             for (int col = 0; col < w; ++col) {
                 const RTCRayHit& rh = primary[std::size_t(col)];
                 if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-                const Hit h{rh.ray.tfar, rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v};
+                const Hit h = hit_of(rh);
                 const glm::vec3 d(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
                 const MeshRecord& m = impl_->meshes[h.geom];
                 const glm::vec3 ng = m.face_normal[h.prim];

@@ -90,6 +90,30 @@ struct Hit {
     float u = 0.0f, v = 0.0f;
 };
 
+// An Embree ray from o along d over (0, tfar); a ray-hit record with no hit yet; the hit it found.
+inline RTCRay make_ray(glm::vec3 o, glm::vec3 d, float tfar) {
+    RTCRay r;
+    r.org_x = o.x, r.org_y = o.y, r.org_z = o.z;
+    r.dir_x = d.x, r.dir_y = d.y, r.dir_z = d.z;
+    r.tnear = 0.0f;
+    r.tfar = tfar;
+    r.mask = 0xFFFFFFFFu;
+    r.flags = 0;
+    r.time = 0.0f;
+    r.id = 0;
+    return r;
+}
+
+inline RTCRayHit make_ray_hit(glm::vec3 o, glm::vec3 d) {
+    RTCRayHit rh;
+    rh.ray = make_ray(o, d, std::numeric_limits<float>::infinity());
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    return rh;
+}
+
+inline Hit hit_of(const RTCRayHit& rh) { return {rh.ray.tfar, rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v}; }
+
 }  // namespace tracer_detail
 
 using namespace tracer_detail;
@@ -115,24 +139,10 @@ struct Tracer::Impl {
     bool intersect(glm::vec3 o, glm::vec3 d, Hit& hit) const {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        RTCRayHit rh;
-        rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
-        rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-        rh.ray.tnear = 0.0f;
-        rh.ray.tfar = std::numeric_limits<float>::infinity();
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.flags = 0;
-        rh.ray.time = 0.0f;
-        rh.ray.id = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        RTCRayHit rh = make_ray_hit(o, d);
         rtcIntersect1(scene, &ctx, &rh);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-        hit.t = rh.ray.tfar;
-        hit.geom = rh.hit.geomID;
-        hit.prim = rh.hit.primID;
-        hit.u = rh.hit.u;
-        hit.v = rh.hit.v;
+        hit = hit_of(rh);
         return true;
     }
 
@@ -140,15 +150,7 @@ struct Tracer::Impl {
         if (tfar <= 0.0f) return false;
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        RTCRay ray;
-        ray.org_x = o.x, ray.org_y = o.y, ray.org_z = o.z;
-        ray.dir_x = d.x, ray.dir_y = d.y, ray.dir_z = d.z;
-        ray.tnear = 0.0f;
-        ray.tfar = tfar;
-        ray.mask = 0xFFFFFFFFu;
-        ray.flags = 0;
-        ray.time = 0.0f;
-        ray.id = 0;
+        RTCRay ray = make_ray(o, d, tfar);
         rtcOccluded1(scene, &ctx, &ray);
         return ray.tfar < 0.0f;
     }

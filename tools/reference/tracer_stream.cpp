@@ -8,23 +8,6 @@
 
 namespace skelgi::reference {
 
-namespace {
-
-RTCRay make_ray(glm::vec3 o, glm::vec3 d, float tfar) {
-    RTCRay r;
-    r.org_x = o.x, r.org_y = o.y, r.org_z = o.z;
-    r.dir_x = d.x, r.dir_y = d.y, r.dir_z = d.z;
-    r.tnear = 0.0f;
-    r.tfar = tfar;
-    r.mask = 0xFFFFFFFFu;
-    r.flags = 0;
-    r.time = 0.0f;
-    r.id = 0;
-    return r;
-}
-
-}  // namespace
-
 void Tracer::Impl::irradiance_paths(std::vector<StreamPath>& paths, int max_bounces, StreamScratch& s,
                                     std::uint64_t& rays) const {
     RTCIntersectContext ctx;
@@ -56,11 +39,7 @@ void Tracer::Impl::irradiance_paths(std::vector<StreamPath>& paths, int max_boun
                 continue;
             }
             ++rays;
-            RTCRayHit rh;
-            rh.ray = make_ray(p.x + p.n * eps, p.wi, std::numeric_limits<float>::infinity());
-            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-            s.bounce.push_back(rh);
+            s.bounce.push_back(make_ray_hit(p.x + p.n * eps, p.wi));
             s.bounce_path.push_back(i);
         }
         if (s.shadow.empty() && s.bounce.empty()) return;
@@ -78,8 +57,7 @@ void Tracer::Impl::irradiance_paths(std::vector<StreamPath>& paths, int max_boun
                 sp.alive = false;
                 continue;
             }
-            const Hit h{rh.ray.tfar, rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v};
-            sp.alive = continue_at_hit(sp.state, h, sp.rng, max_bounces);
+            sp.alive = continue_at_hit(sp.state, hit_of(rh), sp.rng, max_bounces);
         }
     }
 }
