@@ -46,6 +46,12 @@ Camera FlyCamera::camera() const {
     return c;
 }
 
+std::optional<glm::vec2> project_to_window(const CameraMatrices& m, glm::vec3 p, std::uint32_t width, std::uint32_t height) {
+    const glm::vec4 clip = m.view_proj * glm::vec4(p, 1.0f);
+    if (clip.w <= 0.0f) return std::nullopt;
+    return glm::vec2((clip.x / clip.w * 0.5f + 0.5f) * float(width), (clip.y / clip.w * 0.5f + 0.5f) * float(height));
+}
+
 bool resize_window(GLFWwindow* window, int width, int height) {
     glfwSetWindowSize(window, width, height);
     for (int i = 0; i < 40; ++i) {  // let the X server apply it

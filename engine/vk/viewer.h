@@ -5,6 +5,7 @@
 // records, blits, draws the UI and presents. One frame in flight. Resizing and minimising are handled.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,10 @@ struct FlyCamera {
     glm::vec3 right() const;  // horizontal, unit
     Camera camera() const;
 };
+
+// Where a world point lands in a width x height window (pixels, row 0 at the top), or nothing when it is
+// behind the camera.
+std::optional<glm::vec2> project_to_window(const CameraMatrices& m, glm::vec3 p, std::uint32_t width, std::uint32_t height);
 
 // What the app sees each frame.
 struct FrameInput {

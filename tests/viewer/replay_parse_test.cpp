@@ -112,6 +112,18 @@ TEST(ReplayParse, Capture) {
     expect_error("frame 1 capture w.bmp\n", "bad.replay:1: capture: expected a relative .png name inside --out, got 'w.bmp'");
 }
 
+TEST(ReplayParse, Mouse) {
+    Result<std::vector<ReplayEvent>> r = parse_replay("frame 3 mouse 10 20.5 left ctrl\nframe 4 mouse 1 2\n", "m.replay");
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ((*r)[0].command, ReplayCommand::Mouse);
+    EXPECT_EQ((*r)[0].a, glm::vec3(10, 20.5f, 0));
+    EXPECT_EQ((*r)[0].text, "left");
+    EXPECT_EQ((*r)[0].mods, GLFW_MOD_CONTROL);
+    EXPECT_EQ((*r)[1].text, "none");
+    expect_error("frame 1 mouse 1 2 middle\n", "bad.replay:1: mouse: expected left, right, none or ctrl, got 'middle'");
+    expect_error("frame 1 mouse 1\n", "bad.replay:1: mouse: expected y");
+}
+
 TEST(ReplayParse, KeyNames) {
     EXPECT_EQ(key_code("a"), GLFW_KEY_A);
     EXPECT_EQ(key_code("Z"), GLFW_KEY_Z);

@@ -155,6 +155,19 @@ TEST_F(Replay, KeysAddBrightenRemoveAndMoveLights) {
     EXPECT_FALSE(fs::exists(out / "never.png")) << "Escape did not quit";
 }
 
+TEST_F(Replay, ClickSelectsCtrlDragMovesTheLightDragLooks) {
+    replay("builtin:two-rooms", "mouse");
+    const std::string log = slurp(out / "mouse.log");
+    const std::size_t tab = log.find("selected light 0 (lamp)"), click = log.find("selected light 1 (added_1)");
+    EXPECT_TRUE(tab != std::string::npos && click != std::string::npos && click > tab)
+        << "the click on light 1's marker did not select it:\n" << log;
+    const vk::Rgba8Image before = load("m_before.png"), added = load("m_added.png"), dragged = load("m_dragged.png"),
+                         removed = load("m_removed.png"), looked = load("m_looked.png");
+    EXPECT_GT(diff(added, dragged).changed, 0.01) << "Ctrl + drag did not move the light";
+    EXPECT_EQ(diff(before, removed).mean, 0.0) << "Ctrl + drag moved the camera (or Delete did not remove the light)";
+    EXPECT_GT(diff(removed, looked).changed, 0.05) << "a plain drag did not turn the camera";
+}
+
 TEST_F(Replay, ResizeMinimiseRestoreAndTheReferenceView) {
     replay("builtin:two-rooms", "window", "--reference-spp 8");
     const vk::Rgba8Image resized = load("resized.png"), reference = load("reference.png"), irradiance = load("irradiance.png");

@@ -128,6 +128,22 @@ Status parse_command(LineParser& p, ReplayEvent& e) {
         }
         return p.end();
     }
+    if (cmd == "mouse") {
+        e.command = ReplayCommand::Mouse;
+        Result<double> x = p.number("x");
+        if (!x) return x.error();
+        Result<double> y = p.number("y");
+        if (!y) return y.error();
+        e.a = glm::vec3(float(*x), float(*y), 0.0f);
+        e.text = "none";
+        while (std::optional<std::string> w = p.word()) {
+            const std::string v = lower(*w);
+            if (v == "left" || v == "right" || v == "none") e.text = v;
+            else if (v == "ctrl") e.mods |= GLFW_MOD_CONTROL;
+            else return p.error(fmt::format("mouse: expected left, right, none or ctrl, got '{}'", *w));
+        }
+        return Ok{};
+    }
     if (cmd == "light") {
         Result<std::string> first = p.need("an index or 'add'");
         if (!first) return first.error();

@@ -21,6 +21,7 @@ namespace skelgi::cli {
 enum class ReplayCommand {
     Key,             // key NAME down|up|press [shift] [ctrl] [alt]
     Camera,          // camera eye X Y Z target X Y Z [fov DEG]
+    Mouse,           // mouse X Y [left|right|none] [ctrl]   (cursor in window pixels, buttons held from now on)
     LightMove,       // light I move DX DY DZ        (world units; I: the viewer's light index, 0-based)
     LightIntensity,  // light I intensity R G B      (W/sr; point and spot lights)
     LightAdd,        // light add                    (a point light in front of the camera, as the key does)

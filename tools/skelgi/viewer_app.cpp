@@ -330,9 +330,33 @@ void Walkthrough::held_keys(const vk::FrameInput& in, double dt) {
 
 // Drag with a mouse button to look; Ctrl + left drag moves the selected light in the camera's image plane
 // (at the light's depth, so it follows the cursor).
+int Walkthrough::light_under(double x, double y, const vk::FrameInput& in) const {
+    Result<vk::CameraMatrices> m = vk::camera_matrices(fly_.camera(), float(in.width) / float(std::max(1u, in.height)),
+                                                       drawn_scene_->bounds());
+    if (!m) return -1;
+    int best = -1;
+    double best_d2 = 12.0 * 12.0;
+    for (std::size_t i = 0; i < lights_.size(); ++i) {
+        if (lights_[i].light.type == LightType::Area) continue;
+        const std::optional<glm::vec2> p = vk::project_to_window(*m, lights_[i].light.position, in.width, in.height);
+        if (!p) continue;
+        const double d2 = (p->x - x) * (p->x - x) + (p->y - y) * (p->y - y);
+        if (d2 <= best_d2) {
+            best_d2 = d2;
+            best = int(i);
+        }
+    }
+    return best;
+}
+
 void Walkthrough::mouse(const vk::FrameInput& in) {
     const bool drag = in.mouse_left || in.mouse_right;
     const bool ctrl = held(in, GLFW_KEY_LEFT_CONTROL) || held(in, GLFW_KEY_RIGHT_CONTROL);
+    if (in.mouse_left && !dragging_)  // a click on (within 12 px of) a light's marker selects it
+        if (const int hit = light_under(in.mouse_x, in.mouse_y, in); hit >= 0 && hit != selected_) {
+            selected_ = hit;
+            say(fmt::format("selected light {} ({})", hit, lights_[hit].light.name));
+        }
     if (drag && dragging_) {
         const float dx = float(in.mouse_x - last_x_), dy = float(in.mouse_y - last_y_);
         if (ctrl && in.mouse_left && selected_ < int(lights_.size()) && (dx != 0.0f || dy != 0.0f)) {
@@ -376,6 +400,11 @@ Status Walkthrough::apply_event(const ReplayEvent& e, const vk::FrameInput& in) 
             fly_.speed = speed;
             return Ok{};
         }
+        case ReplayCommand::Mouse:
+            script_mouse_ = {true, e.a.x, e.a.y, e.text == "left", e.text == "right"};
+            if (e.mods & GLFW_MOD_CONTROL) script_keys_.insert(GLFW_KEY_LEFT_CONTROL);
+            else script_keys_.erase(GLFW_KEY_LEFT_CONTROL);
+            return Ok{};
         case ReplayCommand::LightMove: return at(move_light(e.light, e.a));
         case ReplayCommand::LightIntensity: return at(set_intensity(e.light, e.a));
         case ReplayCommand::LightAdd: add_light(); return Ok{};
@@ -500,7 +529,16 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     if (recorded_) timings_ = renderer_->read_timings();
     const double dt = options_.script.empty() ? in.dt : kScriptDt;
     held_keys(in, dt);
-    mouse(in);
+    if (script_mouse_.active) {
+        vk::FrameInput scripted = in;
+        scripted.mouse_x = script_mouse_.x;
+        scripted.mouse_y = script_mouse_.y;
+        scripted.mouse_left = script_mouse_.left;
+        scripted.mouse_right = script_mouse_.right;
+        mouse(scripted);
+    } else {
+        mouse(in);
+    }
     if (Status s = settle(); !s) return s;
     for (const std::filesystem::path& f : pending_screenshots_)
         if (Status s = screenshot(f, in); !s) {

@@ -64,6 +64,7 @@ private:
     Status apply_event(const ReplayEvent& e, const vk::FrameInput& in);
     void held_keys(const vk::FrameInput& in, double dt);
     void mouse(const vk::FrameInput& in);
+    int light_under(double x, double y, const vk::FrameInput& in) const;  // -1: none within 12 px
     Status sync_snapshot();
     Status settle();
     Status make_renderer(std::shared_ptr<const Scene> geometry);
@@ -108,6 +109,11 @@ private:
     bool ui_on_ = true;
     bool quit_ = false;
     std::set<int> script_keys_;  // keys a script holds down
+    struct ScriptMouse {
+        bool active = false;
+        double x = 0.0, y = 0.0;
+        bool left = false, right = false;
+    } script_mouse_;  // the cursor and buttons a script set (replaces the real ones once set)
     std::size_t next_event_ = 0;
     std::vector<std::filesystem::path> pending_screenshots_;
     std::filesystem::path pending_capture_, capture_in_flight_;  // window captures (panel included)

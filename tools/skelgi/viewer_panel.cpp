@@ -43,9 +43,9 @@ void Walkthrough::ui(const vk::FrameInput& in) {
         for (std::size_t i = 0; i < lights_.size(); ++i) {
             const Light& l = lights_[i].light;
             if (l.type == LightType::Area) continue;
-            const glm::vec4 clip = m->view_proj * glm::vec4(l.position, 1.0f);
-            if (clip.w <= 0.0f) continue;
-            const ImVec2 p((clip.x / clip.w * 0.5f + 0.5f) * float(in.width), (clip.y / clip.w * 0.5f + 0.5f) * float(in.height));
+            const std::optional<glm::vec2> w = vk::project_to_window(*m, l.position, in.width, in.height);
+            if (!w) continue;
+            const ImVec2 p(w->x, w->y);
             const ImU32 colour = int(i) == selected_ ? IM_COL32(255, 230, 0, 255) : IM_COL32(255, 255, 255, 160);
             draw->AddCircle(p, int(i) == selected_ ? 9.0f : 6.0f, colour, 16, 2.0f);
             draw->AddText(ImVec2(p.x + 10.0f, p.y - 7.0f), colour, std::to_string(i).c_str());
