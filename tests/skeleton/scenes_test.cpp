@@ -124,21 +124,38 @@ TEST(ResolutionAuto, NeedsTheTopologyOfTwoDoublings) {
     EXPECT_EQ(c->res, 64);
 }
 
-TEST(ResolutionAuto, TwoRoomsKeepsItsDoorAndANodePerRoom) {
-    // builtin:two-rooms: the rule picks 16 (0.65 m voxels for a 1 m doorway). That is as coarse as the
-    // rule allows, and it still models what light needs: the doorway open (the rooms are one void
-    // component, as at 64) and a node inside each room.
+TEST(ResolutionAuto, TwoRoomsKeepsItsDoorItsCamerasAndANodePerRoom) {
+    // builtin:two-rooms: at 16 (0.63 m voxels) the one-doubling rule was satisfied, but the cameras, 0.4 m
+    // from the end walls, fall in wall voxels; the rule passes over such resolutions and picks 32, where
+    // the doorway is open (the rooms one lit component, one fewer than ?door=closed) and each room has a
+    // node.
     LoadOptions lo;
     Result<Scene> scene = load_scene("builtin:two-rooms", lo);
     ASSERT_TRUE(scene) << scene.error().message;
     Result<ResolutionChoice> c = choose_resolution(*scene);
     ASSERT_TRUE(c) << c.error().message;
     std::printf("%s\n", c->reason.c_str());
-    EXPECT_EQ(c->res, 16);
-    Result<VoxelGrid> closed = voxelize_scene(*load_scene("builtin:two-rooms?door=closed", lo), c->res);
+    for (const ResolutionTrial& t : c->trials)
+        std::printf("res %d: lit void b0 %lld b1 %lld, %d lights/cameras in solid voxels\n", t.res,
+                    (long long)t.topology.components, (long long)t.topology.tunnels, t.in_solid);
+    EXPECT_TRUE(c->lit);
+    ASSERT_FALSE(c->trials.empty());
+    EXPECT_EQ(c->trials.front().res, 16);
+    EXPECT_GT(c->trials.front().in_solid, 0);
+    EXPECT_EQ(c->res, 32);
+    Result<Scene> closed_scene = load_scene("builtin:two-rooms?door=closed", lo);
+    ASSERT_TRUE(closed_scene);
+    Result<ResolutionChoice> closed = choose_resolution(*closed_scene);
+    ASSERT_TRUE(closed);
+    auto lit_components = [](const ResolutionChoice& k, int res) {
+        for (const ResolutionTrial& t : k.trials)
+            if (t.res == res) return t.topology.components;
+        return std::int64_t(-1);
+    };
+    EXPECT_EQ(lit_components(*c, c->res), 1);        // door open: the rooms are one lit component
+    EXPECT_EQ(lit_components(*closed, c->res), 2);   // door closed: the light's room, the other camera's
     Result<VoxelGrid> grid = voxelize_scene(*scene, c->res);
-    ASSERT_TRUE(grid && closed);
-    EXPECT_EQ(void_topology(*closed).components, void_topology(*grid).components + 1);  // the door is what joins them
+    ASSERT_TRUE(grid);
     Result<Skeleton> s = build_skeleton(*grid);
     ASSERT_TRUE(s) << s.error().message;
     int left = 0, right = 0;  // rooms: x in (-4, 0) and (0, 4), y in (0, 3), z in (-2, 2)
@@ -149,6 +166,29 @@ TEST(ResolutionAuto, TwoRoomsKeepsItsDoorAndANodePerRoom) {
     }
     EXPECT_GE(left, 1);
     EXPECT_GE(right, 1);
+}
+
+TEST(ResolutionAuto, SealedWallInteriorsDoNotCount) {
+    // builtin:cornell's whole void has 4 components at 16 and 32 and 30 from 64 on (the insides of its
+    // wall slabs, once two voxels thick); its lit void is one component at every resolution.
+    LoadOptions lo;
+    Result<Scene> scene = load_scene("builtin:cornell", lo);
+    ASSERT_TRUE(scene);
+    Result<ResolutionChoice> c = choose_resolution(*scene);
+    ASSERT_TRUE(c) << c.error().message;
+    std::printf("%s\n", c->reason.c_str());
+    EXPECT_TRUE(c->lit);
+    for (const ResolutionTrial& t : c->trials) {
+        if (t.in_solid == 0) {
+            EXPECT_EQ(t.topology.components, 1) << t.res;
+        }
+        if (t.res == 64) {
+            Result<VoxelGrid> g = voxelize_scene(*scene, 64);
+            ASSERT_TRUE(g);
+            EXPECT_GT(void_topology(*g).components, 1);  // the sealed interiors the lit void leaves out
+        }
+    }
+    EXPECT_LE(c->res, 64);
 }
 
 }  // namespace
