@@ -195,6 +195,16 @@ TEST_F(Replay, ResizeMinimiseRestoreAndTheReferenceView) {
     EXPECT_GT(diff(top_ref, top_irr).mean, 0.0) << "the reference view shows the skeleton's image";
 }
 
+// Without a script: real time, the job builds in the background, --frames ends the run.
+TEST_F(Replay, WithoutAScriptFramesEndsTheWindow) {
+    setenv("SKELGI_VALIDATION", "1", 1);
+    const int rc = skelgi("view builtin:cornell --frames 6 --res 32 --width 96 --height 64", out / "frames.log");
+    unsetenv("SKELGI_VALIDATION");
+    const std::string text = slurp(out / "frames.log");
+    EXPECT_EQ(rc, 0) << text;
+    EXPECT_EQ(text.find("validation"), std::string::npos) << text;
+}
+
 TEST(ReplayCli, ABadScriptIsOneErrorWithItsLine) {
     const fs::path dir = fs::path(SKELGI_TEST_OUT) / "bad";
     fs::create_directories(dir);
