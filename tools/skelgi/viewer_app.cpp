@@ -66,7 +66,7 @@ Status Walkthrough::start(vk::Context& ctx) {
     jo.heuristic.heuristic = heuristic_;
     job_ = std::make_unique<SkeletonJob>(jo);
     job_scene_ = options_.scene;
-    last_ticket_ = job_->set_geometry({job_scene_, nullptr});
+    geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});
     const std::vector<LightSource> sources = light_sources(scene);
     for (std::size_t i = 0; i < scene.lights.size(); ++i) {
         const SkeletonJob::Added a = job_->add_light(sources[i]);
@@ -296,7 +296,7 @@ Status Walkthrough::set_door(bool closed) {
     if (!s) return s.error();
     door_closed_ = closed;
     job_scene_ = std::make_shared<const Scene>(std::move(s).value());
-    last_ticket_ = job_->set_geometry({job_scene_, nullptr});  // the job keeps the lights by id
+    geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});  // the job keeps the lights by id
     say(closed ? "door closed (skeleton rebuilding)" : "door open (skeleton rebuilding)");
     return Ok{};
 }

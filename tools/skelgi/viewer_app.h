@@ -97,6 +97,7 @@ private:
     std::unique_ptr<vk::Renderer> renderer_;
     std::shared_ptr<const SkeletonSnapshot> snapshot_;  // uploaded to renderer_
     Ticket last_ticket_ = 0;
+    Ticket geometry_ticket_ = 0;  // the last geometry edit (the first scene, a door)
     std::vector<WalkLight> lights_;
     bool lights_dirty_ = false;
     int selected_ = 0;

@@ -77,7 +77,8 @@ void Walkthrough::ui(const vk::FrameInput& in) {
     if (ImGui::CollapsingHeader("Skeleton job", ImGuiTreeNodeFlags_DefaultOpen)) {
         const bool idle = snapshot_ && snapshot_->ticket >= last_ticket_;
         const JobCounters c = job_->counters();
-        ImGui::Text("%s   generation %llu (published %llu)", idle ? "idle" : "working",
+        const bool rebuilding = !snapshot_ || snapshot_->ticket < geometry_ticket_;
+        ImGui::Text("%s   generation %llu (published %llu)", idle ? "idle" : rebuilding ? "rebuilding the skeleton" : "updating lights",
                     (unsigned long long)(snapshot_ ? snapshot_->generation : 0), (unsigned long long)job_->published_generation());
         ImGui::Text("requests %llu, batches %llu, rebuilds %llu", (unsigned long long)c.requests,
                     (unsigned long long)c.batches, (unsigned long long)c.rebuilds);
