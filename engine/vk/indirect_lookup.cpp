@@ -92,6 +92,12 @@ std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const
             for (int x = 0; x < dims.x; ++x) {
                 const glm::ivec3 v(x, y, z);
                 std::uint32_t walk = 0;
+                if (field[index(dims, v)].node != SKELGI_NO_NODE) {
+                    // Its own node: every walk is 0 steps and the nearest offset is (0, 0, 0), stored + 3 per axis.
+                    constexpr std::uint32_t kCentre = 3u | (3u << 3) | (3u << 6);
+                    field[index(dims, v)].walk = SKELGI_NEAREST_VALID | (kCentre << SKELGI_NEAREST_SHIFT);
+                    continue;
+                }
                 if (!near_void(v)) {
                     field[index(dims, v)].walk = 0x3FFFFu;  // every walk SKELGI_WALK_NONE, no nearest node
                     continue;
