@@ -118,18 +118,29 @@ vec3 indirect_irradiance(vec3 p, vec3 n, out uint node) {
     // Away from region borders the 8 voxels share q's node: the blend is that node's value.
     if (inside_grid(base) && (cells[cell_index(base)].walk & SKELGI_BLOCK_UNIFORM) != 0u) return node_indirect(node, n);
     vec3 f = g - vec3(base);
-    vec3 sum = vec3(0.0);
-    float weight = 0.0;
+    // Taps on q's own node share one weight and one term read; of the others, the last node read is kept
+    // (a border usually joins two regions), so most taps cost one 8-byte cell read.
+    vec3 own = node_indirect(node, n), other = vec3(0.0), sum = vec3(0.0);
+    uint other_node = SKELGI_NO_NODE;
+    float own_weight = 0.0, weight = 0.0;
     for (int c = 0; c < 8; ++c) {
         ivec3 o = ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1);
         uint m = node_at(base + o);
         if (m == SKELGI_NO_NODE) continue;
         vec3 t = mix(1.0 - f, f, vec3(o));
         float w = t.x * t.y * t.z;
-        sum += w * node_indirect(m, n);
         weight += w;
+        if (m == node) {
+            own_weight += w;
+            continue;
+        }
+        if (m != other_node) {
+            other_node = m;
+            other = node_indirect(m, n);
+        }
+        sum += w * other;
     }
-    return weight > 1e-6 ? sum / weight : node_indirect(node, n);
+    return weight > 1e-6 ? (own_weight * own + sum) / weight : own;
 }
 
 // A colour per node id (integer hash, then bright enough to read): the nodes view.
