@@ -28,4 +28,8 @@ if(TARGET skelgi)
     "rm -rf $O/sw && mkdir -p $O/sw && echo old > $O/sw/headline.md && expect_error 'headline.md: exists; pass --force' $S sweep builtin:cornell --out $O/sw && test \"$(cat $O/sw/headline.md)\" = old")
   skelgi_cli_limit_test(cli.compare_out_exists
     "mkdir -p $O && echo old > $O/compare.md && expect_error 'compare.md: exists; pass --force' $S compare builtin:cornell --out $O/compare.md && test \"$(cat $O/compare.md)\" = old")
+  # --node-spacing of estimate, compare and sweep: reaches the skeleton, is echoed, bad values refused.
+  add_test(NAME cli.node_spacing COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/node_spacing_test.sh $<TARGET_FILE:skelgi>
+           ${CMAKE_SOURCE_DIR} ${out}/node_spacing)
+  set_tests_properties(cli.node_spacing PROPERTIES TIMEOUT 300)
 endif()

@@ -13,6 +13,7 @@
 
 #include "commands.h"
 #include "compare_run.h"
+#include "estimate_points.h"
 #include "output.h"
 
 namespace skelgi::cli {
@@ -30,6 +31,8 @@ struct CompareArgs {
     double rel_error = 0.02;
     std::uint64_t seed = 1;
     int probe_rays = 0;
+    double node_spacing = SkeletonOptions{}.node_spacing;
+    bool no_probes = false;
     int threads = 0;
     std::string out;
     bool json = false;
@@ -68,7 +71,9 @@ std::string command_line(const CompareArgs& a) {
     else s += fmt::format(" --sample {}", a.sample);
     s += fmt::format(" --res {} --spp {} --min-spp {} --rel-error {} --seed {}", a.res, a.spp, a.min_spp, a.rel_error,
                      a.seed);
+    s += fmt::format(" --node-spacing {:g}", a.node_spacing);
     if (a.probe_rays > 0) s += fmt::format(" --probe-rays {}", a.probe_rays);
+    if (a.no_probes) s += " --no-probes";
     return s;
 }
 
@@ -93,8 +98,11 @@ std::string markdown_report(const CompareArgs& a, const ReferenceSet& ref, const
         "{} samples, {:.1f} s.\n\n",
         usable, ref.points.size() - usable, per_class[0], per_class[1], per_class[2],
         100.0 * reference::quantile(rel, 0.5), met, 100.0 * a.rel_error, a.spp, ref.stats.samples, ref.stats.seconds);
-    md += fmt::format("Skeleton: res {}, {} nodes; voxelize {:.1f} ms, skeleton {:.1f} ms (shared by the heuristics).\n\n",
-                      setup.res, setup.nodes, setup.voxelize_ms, setup.skeleton_ms);
+    md += fmt::format(
+        "Skeleton: res {}, node spacing {:g}, {} nodes ({} lattice points), {:.2f} MiB graph + map; the points read {} "
+        "distinct nodes ({} reach none); voxelize {:.1f} ms, skeleton {:.1f} ms (shared by the heuristics).\n\n",
+        setup.res, setup.node_spacing, setup.nodes, setup.lattice_nodes, double(setup.skeleton_bytes) / 1048576.0,
+        setup.distinct_nodes, setup.points_without_node, setup.voxelize_ms, setup.skeleton_ms);
     md += "Factor error max(E/R, R/E) on luminance. `upper` = fraction of points where the method is >= the "
           "reference. Times: the method's own milliseconds (+ the shared skeleton build for heuristics).\n\n";
     md += "| method | median | p90 | max | within 2x | upper | ms | direct med / p90 | indirect med / p90 | dark med / p90 | setup |\n";
@@ -128,6 +136,7 @@ std::string markdown_report(const CompareArgs& a, const ReferenceSet& ref, const
 }
 
 int run_compare(const CompareArgs& a) {
+    if (auto ok = check_node_spacing(a.node_spacing); !ok) return fail(ok.error());
     if (!a.out.empty())
         if (auto ok = check_writable(a.out, OutputPolicy{a.force, {}}); !ok) return fail(ok.error());
     auto scene = load_scene(a.scene);
@@ -161,13 +170,16 @@ int run_compare(const CompareArgs& a) {
     if (a.reference.empty()) ref = compute_reference(*tracer, std::move(points), ro);
 
     SkeletonSetup setup;
-    auto heuristics = run_heuristics(*scene, a.res, ref.points, &setup);
+    SkeletonOptions skeleton_options;
+    skeleton_options.node_spacing = a.node_spacing;
+    auto heuristics = run_heuristics(*scene, a.res, ref.points, &setup, skeleton_options);
     if (!heuristics) return fail(heuristics.error());
     std::vector<MethodResult> methods = std::move(*heuristics);
     double budget = 0.0;
     for (const MethodResult& m : methods) budget = std::max(budget, m.ms + m.shared_ms);
-    for (MethodResult& m : run_probes(*tracer, *scene, ref.points, setup.nodes, a.probe_rays, budget, a.seed))
-        methods.push_back(std::move(m));
+    if (!a.no_probes)
+        for (MethodResult& m : run_probes(*tracer, *scene, ref.points, setup.nodes, a.probe_rays, budget, a.seed))
+            methods.push_back(std::move(m));
     std::vector<MethodSummary> summaries;
     for (const MethodResult& m : methods) summaries.push_back(summarize_method(m, ref));
 
@@ -181,6 +193,11 @@ int run_compare(const CompareArgs& a) {
         doc["command"] = command_line(a);
         doc["res"] = setup.res;
         doc["graph_nodes"] = setup.nodes;
+        doc["options"] = {{"node_spacing", a.node_spacing}, {"probes", !a.no_probes}};
+        doc["skeleton"] = {{"lattice_nodes", setup.lattice_nodes},
+                           {"bytes", setup.skeleton_bytes},
+                           {"distinct_nodes_read", setup.distinct_nodes},
+                           {"points_without_node", setup.points_without_node}};
         doc["voxelize_ms"] = setup.voxelize_ms;
         doc["skeleton_ms"] = setup.skeleton_ms;
         doc["reference"] = {{"seconds", ref.stats.seconds}, {"samples", ref.stats.samples}, {"rays", ref.stats.rays}};
@@ -216,9 +233,10 @@ int run_compare(const CompareArgs& a) {
         return 0;
     }
     std::size_t usable = std::size_t(std::count(ref.usable.begin(), ref.usable.end(), true));
-    fmt::print("{}: {} points ({} unlit), reference {:.1f} s; res {}, {} nodes, skeleton {:.0f} ms\n", scene->source,
-               usable, ref.points.size() - usable, ref.stats.seconds, setup.res, setup.nodes,
-               setup.voxelize_ms + setup.skeleton_ms);
+    fmt::print("{}: {} points ({} unlit), reference {:.1f} s; res {}, node spacing {:g}, {} nodes ({} read by the "
+               "points), skeleton {:.0f} ms\n",
+               scene->source, usable, ref.points.size() - usable, ref.stats.seconds, setup.res, setup.node_spacing,
+               setup.nodes, setup.distinct_nodes, setup.voxelize_ms + setup.skeleton_ms);
     fmt::print("{:<18} {:>8} {:>8} {:>8} {:>9} {:>7} {:>10}\n", "method", "median", "p90", "max", "within2x", "upper", "ms");
     for (std::size_t k = 0; k < methods.size(); ++k) {
         const auto& s = summaries[k].all;
@@ -255,6 +273,10 @@ Command add_compare_command(CLI::App& app) {
     sub->add_option("--seed", args->seed, "random seed of the sampling and the reference")->capture_default_str();
     sub->add_option("--probe-rays", args->probe_rays, "rays per probe (default: as many as the skeleton's time allows)")
         ->check(CLI::Range(0, 1 << 20));
+    sub->add_option("--node-spacing", args->node_spacing,
+                    "skeleton node spacing along chains, in maximal-ball radii (0: every lattice point a node)")
+        ->capture_default_str();
+    sub->add_flag("--no-probes", args->no_probes, "leave out the equal-time probe grid (heuristics only)");
     sub->add_option("--threads", args->threads, "reference worker threads (default: all cores)")->check(CLI::Range(0, 1024));
     sub->add_option("--out", args->out, "write a Markdown report here");
     sub->add_flag("--json", args->json, "print one JSON object with keys points and summary");

@@ -26,6 +26,7 @@ struct EstimateArgs {
     std::string heuristic = "all";
     std::string terms = "direct+indirect";  // measured best (docs/heuristics.md)
     std::string res = "128";
+    double node_spacing = SkeletonOptions{}.node_spacing;
     bool split = false;
     bool json = false;
 };
@@ -33,6 +34,7 @@ struct EstimateArgs {
 nlohmann::json vec(glm::dvec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
 int run_estimate(const EstimateArgs& a) {
+    if (auto ok = check_node_spacing(a.node_spacing); !ok) return fail(ok.error());
     std::vector<Heuristic> heuristics;
     if (a.heuristic == "all") {
         heuristics = {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective};
@@ -73,7 +75,9 @@ int run_estimate(const EstimateArgs& a) {
     }
     auto grid = voxelize_scene(*scene, res);
     if (!grid) return fail(grid.error());
-    auto skeleton = build_skeleton(*grid);
+    SkeletonOptions skeleton_options;
+    skeleton_options.node_spacing = a.node_spacing;
+    auto skeleton = build_skeleton(*grid, skeleton_options);
     if (!skeleton) return fail(fmt::format("{}: {}", scene->source, skeleton.error().message));
 
     nlohmann::json doc;
@@ -81,6 +85,7 @@ int run_estimate(const EstimateArgs& a) {
     doc["resolution"] = {grid->dims.x, grid->dims.y, grid->dims.z};
     doc["voxel_size"] = grid->voxel_size;
     doc["graph_nodes"] = skeleton->graph.node_count();
+    doc["options"] = {{"node_spacing", a.node_spacing}};
     doc["terms"] = a.terms;
     doc["skeleton_ms"] = skeleton->timings.total;
     nlohmann::json lights = nlohmann::json::array();
@@ -122,8 +127,8 @@ int run_estimate(const EstimateArgs& a) {
         fmt::print("{}\n", doc.dump(2));
         return 0;
     }
-    fmt::print("{}: {} x {} x {} voxels, {} nodes, {} lights, terms: {}\n", scene->source, grid->dims.x, grid->dims.y,
-               grid->dims.z, skeleton->graph.node_count(), scene->lights.size(), a.terms);
+    fmt::print("{}: {} x {} x {} voxels, node spacing {:g}, {} nodes, {} lights, terms: {}\n", scene->source, grid->dims.x,
+               grid->dims.y, grid->dims.z, a.node_spacing, skeleton->graph.node_count(), scene->lights.size(), a.terms);
     fmt::print("{:<16} {:>8}", "point", "node");
     for (Heuristic h : heuristics) fmt::print("  {:>36}", fmt::format("{} E (W/m^2 RGB)", heuristic_name(h)));
     fmt::print("  direction ({})\n", heuristic_name(heuristics.front()));
@@ -157,6 +162,9 @@ Command add_estimate_command(CLI::App& app) {
     sub->add_option("--terms", args->terms,
                     "heuristic: the node's estimate is the whole value; direct+indirect: exact direct light "
                     "(voxel shadow rays) plus the node's estimate bounced once off its surroundings")
+        ->capture_default_str();
+    sub->add_option("--node-spacing", args->node_spacing,
+                    "skeleton node spacing along chains, in maximal-ball radii (0: every lattice point a node)")
         ->capture_default_str();
     sub->add_flag("--split", args->split, "forward: also share flux among branches by cross-section");
     sub->add_flag("--json", args->json, "print one JSON object");

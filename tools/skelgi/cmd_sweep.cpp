@@ -17,6 +17,7 @@
 
 #include "commands.h"
 #include "compare_run.h"
+#include "estimate_points.h"
 #include "output.h"
 #include "tools/reference/svg_plot.h"
 
@@ -38,6 +39,7 @@ struct SweepArgs {
     double rel_error = 0.02;
     std::uint64_t seed = 1;
     int threads = 0;
+    double node_spacing = SkeletonOptions{}.node_spacing;
     bool force = false;
 };
 
@@ -75,6 +77,7 @@ std::string num(double v) {
 }
 
 int run_sweep(const SweepArgs& a) {
+    if (auto ok = check_node_spacing(a.node_spacing); !ok) return fail(ok.error());
     // Refuse to replace earlier results before the (long) run, not after it.
     const OutputPolicy policy{a.force, kDefaultSweepOut};
     for (const char* file : kSweepFiles)
@@ -111,7 +114,9 @@ int run_sweep(const SweepArgs& a) {
     };
     for (int res : a.res) {
         SkeletonSetup setup;
-        auto methods = run_heuristics(*scene, res, ref.points, &setup);
+        SkeletonOptions skeleton_options;
+        skeleton_options.node_spacing = a.node_spacing;
+        auto methods = run_heuristics(*scene, res, ref.points, &setup, skeleton_options);
         if (!methods) return fail(methods.error());
         double budget = 0.0;
         for (const MethodResult& m : *methods) {
@@ -120,8 +125,8 @@ int run_sweep(const SweepArgs& a) {
         }
         for (const MethodResult& m : run_probes(*tracer, *scene, ref.points, setup.nodes, 0, budget, a.seed + 11))
             add(m, fmt::format("{} probes", setup.nodes), m.ms);
-        fmt::print(stderr, "sweep: res {} done ({} nodes, skeleton {:.0f} ms)\n", res, setup.nodes,
-                   setup.voxelize_ms + setup.skeleton_ms);
+        fmt::print(stderr, "sweep: res {} done (node spacing {:g}, {} nodes, {} read by the points, skeleton {:.0f} ms)\n",
+                   res, a.node_spacing, setup.nodes, setup.distinct_nodes, setup.voxelize_ms + setup.skeleton_ms);
     }
     for (std::uint64_t spp : a.spp_list) {
         reference::PointOptions o;
@@ -158,7 +163,8 @@ int run_sweep(const SweepArgs& a) {
         series);
 
     const std::vector<Row>& pt = by_method["path tracer"];
-    std::string headline = fmt::format(
+    std::string headline = fmt::format("Skeleton node spacing {:g} (maximal-ball radii).\n\n", a.node_spacing);
+    headline += fmt::format(
         "| method | setting | median factor | time (ms) | path tracer time to match (ms) | ratio |\n|---|---|---|---|---|---|\n");
     for (const Row& r : rows) {
         if (r.method == "path tracer") continue;
@@ -207,6 +213,9 @@ Command add_sweep_command(CLI::App& app) {
     sub->add_option("--spp", args->spp, "reference sample cap per point")->check(CLI::Range(std::uint64_t(16), std::uint64_t(1) << 40));
     sub->add_option("--rel-error", args->rel_error, "reference target relative error")->check(CLI::Range(0.0, 1.0))->capture_default_str();
     sub->add_option("--seed", args->seed, "random seed")->capture_default_str();
+    sub->add_option("--node-spacing", args->node_spacing,
+                    "skeleton node spacing along chains, in maximal-ball radii (0: every lattice point a node)")
+        ->capture_default_str();
     sub->add_option("--threads", args->threads, "path-tracer threads (default: all cores)")->check(CLI::Range(0, 1024));
     sub->add_flag("--force", args->force, "overwrite existing files outside the default folder");
     return {sub, [args] { return run_sweep(*args); }};

@@ -79,16 +79,23 @@ Result<ReferenceSet> load_reference_json(const std::string& path) {
 }
 
 Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, std::span<const QueryPoint> points,
-                                                 SkeletonSetup* setup) {
+                                                 SkeletonSetup* setup, const SkeletonOptions& skeleton_options) {
     auto t0 = Clock::now();
     auto grid = voxelize_scene(scene, res);
     if (!grid) return grid.error();
     const double voxelize_ms = ms_since(t0);
     t0 = Clock::now();
-    auto skeleton = build_skeleton(*grid);
+    auto skeleton = build_skeleton(*grid, skeleton_options);
     if (!skeleton) return make_error(fmt::format("{}: res {}: {}", scene.source, res, skeleton.error().message));
     const double skeleton_ms = ms_since(t0);
-    if (setup) *setup = {res, skeleton->graph.node_count(), voxelize_ms, skeleton_ms};
+    SkeletonSetup s;
+    s.res = res;
+    s.node_spacing = skeleton_options.node_spacing;
+    s.nodes = skeleton->graph.node_count();
+    s.lattice_nodes = skeleton->stats.lattice_nodes;
+    s.skeleton_bytes = skeleton->memory.skeleton;
+    s.voxelize_ms = voxelize_ms;
+    s.skeleton_ms = skeleton_ms;
     std::vector<MethodResult> out;
     for (EstimateTerms terms : {EstimateTerms::HeuristicOnly, EstimateTerms::ExactDirectPlusIndirect}) {
         for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
@@ -98,15 +105,26 @@ Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, st
             t0 = Clock::now();
             auto estimates = estimate_points(scene, *grid, *skeleton, points, h, options, &timings);
             if (!estimates) return estimates.error();
+            if (out.empty()) {  // every method looks the points up in the same map
+                std::vector<std::uint32_t> nodes;
+                for (const PointEstimate& e : *estimates) {
+                    if (e.node == kNoNode) ++s.points_without_node;
+                    else nodes.push_back(e.node);
+                }
+                std::sort(nodes.begin(), nodes.end());
+                s.distinct_nodes = std::size_t(std::unique(nodes.begin(), nodes.end()) - nodes.begin());
+            }
             MethodResult m;
             m.name = std::string(heuristic_name(h)) + (terms == EstimateTerms::HeuristicOnly ? "" : "+direct");
             m.ms = ms_since(t0);
             m.shared_ms = voxelize_ms + skeleton_ms;
-            m.detail = fmt::format("res {}, {} nodes", res, skeleton->graph.node_count());
+            m.detail = fmt::format("res {}, spacing {:g}, {} nodes", res, skeleton_options.node_spacing,
+                                   skeleton->graph.node_count());
             for (const PointEstimate& e : *estimates) m.E.push_back(e.E);
             out.push_back(std::move(m));
         }
     }
+    if (setup) *setup = s;
     return out;
 }
 

@@ -12,6 +12,7 @@
 #include "engine/scene/scene.h"
 #include "points_csv.h"
 #include "skeleton/result.h"
+#include "skeleton/skeleton.h"
 #include "tools/reference/accuracy.h"
 #include "tools/reference/tracer.h"
 
@@ -43,14 +44,19 @@ struct MethodResult {
 
 struct SkeletonSetup {
     int res = 0;
+    double node_spacing = 0.0;      // SkeletonOptions::node_spacing the skeleton was built with
     std::uint32_t nodes = 0;
+    std::size_t lattice_nodes = 0;  // graph nodes before the chains were resampled
+    std::size_t distinct_nodes = 0; // different nodes the points read (their voxel->node lookups)
+    std::size_t points_without_node = 0;
+    std::size_t skeleton_bytes = 0; // graph + voxel->node map, resident after the build
     double voxelize_ms = 0.0, skeleton_ms = 0.0;
 };
 
 // The three heuristics, each as the node value alone ("backward") and as exact direct plus the skeleton's
-// indirect share ("backward+direct"): six methods.
+// indirect share ("backward+direct"): six methods, on a skeleton built with `options`.
 Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, std::span<const QueryPoint> points,
-                                                 SkeletonSetup* setup);
+                                                 SkeletonSetup* setup, const SkeletonOptions& options = {});
 
 // Probes as many as `probe_count`, with `rays_per_probe` rays, or, when it is 0, as many rays as fit in
 // `budget_ms` (measured with a 16-ray pass). Two methods: "probes" (all light from the probes) and

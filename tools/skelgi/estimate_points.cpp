@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <fmt/core.h>
+
 #include "scene_lights.h"
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
@@ -167,6 +169,12 @@ Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const Vox
     tm.query_ms = ms_since(t_query);
     tm.total_ms = ms_since(t_total);
     return out;
+}
+
+Status check_node_spacing(double spacing) {
+    if (std::isfinite(spacing) && spacing >= 0.0) return Ok{};
+    return make_error(fmt::format("--node-spacing {}: expected a finite number >= 0 (maximal-ball radii; 0: every "
+                                  "lattice point a node)", spacing));
 }
 
 }  // namespace skelgi

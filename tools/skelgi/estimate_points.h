@@ -53,6 +53,10 @@ struct EstimateTimings {
     std::vector<std::string> warnings;  // lights moved out of solid, points that reach no node
 };
 
+// `--node-spacing` of estimate, compare and sweep (SkeletonOptions::node_spacing): an error unless finite
+// and >= 0.
+Status check_node_spacing(double spacing);
+
 // Errors: a light that cannot be placed (see build_light_table), an invalid light.
 Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton,
                                                    std::span<const QueryPoint> points, Heuristic heuristic,
