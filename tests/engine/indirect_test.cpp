@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -35,7 +37,7 @@ float farthest_corner(const Aabb& b, glm::vec3 from) {
 }
 
 class Indirect : public EngineTest {
-protected:
+public:
     Result<RenderedImage> render(Renderer& r, const Camera& cam, View view, bool smooth = false) {
         RenderSettings s{kW, kH, view, 0.0f};
         s.smooth_indirect = smooth;
@@ -151,18 +153,20 @@ TEST_F(Indirect, GpuIndirectEqualsTheCpuLookupAndTheCpuEstimate) {
 // voxels on its normal's side, the reach of the old fallback) may read no node, and a pixel whose indirect
 // light is zero must be one whose node term is zero for its normal (a wall facing exactly away from the
 // node's light direction), never a dark pocket.
-TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLight) {
-    Result<Scene> scene = load_scene("builtin:corridor");
+void expect_no_dark_surface_facing_lit_void(Indirect& t, Context& ctx, const std::string& spec) {
+    LoadOptions load;
+    load.shared_root = SKELGI_SHARED_SCENES;
+    Result<Scene> scene = load_scene(spec, load);
     ASSERT_TRUE(scene) << scene.error().message;
     Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, 64, Heuristic::Backward);
     ASSERT_TRUE(sk) << sk.error().message;
-    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(ctx, *scene);
     ASSERT_TRUE(r) << r.error().message;
     const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
     ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights));
     const Camera& cam = scene->cameras.front();
-    Result<RenderedImage> ind = render(**r, cam, View::Indirect), depth = render(**r, cam, View::Depth),
-                          normal = render(**r, cam, View::Normal), albedo = render(**r, cam, View::Albedo);
+    Result<RenderedImage> ind = t.render(**r, cam, View::Indirect), depth = t.render(**r, cam, View::Depth),
+                          normal = t.render(**r, cam, View::Normal), albedo = t.render(**r, cam, View::Albedo);
     ASSERT_TRUE(ind && depth && normal && albedo);
     const VoxelGrid& grid = (*sk)->grid;
     const std::uint32_t node_count = (*sk)->skeleton.graph.node_count();
@@ -206,11 +210,21 @@ TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLight) {
                 if (v.x + v.y + v.z > 1e-3f * scale) ++dark_pocket;
             }
         }
-    std::printf("corridor: %zu surface pixels, %zu face lit void, %zu of those without a node, %zu with zero indirect "
-                "(%zu not explained by an opposed normal)\n", surface, facing_lit_void, missed, zero, dark_pocket);
+    std::printf("%s: %zu surface pixels, %zu face lit void, %zu of those without a node, %zu with zero indirect "
+                "(%zu not explained by an opposed normal)\n", spec.c_str(), surface, facing_lit_void, missed, zero, dark_pocket);
     EXPECT_GT(facing_lit_void, surface / 2);
     EXPECT_EQ(missed, 0u);
     EXPECT_EQ(dark_pocket, 0u);
+}
+
+TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLight) {
+    expect_no_dark_surface_facing_lit_void(*this, *ctx, "builtin:corridor");
+}
+
+TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLightInTheCorridorScene) {
+    if (!std::filesystem::is_directory(SKELGI_SHARED_SCENES))
+        GTEST_SKIP() << "needs the shared scenes in " << SKELGI_SHARED_SCENES << " (absent)";
+    expect_no_dark_surface_facing_lit_void(*this, *ctx, std::string(SKELGI_SOURCE_DIR) + "/tests/scenes/corridor.json");
 }
 
 // set_skeleton_lights (only the per-light values change) renders exactly what a full set_skeleton with the
