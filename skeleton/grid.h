@@ -36,8 +36,15 @@ struct VoxelGrid {
     bool solid(int x, int y, int z) const { return solid(index(x, y, z)); }
     void set_solid(std::size_t i) { solid_bits[i >> 6] |= std::uint64_t(1) << (i & 63); }
     glm::dvec3 voxel_center(glm::ivec3 v) const { return origin + voxel_size * (glm::dvec3(v) + 0.5); }
-    // The voxel containing a world point (may be outside the grid; check with inside()).
-    glm::ivec3 voxel_of(glm::dvec3 p) const { return glm::ivec3(glm::floor((p - origin) / voxel_size)); }
+    // The voxel containing a world point (may be outside the grid; check with inside()). Coordinates are
+    // clamped to +-2^30 voxels before the conversion to int, and NaN goes to -2^30: converting a NaN or
+    // out-of-range double to int is undefined behaviour, and callers add small offsets to the result.
+    glm::ivec3 voxel_of(glm::dvec3 p) const {
+        constexpr double kFar = 1073741824.0;  // 2^30
+        const glm::dvec3 q = glm::floor((p - origin) / voxel_size);
+        auto safe = [](double c) { return c > -kFar ? (c < kFar ? c : kFar) : -kFar; };  // NaN fails c > -kFar
+        return glm::ivec3(int(safe(q.x)), int(safe(q.y)), int(safe(q.z)));
+    }
 };
 
 }  // namespace skelgi

@@ -414,8 +414,9 @@ Result<VoxelGrid> GpuVoxelizer::voxelize(const VoxelGrid& grid, std::span<const 
     }
     stats.direct = direct;
     auto fill_input = [&](std::byte* dst) {
-        std::memcpy(dst, records.data(), records_bytes);
-        std::memcpy(dst + tiles_offset, tiles.data(), tiles.size() * sizeof(std::uint32_t));
+        // memcpy from an empty vector's null data() is undefined even for 0 bytes (no triangles).
+        if (records_bytes) std::memcpy(dst, records.data(), records_bytes);
+        if (!tiles.empty()) std::memcpy(dst + tiles_offset, tiles.data(), tiles.size() * sizeof(std::uint32_t));
     };
     const VkBufferUsageFlags transfer = direct ? 0 : VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
     Buffer input = create_buffer(ctx, input_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | transfer, direct);

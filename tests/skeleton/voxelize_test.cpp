@@ -188,5 +188,23 @@ TEST(Voxelize, TinyAndHugeScenesGiveTheSameBits) {
     EXPECT_EQ(void_topology(a), void_topology(c));
 }
 
+// voxel_of must be defined for any input: NaN and far-away points map outside the grid (converting them
+// to int directly is undefined behaviour, which UBSan reported through node_for_surface_point).
+TEST(MakeGrid, VoxelOfNonFiniteAndFarPointsIsOutsideTheGrid) {
+    const Aabb b{glm::dvec3(0.0), glm::dvec3(1.0)};
+    auto g = make_grid(b, 16, std::size_t(1) << 30);
+    ASSERT_TRUE(g) << g.error().message;
+    const double nan = std::nan(""), inf = INFINITY;
+    for (glm::dvec3 p : {glm::dvec3(nan, 0.5, 0.5), glm::dvec3(0.5, inf, 0.5), glm::dvec3(0.5, 0.5, -inf),
+                         glm::dvec3(1e300, 0.5, 0.5), glm::dvec3(-1e300, -1e300, -1e300)}) {
+        const glm::ivec3 v = g->voxel_of(p);
+        EXPECT_FALSE(g->inside(v));
+        // Callers step a few voxels around the result: that must not overflow.
+        EXPECT_FALSE(g->inside(v + glm::ivec3(-3)));
+        EXPECT_FALSE(g->inside(v + glm::ivec3(3)));
+    }
+    EXPECT_EQ(g->voxel_of(g->voxel_center(glm::ivec3(3, 4, 5))), glm::ivec3(3, 4, 5));
+}
+
 }  // namespace
 }  // namespace skelgi
