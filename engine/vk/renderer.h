@@ -100,6 +100,8 @@ Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, const 
 Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, std::span<const Light> lights,
                                                       const RendererOptions& options);
 
+struct PreparedSkeleton;  // opaque: what Renderer::prepare_skeleton computed
+
 class Renderer {
 public:
     static Result<std::unique_ptr<Renderer>> create(Context& ctx, const Scene& scene, const RendererOptions& options = {});
@@ -139,6 +141,13 @@ public:
     // the graph's edges and nodes for the skeleton view. New buffers for the next recorded frame; the frame in flight keeps its own.
     Status set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
                         std::span<const NodeIrradiance* const> lights);
+    // set_skeleton in two halves, so that a swap never stalls the render thread: prepare_skeleton is the
+    // CPU work (the lookup field: tens of ms at 64^3), pure and callable on any thread while frames keep
+    // drawing the old skeleton; set_skeleton(prepared) on the render thread only fills new buffers.
+    static Result<std::shared_ptr<const PreparedSkeleton>> prepare_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map,
+                                                                           const SkeletonGraph& graph,
+                                                                           std::span<const NodeIrradiance* const> lights);
+    Status set_skeleton(const PreparedSkeleton& prepared);
     // Only the per-light node values changed (same grid, map and graph as the last set_skeleton: a light
     // moved, was added or removed): new node terms; the lookup field is rebuilt only when the set of nodes
     // some light reaches changed.

@@ -90,6 +90,13 @@ struct SkeletonState {
 // two: a frame is recorded with the one the previous frame used when nothing changed, otherwise with the
 // other one, rewritten first. This is safe while callers keep at most one frame in flight (render() keeps
 // none; a presenter waits for frame N-1 before recording frame N+1), the contract renderer.h states.
+// The CPU half of set_skeleton (Renderer::prepare_skeleton): everything but the buffers.
+struct PreparedSkeleton {
+    SkeletonState state;
+    std::vector<gpu::LookupCell> field;
+    std::vector<Vertex> lines;  // the skeleton view
+};
+
 struct DescriptorSlot {
     VkDescriptorSet set = VK_NULL_HANDLE;
     std::shared_ptr<const FrameData> data;
@@ -149,7 +156,8 @@ struct Renderer::Impl {
     void stamp(VkCommandBuffer cb, Pass pass, bool end);
     // From `skeleton`: the header, node terms and direction arrows; the lookup field.
     void publish_skeleton_terms();
-    void publish_skeleton_field();
+    void publish_skeleton_field();  // computes the field from `skeleton`
+    void publish_skeleton_field(std::span<const gpu::LookupCell> field);
     Status set_terms(std::span<const NodeIrradiance* const> lights);
     // The lighting set for the frame being recorded (rewrites the slot the previous frame did not use when
     // the data or the targets changed since it was written).

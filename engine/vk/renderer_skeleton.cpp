@@ -71,9 +71,12 @@ void Renderer::Impl::publish_skeleton_terms() {
 }
 
 void Renderer::Impl::publish_skeleton_field() {
-    const std::vector<gpu::LookupCell> field = lookup_field(skeleton.grid, skeleton.voxel_node, skeleton.live);
+    publish_skeleton_field(lookup_field(skeleton.grid, skeleton.voxel_node, skeleton.live));
+}
+
+void Renderer::Impl::publish_skeleton_field(std::span<const gpu::LookupCell> field) {
     auto next = std::make_shared<FrameData>(*data);
-    next->skeleton_map = host_buffer(*ctx, std::as_bytes(std::span(field)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    next->skeleton_map = host_buffer(*ctx, std::as_bytes(field), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     data = std::move(next);
 }
 
@@ -92,8 +95,9 @@ Status Renderer::Impl::set_terms(std::span<const NodeIrradiance* const> lights) 
     return Ok{};
 }
 
-Status Renderer::set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
-                              std::span<const NodeIrradiance* const> lights) {
+Result<std::shared_ptr<const PreparedSkeleton>> Renderer::prepare_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map,
+                                                                          const SkeletonGraph& graph,
+                                                                          std::span<const NodeIrradiance* const> lights) {
     const std::uint32_t node_count = graph.node_count();
     if (grid.dims != map.dims || grid.voxel_count() == 0 || !(grid.voxel_size > 0.0))
         return make_error("skeleton: the voxel->node map does not match the grid");
@@ -104,46 +108,62 @@ Status Renderer::set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, co
             return make_error("skeleton: a light's node values do not match the graph's node count");
     for (const SkeletonGraph::Edge& e : graph.edges)
         if (e.a >= node_count || e.b >= node_count) return make_error("skeleton: an edge names a missing node");
-    Impl& m = *impl_;
-    m.skeleton.grid = grid;
-    m.skeleton.origin = glm::vec3(grid.origin);
-    m.skeleton.voxel = float(grid.voxel_size);
-    m.skeleton.voxel_node = void_voxel_nodes(grid, map, node_count);
-    m.skeleton.positions.resize(node_count);
-    m.skeleton.maxball.resize(node_count);
+    auto out = std::make_shared<PreparedSkeleton>();
+    SkeletonState& s = out->state;
+    s.grid = grid;
+    s.origin = glm::vec3(grid.origin);
+    s.voxel = float(grid.voxel_size);
+    s.voxel_node = void_voxel_nodes(grid, map, node_count);
+    s.positions.resize(node_count);
+    s.maxball.resize(node_count);
     for (std::uint32_t n = 0; n < node_count; ++n) {
-        m.skeleton.positions[n] = glm::vec3(graph.position[n]);
-        m.skeleton.maxball[n] = float(n < graph.maxball.size() ? graph.maxball[n] : grid.voxel_size);
+        s.positions[n] = glm::vec3(graph.position[n]);
+        s.maxball[n] = float(n < graph.maxball.size() ? graph.maxball[n] : grid.voxel_size);
     }
-    m.skeleton.live.clear();
-    if (Status s = m.set_terms(lights); !s) return s;
-    if (m.data->skeleton_map == nullptr || m.skeleton.live.empty()) m.publish_skeleton_field();
+    s.terms = node_terms(node_count, lights, s.live);
+    s.light_count = std::uint32_t(lights.size());
+    out->field = lookup_field(grid, s.voxel_node, s.live);
 
     // Skeleton view: every edge (yellow), and per node a cross of three axis segments (red) whose half
     // length is a quarter of its maximal ball, so node size reads as maxball without hiding the scene.
-    std::vector<Vertex> lines;
     const glm::vec3 edge_colour(1.0f, 0.85f, 0.1f), node_colour(1.0f, 0.15f, 0.1f);
     for (const SkeletonGraph::Edge& e : graph.edges) {
-        lines.push_back({glm::vec3(graph.position[e.a]), edge_colour, glm::vec2(0.0f)});
-        lines.push_back({glm::vec3(graph.position[e.b]), edge_colour, glm::vec2(0.0f)});
+        out->lines.push_back({glm::vec3(graph.position[e.a]), edge_colour, glm::vec2(0.0f)});
+        out->lines.push_back({glm::vec3(graph.position[e.b]), edge_colour, glm::vec2(0.0f)});
     }
     for (std::uint32_t n = 0; n < node_count; ++n) {
-        const glm::vec3 c = m.skeleton.positions[n];
-        const float r = 0.25f * m.skeleton.maxball[n];
+        const glm::vec3 c = s.positions[n];
+        const float r = 0.25f * s.maxball[n];
         for (int axis = 0; axis < 3; ++axis) {
             glm::vec3 d(0.0f);
             d[axis] = r;
-            lines.push_back({c - d, node_colour, glm::vec2(0.0f)});
-            lines.push_back({c + d, node_colour, glm::vec2(0.0f)});
+            out->lines.push_back({c - d, node_colour, glm::vec2(0.0f)});
+            out->lines.push_back({c + d, node_colour, glm::vec2(0.0f)});
         }
     }
+    return std::shared_ptr<const PreparedSkeleton>(std::move(out));
+}
+
+Status Renderer::set_skeleton(const PreparedSkeleton& prepared) {
+    Impl& m = *impl_;
+    m.skeleton = prepared.state;
+    m.publish_skeleton_terms();
+    m.publish_skeleton_field(prepared.field);
     auto next = std::make_shared<FrameData>(*m.data);
-    next->skeleton_line_vertices = std::uint32_t(lines.size());
-    next->skeleton_lines = lines.empty() ? nullptr
-                                         : host_buffer(*m.ctx, std::as_bytes(std::span(lines)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    next->skeleton_line_vertices = std::uint32_t(prepared.lines.size());
+    next->skeleton_lines = prepared.lines.empty()
+                               ? nullptr
+                               : host_buffer(*m.ctx, std::as_bytes(std::span(prepared.lines)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     m.data = std::move(next);
     m.has_skeleton = true;
     return Ok{};
+}
+
+Status Renderer::set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
+                              std::span<const NodeIrradiance* const> lights) {
+    Result<std::shared_ptr<const PreparedSkeleton>> prepared = prepare_skeleton(grid, map, graph, lights);
+    if (!prepared) return prepared.error();
+    return set_skeleton(**prepared);
 }
 
 Status Renderer::set_skeleton_lights(std::span<const NodeIrradiance* const> lights) {

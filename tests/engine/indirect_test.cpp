@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -264,6 +265,33 @@ TEST_F(Indirect, SetSkeletonLightsEqualsAFullUpload) {
     Result<std::unique_ptr<Renderer>> c = Renderer::create(*ctx, *scene);
     ASSERT_TRUE(c);
     EXPECT_FALSE((*c)->set_skeleton_lights(lights));  // before any set_skeleton
+}
+
+// prepare_skeleton on another thread, then set_skeleton(prepared), renders exactly what set_skeleton does.
+TEST_F(Indirect, SkeletonPreparedOnAnotherThreadRendersTheSame) {
+    Result<Scene> scene = load_scene("builtin:corridor");
+    ASSERT_TRUE(scene) << scene.error().message;
+    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, 32, Heuristic::Backward);
+    ASSERT_TRUE(sk) << sk.error().message;
+    const Skeleton& s = (*sk)->skeleton;
+    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    auto prepared = std::async(std::launch::async,
+                               [&] { return Renderer::prepare_skeleton((*sk)->grid, s.map, s.graph, lights); }).get();
+    ASSERT_TRUE(prepared) << prepared.error().message;
+    Result<std::unique_ptr<Renderer>> a = Renderer::create(*ctx, *scene), b = Renderer::create(*ctx, *scene);
+    ASSERT_TRUE(a && b);
+    ASSERT_TRUE((*a)->set_skeleton(**prepared));
+    ASSERT_TRUE((*b)->set_skeleton((*sk)->grid, s.map, s.graph, lights));
+    const Camera& cam = scene->cameras.front();
+    for (View v : {View::Final, View::Skeleton, View::Direction}) {
+        Result<RenderedImage> ia = render(**a, cam, v, true), ib = render(**b, cam, v, true);
+        ASSERT_TRUE(ia && ib);
+        EXPECT_EQ(ia->rgba8, ib->rgba8) << view_name(v);
+    }
+    // Bad input is refused by the preparing half already.
+    NodeIrradiance short_one;
+    const std::vector<const NodeIrradiance*> bad = {&short_one};
+    EXPECT_FALSE(Renderer::prepare_skeleton((*sk)->grid, s.map, s.graph, bad));
 }
 
 // Smoothing only blends nodes around the lookup point: the smoothed image stays within the range of

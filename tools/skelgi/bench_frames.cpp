@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <memory>
 
 #include "engine/job/skeleton_job.h"
@@ -83,25 +84,40 @@ nlohmann::json bench_frames(BenchContext& ctx) {
     for (int i = 0; i < ctx.frames; ++i)
         if (Status s = frame(vk::View::Final, idle); !s) return {{"error", s.error().message}};
 
-    // Frames while the job rebuilds the geometry again and again; a frame that finds a newer generation
-    // uploads it first (its time includes the upload).
+    // Frames while the job rebuilds the geometry again and again. A newer generation is prepared for the
+    // renderer on a helper thread (Renderer::prepare_skeleton: the lookup field) while frames keep drawing
+    // the old one; the first frame after it is ready swaps it in (set_skeleton: buffers only; its time
+    // includes that).
     std::uint64_t shown = snap->generation;
     Ticket pending = job.set_geometry({shared_scene, nullptr});
     int swaps = 0;
+    std::future<Result<std::shared_ptr<const vk::PreparedSkeleton>>> preparing;
+    std::shared_ptr<const SkeletonSnapshot> being_prepared;
     for (int i = 0; i < ctx.frames; ++i) {
         const auto t0 = Clock::now();
-        if (job.published_generation() != shown) {
-            snap = job.latest();
-            shown = snap->generation;
-            if (Status s = upload(r, uploaded.get(), *snap); !s) return {{"error", s.error().message}};
-            uploaded = snap;
+        if (!preparing.valid() && job.published_generation() != shown) {
+            being_prepared = job.latest();
+            shown = being_prepared->generation;
+            preparing = std::async(std::launch::async, [s = being_prepared] {
+                std::vector<const NodeIrradiance*> lights;
+                for (const SnapshotLight& l : s->lights)
+                    if (l.irradiance) lights.push_back(l.irradiance.get());
+                return vk::Renderer::prepare_skeleton(*s->grid, s->skeleton->map, s->skeleton->graph, lights);
+            });
+        }
+        if (preparing.valid() && preparing.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+            Result<std::shared_ptr<const vk::PreparedSkeleton>> prepared = preparing.get();
+            if (!prepared) return {{"error", prepared.error().message}};
+            if (Status s = r.set_skeleton(**prepared); !s) return {{"error", s.error().message}};
+            uploaded = being_prepared;
             ++swaps;
-            if (snap->ticket >= pending) pending = job.set_geometry({shared_scene, nullptr});
+            if (being_prepared->ticket >= pending) pending = job.set_geometry({shared_scene, nullptr});
         }
         Result<vk::RenderedImage> img = r.render(camera, {ctx.width, ctx.height, vk::View::Final, 0.0f});
         if (!img) return {{"error", img.error().message}};
         rebuild.push_back(ms_since(t0));
     }
+    if (preparing.valid()) preparing.wait();
     job.wait(pending, std::chrono::minutes(10));
     snap = job.latest();
     shown = snap->generation;
