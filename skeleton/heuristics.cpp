@@ -59,6 +59,14 @@ glm::dvec3 intensity_seen_by_ball(const LightSource& light, glm::dvec3 toward_no
 
 }  // namespace
 
+double falloff_distance(double d, std::uint32_t c, const SkeletonGraph& graph, glm::dvec3 light,
+                        const NodeSurfaces* surfaces) {
+    d = effective_distance(d, graph.maxball[c]);
+    if (surfaces == nullptr || c >= surfaces->count.size() || surfaces->count[c] == 0) return d;
+    const glm::dvec3 v = surfaces->centroid[c] - light;
+    return std::max(d, std::sqrt(glm::dot(v, v) + surfaces->spread2[c]));
+}
+
 std::string_view heuristic_name(Heuristic h) {
     switch (h) {
         case Heuristic::Backward: return "backward";
@@ -126,9 +134,10 @@ BackwardChain backward_chain(const SkeletonGraph& graph, const VoxelGrid& grid, 
 }
 
 NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
-                                   const BackwardChain& chain) {
+                                   const BackwardChain& chain, const NodeSurfaces* surfaces) {
     const std::uint32_t n = graph.node_count();
     NodeIrradiance out = empty_irradiance(n);
+    if (surfaces == nullptr) surfaces = table.surfaces.get();
     // exit[c]: the direction in which the light emits the energy reaching c (toward the first node of c's
     // visibility chain that sees the light), for spot cones and area-light cosines.
     std::vector<glm::dvec3> exit(n, glm::dvec3(0.0));
@@ -147,7 +156,7 @@ NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const LightTable&
             exit[c] = exit[e];
             toward = graph.position[e];
         }
-        const double d = effective_distance(d_all, graph.maxball[c]);
+        const double d = falloff_distance(d_all, c, graph, table.light_position, surfaces);
         // Light seen directly leaves in the emitter's own direction; light that turned a corner was
         // scattered on the way, and diffuse scattering forgets the emitter's lobe: it carries the mean
         // intensity. (A panel facing a dead-end wall lights the corridor behind it only that way.)
@@ -161,17 +170,19 @@ NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const LightTable&
 }
 
 NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
-                                   const LightSource& light) {
-    return backward_irradiance(graph, table, light, backward_chain(graph, grid, table));
+                                   const LightSource& light, const NodeSurfaces* surfaces) {
+    return backward_irradiance(graph, table, light, backward_chain(graph, grid, table), surfaces);
 }
 
 NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
-                                  const LightSource& light, const ForwardOptions& options) {
+                                  const LightSource& light, const ForwardOptions& options,
+                                  const NodeSurfaces* surfaces) {
     const std::uint32_t n = graph.node_count();
     NodeIrradiance out = empty_irradiance(n);
     if (table.light_node == kNoNode || table.light_node >= n) return out;
     const Tree tree = shortest_path_tree(table);
     const double h = options.hysteresis_voxels * grid.voxel_size;
+    if (surfaces == nullptr) surfaces = table.surfaces.get();
 
     // Per node, along its path from the light: tau, the transmission of the passages already passed; peak,
     // the radius of the open section the light last spread over; valley, the narrowest radius since then,
@@ -214,7 +225,7 @@ NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& g
     }
     for (std::uint32_t c : table.order) {
         const glm::dvec3 pc = graph.position[c];
-        const double d = effective_distance(table.distance[c], graph.maxball[c]);
+        const double d = falloff_distance(table.distance[c], c, graph, table.light_position, surfaces);
         // The forward pass knows no visibility: the emitter's lobe where it is the larger, else the mean
         // intensity that scattering spreads (see backward_irradiance).
         const glm::dvec3 I = glm::max(intensity_seen_by_ball(light, pc - table.light_position, table.distance[c],
@@ -230,8 +241,9 @@ NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& g
 }
 
 NodeIrradiance reflective_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
-                                     const BackwardChain& chain, const NodeReflectivity& reflectivity) {
-    NodeIrradiance out = backward_irradiance(graph, table, light, chain);
+                                     const BackwardChain& chain, const NodeReflectivity& reflectivity,
+                                     const NodeSurfaces* surfaces) {
+    NodeIrradiance out = backward_irradiance(graph, table, light, chain, surfaces);
     const std::uint32_t n = graph.node_count();
     // transmission[c]: product of the reflectivities met at the bounces of c's visibility chain. At a
     // bounce node the light arrives from direction[e]; the surfaces it lights there face that way.

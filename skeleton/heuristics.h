@@ -20,6 +20,13 @@ enum class Heuristic { Backward, Forward, Reflective };
 std::string_view heuristic_name(Heuristic h);  // "backward", "forward", "reflective"
 std::optional<Heuristic> parse_heuristic(std::string_view name);
 
+// The falloff distance the heuristics use for node c: max(d, maxball(c)) as before, and, where c has
+// surface voxels, at least their rms distance from the light, sqrt(|centroid - L|^2 + spread2): a node's
+// surfaces are not all at the node (a room's one node near its ceiling lamp must not light the floor as
+// if the floor were there). surfaces == nullptr or c without surface voxels: max(d, maxball(c)).
+double falloff_distance(double d, std::uint32_t c, const SkeletonGraph& graph, glm::dvec3 light,
+                        const NodeSurfaces* surfaces);
+
 // Per node, for one light.
 struct NodeIrradiance {
     std::vector<glm::vec3> irradiance;  // RGB W/m^2 on a surface facing the arriving light; 0 where none
@@ -43,11 +50,14 @@ struct BackwardChain {
 BackwardChain backward_chain(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table);
 
 // Backward: d_all = d(l, n_e) + |n_c - n_e|, E = I(toward the path) / max(d_all, maxball(n_c))^2.
-// A node seeing a point light at d >= its maxball gets exactly I/d^2.
+// A node seeing a point light at d >= its maxball gets exactly I/d^2. With `surfaces`, d is
+// falloff_distance(d_all, ...) instead (the light at table.light_position; an area light at its centre).
+// `surfaces` defaults to table.surfaces (what build_light_table attached); a table without them keeps
+// max(d, maxball).
 NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
-                                   const BackwardChain& chain);
+                                   const BackwardChain& chain, const NodeSurfaces* surfaces = nullptr);
 NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
-                                   const LightSource& light);
+                                   const LightSource& light, const NodeSurfaces* surfaces = nullptr);
 
 struct ForwardOptions {
     // Also share a node's flux among its children in proportion to their cross-sections (maxball^2).
@@ -66,12 +76,15 @@ struct ForwardOptions {
 // Forward: transmission tau dispatched outward from the light's node along the shortest-path tree, each
 // passage passed multiplying it by (r_passage / r_before)^2 (flux through a cross-section ~ r^2),
 // E = I(toward the node) * tau / max(d, maxball)^2 (tau = 1 in open space: the 1/d^2 already spreads it).
+// With surfaces (argument, else table.surfaces), the denominator is falloff_distance(d, ...)^2.
 NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
-                                  const LightSource& light, const ForwardOptions& options = {});
+                                  const LightSource& light, const ForwardOptions& options = {},
+                                  const NodeSurfaces* surfaces = nullptr);
 
 // Reflective: the backward estimate attenuated, at every bounce of the visibility chain (each n_e that is
 // not the light), by the oriented reflectivity of the surfaces at n_e that face the arriving light.
 NodeIrradiance reflective_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
-                                     const BackwardChain& chain, const NodeReflectivity& reflectivity);
+                                     const BackwardChain& chain, const NodeReflectivity& reflectivity,
+                                     const NodeSurfaces* surfaces = nullptr);
 
 }  // namespace skelgi

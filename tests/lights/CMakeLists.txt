@@ -2,6 +2,7 @@
 # module alone, whatever state the rest of skeleton/ is in.
 add_executable(lights_tests
   visibility_test.cpp light_table_test.cpp heuristics_test.cpp stability_test.cpp dynamic_test.cpp
+  surfaces_test.cpp
   ${CMAKE_SOURCE_DIR}/skeleton/light_table.cpp ${CMAKE_SOURCE_DIR}/skeleton/heuristics.cpp
   ${CMAKE_SOURCE_DIR}/skeleton/visibility.cpp ${CMAKE_SOURCE_DIR}/skeleton/reflectivity.cpp
   ${CMAKE_SOURCE_DIR}/skeleton/heuristics_lights.cpp)

@@ -17,6 +17,14 @@ LightTable table_for(const World& w, const LightSource& light) {
     return t ? std::move(*t) : LightTable{};
 }
 
+// The node-distance formulas alone, without the surfaces' rms distance (tests/lights/surfaces_test.cpp):
+// in a corridor a node's slab of walls lies 1-1.4 voxels around it, so with them d^2 grows by ~1.5.
+LightTable bare_table_for(const World& w, const LightSource& light) {
+    LightTable t = table_for(w, light);
+    t.surfaces.reset();
+    return t;
+}
+
 // The backward search by definition: walk the node's path toward the light, keep the last vertex seen
 // before the first one hidden; the light is the path's last vertex.
 std::uint32_t brute_force_farthest_visible(const World& w, const LightTable& t, std::uint32_t c) {
@@ -31,7 +39,7 @@ std::uint32_t brute_force_farthest_visible(const World& w, const LightTable& t, 
 TEST(Backward, NodeThatSeesAPointLightGetsExactlyIOverDSquared) {
     World w = corridor(40);
     const LightSource light = point_light({1.5, 2.5, 2.5}, 3.0);
-    const LightTable t = table_for(w, light);
+    const LightTable t = bare_table_for(w, light);
     const NodeIrradiance out = backward_irradiance(w.graph, w.grid, t, light);
     for (std::uint32_t n = 0; n < w.graph.node_count(); ++n) {
         const double d = glm::length(w.graph.position[n] - light.position);
@@ -52,7 +60,7 @@ TEST(Backward, APanelInsideANodesBallGivesItsMeanIntensity) {
     panel.normal = {1.0, 0.0, 0.0};
     panel.area = 1.0;
     panel.radiance = glm::dvec3(1.0);
-    const LightTable t = table_for(w, panel);
+    const LightTable t = bare_table_for(w, panel);
     const NodeIrradiance out = backward_irradiance(w.graph, w.grid, t, panel);
     int inside = 0, far = 0;
     double last_scaled = 0.0;
@@ -119,7 +127,7 @@ TEST(Forward, UniformCorridorCarriesTheFullIntensity) {
     std::uint32_t corner = 0;
     World w = l_corridor(corner);
     const LightSource light = point_light({28.5, 2.5, 2.5}, 2.0);
-    const LightTable t = table_for(w, light);
+    const LightTable t = bare_table_for(w, light);
     const NodeIrradiance out = forward_irradiance(w.graph, w.grid, t, light);
     for (std::uint32_t c = 0; c < w.graph.node_count(); ++c) {
         const double d = std::max(t.distance[c], w.graph.maxball[c]);
