@@ -6,11 +6,12 @@
 # allocations from "<unknown module>". Leak checking stays on for every other (pure-CPU) test.
 set(SKELGI_VULKAN_TEST_ENV)
 if(SKELGI_SANITIZE STREQUAL "address")
-  set(SKELGI_VULKAN_TEST_ENV "ASAN_OPTIONS=detect_leaks=0")
+  set(SKELGI_VULKAN_TEST_ENV "ASAN_OPTIONS=string_append::detect_leaks=0")
 endif()
 function(skelgi_vulkan_tests)
   if(SKELGI_VULKAN_TEST_ENV)
-    set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT "${SKELGI_VULKAN_TEST_ENV}")
+    # Appended, so the preset's ASAN_OPTIONS (exitcode=86) stay in force.
+    set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT_MODIFICATION "${SKELGI_VULKAN_TEST_ENV}")
   endif()
 endfunction()
 

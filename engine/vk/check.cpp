@@ -64,9 +64,14 @@ static const char* meaning(VkResult result) {
 }
 
 void vk_fail(VkResult result, const char* call, const char* file, int line) {
-    std::fprintf(stderr, "skelgi: fatal: %s:%d: %s failed: %s (%s)\n", file, line, call, vk_result_name(result),
-                 meaning(result));
+    // Running out of memory and losing the device are conditions of the machine, not bugs: a clear message
+    // and exit code 1. Anything else is a programming error and aborts (a core dump to look at).
+    const bool environmental = result == VK_ERROR_OUT_OF_HOST_MEMORY || result == VK_ERROR_OUT_OF_DEVICE_MEMORY ||
+                               result == VK_ERROR_DEVICE_LOST;
+    std::fprintf(stderr, "skelgi: %s: %s:%d: %s failed: %s (%s)\n", environmental ? "error" : "fatal", file, line,
+                 call, vk_result_name(result), meaning(result));
     std::fflush(stderr);
+    if (environmental) std::_Exit(1);
     std::abort();
 }
 

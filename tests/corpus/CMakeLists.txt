@@ -69,8 +69,8 @@ if(TARGET skelgi_engine)
     add_test(NAME cli.render_out_of_device_memory COMMAND sh -c [=[
       mkdir -p $O; rm -f $O/oom.png; ulimit -v 1048576
       m=$($S render builtin:cornell --out $O/oom.png --width 5000 --height 5000 2>&1 >/dev/null); rc=$?; echo "$m"; echo "exit code $rc"
-      test $rc -ne 0 && test "$(echo "$m" | wc -l)" -eq 1 && test ! -e $O/oom.png &&
-        echo "$m" | grep -q '^skelgi: .*vkAllocateMemory.* failed: VK_ERROR_OUT_OF_DEVICE_MEMORY (out of GPU memory: try a smaller image']=])
+      test $rc -eq 1 && test "$(echo "$m" | wc -l)" -eq 1 && test ! -e $O/oom.png &&
+        echo "$m" | grep -q '^skelgi: error: .*vkAllocateMemory.* failed: VK_ERROR_OUT_OF_DEVICE_MEMORY (out of GPU memory: try a smaller image']=])
     set_tests_properties(cli.render_out_of_device_memory PROPERTIES ENVIRONMENT "${vk_env}" TIMEOUT 120)
   endif()
 endif()

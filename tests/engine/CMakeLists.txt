@@ -31,10 +31,11 @@ if(TARGET skelgi)
   function(skelgi_cli_test name script)
     add_test(NAME ${name} COMMAND sh -c "${script}")
     set(env "XDG_RUNTIME_DIR=${SKELGI_TEST_XDG};S=$<TARGET_FILE:skelgi>;O=${cli_out}")
-    if(SKELGI_SANITIZE STREQUAL "address")
-      list(APPEND env "ASAN_OPTIONS=detect_leaks=0")  # Vulkan's unloaded modules, see sanitizer_options.cpp
-    endif()
     set_tests_properties(${name} PROPERTIES ENVIRONMENT "${env}" TIMEOUT 120)
+    if(SKELGI_SANITIZE STREQUAL "address")
+      # Vulkan's unloaded modules (see sanitizer_options.cpp); appended so the preset's exitcode=86 stays.
+      set_property(TEST ${name} APPEND PROPERTY ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::detect_leaks=0")
+    endif()
   endfunction()
   # expect_error CMD... EXPECTED: exit code 1 and a "skelgi: error: ...EXPECTED..." line on stderr.
   set(expect_error "expect_error() { e=\"$1\"; shift; m=$(\"$@\" 2>&1 >/dev/null); rc=$?; echo \"$m\"; test $rc -eq 1 && echo \"$m\" | grep -q \"^skelgi: error: .*$e\"; }")

@@ -1,5 +1,7 @@
 // skelgi: coarse diffuse irradiance from a curvilinear skeleton of a scene's void.
 #include <cstdio>
+#include <new>
+#include <string>
 #include <vector>
 
 #include <fmt/core.h>
@@ -40,7 +42,14 @@ int main(int argc, char** argv) {
         const int code = app.exit(e);
         return code == 0 ? 0 : 1;
     }
-    for (const Command& c : commands)
-        if (c.app->parsed()) return c.run();
+    for (const Command& c : commands) {
+        if (!c.app->parsed()) continue;
+        try {
+            return c.run();
+        } catch (const std::bad_alloc&) {
+            // A host allocation the memory budget checks did not foresee (e.g. under a ulimit).
+            return fail(std::string(c.app->get_name()) + ": out of memory (try a smaller --res, image or scene)");
+        }
+    }
     return fail("no subcommand given");
 }
