@@ -30,6 +30,7 @@ struct RenderArgs {
     float fov = 60.0f;
     std::string view = "final";
     float exposure = 0.0f;
+    bool exposure_given = false;  // without --exposure: automatic (log-average luminance to middle grey)
     bool force = false;
     std::string heuristic = "backward";  // the measured best in closed rooms (docs/heuristics.md)
     int res = 64;
@@ -121,7 +122,9 @@ int run_render(const RenderArgs& a) {
         skeleton_note = fmt::format("{} skeleton res {}, {} nodes, {:.0f} ms", a.heuristic, a.res,
                                     (*sk)->skeleton.graph.node_count(), (*sk)->build_ms);
     }
-    Result<vk::RenderedImage> image = (*renderer)->render(camera, {a.width, a.height, *view, a.exposure});
+    vk::RenderSettings settings{a.width, a.height, *view, a.exposure};
+    settings.auto_exposure = !a.exposure_given;
+    Result<vk::RenderedImage> image = (*renderer)->render(camera, settings);
     if (!image) return fail(image.error());
 
     Result<std::vector<unsigned char>> png = vk::encode_png(image->width, image->height, image->rgba8);
@@ -131,8 +134,9 @@ int run_render(const RenderArgs& a) {
         if (Status s = write_file_atomic(a.pfm, vk::encode_pfm(image->width, image->height, image->rgb)); !s) return fail(s.error());
     std::string passes;
     for (const vk::PassTiming& p : image->passes) passes += fmt::format(" {} {:.2f}", p.pass, p.gpu_ms);
-    fmt::print("wrote {} ({}x{}, view {}, camera '{}', {} on {}, {}); GPU ms:{}\n", a.out, image->width, image->height,
-               a.view, camera.name, scene->source, (*ctx)->properties.deviceName, skeleton_note, passes);
+    fmt::print("wrote {} ({}x{}, view {}, camera '{}', {} on {}, {}, exposure {:+.2f} EV{}); GPU ms:{}\n", a.out,
+               image->width, image->height, a.view, camera.name, scene->source, (*ctx)->properties.deviceName,
+               skeleton_note, image->exposure_ev, a.exposure_given ? "" : " (auto)", passes);
     if ((*ctx)->validation_counts().errors > 0)
         return fail(fmt::format("{} Vulkan validation errors (see above)", (*ctx)->validation_counts().errors));
     return 0;
@@ -154,20 +158,23 @@ Command add_render_command(CLI::App& app) {
     eye->needs(target);
     target->needs(eye);
     sub->add_option("--fov", args->fov, "vertical field of view in degrees (with --eye)")->needs(eye)->check(CLI::Range(1.0f, 179.0f));
-    sub->add_option("--view", args->view, "final, direct, indirect, irradiance, nodes, skeleton, albedo, normal, depth, or reference (the path "
+    sub->add_option("--view", args->view, "final, direct, indirect, irradiance, nodes, skeleton, direction, albedo, normal, depth, or reference (the path "
                     "tracer's irradiance in the irradiance view's colours)");
     sub->add_option("--heuristic", args->heuristic, "skeleton heuristic for the indirect light: backward, forward or reflective");
     sub->add_option("--res", args->res, "skeleton voxel resolution along the scene's longest side")->check(CLI::Range(8, 512));
-    sub->add_option("--exposure", args->exposure, "exposure in EV (radiance times 2^EV before tone mapping)")
-        ->check(CLI::Range(-64.0f, 64.0f));
+    CLI::Option* exposure = sub->add_option("--exposure", args->exposure,
+                                            "exposure in EV (radiance times 2^EV before tone mapping; default: automatic, "
+                                            "the log-average luminance to middle grey)")
+                                ->check(CLI::Range(-64.0f, 64.0f));
     CLI::Option* spp = sub->add_option("--spp", args->spp, "--view reference: path-traced samples per pixel (default 64)")
                            ->check(CLI::Range(1, 65536));
     sub->add_option("--cache-dir", args->cache_dir,
                     "--view reference: cache folder (default $XDG_CACHE_HOME/skelgi/reference or ~/.cache/skelgi/reference)");
     sub->add_flag("--no-cache", args->no_cache, "--view reference: trace even when a cached image exists, store nothing");
     sub->add_flag("--force", args->force, "overwrite existing files");
-    return {sub, [args, spp] {
+    return {sub, [args, spp, exposure] {
                 args->spp_given = spp->count() > 0;
+                args->exposure_given = exposure->count() > 0;
                 return run_render(*args);
             }};
 }
