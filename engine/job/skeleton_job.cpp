@@ -47,6 +47,7 @@ struct LightWork {
     std::string error;
     bool built_table = false;
     bool done = false;
+    double table_ms = 0, heuristic_ms = 0;  // wall time of this light's table build and heuristic pass
 };
 
 }  // namespace
@@ -334,6 +335,7 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
             return;
         }
         if (!w.table) {
+            const Clock::time_point t_table = Clock::now();
             Result<LightTable> t = build_light_table(graph, grid, g.skeleton->map, src, options_.placement);
             w.built_table = true;
             if (!t) {
@@ -342,7 +344,9 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
                 return;
             }
             w.table = std::make_shared<const LightTable>(std::move(*t));
+            w.table_ms = ms_since(t_table);
         }
+        const Clock::time_point t_heuristic = Clock::now();
         NodeIrradiance e;
         switch (heuristic.heuristic) {
             case Heuristic::Backward: e = backward_irradiance(graph, grid, *w.table, src); break;
@@ -352,6 +356,7 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
                 break;
         }
         w.irradiance = std::make_shared<const NodeIrradiance>(std::move(e));
+        w.heuristic_ms = ms_since(t_heuristic);
         w.done = true;
     };
 
@@ -383,10 +388,12 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
         if (!w.snap.irradiance) w.snap.table.reset();
         w.snap.revision = generation;
         if (r.built_table) {
+            w.snap.table_ms = r.table_ms;
             ++w.snap.table_builds;
             ++timings.tables_built;
         }
         if (w.snap.irradiance) {
+            w.snap.heuristic_ms = r.heuristic_ms;
             ++w.snap.heuristic_runs;
             ++timings.heuristics_run;
         }

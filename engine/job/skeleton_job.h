@@ -78,6 +78,8 @@ struct SnapshotLight {
     std::uint64_t revision = 0;     // generation of the snapshot that first carried this irradiance
     std::uint64_t table_builds = 0;     // light tables built for this light since it was added
     std::uint64_t heuristic_runs = 0;   // heuristic passes run for this light since it was added
+    double table_ms = 0;      // wall time of this light's most recent light-table build
+    double heuristic_ms = 0;  // wall time of its most recent heuristic pass
 };
 
 struct SnapshotTimings {  // milliseconds, wall, of the work that made this snapshot (0 for a skipped step)

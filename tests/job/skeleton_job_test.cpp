@@ -129,6 +129,9 @@ TEST(SkeletonJob, LightMoveRecomputesOnlyThatLight) {
     for (const SnapshotLight& l : before->lights) {
         EXPECT_EQ(l.table_builds, 1u) << l.source.name;
         EXPECT_EQ(l.heuristic_runs, 1u) << l.source.name;
+        // Per-light timings (the walkthrough's panel shows them) are recorded for the work that ran.
+        EXPECT_GT(l.table_ms, 0.0) << l.source.name;
+        EXPECT_GT(l.heuristic_ms, 0.0) << l.source.name;
     }
 
     const LightId moved = s.ids[1];

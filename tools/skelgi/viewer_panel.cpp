@@ -111,7 +111,9 @@ void Walkthrough::ui(const vk::FrameInput& in) {
             if (l.light.type != LightType::Area)
                 line += fmt::format(" at {:.2f} {:.2f} {:.2f}, I {:.3g} W/sr", l.light.position.x, l.light.position.y,
                                     l.light.position.z, (l.light.intensity.x + l.light.intensity.y + l.light.intensity.z) / 3.0f);
-            if (s) line += fmt::format("  [rev {}, {} tables]", s->revision, s->table_builds);
+            if (s)
+                line += fmt::format("  [rev {}, {} tables, table {:.2f} ms, heuristic {:.2f} ms]", s->revision,
+                                    s->table_builds, s->table_ms, s->heuristic_ms);
             ImGui::TextUnformatted(line.c_str());
             if (s && !s->error.empty()) ImGui::TextWrapped("    refused: %s", s->error.c_str());
         }
