@@ -90,10 +90,11 @@ protected:
         EXPECT_EQ(text.find("validation warning"), std::string::npos) << text;
         EXPECT_NE(text.find("replay"), std::string::npos) << text;
     }
-    // The offscreen renderer's image for the same scene, camera, view and skeleton.
+    // The offscreen renderer's image for the same scene, camera, view and skeleton, at the viewer's 0 EV
+    // (without --exposure, `skelgi render` picks the exposure automatically).
     vk::Rgba8Image render(const std::string& scene, const std::string& args, const std::string& file) {
         const fs::path png = out / file;
-        const int rc = skelgi("render '" + scene + "' --out '" + png.string() + "' --force " + kSkeleton + " " + args,
+        const int rc = skelgi("render '" + scene + "' --out '" + png.string() + "' --force --exposure 0 " + kSkeleton + " " + args,
                               out / (file + ".log"));
         EXPECT_EQ(rc, 0) << slurp(out / (file + ".log"));
         return load(file);
