@@ -97,12 +97,18 @@ int run_headless(const ViewArgs& a, const Scene& scene, double load_ms) {
                (*sk)->skeleton.graph.node_count(), skeleton_upload_ms);
     int images = 0;
     for (const Camera& camera : cameras) {
+        // One exposure per camera, picked automatically on its first (final) image, so that the views of a
+        // camera can be compared with each other.
+        std::optional<float> camera_ev;
         for (vk::View view : kHeadlessViews) {
             const fs::path file = fs::path(a.out) / fmt::format("{}_{}_{}.png", file_part(scene.source), file_part(camera.name),
                                                                 vk::view_name(view));
             if (Status s = check_writable(file, policy); !s) return fail(s.error());
-            Result<vk::RenderedImage> img = (*renderer)->render(camera, {a.width, a.height, view, 0.0f});
+            vk::RenderSettings settings{a.width, a.height, view, camera_ev.value_or(0.0f)};
+            settings.auto_exposure = !camera_ev;
+            Result<vk::RenderedImage> img = (*renderer)->render(camera, settings);
             if (!img) return fail(img.error());
+            if (!camera_ev) camera_ev = img->exposure_ev;
             t = Clock::now();
             Result<std::vector<unsigned char>> png = vk::encode_png(img->width, img->height, img->rgba8);
             if (!png) return fail(png.error());
@@ -110,8 +116,9 @@ int run_headless(const ViewArgs& a, const Scene& scene, double load_ms) {
             const double write_ms = ms_since(t);
             std::string passes;
             for (const vk::PassTiming& p : img->passes) passes += fmt::format(" {} {:.1f}", p.pass, p.gpu_ms);
-            fmt::print("  {:<10} {:<7} GPU ms:{}; frame {:.1f} ms, readback {:.1f} ms, write {:.1f} ms -> {}\n",
-                       camera.name, vk::view_name(view), passes, img->frame_ms, img->readback_ms, write_ms, file.string());
+            fmt::print("  {:<10} {:<7} GPU ms:{}; frame {:.1f} ms, readback {:.1f} ms, write {:.1f} ms, {:+.2f} EV -> {}\n",
+                       camera.name, vk::view_name(view), passes, img->frame_ms, img->readback_ms, write_ms,
+                       img->exposure_ev, file.string());
             ++images;
         }
     }
