@@ -386,14 +386,7 @@ Result<Scene> load_json_scene(const fs::path& file, const LoadOptions& options) 
             return make_error(fmt::format("{}: materials.{}: no mesh uses a material of that name", subject, name));
 
     // One area light per emissive mesh (after overrides: an override can make a mesh emit or stop).
-    for (std::uint32_t i = 0; i < scene.meshes.size(); ++i) {
-        if (!scene.materials[scene.meshes[i].material].emissive()) continue;
-        Light l;
-        l.name = scene.meshes[i].name;
-        l.type = LightType::Area;
-        l.mesh = i;
-        scene.lights.push_back(l);
-    }
+    add_emissive_mesh_lights(scene);
 
     if (doc.contains("cameras")) {
         if (!doc["cameras"].is_array()) return make_error(subject + ": cameras: expected an array");

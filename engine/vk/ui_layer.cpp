@@ -86,29 +86,9 @@ Result<std::unique_ptr<UiLayer>> UiLayer::create(const Context& ctx, GLFWwindow*
     if (!ImGui_ImplVulkan_Init(&info, ui->render_pass_)) return make_error("window: Dear ImGui's Vulkan backend failed to start");
     ui->vulkan_ = true;
 
-    // Font texture: recorded by the backend into a one-off command buffer, waited for here.
-    VkCommandPool pool = VK_NULL_HANDLE;
-    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
-    pci.queueFamilyIndex = ctx.queue_family;
-    VK_CHECK(vkCreateCommandPool(ctx.device, &pci, nullptr, &pool));
-    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    ai.commandPool = pool;
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    VkCommandBuffer cmd = VK_NULL_HANDLE;
-    VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &cmd));
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
-    const bool fonts = ImGui_ImplVulkan_CreateFontsTexture(cmd);
-    VK_CHECK(vkEndCommandBuffer(cmd));
-    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-    si.commandBufferCount = 1;
-    si.pCommandBuffers = &cmd;
-    VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, VK_NULL_HANDLE));
-    VK_CHECK(vkQueueWaitIdle(ctx.queue));
-    vkDestroyCommandPool(ctx.device, pool, nullptr);
+    // Font texture: recorded by the backend into a one-time command buffer, waited for here.
+    bool fonts = false;
+    ctx.submit_and_wait([&](VkCommandBuffer cmd) { fonts = ImGui_ImplVulkan_CreateFontsTexture(cmd); });
     ImGui_ImplVulkan_DestroyFontUploadObjects();
     if (!fonts) return make_error("window: Dear ImGui could not build its font texture");
     ui->swapchain_changed(sc);

@@ -24,11 +24,9 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 }  // namespace
 
-ReferenceSet compute_reference(const reference::Tracer& tracer, std::vector<QueryPoint> points,
-                               const reference::PointOptions& options) {
-    ReferenceSet r;
-    r.points = std::move(points);
-    r.values = tracer.irradiance(r.points, options, &r.stats);
+namespace {
+// Light classes (direct / indirect / dark, relative to the 90th percentile) and usability per point.
+void classify_points(ReferenceSet& r) {
     std::vector<double> lum;
     for (const auto& v : r.values) lum.push_back(reference::luminance(v.E));
     const double bright = reference::quantile(lum, 0.9);
@@ -36,6 +34,15 @@ ReferenceSet compute_reference(const reference::Tracer& tracer, std::vector<Quer
         r.classes.push_back(reference::classify(v, bright));
         r.usable.push_back(reference::luminance(v.E) > 0.0);
     }
+}
+}  // namespace
+
+ReferenceSet compute_reference(const reference::Tracer& tracer, std::vector<QueryPoint> points,
+                               const reference::PointOptions& options) {
+    ReferenceSet r;
+    r.points = std::move(points);
+    r.values = tracer.irradiance(r.points, options, &r.stats);
+    classify_points(r);
     return r;
 }
 
@@ -64,13 +71,7 @@ Result<ReferenceSet> load_reference_json(const std::string& path) {
         }
         r.stats.seconds = doc.at("reference").at("seconds").get<double>();
         r.stats.samples = doc.at("reference").at("samples").get<std::uint64_t>();
-        std::vector<double> lum;
-        for (const auto& v : r.values) lum.push_back(reference::luminance(v.E));
-        const double bright = reference::quantile(lum, 0.9);
-        for (const auto& v : r.values) {
-            r.classes.push_back(reference::classify(v, bright));
-            r.usable.push_back(reference::luminance(v.E) > 0.0);
-        }
+        classify_points(r);
         if (r.points.empty()) return make_error(path + ": no points");
         return r;
     } catch (const std::exception& e) {
