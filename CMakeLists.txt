@@ -39,8 +39,13 @@ enable_testing()
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_subdirectory(skeleton)
-add_subdirectory(engine)
+# Layers, lowest first; each folder may include only from the folders before it (docs/ARCHITECTURE.md;
+# tests/layering checks it).
+add_subdirectory(util)        # skelgi_util: timing, threads, colour, atomic files, Result, the tunables
+add_subdirectory(skeleton)    # skelgi_skeleton: the method (glm only)
+add_subdirectory(engine)      # skelgi_scene, then skelgi_pipeline (no Vulkan) and skelgi_engine (Vulkan)
 add_subdirectory(shaders)
-add_subdirectory(tools)
+add_subdirectory(reference)   # skelgi_reference: the Embree path tracer and accuracy statistics
+add_subdirectory(icache)      # skelgi_icache: irradiance-cache placement
+add_subdirectory(tools)       # skelgi_walkthrough and the skelgi binary, benchmarks, studies
 add_subdirectory(tests)

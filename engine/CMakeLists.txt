@@ -1,8 +1,6 @@
-# Scene loading (no Vulkan): used by the skeleton job, the renderer and the reference tracer.
+# The scene model and its loaders (no Vulkan).
 add_subdirectory(scene)
-# The asynchronous skeleton job (no Vulkan): grid -> skeleton -> light tables on a worker thread.
-add_subdirectory(job)
+# Scene -> grid -> skeleton -> light tables -> node values, the asynchronous job, point estimates (no Vulkan).
+add_subdirectory(pipeline)
 # Vulkan and the real-time side.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vk/CMakeLists.txt)
-  add_subdirectory(vk)
-endif()
+add_subdirectory(vk)

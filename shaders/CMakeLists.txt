@@ -11,7 +11,7 @@ foreach(src ${SHADER_SOURCES})
   add_custom_command(
     OUTPUT ${spv}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${SHADER_OUT_DIR}
-    COMMAND ${GLSLANG_VALIDATOR} --target-env vulkan1.3 -g0 -I${CMAKE_CURRENT_SOURCE_DIR}
+    COMMAND ${GLSLANG_VALIDATOR} --target-env vulkan1.3 -g0 -I${CMAKE_CURRENT_SOURCE_DIR} -I${CMAKE_SOURCE_DIR}
             --depfile ${spv}.d -o ${spv} ${src}
     DEPENDS ${src}
     DEPFILE ${spv}.d

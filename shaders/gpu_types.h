@@ -3,6 +3,8 @@
 #ifndef SKELGI_GPU_TYPES_H
 #define SKELGI_GPU_TYPES_H
 
+#include "util/config.h"
+
 #ifdef __cplusplus
 #include <cstdint>
 #include <glm/glm.hpp>
@@ -67,7 +69,6 @@ struct NodeTerm {
 #define SKELGI_NEAREST_SHIFT 18u      // 3 x 3 bits: offset + 3 per axis
 #define SKELGI_NEAREST_VALID (1u << 27)
 #define SKELGI_BLOCK_UNIFORM (1u << 28)  // those of the 2x2x2 voxels from here to +(1,1,1) with a node share one
-#define SKELGI_LOOKUP_AXIS_MIN 0.3    // axes whose normal component is below this are not walked
 struct LookupCell {
     uint node;  // the voxel's node if void, mapped and lit; SKELGI_NO_NODE otherwise
     uint walk;

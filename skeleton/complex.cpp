@@ -1,4 +1,4 @@
-#include "complex.h"
+#include "skeleton/complex.h"
 
 #include <algorithm>
 #include <bit>
@@ -6,8 +6,8 @@
 #include <cstddef>
 #include <numeric>
 
-#include "collapse_store.h"
-#include "distance.h"
+#include "skeleton/collapse_store.h"
+#include "skeleton/distance.h"
 
 namespace skelgi {
 

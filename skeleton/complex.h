@@ -11,8 +11,8 @@
 
 #include <glm/glm.hpp>
 
-#include "grid.h"
-#include "skeleton.h"
+#include "skeleton/grid.h"
+#include "skeleton/skeleton.h"
 
 namespace skelgi {
 

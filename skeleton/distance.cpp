@@ -1,4 +1,4 @@
-#include "distance.h"
+#include "skeleton/distance.h"
 
 #include <algorithm>
 #include <bit>

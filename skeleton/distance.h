@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "grid.h"
+#include "skeleton/grid.h"
 
 namespace skelgi {
 

@@ -1,4 +1,4 @@
-#include "export.h"
+#include "skeleton/export.h"
 
 #include <cstring>
 #include <sstream>

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "grid.h"
-#include "skeleton.h"
+#include "skeleton/grid.h"
+#include "skeleton/skeleton.h"
 
 namespace skelgi {
 

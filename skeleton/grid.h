@@ -7,7 +7,7 @@
 
 #include <glm/glm.hpp>
 
-#include "result.h"
+#include "util/result.h"
 
 namespace skelgi {
 

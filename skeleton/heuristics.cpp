@@ -1,9 +1,9 @@
-#include "heuristics.h"
+#include "skeleton/heuristics.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "visibility.h"
+#include "skeleton/visibility.h"
 
 namespace skelgi {
 namespace {

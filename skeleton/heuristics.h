@@ -8,10 +8,10 @@
 
 #include <glm/glm.hpp>
 
-#include "graph.h"
-#include "grid.h"
-#include "light_table.h"
-#include "reflectivity.h"
+#include "skeleton/graph.h"
+#include "skeleton/grid.h"
+#include "skeleton/light_table.h"
+#include "skeleton/reflectivity.h"
 
 namespace skelgi {
 

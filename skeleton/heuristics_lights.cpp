@@ -1,43 +1,59 @@
-#include "heuristics_lights.h"
+#include "skeleton/heuristics_lights.h"
 
 #include <chrono>
 #include <cmath>
 
+#include "util/timing.h"
+
 namespace skelgi {
+
+Result<NodeIrradiance> node_values(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
+                                   const LightSource& source, const HeuristicSettings& settings) {
+    switch (settings.heuristic) {
+        case Heuristic::Backward: return backward_irradiance(graph, grid, table, source);
+        case Heuristic::Forward: return forward_irradiance(graph, grid, table, source, settings.forward);
+        case Heuristic::Reflective:
+            if (settings.reflectivity == nullptr) return make_error("reflective heuristic: no per-node reflectivity given");
+            return reflective_irradiance(graph, table, source, backward_chain(graph, grid, table), *settings.reflectivity);
+    }
+    return make_error("unknown heuristic");
+}
+
 namespace {
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+Result<LitLight> light_with(Result<LightTable> table, double table_ms, const SkeletonGraph& graph,
+                            const VoxelGrid& grid, const LightSource& source, const HeuristicSettings& settings) {
+    if (!table) return table.error();
+    LitLight lit;
+    lit.source = source;
+    lit.table = std::move(*table);
+    lit.table_ms = table_ms;
+    const auto t0 = std::chrono::steady_clock::now();
+    Result<NodeIrradiance> values = node_values(graph, grid, lit.table, source, settings);
+    if (!values) return values.error();
+    lit.irradiance = std::move(*values);
+    lit.heuristic_ms = ms_since(t0);
+    return lit;
 }
 
 }  // namespace
+
+Result<LitLight> light_skeleton(const Skeleton& skeleton, const VoxelGrid& grid, const LightSource& source,
+                                const HeuristicSettings& settings) {
+    if (settings.heuristic == Heuristic::Reflective && settings.reflectivity == nullptr)
+        return make_error("reflective heuristic: no per-node reflectivity given");
+    const auto t0 = std::chrono::steady_clock::now();
+    Result<LightTable> table = build_light_table(skeleton, grid, source, settings.placement);
+    return light_with(std::move(table), ms_since(t0), skeleton.graph, grid, source, settings);
+}
 
 Result<LitLight> light_skeleton(const SkeletonGraph& graph, const VoxelGrid& grid, const VoxelNodeMap& map,
                                 const LightSource& source, const HeuristicSettings& settings) {
     if (settings.heuristic == Heuristic::Reflective && settings.reflectivity == nullptr)
         return make_error("reflective heuristic: no per-node reflectivity given");
-    LitLight lit;
-    lit.source = source;
-    auto t0 = std::chrono::steady_clock::now();
-    auto table = build_light_table(graph, grid, map, source, settings.placement);
-    if (!table) return table.error();
-    lit.table = std::move(*table);
-    lit.table_ms = ms_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    switch (settings.heuristic) {
-        case Heuristic::Backward:
-            lit.irradiance = backward_irradiance(graph, grid, lit.table, source);
-            break;
-        case Heuristic::Forward:
-            lit.irradiance = forward_irradiance(graph, grid, lit.table, source, settings.forward);
-            break;
-        case Heuristic::Reflective:
-            lit.irradiance = reflective_irradiance(graph, lit.table, source, backward_chain(graph, grid, lit.table),
-                                                   *settings.reflectivity);
-            break;
-    }
-    lit.heuristic_ms = ms_since(t0);
-    return lit;
+    const auto t0 = std::chrono::steady_clock::now();
+    Result<LightTable> table = build_light_table(graph, grid, map, source, settings.placement);
+    return light_with(std::move(table), ms_since(t0), graph, grid, source, settings);
 }
 
 NodeIrradiance total_irradiance(std::span<const LitLight> lights, std::uint32_t node_count) {

@@ -1,16 +1,18 @@
-// One light, start to finish: its light table and its heuristic's per-node output, as one value. A scene's
-// lighting is a vector of these, so moving a light recomputes only its entry and adding or removing a light
-// costs only that light (issue 4 item 6). The renderer's skeleton job and the point queries both use it.
+// One light, start to finish (docs/method.md steps 7-8): its light table and its heuristic's per-node output,
+// as one value. A scene's lighting is a vector of these, so moving a light recomputes only its entry, and
+// adding or removing a light costs only that light. node_values() is the one place that maps a Heuristic to
+// its function: the pipeline, the job and the benchmarks all go through it.
 #pragma once
 #include <span>
 #include <vector>
 
-#include "graph.h"
-#include "grid.h"
-#include "heuristics.h"
-#include "light_table.h"
-#include "reflectivity.h"
-#include "result.h"
+#include "skeleton/graph.h"
+#include "skeleton/grid.h"
+#include "skeleton/heuristics.h"
+#include "skeleton/light_table.h"
+#include "skeleton/reflectivity.h"
+#include "skeleton/skeleton.h"
+#include "util/result.h"
 
 namespace skelgi {
 
@@ -21,6 +23,11 @@ struct HeuristicSettings {
     const NodeReflectivity* reflectivity = nullptr;  // required by Heuristic::Reflective
 };
 
+// The node values of settings.heuristic for one light whose table is built. Errors: Reflective without
+// reflectivity.
+Result<NodeIrradiance> node_values(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
+                                   const LightSource& source, const HeuristicSettings& settings);
+
 struct LitLight {
     LightSource source;
     LightTable table;
@@ -28,7 +35,10 @@ struct LitLight {
     double table_ms = 0.0, heuristic_ms = 0.0;  // wall time of the two steps
 };
 
-// Errors: those of build_light_table, or Reflective without reflectivity.
+// Errors: those of build_light_table and node_values.
+Result<LitLight> light_skeleton(const Skeleton& skeleton, const VoxelGrid& grid, const LightSource& source,
+                                const HeuristicSettings& settings);
+// The same on a graph and map made by hand (tests): the table computes its own surface statistics.
 Result<LitLight> light_skeleton(const SkeletonGraph& graph, const VoxelGrid& grid, const VoxelNodeMap& map,
                                 const LightSource& source, const HeuristicSettings& settings);
 

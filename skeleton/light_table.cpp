@@ -1,11 +1,10 @@
-#include "light_table.h"
+#include "skeleton/light_table.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <functional>
-#include <mutex>
 #include <queue>
 #include <utility>
 
@@ -128,105 +127,9 @@ Status validate_light(const LightSource& light) {
     return Ok{};
 }
 
-NodeSurfaces node_surfaces(const SkeletonGraph& graph, const VoxelGrid& grid, const VoxelNodeMap& map) {
-    const std::uint32_t n = graph.node_count();
-    NodeSurfaces s;
-    s.count.assign(n, 0);
-    s.centroid.assign(n, glm::dvec3(0.0));
-    s.spread2.assign(n, 0.0);
-    if (map.dims != grid.dims || map.palette_index.size() != grid.voxel_count()) return s;
-    // Sums relative to the grid origin in voxel units (small numbers), then the centroid and the
-    // spread from them: spread2 = mean |p|^2 - |mean p|^2.
-    std::vector<glm::dvec3> sum(n, glm::dvec3(0.0));
-    std::vector<double> sum2(n, 0.0);
-    const glm::ivec3 D = grid.dims;
-    for (int z = 0; z < D.z; ++z)
-        for (int y = 0; y < D.y; ++y)
-            for (int x = 0; x < D.x; ++x) {
-                const std::size_t i = grid.index(x, y, z);
-                if (grid.solid(i)) continue;
-                const bool surface = (x > 0 && grid.solid(i - 1)) || (x + 1 < D.x && grid.solid(i + 1)) ||
-                                     (y > 0 && grid.solid(x, y - 1, z)) || (y + 1 < D.y && grid.solid(x, y + 1, z)) ||
-                                     (z > 0 && grid.solid(x, y, z - 1)) || (z + 1 < D.z && grid.solid(x, y, z + 1));
-                if (!surface) continue;
-                const std::uint32_t node = map.node_at(x, y, z);
-                if (node >= n) continue;
-                const glm::dvec3 p = glm::dvec3(x, y, z) + 0.5;
-                ++s.count[node];
-                sum[node] += p;
-                sum2[node] += glm::dot(p, p);
-            }
-    for (std::uint32_t k = 0; k < n; ++k) {
-        if (s.count[k] == 0) continue;
-        const double m = double(s.count[k]);
-        const glm::dvec3 c = sum[k] / m;
-        s.centroid[k] = grid.origin + grid.voxel_size * c;
-        s.spread2[k] = std::max(0.0, sum2[k] / m - glm::dot(c, c)) * grid.voxel_size * grid.voxel_size;
-    }
-    return s;
-}
-
-namespace {
-
-struct Fingerprint {
-    std::uint64_t h = 1469598103934665603ull;
-    void word(std::uint64_t w) {
-        h ^= w;
-        h *= 1099511628211ull;
-        h ^= h >> 29;
-    }
-    template <class T>
-    void bytes(const std::vector<T>& v) {
-        word(v.size());
-        const auto* p = reinterpret_cast<const unsigned char*>(v.data());
-        const std::size_t n = v.size() * sizeof(T);
-        std::size_t i = 0;
-        for (; i + 8 <= n; i += 8) {
-            std::uint64_t w;
-            std::memcpy(&w, p + i, 8);
-            word(w);
-        }
-        std::uint64_t tail = 0;
-        if (i < n) std::memcpy(&tail, p + i, n - i);
-        word(tail);
-    }
-    void real(double d) {
-        std::uint64_t w;
-        std::memcpy(&w, &d, 8);
-        word(w);
-    }
-};
-
-}  // namespace
-
-std::shared_ptr<const NodeSurfaces> shared_node_surfaces(const SkeletonGraph& graph, const VoxelGrid& grid,
-                                                         const VoxelNodeMap& map) {
-    Fingerprint f;
-    f.bytes(graph.position);
-    f.bytes(graph.maxball);
-    f.bytes(grid.solid_bits);
-    f.word(std::uint64_t(std::uint32_t(grid.dims.x)) | std::uint64_t(std::uint32_t(grid.dims.y)) << 32);
-    f.word(std::uint32_t(grid.dims.z));
-    f.real(grid.origin.x);
-    f.real(grid.origin.y);
-    f.real(grid.origin.z);
-    f.real(grid.voxel_size);
-    f.bytes(map.palette_index);
-    f.bytes(map.palette_offset);
-    f.bytes(map.palette);
-    static std::mutex mutex;
-    static std::uint64_t last_key = 0;
-    static std::shared_ptr<const NodeSurfaces> last;
-    std::lock_guard<std::mutex> lock(mutex);
-    if (!last || last_key != f.h) {
-        last = std::make_shared<const NodeSurfaces>(node_surfaces(graph, grid, map));
-        last_key = f.h;
-    }
-    return last;
-}
-
 Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid& grid, const VoxelNodeMap& map,
-                                     const LightSource& light, const LightTableOptions& options) {
+                                     const LightSource& light, const LightTableOptions& options,
+                                     std::shared_ptr<const NodeSurfaces> surfaces) {
     const std::string who = label(light);
     if (Status s = validate_light(light); !s) return s.error();
     const std::uint32_t n = graph.node_count();
@@ -302,8 +205,20 @@ Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid
             }
         }
     }
-    table.surfaces = shared_node_surfaces(graph, grid, map);
+    table.surfaces = std::move(surfaces);
     return table;
+}
+
+Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid& grid, const VoxelNodeMap& map,
+                                     const LightSource& light, const LightTableOptions& options) {
+    return build_light_table(graph, grid, map, light, options,
+                             std::make_shared<const NodeSurfaces>(node_surfaces(graph, grid, map)));
+}
+
+Result<LightTable> build_light_table(const Skeleton& skeleton, const VoxelGrid& grid, const LightSource& light,
+                                     const LightTableOptions& options) {
+    if (!skeleton.surfaces) return build_light_table(skeleton.graph, grid, skeleton.map, light, options);
+    return build_light_table(skeleton.graph, grid, skeleton.map, light, options, skeleton.surfaces);
 }
 
 }  // namespace skelgi

@@ -8,9 +8,11 @@
 
 #include <glm/glm.hpp>
 
-#include "graph.h"
-#include "grid.h"
-#include "result.h"
+#include "skeleton/graph.h"
+#include "skeleton/grid.h"
+#include "skeleton/node_surfaces.h"
+#include "skeleton/skeleton.h"
+#include "util/result.h"
 
 namespace skelgi {
 
@@ -51,28 +53,6 @@ inline glm::dvec3 mean_intensity(const LightSource& light) { return emitted_flux
 // spot axis or area normal, a negative area. "<light name>: <problem>".
 Status validate_light(const LightSource& light);
 
-// Per node, once per skeleton (independent of the lights): where the surfaces a node stands for lie. Over
-// the node's surface voxels (void voxels of the voxel->node map with a solid 6-neighbour, where surface
-// points look up their node): count, centroid c (world units, voxel centres) and mean squared spread
-// s2 = mean |p - c|^2. Then the rms distance of those surfaces from any point L is sqrt(|c - L|^2 + s2),
-// exactly. Nodes without surface voxels have count 0 (and are left as the heuristics had them).
-struct NodeSurfaces {
-    std::vector<std::uint32_t> count;
-    std::vector<glm::dvec3> centroid;
-    std::vector<double> spread2;
-};
-
-// One pass over the grid and the map (grid and map of the same dims; otherwise every count is 0).
-NodeSurfaces node_surfaces(const SkeletonGraph& graph, const VoxelGrid& grid, const VoxelNodeMap& map);
-
-// node_surfaces() made once per skeleton: the last result is kept (process-wide, behind a mutex) with a
-// 64-bit hash of everything it depends on (graph positions and radii, the grid's bits, dims and placement,
-// the map's arrays), so the lights of one skeleton, and every move of a light, share one grid pass; a new
-// skeleton computes anew. A hit costs the hash: one read of the map's byte per voxel and the grid's bits.
-std::shared_ptr<const NodeSurfaces> shared_node_surfaces(const SkeletonGraph& graph, const VoxelGrid& grid,
-                                                         const VoxelNodeMap& map);
-
-
 inline constexpr double kUnreachable = 1e300;  // distance of a node no path from the light reaches
 
 struct LightTable {
@@ -88,8 +68,7 @@ struct LightTable {
     // Reachable nodes in the order Dijkstra settled them (light_node first): every node comes after its
     // predecessor, so heuristics can walk the tree outward in one pass.
     std::vector<std::uint32_t> order;
-    // The skeleton's node_surfaces (shared_node_surfaces), for the heuristics' falloff distance; null in a
-    // table built by hand.
+    // The skeleton's surface statistics (Skeleton::surfaces), for the heuristics' falloff distance.
     std::shared_ptr<const NodeSurfaces> surfaces;
 };
 
@@ -101,7 +80,14 @@ struct LightTableOptions {
 
 // Errors: empty graph, grid/map mismatch, invalid light, a light whose void region reaches no node
 // (sealed hollow interior), or one that must move while moving is disallowed.
+Result<LightTable> build_light_table(const Skeleton& skeleton, const VoxelGrid& grid, const LightSource& light,
+                                     const LightTableOptions& options = {});
+// The same on a graph and map made by hand (tests): the surface statistics are computed for this table, or
+// taken from `surfaces` when given (they must be those of this graph, grid and map).
 Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid& grid, const VoxelNodeMap& map,
                                      const LightSource& light, const LightTableOptions& options = {});
+Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid& grid, const VoxelNodeMap& map,
+                                     const LightSource& light, const LightTableOptions& options,
+                                     std::shared_ptr<const NodeSurfaces> surfaces);
 
 }  // namespace skelgi

@@ -1,9 +1,9 @@
-#include "merge.h"
+#include "skeleton/merge.h"
 
 #include <algorithm>
 #include <numeric>
 
-#include "skeleton.h"
+#include "skeleton/skeleton.h"
 
 namespace skelgi {
 

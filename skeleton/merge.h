@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "graph.h"
+#include "skeleton/graph.h"
 
 namespace skelgi {
 

@@ -1,9 +1,9 @@
-#include "reflectivity.h"
+#include "skeleton/reflectivity.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "graph.h"
+#include "skeleton/graph.h"
 
 namespace skelgi {
 namespace {

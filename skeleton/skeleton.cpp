@@ -1,4 +1,4 @@
-#include "skeleton.h"
+#include "skeleton/skeleton.h"
 
 #include <algorithm>
 #include <bit>
@@ -8,9 +8,9 @@
 #include <string>
 #include <unordered_set>
 
-#include "complex.h"
-#include "distance.h"
-#include "merge.h"
+#include "skeleton/complex.h"
+#include "skeleton/distance.h"
+#include "skeleton/merge.h"
 
 #if defined(__GLIBC__)
 #include <malloc.h>

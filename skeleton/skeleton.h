@@ -3,13 +3,15 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
 
-#include "graph.h"
-#include "grid.h"
-#include "result.h"
+#include "skeleton/graph.h"
+#include "skeleton/grid.h"
+#include "skeleton/node_surfaces.h"
+#include "util/result.h"
 
 namespace skelgi {
 
@@ -76,6 +78,9 @@ struct SkeletonMemory {  // bytes
 struct Skeleton {
     SkeletonGraph graph;
     VoxelNodeMap map;
+    // Where each node's surfaces lie (node_surfaces of the final graph and map): made once here and shared
+    // by every light table of this skeleton.
+    std::shared_ptr<const NodeSurfaces> surfaces;
     SkeletonStats stats;
     SkeletonTimings timings;
     SkeletonMemory memory;

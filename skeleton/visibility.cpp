@@ -2,7 +2,7 @@
 // once (it passes through an edge or a corner) every voxel around that edge or corner is tested, and an axis
 // the segment runs exactly on (a face plane) is tested on both sides. Only the open segment counts: its
 // endpoints may touch solid voxels, since skeleton nodes sit on lattice points that can border a wall.
-#include "visibility.h"
+#include "skeleton/visibility.h"
 
 #include <algorithm>
 #include <array>

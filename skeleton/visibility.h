@@ -3,7 +3,7 @@
 #pragma once
 #include <glm/glm.hpp>
 
-#include "grid.h"
+#include "skeleton/grid.h"
 
 namespace skelgi {
 

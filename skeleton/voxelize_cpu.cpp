@@ -1,4 +1,4 @@
-#include "voxelize_cpu.h"
+#include "skeleton/voxelize_cpu.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,8 +7,8 @@
 
 #include <glm/glm.hpp>
 
-#include "grid.h"
-#include "result.h"
+#include "skeleton/grid.h"
+#include "util/result.h"
 
 namespace skelgi {
 

@@ -1,7 +1,7 @@
 # One folder of tests per module; each owns its CMakeLists.txt.
 
 # Under AddressSanitizer, leak checking is off for every test that creates a Vulkan context (test binaries
-# linking tests/engine/sanitizer_options.cpp; `skelgi` runs that use Vulkan, marked with skelgi_vulkan_tests):
+# linking tests/support/sanitizer_options.cpp; `skelgi` runs that use Vulkan, marked with skelgi_vulkan_tests):
 # the Vulkan loader unloads lavapipe and the validation layer at exit and LeakSanitizer reports their
 # allocations from "<unknown module>". Leak checking stays on for every other (pure-CPU) test.
 set(SKELGI_VULKAN_TEST_ENV)
@@ -14,6 +14,10 @@ function(skelgi_vulkan_tests)
     set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT_MODIFICATION "${SKELGI_VULKAN_TEST_ENV}")
   endif()
 endfunction()
+
+# Sanitizer options for the test binaries that create a Vulkan context (see sanitizer_options.cpp); an
+# object library, so the one source is compiled once and linked into each.
+add_library(skelgi_test_sanitizer_options OBJECT support/sanitizer_options.cpp)
 
 file(GLOB TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${TEST_DIRS})

@@ -1,19 +1,17 @@
-# Command-line front ends: the skelgi binary and its subcommands (tools/skelgi/cmd_*.cpp).
-foreach(sub reference icache)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
-endforeach()
+# The top layer: the walkthrough app, the skelgi binary, benchmarks and studies.
 
+# The walkthrough (skelgi view): an interactive app on the engine's viewer, driven by the SkeletonJob;
+# a library so that its tests link it instead of compiling its sources.
+file(GLOB WALKTHROUGH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/walkthrough/*.cpp)
+add_library(skelgi_walkthrough STATIC ${WALKTHROUGH_SOURCES})
+target_link_libraries(skelgi_walkthrough PUBLIC skelgi_engine skelgi_pipeline skelgi_reference
+  PRIVATE fmt::fmt skelgi_warnings)
+
+# The command line: main.cpp and one cmd_*.cpp per subcommand.
 file(GLOB SKELGI_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/skelgi/*.cpp)
 add_executable(skelgi ${SKELGI_CLI_SOURCES})
-target_link_libraries(skelgi PRIVATE skelgi_scene skelgi_skeleton CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json skelgi_warnings)
-foreach(lib skelgi_engine skelgi_job skelgi_reference skelgi_icache)
-  if(TARGET ${lib})
-    target_link_libraries(skelgi PRIVATE ${lib})
-  endif()
-endforeach()
-if(TARGET skelgi_shaders)
-  add_dependencies(skelgi skelgi_shaders)
-endif()
+target_link_libraries(skelgi PRIVATE skelgi_walkthrough skelgi_icache skelgi_pipeline skelgi_engine skelgi_reference
+  CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json skelgi_warnings)
+# CLI11 and nlohmann/json are header-only and most of each subcommand's compile time: parse them once.
+target_precompile_headers(skelgi PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/core.h>)
 target_compile_definitions(skelgi PRIVATE SKELGI_DEFAULT_SHARED_SCENES="${SKELGI_SHARED_SCENES}")

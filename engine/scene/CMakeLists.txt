@@ -1,9 +1,8 @@
 file(GLOB SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(skelgi_scene STATIC ${SCENE_SOURCES})
-target_include_directories(skelgi_scene PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/engine)
 find_package(tinyobjloader REQUIRED)
 find_package(TinyGLTF REQUIRED)
-target_link_libraries(skelgi_scene PUBLIC skelgi_skeleton glm::glm
+target_link_libraries(skelgi_scene PUBLIC skelgi_skeleton skelgi_util glm::glm
   PRIVATE skelgi_warnings nlohmann_json::nlohmann_json fmt::fmt tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF stb)
 target_compile_definitions(skelgi_scene PRIVATE SKELGI_DEFAULT_SHARED_SCENES="${SKELGI_SHARED_SCENES}")
 option(SKELGI_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)

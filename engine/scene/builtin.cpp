@@ -3,8 +3,8 @@
 // room. Lengths in metres, point-light intensity in W/sr.
 #include <fmt/core.h>
 
-#include "scene/geometry.h"
-#include "scene/loaders.h"
+#include "engine/scene/geometry.h"
+#include "engine/scene/loaders.h"
 
 namespace skelgi {
 namespace {

@@ -1,4 +1,4 @@
-#include "scene/geometry.h"
+#include "engine/scene/geometry.h"
 
 #include <algorithm>
 #include <cmath>

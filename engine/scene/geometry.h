@@ -6,7 +6,7 @@
 
 #include <glm/glm.hpp>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 
 namespace skelgi {
 

@@ -13,9 +13,9 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
-#include "scene/geometry.h"
-#include "scene/io.h"
-#include "scene/loaders.h"
+#include "engine/scene/geometry.h"
+#include "engine/scene/io.h"
+#include "engine/scene/loaders.h"
 
 namespace skelgi {
 namespace {
@@ -410,7 +410,7 @@ Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
     }
     // glTF's default material for primitives without one.
     const std::uint32_t default_material = std::uint32_t(scene.materials.size());
-    scene.materials.push_back(Material{"default", glm::vec3(kDefaultAlbedo), -1, {}});
+    scene.materials.push_back(Material{"default", glm::vec3(config::kDefaultAlbedo), -1, {}});
 
     // Roots: the chosen scene's nodes, or every parentless node when the file has no scenes.
     std::vector<int> roots;

@@ -1,4 +1,4 @@
-#include "scene/io.h"
+#include "engine/scene/io.h"
 
 #include <fstream>
 #include <limits>

@@ -5,7 +5,7 @@
 #include <span>
 #include <string>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 
 namespace skelgi {
 

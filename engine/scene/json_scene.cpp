@@ -9,9 +9,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
-#include "scene/geometry.h"
-#include "scene/io.h"
-#include "scene/loaders.h"
+#include "engine/scene/geometry.h"
+#include "engine/scene/io.h"
+#include "engine/scene/loaders.h"
 
 #ifndef SKELGI_DEFAULT_SHARED_SCENES
 #define SKELGI_DEFAULT_SHARED_SCENES ""
@@ -279,7 +279,7 @@ Result<Scene> load_json_scene(const fs::path& file, const LoadOptions& options) 
             if (!overrides.count(material_name))
                 return make_error(fmt::format("{}: {}.material: '{}' is not defined in 'materials'", subject, where, material_name));
             auto [it, inserted] = assigned.try_emplace(material_name, std::uint32_t(scene.materials.size()));
-            if (inserted) scene.materials.push_back(Material{material_name, glm::vec3(kDefaultAlbedo), -1, {}});
+            if (inserted) scene.materials.push_back(Material{material_name, glm::vec3(config::kDefaultAlbedo), -1, {}});
             forced = it->second;
         }
         for (Mesh& m : sub->meshes) {
@@ -338,7 +338,7 @@ Result<Scene> load_json_scene(const fs::path& file, const LoadOptions& options) 
                 scene.lights.push_back(l);
             } else if (type == "quad") {
                 if (!r.keys(e, where, {"type", "name", "corner", "edge_u", "edge_v", "radiance", "albedo"})) return failed();
-                glm::vec3 corner, eu, ev, radiance, albedo(kDefaultAlbedo);
+                glm::vec3 corner, eu, ev, radiance, albedo(config::kDefaultAlbedo);
                 if (!r.string(e, "name", where, l.name) || !r.required_vec3(e, "corner", where, corner) ||
                     !r.required_vec3(e, "edge_u", where, eu) || !r.required_vec3(e, "edge_v", where, ev))
                     return failed();

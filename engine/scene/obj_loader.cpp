@@ -10,9 +10,9 @@
 #include <fmt/core.h>
 #include <tiny_obj_loader.h>
 
-#include "scene/geometry.h"
-#include "scene/io.h"
-#include "scene/loaders.h"
+#include "engine/scene/geometry.h"
+#include "engine/scene/io.h"
+#include "engine/scene/loaders.h"
 
 namespace skelgi {
 namespace {
@@ -49,7 +49,7 @@ public:
             if (mat_map->count(name)) continue;
             tinyobj::material_t m{};  // value-initialised: the struct has no constructor
             m.name = name;
-            for (int c = 0; c < 3; ++c) m.diffuse[c] = kDefaultAlbedo;
+            for (int c = 0; c < 3; ++c) m.diffuse[c] = config::kDefaultAlbedo;
             (*mat_map)[name] = int(materials->size());
             materials->push_back(m);
         }
@@ -272,7 +272,7 @@ Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
     }
     // Faces without a material (no usemtl, or a name no MTL defined) get the default material.
     const std::uint32_t default_material = std::uint32_t(scene.materials.size());
-    scene.materials.push_back(Material{"default", glm::vec3(kDefaultAlbedo), -1, {}});
+    scene.materials.push_back(Material{"default", glm::vec3(config::kDefaultAlbedo), -1, {}});
 
     std::size_t triangles = 0;
     for (const tinyobj::shape_t& shape : shapes) {

@@ -1,12 +1,12 @@
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include <fmt/core.h>
 
-#include "scene/geometry.h"
-#include "scene/loaders.h"
+#include "engine/scene/geometry.h"
+#include "engine/scene/loaders.h"
 
 namespace skelgi {
 
@@ -63,7 +63,7 @@ void remove_unused_materials(Scene& scene) {
 }  // namespace
 
 Status finalize_scene(Scene& scene, const LoadOptions& options, const std::string& subject) {
-    if (scene.materials.empty()) scene.materials.push_back(Material{"default", glm::vec3(kDefaultAlbedo), -1, {}});
+    if (scene.materials.empty()) scene.materials.push_back(Material{"default", glm::vec3(config::kDefaultAlbedo), -1, {}});
     std::size_t total = 0;
     for (Mesh& m : scene.meshes) {
         const std::string where = m.name.empty() ? std::string() : fmt::format(" (mesh '{}')", m.name);

@@ -13,12 +13,11 @@
 #include <glm/glm.hpp>
 
 #include "skeleton/grid.h"
-#include "skeleton/result.h"
+#include "util/result.h"
+#include "util/config.h"
 
 namespace skelgi {
 
-// Albedo of a material a file names but does not define (a missing MTL, an OBJ without materials).
-inline constexpr float kDefaultAlbedo = 0.75f;
 
 struct Texture {
     std::string name;

@@ -1,4 +1,4 @@
-#include "vk/check.h"
+#include "engine/vk/check.h"
 
 #include <cstdio>
 #include <cstdlib>

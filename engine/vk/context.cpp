@@ -1,4 +1,4 @@
-#include "vk/context.h"
+#include "engine/vk/context.h"
 
 #include <algorithm>
 #include <cctype>
@@ -7,7 +7,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "vk/check.h"
+#include "engine/vk/check.h"
 
 namespace skelgi::vk {
 

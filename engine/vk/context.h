@@ -14,7 +14,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "skeleton/result.h"
+#include "util/result.h"
 
 namespace skelgi::vk {
 

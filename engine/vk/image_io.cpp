@@ -1,4 +1,4 @@
-#include "vk/image_io.h"
+#include "engine/vk/image_io.h"
 
 #include <cstring>
 #include <string>

@@ -5,7 +5,7 @@
 #include <span>
 #include <vector>
 
-#include "skeleton/result.h"
+#include "util/result.h"
 
 namespace skelgi::vk {
 

@@ -1,4 +1,5 @@
-#include "vk/indirect_lookup.h"
+#include "engine/vk/indirect_lookup.h"
+#include "util/config.h"
 
 #include <algorithm>
 #include <array>
@@ -8,8 +9,6 @@ namespace skelgi::vk {
 namespace {
 
 constexpr glm::ivec3 kAxisStep[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-constexpr int kMaxWalk = 4;     // voxels along an axis, like the 4-voxel march of node_for_surface_point
-constexpr int kNearestReach = 3;  // voxels per axis for the nearest-node offset
 
 bool inside(glm::ivec3 dims, glm::ivec3 v) {
     return v.x >= 0 && v.y >= 0 && v.z >= 0 && v.x < dims.x && v.y < dims.y && v.z < dims.z;
@@ -71,9 +70,9 @@ std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const
     auto has_node = [&](glm::ivec3 v) { return inside(dims, v) && field[index(dims, v)].node != SKELGI_NO_NODE; };
     // Nearest-node offsets in order of distance (ties: the scan order below), searched until the first hit.
     std::vector<glm::ivec3> by_distance;
-    for (int dz = -kNearestReach; dz <= kNearestReach; ++dz)
-        for (int dy = -kNearestReach; dy <= kNearestReach; ++dy)
-            for (int dx = -kNearestReach; dx <= kNearestReach; ++dx) by_distance.push_back({dx, dy, dz});
+    for (int dz = -config::kLookupNearestReach; dz <= config::kLookupNearestReach; ++dz)
+        for (int dy = -config::kLookupNearestReach; dy <= config::kLookupNearestReach; ++dy)
+            for (int dx = -config::kLookupNearestReach; dx <= config::kLookupNearestReach; ++dx) by_distance.push_back({dx, dy, dz});
     std::stable_sort(by_distance.begin(), by_distance.end(),
                      [](glm::ivec3 a, glm::ivec3 b) { return a.x * a.x + a.y * a.y + a.z * a.z < b.x * b.x + b.y * b.y + b.z * b.z; });
     // A surface point the camera sees lies in a voxel next to void (the ray came through it): only voxels
@@ -104,7 +103,7 @@ std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const
                 }
                 for (int dir = 0; dir < 6; ++dir) {
                     std::uint32_t k = SKELGI_WALK_NONE;
-                    for (int s = 0; s <= kMaxWalk; ++s)
+                    for (int s = 0; s <= config::kLookupMaxWalk; ++s)
                         if (has_node(v + s * kAxisStep[dir])) {
                             k = std::uint32_t(s);
                             break;

@@ -1,7 +1,7 @@
 // The renderer's frame: targets, the G-buffer, lighting and tone-map passes, readback; creation. Shadow
 // casters are in renderer_lights.cpp, the skeleton's data in renderer_skeleton.cpp, pipelines and
 // descriptor sets in renderer_pipelines.cpp.
-#include "vk/renderer.h"
+#include "engine/vk/renderer.h"
 
 #include <algorithm>
 #include <array>
@@ -11,8 +11,9 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "vk/check.h"
-#include "vk/renderer_impl.h"
+#include "engine/vk/check.h"
+#include "engine/vk/renderer_impl.h"
+#include "util/config.h"
 
 namespace skelgi::vk {
 
@@ -282,12 +283,11 @@ Status Renderer::prepare(const RenderSettings& settings) {
                           ": each side must be 1.." + std::to_string(max_side));
     // Per pixel: depth 4 + normal, albedo, emission 8 each + HDR 16 + 8-bit 4, and the two readback copies 20.
     constexpr std::uint64_t kBytesPerPixel = 4 + 3 * 8 + 16 + 4 + 20;
-    constexpr std::uint64_t kTargetBudget = 2ull << 30;
     const std::uint64_t target_bytes = std::uint64_t(settings.width) * settings.height * kBytesPerPixel;
-    if (target_bytes > kTargetBudget)
+    if (target_bytes > config::kRenderTargetBudget)
         return make_error("image size " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
                           ": its render targets would need " + std::to_string(target_bytes >> 20) +
-                          " MiB, over the " + std::to_string(kTargetBudget >> 20) + " MiB limit");
+                          " MiB, over the " + std::to_string(config::kRenderTargetBudget >> 20) + " MiB limit");
     if (!std::isfinite(settings.exposure_ev) || std::abs(settings.exposure_ev) > 64.0f)
         return make_error("exposure " + std::to_string(settings.exposure_ev) + ": expected -64..64 EV");
     if (!std::isfinite(settings.irradiance_log10_min) || !std::isfinite(settings.irradiance_log10_max) ||

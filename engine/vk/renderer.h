@@ -17,14 +17,14 @@
 
 #include <glm/glm.hpp>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 #include "shaders/gpu_types.h"
 #include "skeleton/graph.h"
 #include "skeleton/grid.h"
 #include "skeleton/heuristics.h"
-#include "skeleton/result.h"
-#include "vk/context.h"
-#include "vk/resources.h"
+#include "util/result.h"
+#include "engine/vk/context.h"
+#include "engine/vk/resources.h"
 
 namespace skelgi::vk {
 

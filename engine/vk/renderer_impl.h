@@ -9,7 +9,7 @@
 #include <span>
 #include <vector>
 
-#include "vk/renderer.h"
+#include "engine/vk/renderer.h"
 
 namespace skelgi::vk {
 

@@ -7,8 +7,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "vk/check.h"
-#include "vk/renderer_impl.h"
+#include "engine/vk/check.h"
+#include "engine/vk/renderer_impl.h"
 
 namespace skelgi::vk {
 namespace {

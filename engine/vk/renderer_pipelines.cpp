@@ -3,8 +3,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "vk/check.h"
-#include "vk/renderer_impl.h"
+#include "engine/vk/check.h"
+#include "engine/vk/renderer_impl.h"
 
 namespace skelgi::vk {
 namespace {

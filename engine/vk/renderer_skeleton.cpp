@@ -7,9 +7,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "vk/check.h"
-#include "vk/indirect_lookup.h"
-#include "vk/renderer_impl.h"
+#include "engine/vk/check.h"
+#include "engine/vk/indirect_lookup.h"
+#include "engine/vk/renderer_impl.h"
 
 namespace skelgi::vk {
 namespace {

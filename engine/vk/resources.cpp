@@ -1,8 +1,8 @@
-#include "vk/resources.h"
+#include "engine/vk/resources.h"
 
 #include <cstring>
 
-#include "vk/check.h"
+#include "engine/vk/check.h"
 
 namespace skelgi::vk {
 

@@ -8,7 +8,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "vk/context.h"
+#include "engine/vk/context.h"
 
 namespace skelgi::vk {
 

@@ -1,10 +1,10 @@
-#include "vk/ui_layer.h"
+#include "engine/vk/ui_layer.h"
 
 #include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_vulkan.h>
 
-#include "vk/check.h"
+#include "engine/vk/check.h"
 
 namespace skelgi::vk {
 

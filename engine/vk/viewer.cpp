@@ -1,4 +1,4 @@
-#include "vk/viewer.h"
+#include "engine/vk/viewer.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,11 +11,11 @@
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
 
-#include "vk/check.h"
-#include "vk/context.h"
-#include "vk/resources.h"
-#include "vk/ui_layer.h"
-#include "vk/viewer_swapchain.h"
+#include "engine/vk/check.h"
+#include "engine/vk/context.h"
+#include "engine/vk/resources.h"
+#include "engine/vk/ui_layer.h"
+#include "engine/vk/viewer_swapchain.h"
 
 namespace skelgi::vk {
 

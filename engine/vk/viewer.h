@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "scene/scene.h"
-#include "skeleton/result.h"
-#include "vk/renderer.h"
+#include "engine/scene/scene.h"
+#include "util/result.h"
+#include "engine/vk/renderer.h"
 
 struct GLFWwindow;
 

@@ -1,8 +1,8 @@
-#include "vk/viewer_swapchain.h"
+#include "engine/vk/viewer_swapchain.h"
 
 #include <algorithm>
 
-#include "vk/check.h"
+#include "engine/vk/check.h"
 
 namespace skelgi::vk {
 

@@ -5,8 +5,8 @@
 
 #include <vulkan/vulkan.h>
 
-#include "skeleton/result.h"
-#include "vk/context.h"
+#include "util/result.h"
+#include "engine/vk/context.h"
 
 namespace skelgi::vk {
 

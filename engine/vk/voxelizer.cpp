@@ -1,4 +1,4 @@
-#include "vk/voxelizer.h"
+#include "engine/vk/voxelizer.h"
 
 #include <algorithm>
 #include <array>
@@ -9,10 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 #include "skeleton/voxelize_cpu.h"
-#include "vk/check.h"
-#include "vk/resources.h"
+#include "engine/vk/check.h"
+#include "engine/vk/resources.h"
+#include "util/timing.h"
 
 namespace skelgi::vk {
 
@@ -22,7 +23,6 @@ static_assert(std::endian::native == std::endian::little, "the GPU bit layout as
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Tile of a candidate box handled by one invocation. 8 along x keeps a row's hits within two 32-bit words
 // (one atomic each); 8 x 4 x 4 = 128 tests balances a huge wall's many tiles against per-tile overhead.

@@ -20,8 +20,8 @@
 #include <glm/glm.hpp>
 
 #include "skeleton/grid.h"
-#include "skeleton/result.h"
-#include "vk/context.h"
+#include "util/result.h"
+#include "engine/vk/context.h"
 
 namespace skelgi {
 struct Mesh;

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "tools/skelgi/points_csv.h"
+#include "engine/scene/query_points.h"
 
 using skelgi::parse_points_csv;
 

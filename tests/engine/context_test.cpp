@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "vk/check.h"
-#include "vk/context.h"
+#include "engine/vk/check.h"
+#include "engine/vk/context.h"
 
 namespace skelgi::vk {
 namespace {

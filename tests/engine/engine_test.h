@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "scene/scene.h"
-#include "vk/context.h"
+#include "engine/scene/scene.h"
+#include "engine/vk/context.h"
 
 namespace skelgi::vk::test {
 

@@ -9,11 +9,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "engine_test.h"
-#include "tools/skelgi/skeleton_lighting.h"
-#include "image_compare.h"
-#include "vk/image_io.h"
-#include "vk/renderer.h"
+#include "tests/engine/engine_test.h"
+#include "engine/pipeline/pipeline.h"
+#include "tests/engine/image_compare.h"
+#include "engine/vk/image_io.h"
+#include "engine/vk/renderer.h"
 
 namespace skelgi::vk::test {
 namespace {

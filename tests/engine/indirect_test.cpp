@@ -12,11 +12,11 @@
 
 #include <gtest/gtest.h>
 
-#include "engine_test.h"
-#include "tools/skelgi/estimate_points.h"
-#include "tools/skelgi/skeleton_lighting.h"
-#include "vk/indirect_lookup.h"
-#include "vk/renderer.h"
+#include "tests/engine/engine_test.h"
+#include "engine/pipeline/estimate_points.h"
+#include "engine/pipeline/pipeline.h"
+#include "engine/vk/indirect_lookup.h"
+#include "engine/vk/renderer.h"
 
 namespace skelgi::vk::test {
 namespace {

@@ -11,9 +11,9 @@
 #include <imgui.h>
 #include <GLFW/glfw3.h>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 #include "tests/viewer/xvfb.h"
-#include "vk/viewer.h"
+#include "engine/vk/viewer.h"
 
 namespace skelgi::vk::test {
 namespace {

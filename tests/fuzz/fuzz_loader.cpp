@@ -9,7 +9,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 
 namespace {
 

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tools/icache/icache.h"
+#include "icache/icache.h"
 
 namespace skelgi::icache {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "job_test_util.h"
+#include "tests/job/job_test_util.h"
 
 namespace skelgi {
 namespace {

@@ -1,7 +1,7 @@
 // Dynamic lights: each light is its own LitLight, so moving one recomputes only its entry.
 #include <gtest/gtest.h>
 
-#include "fixtures.h"
+#include "tests/lights/fixtures.h"
 #include "skeleton/heuristics_lights.h"
 
 namespace skelgi {

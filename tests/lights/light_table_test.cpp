@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "fixtures.h"
+#include "tests/lights/fixtures.h"
 #include "skeleton/light_table.h"
 
 namespace skelgi {

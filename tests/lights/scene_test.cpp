@@ -9,8 +9,8 @@
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
 #include "skeleton/voxelize_cpu.h"
-#include "tools/skelgi/estimate_points.h"
-#include "tools/skelgi/scene_lights.h"
+#include "engine/pipeline/estimate_points.h"
+#include "engine/pipeline/scene_lights.h"
 
 namespace skelgi {
 namespace {

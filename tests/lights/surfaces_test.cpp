@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "fixtures.h"
+#include "tests/lights/fixtures.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/heuristics_lights.h"
 

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "fixtures.h"
+#include "tests/lights/fixtures.h"
 #include "skeleton/visibility.h"
 
 namespace skelgi {

@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tools/reference/accuracy.h"
-#include "tools/reference/probe_grid.h"
-#include "scene/scene.h"
+#include "reference/accuracy.h"
+#include "reference/probe_grid.h"
+#include "engine/scene/scene.h"
 
 namespace skelgi::reference {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "scene/scene.h"
-#include "tools/reference/irradiance_view.h"
+#include "engine/scene/scene.h"
+#include "reference/irradiance_view.h"
 
 namespace skelgi::reference {
 namespace {

@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "scene/scene.h"
-#include "tools/reference/tracer.h"
+#include "engine/scene/scene.h"
+#include "reference/tracer.h"
 
 namespace skelgi::reference {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tools/reference/tracer.h"
+#include "reference/tracer.h"
 
 namespace skelgi::reference {
 namespace {

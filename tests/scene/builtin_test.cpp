@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "scene/geometry.h"
-#include "scene/scene.h"
+#include "engine/scene/geometry.h"
+#include "engine/scene/scene.h"
 
 namespace skelgi {
 namespace {

@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <stb/stb_image_write.h>
 
-#include "scene/geometry.h"
-#include "test_util.h"
+#include "engine/scene/geometry.h"
+#include "tests/scene/test_util.h"
 
 namespace skelgi {
 namespace {

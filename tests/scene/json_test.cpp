@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "scene/geometry.h"
-#include "test_util.h"
+#include "engine/scene/geometry.h"
+#include "tests/scene/test_util.h"
 
 namespace skelgi {
 namespace {

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 #include <stb/stb_image_write.h>
 
-#include "scene/geometry.h"
-#include "test_util.h"
+#include "engine/scene/geometry.h"
+#include "tests/scene/test_util.h"
 
 namespace skelgi {
 namespace {
@@ -81,7 +81,7 @@ TEST(Obj, CorridorFromSharedScenesHasExactArea) {
         const Material& mat = s->materials[m.material];
         beige = beige || mat.name == "beige";
         red = red || mat.name == "red";
-        EXPECT_EQ(mat.albedo, glm::vec3(kDefaultAlbedo));
+        EXPECT_EQ(mat.albedo, glm::vec3(config::kDefaultAlbedo));
     }
     EXPECT_TRUE(beige && red);
 }
@@ -142,7 +142,7 @@ TEST(Obj, MissingMtlGivesDefaultAlbedo) {
     Result<Scene> s = load_scene((dir / "s.obj").string());
     ASSERT_TRUE(s) << s.error().message;
     EXPECT_EQ(s->materials[s->meshes[0].material].name, "paint");
-    EXPECT_EQ(s->materials[s->meshes[0].material].albedo, glm::vec3(kDefaultAlbedo));
+    EXPECT_EQ(s->materials[s->meshes[0].material].albedo, glm::vec3(config::kDefaultAlbedo));
 }
 
 struct BadObj {

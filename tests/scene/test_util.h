@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 
 namespace skelgi::test {
 

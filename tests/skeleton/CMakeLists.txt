@@ -5,9 +5,8 @@ target_link_libraries(skeleton_tests PRIVATE skelgi_skeleton nlohmann_json::nloh
 gtest_discover_tests(skeleton_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # Real scenes: needs the scene loader and the CLI's scene -> grid helper.
-add_executable(skeleton_scene_tests scenes_test.cpp ${CMAKE_SOURCE_DIR}/tools/skelgi/scene_grid.cpp)
-target_include_directories(skeleton_scene_tests PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tools/skelgi)
-target_link_libraries(skeleton_scene_tests PRIVATE skelgi_scene skelgi_skeleton fmt::fmt GTest::gtest GTest::gtest_main skelgi_warnings)
+add_executable(skeleton_scene_tests scenes_test.cpp)
+target_link_libraries(skeleton_scene_tests PRIVATE skelgi_pipeline fmt::fmt GTest::gtest GTest::gtest_main skelgi_warnings)
 target_compile_definitions(skeleton_scene_tests PRIVATE SKELGI_SHARED_SCENES="${SKELGI_SHARED_SCENES}"
                            SKELGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(skeleton_scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

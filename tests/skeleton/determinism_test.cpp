@@ -9,7 +9,7 @@
 #include <cstdio>
 
 #include "skeleton/skeleton.h"
-#include "soup.h"
+#include "tests/skeleton/soup.h"
 
 namespace skelgi {
 namespace {

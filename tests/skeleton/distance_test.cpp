@@ -5,7 +5,7 @@
 
 #include "skeleton/complex.h"
 #include "skeleton/distance.h"
-#include "soup.h"
+#include "tests/skeleton/soup.h"
 
 namespace skelgi {
 namespace {

@@ -5,7 +5,7 @@
 #include <random>
 
 #include "skeleton/skeleton.h"
-#include "soup.h"
+#include "tests/skeleton/soup.h"
 
 namespace skelgi {
 namespace {

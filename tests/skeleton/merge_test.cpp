@@ -8,7 +8,7 @@
 
 #include "skeleton/merge.h"
 #include "skeleton/skeleton.h"
-#include "soup.h"
+#include "tests/skeleton/soup.h"
 
 namespace skelgi {
 namespace {

@@ -13,10 +13,10 @@
 #include <string_view>
 #include <vector>
 
-#include "scene/geometry.h"
-#include "scene/scene.h"
+#include "engine/scene/geometry.h"
+#include "engine/scene/scene.h"
 #include "skeleton/skeleton.h"
-#include "tools/skelgi/scene_grid.h"
+#include "engine/pipeline/scene_grid.h"
 
 namespace skelgi {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "skeleton/export.h"
 #include "skeleton/skeleton.h"
-#include "soup.h"
+#include "tests/skeleton/soup.h"
 
 namespace skelgi {
 namespace {

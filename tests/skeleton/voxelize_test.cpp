@@ -5,7 +5,7 @@
 
 #include "skeleton/skeleton.h"
 #include "skeleton/voxelize_cpu.h"
-#include "soup.h"
+#include "tests/skeleton/soup.h"
 
 namespace skelgi {
 namespace {

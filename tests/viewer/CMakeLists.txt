@@ -4,10 +4,8 @@
 if(NOT TARGET skelgi OR NOT TARGET skelgi_engine OR NOT TARGET skelgi_reference)
   return()
 endif()
-add_executable(viewer_tests replay_parse_test.cpp replay_run_test.cpp reference_test.cpp
-  ${CMAKE_SOURCE_DIR}/tools/skelgi/replay.cpp ${CMAKE_SOURCE_DIR}/tools/skelgi/viewer_reference.cpp)
-target_include_directories(viewer_tests PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(viewer_tests PRIVATE skelgi_engine skelgi_reference fmt::fmt GTest::gtest GTest::gtest_main skelgi_warnings)
+add_executable(viewer_tests replay_parse_test.cpp replay_run_test.cpp reference_test.cpp)
+target_link_libraries(viewer_tests PRIVATE skelgi_walkthrough fmt::fmt GTest::gtest GTest::gtest_main skelgi_warnings)
 target_compile_definitions(viewer_tests PRIVATE
   SKELGI_BIN="$<TARGET_FILE:skelgi>"
   SKELGI_REPLAY_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

@@ -2,9 +2,9 @@
 // per key, and coloured exactly as `skelgi render --view reference` colours the same irradiance.
 #include <gtest/gtest.h>
 
-#include "tools/skelgi/viewer_reference.h"
+#include "tools/walkthrough/viewer_reference.h"
 
-namespace skelgi::cli {
+namespace skelgi::walkthrough {
 namespace {
 
 TEST(ViewerReference, UpscalingKeepsTheRenderViewsColours) {
@@ -50,4 +50,4 @@ TEST(ViewerReference, TracesInTheBackgroundAndCachesPerKey) {
 }
 
 }  // namespace
-}  // namespace skelgi::cli
+}  // namespace skelgi::walkthrough

@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 #include <GLFW/glfw3.h>
 
-#include "tools/skelgi/replay.h"
+#include "tools/walkthrough/replay.h"
 
-namespace skelgi::cli {
+namespace skelgi::walkthrough {
 namespace {
 
 TEST(ReplayParse, EveryCommand) {
@@ -139,4 +139,4 @@ TEST(ReplayParse, KeyNames) {
 }
 
 }  // namespace
-}  // namespace skelgi::cli
+}  // namespace skelgi::walkthrough

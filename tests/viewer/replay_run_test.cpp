@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/viewer/xvfb.h"
-#include "vk/image_io.h"
+#include "engine/vk/image_io.h"
 
 namespace skelgi::test {
 namespace {

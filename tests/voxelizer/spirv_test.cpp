@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "vk/context.h"
+#include "engine/vk/context.h"
 
 namespace skelgi::vk::test {
 namespace {

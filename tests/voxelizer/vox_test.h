@@ -12,8 +12,8 @@
 
 #include "skeleton/voxelize_cpu.h"
 #include "tests/engine/engine_test.h"
-#include "vk/context.h"
-#include "vk/voxelizer.h"
+#include "engine/vk/context.h"
+#include "engine/vk/voxelizer.h"
 
 namespace skelgi::vk::test {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "scene/scene.h"
-#include "vox_test.h"
+#include "engine/scene/scene.h"
+#include "tests/voxelizer/vox_test.h"
 
 namespace skelgi::vk::test {
 namespace {

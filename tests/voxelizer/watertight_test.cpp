@@ -7,7 +7,7 @@
 
 #include <glm/gtc/quaternion.hpp>
 
-#include "vox_test.h"
+#include "tests/voxelizer/vox_test.h"
 
 namespace skelgi::vk::test {
 namespace {

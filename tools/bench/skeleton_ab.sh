@@ -17,10 +17,10 @@ libs=("$root/$build/engine/scene/libskelgi_scene.a" /usr/lib/x86_64-linux-gnu/li
 probe() {  # $1 source root of skeleton/, $2 output
     local srcs=()
     for f in "$1"/skeleton/*.cpp; do
-        case $(basename "$f") in heuristics*|light_table*|visibility*|reflectivity*) ;; *) srcs+=("$f") ;; esac
+        case $(basename "$f") in heuristics*|light_table*|visibility*|reflectivity*|node_surfaces*) ;; *) srcs+=("$f") ;; esac
     done
-    g++ -std=c++20 -O2 -g -DNDEBUG -I"$1" -I"$root" -I"$root/engine" "$root/tools/bench/skeleton_probe.cpp" \
-        "$root/tools/skelgi/scene_grid.cpp" "${srcs[@]}" "${libs[@]}" -o "$2"
+    g++ -std=c++20 -O2 -g -DNDEBUG -I"$1" -I"$root" "$root/tools/bench/skeleton_probe.cpp" \
+        "$root/engine/pipeline/scene_grid.cpp" "$root"/util/*.cpp "${srcs[@]}" "${libs[@]}" -o "$2"
 }
 if [ "${REUSE:-0}" != 1 ]; then
     probe "$work/old" "$work/probe_old" &

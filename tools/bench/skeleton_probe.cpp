@@ -10,10 +10,10 @@
 #include <fstream>
 #include <string>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 #include "skeleton/export.h"
 #include "skeleton/skeleton.h"
-#include "tools/skelgi/scene_grid.h"
+#include "engine/pipeline/scene_grid.h"
 
 using namespace skelgi;
 

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 #include "skeleton/grid.h"
 #include "skeleton/skeleton.h"
 

@@ -1,6 +1,6 @@
 // skelgi bench --frames N: the renderer's frame loop offscreen (1280x720 by default) while the skeleton
 // job rebuilds in the background; snapshots are swapped in when the job's generation changes.
-#include "bench.h"
+#include "tools/skelgi/bench.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,16 +8,16 @@
 #include <future>
 #include <memory>
 
-#include "engine/job/skeleton_job.h"
-#include "scene_lights.h"
-#include "vk/context.h"
-#include "vk/renderer.h"
+#include "engine/pipeline/skeleton_job.h"
+#include "engine/pipeline/scene_lights.h"
+#include "engine/vk/context.h"
+#include "engine/vk/renderer.h"
+#include "util/timing.h"
 
 namespace skelgi::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 double percentile(std::vector<double> v, double q) {
     if (v.empty()) return 0.0;

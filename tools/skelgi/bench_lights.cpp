@@ -1,18 +1,18 @@
-#include "bench_lights.h"
+#include "tools/skelgi/bench_lights.h"
 
 #include <algorithm>
 #include <chrono>
 #include <vector>
 
-#include "scene_lights.h"
+#include "engine/pipeline/scene_lights.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/light_table.h"
+#include "util/timing.h"
 
 namespace skelgi {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 double median(std::vector<double> v) {
     if (v.empty()) return -1.0;
@@ -33,7 +33,7 @@ StepTimes time_light(const Skeleton& sk, const VoxelGrid& grid, const LightSourc
                      bool& ok) {
     StepTimes t;
     auto t0 = Clock::now();
-    auto table = build_light_table(sk.graph, grid, sk.map, light);
+    auto table = build_light_table(sk, grid, light);
     t.table = ms_since(t0);
     ok = bool(table);
     if (!ok) return t;
@@ -79,7 +79,7 @@ nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, cons
         bool ok = false;
         last = time_light(skeleton, grid, sources.front(), refl, ok);
         if (!ok) {
-            auto err = build_light_table(skeleton.graph, grid, skeleton.map, sources.front());
+            auto err = build_light_table(skeleton, grid, sources.front());
             j["error"] = err ? std::string("heuristic produced no output") : err.error().message;
             return j;
         }
@@ -95,7 +95,7 @@ nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, cons
 
     // More lights: copies of the first one moved onto reachable nodes spread along its table, so every
     // light has a real table to build. Each count is timed `runs` times; medians of the totals.
-    auto base = build_light_table(skeleton.graph, grid, skeleton.map, sources.front());
+    auto base = build_light_table(skeleton, grid, sources.front());
     nlohmann::json counts = nlohmann::json::array();
     for (int count : light_counts) {
         if (count < 1 || !base) continue;

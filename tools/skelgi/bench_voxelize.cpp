@@ -1,4 +1,4 @@
-#include "bench_voxelize.h"
+#include "tools/skelgi/bench_voxelize.h"
 
 #include <memory>
 
@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bench.h"
+#include "tools/skelgi/bench.h"
 #include "skeleton/voxelize_cpu.h"
 
 namespace skelgi::cli {

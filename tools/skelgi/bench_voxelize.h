@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/scene/scene.h"
-#include "vk/context.h"
-#include "vk/voxelizer.h"
+#include "engine/vk/context.h"
+#include "engine/vk/voxelizer.h"
 
 namespace skelgi::cli {
 

@@ -9,13 +9,14 @@
 
 #include <fmt/core.h>
 
-#include "bench.h"
-#include "bench_lights.h"
-#include "commands.h"
-#include "scene_grid.h"
+#include "tools/skelgi/bench.h"
+#include "tools/skelgi/bench_lights.h"
+#include "tools/skelgi/commands.h"
+#include "engine/pipeline/scene_grid.h"
 #include "skeleton/distance.h"
 #include "skeleton/export.h"
 #include "skeleton/voxelize_cpu.h"
+#include "util/timing.h"
 
 namespace skelgi::cli {
 
@@ -29,7 +30,6 @@ double median(std::vector<double> v) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Resident and peak resident set of this process, bytes (Linux /proc/self/status).
 struct Rss {
@@ -118,7 +118,7 @@ int run_bench(const BenchArgs& a) {
     ctx.frames = a.frames;
     ctx.width = a.width;
     ctx.height = a.height;
-    ctx.memory_budget = kDefaultMemoryBudget;
+    ctx.memory_budget = config::kGridMemoryBudget;
     nlohmann::json report;
     report["scene"] = scene->source;
     report["runs"] = a.runs;

@@ -11,10 +11,10 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
-#include "compare_run.h"
-#include "estimate_points.h"
-#include "output.h"
+#include "tools/skelgi/commands.h"
+#include "tools/skelgi/compare_run.h"
+#include "engine/pipeline/estimate_points.h"
+#include "util/atomic_file.h"
 
 namespace skelgi::cli {
 

@@ -10,11 +10,12 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
+#include "tools/skelgi/commands.h"
 #include "engine/scene/scene.h"
-#include "estimate_points.h"
-#include "points_csv.h"
-#include "scene_grid.h"
+#include "engine/pipeline/estimate_points.h"
+#include "engine/scene/query_points.h"
+#include "engine/pipeline/pipeline.h"
+#include "engine/pipeline/scene_grid.h"
 #include "skeleton/skeleton.h"
 
 namespace skelgi::cli {
@@ -73,12 +74,13 @@ int run_estimate(const EstimateArgs& a) {
         }
         if (used != a.res.size() || used == 0) return fail(fmt::format("--res {}: expected a whole number or auto", a.res));
     }
-    auto grid = voxelize_scene(*scene, res);
-    if (!grid) return fail(grid.error());
-    SkeletonOptions skeleton_options;
-    skeleton_options.node_spacing = a.node_spacing;
-    auto skeleton = build_skeleton(*grid, skeleton_options);
-    if (!skeleton) return fail(fmt::format("{}: {}", scene->source, skeleton.error().message));
+    GeometryOptions geometry;
+    geometry.res = res;
+    geometry.skeleton.node_spacing = a.node_spacing;
+    Result<SceneGeometry> g = build_geometry(*scene, geometry);
+    if (!g) return fail(g.error());
+    const VoxelGrid* grid = &g->grid;
+    const Skeleton* skeleton = &g->skeleton;
 
     nlohmann::json doc;
     doc["scene"] = scene->source;

@@ -10,22 +10,22 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
+#include "tools/skelgi/commands.h"
 #include "engine/scene/scene.h"
-#include "output.h"
-#include "scene_grid.h"
-#include "scene_lights.h"
+#include "util/atomic_file.h"
+#include "engine/pipeline/pipeline.h"
+#include "engine/pipeline/scene_lights.h"
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
-#include "tools/icache/icache.h"
-#include "vk/image_io.h"
+#include "icache/icache.h"
+#include "engine/vk/image_io.h"
+#include "util/timing.h"
 
 namespace skelgi::cli {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 struct IcacheArgs {
     std::string scene;
@@ -58,25 +58,22 @@ Result<std::vector<double>> skeleton_density_for(const Scene& scene, const icach
     const std::optional<Heuristic> h = parse_heuristic(a.heuristic);
     if (!h) return make_error("icache: --heuristic must be backward or forward (reflective needs reflectivity)");
     if (*h == Heuristic::Reflective) return make_error("icache: --heuristic reflective is not supported here");
-    auto grid = voxelize_scene(scene, a.res);
-    if (!grid) return grid.error();
-    SkeletonOptions so;
+    GeometryOptions geometry;
+    geometry.res = a.res;
     // A tiny pass-through (far below a voxel) makes the opening flood mark the voxels it visits, which
-    // bounds it: with 0 the flood at skeleton HEAD 1660e57 grows without end on the corridor, the Veach
-    // door and two-rooms (std::bad_alloc in opening_map). Its effect on the opening is nil at this size.
-    so.opening_pass_through = 1e-3;
-    auto skeleton = build_skeleton(*grid, so);
-    if (!skeleton) return make_error(fmt::format("{}: res {}: {}", scene.source, a.res, skeleton.error().message));
+    // bounds it: with 0 the flood grows without end on the corridor, the Veach door and two-rooms
+    // (std::bad_alloc in opening_map). Its effect on the opening is nil at this size.
+    geometry.skeleton.opening_pass_through = 1e-3;
+    Result<SceneGeometry> g = build_geometry(scene, geometry);
+    if (!g) return g.error();
+    const VoxelGrid* grid = &g->grid;
+    const Skeleton* skeleton = &g->skeleton;
     const SkeletonGraph& graph = skeleton->graph;
     HeuristicSettings settings;
     settings.heuristic = *h;
-    std::vector<LitLight> lit;
-    for (const LightSource& source : light_sources(scene)) {
-        auto one = light_skeleton(graph, *grid, skeleton->map, source, settings);
-        if (!one) return one.error();
-        lit.push_back(std::move(*one));
-    }
-    const NodeIrradiance total = total_irradiance(lit, graph.node_count());
+    Result<SceneLighting> lighting = light_scene(scene, *grid, *skeleton, settings);
+    if (!lighting) return lighting.error();
+    const NodeIrradiance total = total_irradiance(lighting->lights, graph.node_count());
     std::vector<double> node_E(graph.node_count(), 0.0);
     for (std::size_t n = 0; n < node_E.size(); ++n) node_E[n] = reference::luminance(glm::dvec3(total.irradiance[n]));
     std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;

@@ -6,11 +6,11 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
+#include "tools/skelgi/commands.h"
 #include "engine/scene/scene.h"
-#include "output.h"
-#include "points_csv.h"
-#include "tools/reference/tracer.h"
+#include "util/atomic_file.h"
+#include "engine/scene/query_points.h"
+#include "reference/tracer.h"
 
 namespace skelgi::cli {
 

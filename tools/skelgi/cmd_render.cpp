@@ -7,14 +7,14 @@
 
 #include <fmt/core.h>
 
-#include "commands.h"
+#include "tools/skelgi/commands.h"
 #include "engine/scene/scene.h"
-#include "output.h"
-#include "skeleton_lighting.h"
-#include "tools/reference/irradiance_view.h"
-#include "vk/context.h"
-#include "vk/image_io.h"
-#include "vk/renderer.h"
+#include "util/atomic_file.h"
+#include "engine/pipeline/pipeline.h"
+#include "reference/irradiance_view.h"
+#include "engine/vk/context.h"
+#include "engine/vk/image_io.h"
+#include "engine/vk/renderer.h"
 
 namespace skelgi::cli {
 
@@ -115,7 +115,7 @@ int run_render(const RenderArgs& a) {
     if (vk::view_uses_skeleton(*view)) {
         Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, a.res, *heuristic);
         if (!sk) return fail(fmt::format("{}: {}", scene->source, sk.error().message));
-        for (const std::string& w : (*sk)->warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
+        for (const std::string& w : (*sk)->lighting.warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
         const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
         if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights); !s)
             return fail(s.error());

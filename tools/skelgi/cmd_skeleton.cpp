@@ -6,11 +6,12 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
-#include "output.h"
-#include "scene/scene.h"
-#include "scene_grid.h"
-#include "scene_grid_gpu.h"
+#include "tools/skelgi/commands.h"
+#include "util/atomic_file.h"
+#include "engine/scene/scene.h"
+#include "engine/pipeline/pipeline.h"
+#include "engine/pipeline/scene_grid.h"
+#include "tools/skelgi/scene_grid_gpu.h"
 #include "skeleton/export.h"
 #include "skeleton/skeleton.h"
 
@@ -30,7 +31,7 @@ struct SkeletonArgs {
     double opening_pass_through = SkeletonOptions{}.opening_pass_through;
     bool merge = false;
     double merge_fraction = 1.0;
-    std::size_t memory_mib = kDefaultMemoryBudget >> 20;
+    std::size_t memory_mib = config::kGridMemoryBudget >> 20;
 };
 
 int run_skeleton(const SkeletonArgs& a) {
@@ -58,17 +59,20 @@ int run_skeleton(const SkeletonArgs& a) {
         if (ec != std::errc() || p != end) return fail("--res: expected a whole number or 'auto', got '" + a.res + "'");
     }
     SceneGridChoice voxelizer{a.cpu_voxelizer, {}};  // the GPU grid by default: the same bits as the CPU one
-    Result<VoxelGrid> grid = voxelize_scene_with(*scene, res, budget, voxelizer);
-    if (!grid) return fail(grid.error());
-    SkeletonOptions opt;
-    opt.lifespan_scale = a.lifespan_scale;
-    opt.node_spacing = a.node_spacing;
-    opt.opening_pass_through = a.opening_pass_through;
-    opt.punch_cavities = !a.no_punch;
-    opt.merge_fraction = a.merge ? a.merge_fraction : 0.0;
-    opt.keep_fields = !a.out.empty();
-    Result<Skeleton> sk = build_skeleton(*grid, opt);
-    if (!sk) return fail(scene->source + ": " + sk.error().message);
+    GeometryOptions geometry;
+    geometry.res = res;
+    geometry.memory_budget = budget;
+    geometry.voxelize = [&](const Scene& s, int r) { return voxelize_scene_with(s, r, budget, voxelizer); };
+    geometry.skeleton.lifespan_scale = a.lifespan_scale;
+    geometry.skeleton.node_spacing = a.node_spacing;
+    geometry.skeleton.opening_pass_through = a.opening_pass_through;
+    geometry.skeleton.punch_cavities = !a.no_punch;
+    geometry.skeleton.merge_fraction = a.merge ? a.merge_fraction : 0.0;
+    geometry.skeleton.keep_fields = !a.out.empty();
+    Result<SceneGeometry> built = build_geometry(*scene, geometry);
+    if (!built) return fail(built.error());
+    const VoxelGrid* grid = &built->grid;
+    const Skeleton* sk = &built->skeleton;
 
     if (!a.out.empty()) {
         if (Status s = write_file_atomic(files[0], skeleton_json(*grid, *sk)); !s) return fail(s.error());

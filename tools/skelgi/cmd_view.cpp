@@ -8,18 +8,20 @@
 
 #include <fmt/core.h>
 
-#include "commands.h"
+#include "tools/skelgi/commands.h"
 #include "engine/scene/scene.h"
-#include "output.h"
-#include "skeleton_lighting.h"
-#include "vk/context.h"
-#include "vk/image_io.h"
-#include "vk/renderer.h"
-#include "replay.h"
-#include "viewer_app.h"
-#include "vk/viewer.h"
+#include "util/atomic_file.h"
+#include "engine/pipeline/pipeline.h"
+#include "engine/vk/context.h"
+#include "engine/vk/image_io.h"
+#include "engine/vk/renderer.h"
+#include "tools/walkthrough/replay.h"
+#include "tools/walkthrough/viewer_app.h"
+#include "engine/vk/viewer.h"
+#include "util/timing.h"
 
 namespace skelgi::cli {
+using namespace walkthrough;
 
 namespace {
 
@@ -43,7 +45,6 @@ struct ViewArgs {
     int reference_spp = 16;  // window: the reference view's samples per pixel
 };
 
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 // A file-name-safe version of a scene spec or camera name.
 std::string file_part(std::string s) {
@@ -78,7 +79,7 @@ int run_headless(const ViewArgs& a, const Scene& scene, double load_ms) {
     if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
     Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(scene, a.res, *heuristic);
     if (!sk) return fail(fmt::format("{}: {}", scene.source, sk.error().message));
-    for (const std::string& w : (*sk)->warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
+    for (const std::string& w : (*sk)->lighting.warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
     t = Clock::now();
     const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
     if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights); !s)

@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "skeleton/result.h"
+#include "util/result.h"
 
 namespace skelgi::cli {
 

@@ -1,4 +1,4 @@
-#include "compare_run.h"
+#include "tools/skelgi/compare_run.h"
 
 #include <algorithm>
 #include <chrono>
@@ -9,22 +9,19 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "estimate_points.h"
-#include "scene_grid.h"
+#include "engine/pipeline/estimate_points.h"
+#include "engine/pipeline/pipeline.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/skeleton.h"
-#include "tools/reference/probe_grid.h"
+#include "reference/probe_grid.h"
+#include "util/timing.h"
 
 namespace skelgi::cli {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-}  // namespace
-
-namespace {
 // Light classes (direct / indirect / dark, relative to the 90th percentile) and usability per point.
 void classify_points(ReferenceSet& r) {
     std::vector<double> lum;
@@ -81,14 +78,14 @@ Result<ReferenceSet> load_reference_json(const std::string& path) {
 
 Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, std::span<const QueryPoint> points,
                                                  SkeletonSetup* setup, const SkeletonOptions& skeleton_options) {
-    auto t0 = Clock::now();
-    auto grid = voxelize_scene(scene, res);
-    if (!grid) return grid.error();
-    const double voxelize_ms = ms_since(t0);
-    t0 = Clock::now();
-    auto skeleton = build_skeleton(*grid, skeleton_options);
-    if (!skeleton) return make_error(fmt::format("{}: res {}: {}", scene.source, res, skeleton.error().message));
-    const double skeleton_ms = ms_since(t0);
+    GeometryOptions geometry;
+    geometry.res = res;
+    geometry.skeleton = skeleton_options;
+    Result<SceneGeometry> g = build_geometry(scene, geometry);
+    if (!g) return g.error();
+    const VoxelGrid* grid = &g->grid;
+    const Skeleton* skeleton = &g->skeleton;
+    const double voxelize_ms = g->voxelize_ms, skeleton_ms = g->skeleton_ms;
     SkeletonSetup s;
     s.res = res;
     s.node_spacing = skeleton_options.node_spacing;
@@ -103,7 +100,7 @@ Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, st
             EstimateOptions options;
             options.terms = terms;
             EstimateTimings timings;
-            t0 = Clock::now();
+            const auto t0 = Clock::now();
             auto estimates = estimate_points(scene, *grid, *skeleton, points, h, options, &timings);
             if (!estimates) return estimates.error();
             if (out.empty()) {  // every method looks the points up in the same map

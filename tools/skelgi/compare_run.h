@@ -10,11 +10,11 @@
 #include <glm/glm.hpp>
 
 #include "engine/scene/scene.h"
-#include "points_csv.h"
-#include "skeleton/result.h"
+#include "engine/scene/query_points.h"
+#include "util/result.h"
 #include "skeleton/skeleton.h"
-#include "tools/reference/accuracy.h"
-#include "tools/reference/tracer.h"
+#include "reference/accuracy.h"
+#include "reference/tracer.h"
 
 namespace skelgi::cli {
 

@@ -6,7 +6,7 @@
 
 #include <fmt/core.h>
 
-#include "commands.h"
+#include "tools/skelgi/commands.h"
 
 namespace skelgi::cli {
 

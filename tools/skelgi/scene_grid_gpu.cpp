@@ -1,10 +1,10 @@
-#include "scene_grid_gpu.h"
+#include "tools/skelgi/scene_grid_gpu.h"
 
 #include <memory>
 
-#include "scene_grid.h"
-#include "vk/context.h"
-#include "vk/voxelizer.h"
+#include "engine/pipeline/scene_grid.h"
+#include "engine/vk/context.h"
+#include "engine/vk/voxelizer.h"
 
 namespace skelgi::cli {
 

@@ -4,9 +4,9 @@
 #include <cstddef>
 #include <string>
 
-#include "scene/scene.h"
+#include "engine/scene/scene.h"
 #include "skeleton/grid.h"
-#include "skeleton/result.h"
+#include "util/result.h"
 
 namespace skelgi::cli {
 

@@ -1,0 +1,89 @@
+#include "engine/pipeline/pipeline.h"
+
+#include <chrono>
+
+#include <fmt/core.h>
+
+#include "engine/pipeline/scene_grid.h"
+#include "engine/pipeline/scene_lights.h"
+#include "util/timing.h"
+
+namespace skelgi {
+
+Result<VoxelGrid> voxelize_geometry(const Scene& scene, const GeometryOptions& options) {
+    return options.voxelize ? options.voxelize(scene, options.res)
+                            : voxelize_scene(scene, options.res, options.memory_budget);
+}
+
+Result<Skeleton> skeletonize_geometry(const Scene& scene, const VoxelGrid& grid, const GeometryOptions& options) {
+    Result<Skeleton> skeleton = build_skeleton(grid, options.skeleton);
+    if (!skeleton) return make_error(fmt::format("{}: res {}: {}", scene.source, options.res, skeleton.error().message));
+    return skeleton;
+}
+
+Result<SceneGeometry> build_geometry(const Scene& scene, const GeometryOptions& options) {
+    SceneGeometry out;
+    auto t0 = std::chrono::steady_clock::now();
+    Result<VoxelGrid> grid = voxelize_geometry(scene, options);
+    if (!grid) return grid.error();
+    out.grid = std::move(*grid);
+    out.voxelize_ms = ms_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    Result<Skeleton> skeleton = skeletonize_geometry(scene, out.grid, options);
+    if (!skeleton) return skeleton.error();
+    out.skeleton = std::move(*skeleton);
+    out.skeleton_ms = ms_since(t0);
+    return out;
+}
+
+std::vector<const NodeIrradiance*> SceneLighting::irradiance() const {
+    std::vector<const NodeIrradiance*> out;
+    for (const LitLight& l : lights) out.push_back(&l.irradiance);
+    return out;
+}
+
+Result<SceneLighting> light_scene(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton,
+                                  const HeuristicSettings& settings) {
+    SceneLighting out;
+    HeuristicSettings s = settings;
+    if (s.heuristic == Heuristic::Reflective && s.reflectivity == nullptr) {
+        const auto t0 = std::chrono::steady_clock::now();
+        out.reflectivity = scene_reflectivity(scene, grid, skeleton.map, skeleton.graph.node_count());
+        out.reflectivity_ms = ms_since(t0);
+        s.reflectivity = &out.reflectivity;
+    }
+    for (const LightSource& source : light_sources(scene)) {
+        Result<LitLight> lit = light_skeleton(skeleton, grid, source, s);
+        if (!lit) return lit.error();
+        out.tables_ms += lit->table_ms;
+        out.heuristic_ms += lit->heuristic_ms;
+        if (!lit->table.warning.empty()) out.warnings.push_back(lit->table.warning);
+        out.lights.push_back(std::move(*lit));
+    }
+    return out;
+}
+
+Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, const GeometryOptions& geometry,
+                                                            const HeuristicSettings& settings) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Result<SceneGeometry> g = build_geometry(scene, geometry);
+    if (!g) return g.error();
+    auto out = std::make_unique<SceneSkeleton>();
+    out->grid = std::move(g->grid);
+    out->skeleton = std::move(g->skeleton);
+    Result<SceneLighting> lighting = light_scene(scene, out->grid, out->skeleton, settings);
+    if (!lighting) return lighting.error();
+    out->lighting = std::move(*lighting);
+    out->build_ms = ms_since(t0);
+    return out;
+}
+
+Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, int res, Heuristic heuristic) {
+    GeometryOptions geometry;
+    geometry.res = res;
+    HeuristicSettings settings;
+    settings.heuristic = heuristic;
+    return build_scene_skeleton(scene, geometry, settings);
+}
+
+}  // namespace skelgi

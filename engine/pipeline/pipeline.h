@@ -1,0 +1,76 @@
+// The method's steps 1-8 as one sequence (docs/method.md): scene -> voxel grid -> skeleton -> per light a
+// light table and node values. Everything that turns a scene into node values goes through these two
+// functions: skelgi render and view, estimate, compare, sweep, icache, bench, the SkeletonJob (which calls
+// them step by step so that a light change keeps the geometry) and the tests.
+#pragma once
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/scene/scene.h"
+#include "skeleton/grid.h"
+#include "skeleton/heuristics.h"
+#include "skeleton/heuristics_lights.h"
+#include "skeleton/reflectivity.h"
+#include "skeleton/skeleton.h"
+#include "util/config.h"
+#include "util/result.h"
+
+namespace skelgi {
+
+// Replaces the CPU voxelizer (the GPU voxelizer, a test's own grid): the scene and the resolution in, a grid out.
+using VoxelizeFn = std::function<Result<VoxelGrid>(const Scene& scene, int res)>;
+
+struct GeometryOptions {
+    int res = 64;
+    SkeletonOptions skeleton;
+    std::size_t memory_budget = config::kGridMemoryBudget;
+    VoxelizeFn voxelize;  // empty: voxelize_scene (CPU)
+};
+
+// Steps 1-6: the grid and the skeleton built on it (which owns its per-node surface statistics).
+struct SceneGeometry {
+    VoxelGrid grid;
+    Skeleton skeleton;
+    double voxelize_ms = 0.0, skeleton_ms = 0.0;  // wall
+};
+
+// Steps 1-6. Errors: those of the voxelizer and of build_skeleton, the latter prefixed with the scene and
+// the resolution.
+Result<SceneGeometry> build_geometry(const Scene& scene, const GeometryOptions& options);
+// Its two halves, for a caller that already holds a grid (the job given the GPU voxelizer's output).
+Result<VoxelGrid> voxelize_geometry(const Scene& scene, const GeometryOptions& options);
+Result<Skeleton> skeletonize_geometry(const Scene& scene, const VoxelGrid& grid, const GeometryOptions& options);
+
+// Steps 7-8 for every light of a scene.
+struct SceneLighting {
+    NodeReflectivity reflectivity;  // made for Heuristic::Reflective when the settings bring none
+    std::vector<LitLight> lights;   // scene order
+    std::vector<std::string> warnings;  // lights moved out of solid
+    double reflectivity_ms = 0.0, tables_ms = 0.0, heuristic_ms = 0.0;  // wall, all lights together
+
+    // The per-light node values in the renderer's form (Renderer::set_skeleton).
+    std::vector<const NodeIrradiance*> irradiance() const;
+};
+
+// Errors: a light that cannot be placed or is invalid (build_light_table).
+Result<SceneLighting> light_scene(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton,
+                                  const HeuristicSettings& settings);
+
+// Both, for a synchronous caller (skelgi render, the headless viewer, the renderer tests).
+struct SceneSkeleton {
+    VoxelGrid grid;
+    Skeleton skeleton;
+    SceneLighting lighting;
+    double build_ms = 0.0;  // wall: voxelize + skeleton + tables + heuristic
+
+    std::vector<const NodeIrradiance*> irradiance() const { return lighting.irradiance(); }
+};
+
+Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, const GeometryOptions& geometry,
+                                                            const HeuristicSettings& settings);
+Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, int res, Heuristic heuristic);
+
+}  // namespace skelgi

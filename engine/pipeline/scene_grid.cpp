@@ -1,0 +1,120 @@
+#include "engine/pipeline/scene_grid.h"
+
+#include <optional>
+
+#include <fmt/core.h>
+
+#include "skeleton/voxelize_cpu.h"
+
+namespace skelgi {
+
+Result<VoxelGrid> voxelize_scene(const Scene& scene, int res, std::size_t memory_budget) {
+    if (scene.triangle_count() == 0) return make_error(scene.source + ": the scene has no triangles to voxelize");
+    Result<VoxelGrid> grid = make_grid(scene.bounds(), res, memory_budget);
+    if (!grid) return make_error(scene.source + ": " + grid.error().message);
+    for (const Mesh& m : scene.meshes) voxelize_triangles(*grid, m.positions, m.indices);
+    return grid;
+}
+
+namespace {
+
+// The void components that hold a point light, a spot light or a camera (from its voxel), or touch an
+// area light (from the void voxels around its centre: its quad is solid), 26-adjacency; every other void
+// voxel made solid. Sealed interiors (a wall slab's inside) and rooms no light and no camera reach drop
+// out. nullopt when no light and no camera lies in or beside the void. in_solid counts the point lights,
+// spot lights and cameras whose voxel is solid: at that resolution the walls have swallowed them.
+std::optional<VoxelGrid> lit_void(const Scene& scene, const VoxelGrid& g, int& in_solid) {
+    std::vector<std::pair<glm::dvec3, bool>> at;  // position, is an area light
+    for (const Light& l : scene.lights) {
+        if (l.type != LightType::Area) {
+            at.emplace_back(glm::dvec3(l.position), false);
+        } else if (l.mesh < scene.meshes.size() && !scene.meshes[l.mesh].positions.empty()) {
+            glm::dvec3 c(0.0);
+            for (const glm::vec3& p : scene.meshes[l.mesh].positions) c += glm::dvec3(p);
+            at.emplace_back(c / double(scene.meshes[l.mesh].positions.size()), true);
+        }
+    }
+    for (const Camera& c : scene.cameras) at.emplace_back(glm::dvec3(c.eye), false);
+    in_solid = 0;
+    std::vector<std::uint64_t> seen((g.voxel_count() + 63) / 64, 0);
+    std::vector<std::uint32_t> stack;
+    auto visit = [&](glm::ivec3 v) {
+        if (!g.inside(v)) return;
+        const std::size_t i = g.index(v.x, v.y, v.z);
+        if (g.solid(i) || ((seen[i >> 6] >> (i & 63)) & 1)) return;
+        seen[i >> 6] |= std::uint64_t(1) << (i & 63);
+        stack.push_back(std::uint32_t(i));
+    };
+    auto around = [&](glm::ivec3 v, auto&& f) {
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) f(v + glm::ivec3(dx, dy, dz));
+    };
+    for (const auto& [p, area] : at) {
+        const glm::ivec3 v = g.voxel_of(p);
+        const bool solid = g.inside(v) && g.solid(v.x, v.y, v.z);
+        if (!solid) visit(v);
+        else if (area) around(v, visit);
+        else ++in_solid;
+    }
+    if (stack.empty()) return std::nullopt;
+    const std::size_t wx = std::size_t(g.dims.x), wy = std::size_t(g.dims.y);
+    while (!stack.empty()) {
+        const std::size_t q = stack.back();
+        stack.pop_back();
+        around(glm::ivec3(int(q % wx), int((q / wx) % wy), int(q / (wx * wy))), visit);
+    }
+    VoxelGrid lit = g;
+    for (std::size_t i = 0; i < g.voxel_count(); ++i)
+        if (!((seen[i >> 6] >> (i & 63)) & 1)) lit.set_solid(i);
+    return lit;
+}
+
+}  // namespace
+
+Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res, std::size_t memory_budget) {
+    ResolutionChoice choice;
+    auto trial = [&](int res) -> Result<Topology> {
+        for (const ResolutionTrial& t : choice.trials)
+            if (t.res == res) return t.topology;
+        Result<VoxelGrid> g = voxelize_scene(scene, res, memory_budget);
+        if (!g) return g.error();
+        int in_solid = 0;
+        const std::optional<VoxelGrid> lit = lit_void(scene, *g, in_solid);
+        if (lit) choice.lit = true;
+        const Topology t = void_topology(lit ? *lit : *g);
+        choice.trials.push_back({res, t, in_solid});
+        return t;
+    };
+    // A doorway narrower than about two voxels at 2r is closed at r and at 2r alike, so one doubling can
+    // agree on the wrong topology; r must agree with 4r too where 4r <= max_res.
+    auto in_solid_at = [&](int res) {
+        for (const ResolutionTrial& t : choice.trials)
+            if (t.res == res) return t.in_solid;
+        return 0;
+    };
+    auto same = [](const Topology& x, const Topology& y) { return x.components == y.components && x.tunnels == y.tunnels; };
+    for (int r = 16; 2 * r <= max_res; r *= 2) {
+        Result<Topology> a = trial(r);
+        if (!a) return a.error();
+        Result<Topology> b = trial(2 * r);
+        if (!b) return b.error();
+        if (!same(*a, *b) || in_solid_at(r) > 0) continue;
+        if (4 * r <= max_res) {
+            Result<Topology> c = trial(4 * r);
+            if (!c) return c.error();
+            if (!same(*a, *c)) continue;
+        }
+        choice.res = r;
+        choice.reason = fmt::format("res {}: its {} has the same components ({}) and tunnels ({}) as at res {}{}", r,
+                                    choice.lit ? "lit void (the void around its lights and cameras)" : "void",
+                                    a->components, a->tunnels, 2 * r,
+                                    4 * r <= max_res ? fmt::format(" and {}", 4 * r) : std::string());
+        return choice;
+    }
+    choice.res = max_res;
+    choice.reason = fmt::format("res {}: no coarser resolution kept the topology of twice its resolution", max_res);
+    return choice;
+}
+
+}  // namespace skelgi

@@ -1,0 +1,103 @@
+#include "engine/pipeline/scene_lights.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "skeleton/skeleton.h"
+#include "util/config.h"
+
+namespace skelgi {
+namespace {
+
+glm::dvec3 vertex(const Mesh& m, std::uint32_t i) { return glm::dvec3(m.positions[i]); }
+
+}  // namespace
+
+std::vector<LightSource> light_sources(const Scene& scene) {
+    std::vector<LightSource> out;
+    out.reserve(scene.lights.size());
+    for (const Light& l : scene.lights) {
+        LightSource s;
+        s.name = l.name;
+        switch (l.type) {
+            case LightType::Point:
+            case LightType::Spot:
+                s.kind = l.type == LightType::Point ? LightKind::Point : LightKind::Spot;
+                s.position = glm::dvec3(l.position);
+                s.intensity = glm::dvec3(l.intensity);
+                s.spot_axis = glm::length(l.direction) > 0.f ? glm::normalize(glm::dvec3(l.direction)) : glm::dvec3(0.0);
+                s.spot_inner = l.inner_cone;
+                s.spot_outer = l.outer_cone;
+                break;
+            case LightType::Area: {
+                s.kind = LightKind::Area;
+                if (l.mesh >= scene.meshes.size()) break;  // validate_light reports the empty emitter
+                const Mesh& m = scene.meshes[l.mesh];
+                glm::dvec3 centroid(0.0), vector_area(0.0);
+                double area = 0.0;
+                for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+                    const glm::dvec3 a = vertex(m, m.indices[t]), b = vertex(m, m.indices[t + 1]), c = vertex(m, m.indices[t + 2]);
+                    const glm::dvec3 cr = glm::cross(b - a, c - a);
+                    const double ta = 0.5 * glm::length(cr);
+                    if (!(ta > 0.0) || !std::isfinite(ta)) continue;
+                    area += ta;
+                    centroid += ta * (a + b + c) / 3.0;
+                    vector_area += 0.5 * cr;
+                }
+                s.area = area;
+                if (m.material < scene.materials.size()) s.radiance = glm::dvec3(scene.materials[m.material].emission);
+                if (area > 0.0) {
+                    s.position = centroid / area;
+                    const double flatness = glm::length(vector_area) / area;
+                    s.flat = flatness >= config::kFlatEmitter;
+                    s.normal = s.flat ? vector_area / glm::length(vector_area) : glm::dvec3(0.0);
+                }
+                break;
+            }
+        }
+        out.push_back(s);
+    }
+    return out;
+}
+
+NodeReflectivity scene_reflectivity(const Scene& scene, const VoxelGrid& grid, const VoxelNodeMap& map,
+                                    std::uint32_t node_count, double samples_per_voxel_area) {
+    NodeReflectivity r = make_node_reflectivity(node_count);
+    const double voxel_area = grid.voxel_size * grid.voxel_size;
+    for (const Mesh& m : scene.meshes) {
+        const glm::dvec3 albedo = m.material < scene.materials.size() ? glm::dvec3(scene.materials[m.material].albedo)
+                                                                      : glm::dvec3(0.0);
+        for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+            if (m.indices[t] >= m.positions.size() || m.indices[t + 1] >= m.positions.size() ||
+                m.indices[t + 2] >= m.positions.size())
+                continue;
+            const glm::dvec3 a = vertex(m, m.indices[t]), b = vertex(m, m.indices[t + 1]), c = vertex(m, m.indices[t + 2]);
+            const glm::dvec3 cr = glm::cross(b - a, c - a);
+            const double area = 0.5 * glm::length(cr);
+            if (!(area > 0.0) || !std::isfinite(area)) continue;
+            const glm::dvec3 normal = cr / (2.0 * area);
+            // k x k sub-triangles, one sample at each centroid, so samples are about a voxel apart.
+            const double wanted = std::clamp(area / voxel_area * samples_per_voxel_area, 1.0, 65536.0);
+            const int k = int(std::ceil(std::sqrt(wanted)));
+            const double sub_area = area / double(k * k);
+            for (int i = 0; i < k; ++i)
+                for (int j = 0; j < k - i; ++j) {
+                    // Upright sub-triangle (i, j) and, where it exists, the inverted one beside it.
+                    for (int flip = 0; flip < 2; ++flip) {
+                        if (flip && j == k - i - 1) continue;
+                        const double u = flip ? (i + 2.0 / 3.0) / k : (i + 1.0 / 3.0) / k;
+                        const double v = flip ? (j + 2.0 / 3.0) / k : (j + 1.0 / 3.0) / k;
+                        const glm::dvec3 p = a + (b - a) * u + (c - a) * v;
+                        // A triangle may stand for a two-sided surface: each side lights the void it faces.
+                        for (double side : {1.0, -1.0}) {
+                            const std::uint32_t node = node_for_surface_point(grid, map, p, normal * side);
+                            if (node != kNoNode) add_surface_sample(r, node, normal * side, albedo, sub_area);
+                        }
+                    }
+                }
+        }
+    }
+    return r;
+}
+
+}  // namespace skelgi

@@ -1,0 +1,425 @@
+#include "engine/pipeline/skeleton_job.h"
+
+#include <algorithm>
+#include <utility>
+
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
+#include "engine/pipeline/scene_lights.h"
+#include "util/parallel.h"
+#include "util/timing.h"
+
+namespace skelgi {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Lowers the calling thread's priority (only ever lowers: raising needs privileges). On Linux a nice value
+// set with PRIO_PROCESS and a thread id applies to that thread alone. Failure is harmless: the job then
+// runs at the caller's priority.
+void lower_this_thread(int nice) {
+#ifdef __linux__
+    if (nice > 0) setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), std::min(nice, 19));
+#else
+    (void)nice;
+#endif
+}
+
+// build_light_table reads only these fields of a light (where it starts, and its name for messages), so a
+// change of intensity, colour or spot cone keeps the table and reruns only the heuristic.
+bool same_table_inputs(const LightSource& a, const LightSource& b) {
+    return a.name == b.name && a.kind == b.kind && a.position == b.position && a.flat == b.flat &&
+           a.normal == b.normal;
+}
+
+// One light's work, computed off the worker's state into its own slot (pure: safe on any helper thread).
+struct LightWork {
+    const LightSource* source = nullptr;
+    std::shared_ptr<const LightTable> table;  // in: the table to reuse (null: build one); out: the table
+    std::shared_ptr<const NodeIrradiance> irradiance;
+    std::string error;
+    bool built_table = false;
+    bool done = false;
+    double table_ms = 0, heuristic_ms = 0;  // wall time of this light's table build and heuristic pass
+};
+
+}  // namespace
+
+const SnapshotLight* SkeletonSnapshot::light(LightId id) const {
+    auto it = std::lower_bound(lights.begin(), lights.end(), id,
+                               [](const SnapshotLight& l, LightId v) { return l.id < v; });
+    return it != lights.end() && it->id == id ? &*it : nullptr;
+}
+
+SnapshotChanges changes_between(const SkeletonSnapshot* uploaded, const SkeletonSnapshot& next) {
+    SnapshotChanges c;
+    c.geometry = uploaded == nullptr || uploaded->geometry_generation != next.geometry_generation;
+    for (const SnapshotLight& l : next.lights) {
+        const SnapshotLight* before = c.geometry ? nullptr : uploaded->light(l.id);
+        if (before == nullptr || before->revision != l.revision) c.changed.push_back(l.id);
+    }
+    if (uploaded != nullptr)
+        for (const SnapshotLight& l : uploaded->lights)
+            if (next.light(l.id) == nullptr) c.removed.push_back(l.id);
+    return c;
+}
+
+SkeletonJob::SkeletonJob(JobOptions options) : options_(std::move(options)), heuristic_(options_.heuristic) {
+    worker_ = std::thread([this] { run(); });
+}
+
+SkeletonJob::~SkeletonJob() {
+    {
+        // Under the mutex, so the worker cannot miss the wake-up between its predicate check and its wait.
+        std::lock_guard lock(mutex_);
+        stop_.store(true, std::memory_order_release);
+    }
+    work_cv_.notify_all();
+    processed_cv_.notify_all();
+    worker_.join();
+}
+
+Ticket SkeletonJob::enqueue(const std::function<void(Pending&, Ticket)>& change) {
+    Ticket t;
+    {
+        std::lock_guard lock(mutex_);
+        t = next_ticket_++;
+        change(pending_, t);
+        pending_.ticket = t;
+        ++counters_.requests;
+    }
+    work_cv_.notify_one();
+    return t;
+}
+
+Ticket SkeletonJob::set_geometry(GeometryEdit edit) {
+    return enqueue([&](Pending& p, Ticket t) {
+        p.geometry = std::move(edit);
+        p.geometry_ticket = t;
+    });
+}
+
+Ticket SkeletonJob::set_scene(Scene scene) {
+    return set_geometry(GeometryEdit{std::make_shared<const Scene>(std::move(scene)), nullptr});
+}
+
+SkeletonJob::Added SkeletonJob::add_light(const LightSource& light) {
+    const LightId id = next_light_id_.fetch_add(1, std::memory_order_relaxed);
+    const Ticket t = enqueue([&](Pending& p, Ticket) { p.lights[id] = LightRequest{light, true}; });
+    return {id, t};
+}
+
+Ticket SkeletonJob::update_light(LightId id, const LightSource& light) {
+    return enqueue([&](Pending& p, Ticket) {
+        auto it = p.lights.find(id);
+        if (it == p.lights.end()) {
+            p.lights.emplace(id, LightRequest{light, false});
+        } else if (it->second.source) {  // a queued add or update: keep the newest state
+            it->second.source = light;
+        }  // else: removed while queued; the update of a removed light is dropped
+    });
+}
+
+Ticket SkeletonJob::remove_light(LightId id) {
+    return enqueue([&](Pending& p, Ticket) {
+        auto it = p.lights.find(id);
+        if (it != p.lights.end() && it->second.added)
+            p.lights.erase(it);  // the worker never saw it
+        else
+            p.lights[id] = LightRequest{std::nullopt, false};
+    });
+}
+
+Ticket SkeletonJob::set_heuristic(const HeuristicChoice& choice) {
+    return enqueue([&](Pending& p, Ticket) { p.heuristic = choice; });
+}
+
+std::shared_ptr<const SkeletonSnapshot> SkeletonJob::latest() const {
+    std::lock_guard lock(snapshot_mutex_);
+    return latest_;
+}
+
+bool SkeletonJob::wait(Ticket ticket, std::chrono::milliseconds timeout) const {
+    std::unique_lock lock(mutex_);
+    processed_cv_.wait_for(lock, timeout, [&] { return processed_ >= ticket || stopping(); });
+    return processed_ >= ticket;
+}
+
+std::string SkeletonJob::last_error() const {
+    std::lock_guard lock(mutex_);
+    return last_error_;
+}
+
+JobCounters SkeletonJob::counters() const {
+    std::lock_guard lock(mutex_);
+    return counters_;
+}
+
+void SkeletonJob::run() {
+    lower_this_thread(options_.worker_nice);
+    for (;;) {
+        Pending batch;
+        {
+            std::unique_lock lock(mutex_);
+            work_cv_.wait(lock, [&] { return stopping() || !pending_.empty(); });
+            if (stopping()) break;
+            batch = std::exchange(pending_, Pending{});
+            ++counters_.batches;
+        }
+        process(std::move(batch));
+        if (stopping()) break;
+        trim_retired();
+    }
+}
+
+void SkeletonJob::process(Pending batch) {
+    const auto t0 = Clock::now();
+    const std::uint64_t generation = generation_ + 1;
+    SnapshotTimings timings;
+    std::string error;
+    Ticket ticket = batch.ticket;
+    std::map<LightId, LightRequest> late_lights;
+    std::optional<HeuristicChoice> late_heuristic;
+
+    if (batch.geometry) {
+        const bool built = rebuild(*batch.geometry, timings, error);
+        if (built) geometry_.generation = generation;
+        {
+            std::lock_guard lock(mutex_);
+            ++counters_.rebuilds;
+            // Light and heuristic requests that arrived during the rebuild join this batch, so they are
+            // computed once, on the new skeleton. A newer geometry edit waits for the next batch; the
+            // snapshot then reflects only the requests before it.
+            if (!pending_.lights.empty() || pending_.heuristic) {
+                late_lights = std::move(pending_.lights);
+                pending_.lights.clear();
+                late_heuristic = std::exchange(pending_.heuristic, std::nullopt);
+                ticket = std::max(ticket, pending_.geometry ? pending_.geometry_ticket - 1 : pending_.ticket);
+                if (!pending_.geometry) pending_.ticket = 0;
+            }
+        }
+        if (stopping()) return;
+    }
+    if (batch.heuristic) apply_heuristic(*batch.heuristic);
+    apply_lights(batch.lights);
+    if (late_heuristic) apply_heuristic(*late_heuristic);
+    apply_lights(late_lights);
+
+    if (!geometry_.skeleton) {  // nothing to compute on yet: the lights wait for the first geometry
+        {
+            std::lock_guard lock(mutex_);
+            if (!error.empty()) last_error_ = error;
+        }
+        mark_processed(ticket);
+        return;
+    }
+    compute_dirty_lights(generation, timings);
+    if (stopping()) return;
+
+    auto snap = std::make_shared<SkeletonSnapshot>();
+    snap->generation = generation;
+    snap->ticket = ticket;
+    snap->geometry_generation = geometry_.generation;
+    snap->scene = geometry_.scene;
+    snap->grid = geometry_.grid;
+    snap->skeleton = geometry_.skeleton;
+    snap->heuristic = heuristic_;
+    snap->lights.reserve(lights_.size());
+    for (const auto& [id, w] : lights_) snap->lights.push_back(w.snap);
+    snap->error = error;
+    timings.total = ms_since(t0);
+    snap->timings = timings;
+    generation_ = generation;
+    snap->published_at = Clock::now();
+    publish(std::move(snap));
+    mark_processed(ticket);
+}
+
+bool SkeletonJob::rebuild(const GeometryEdit& edit, SnapshotTimings& timings, std::string& error) {
+    if (!edit.scene) {
+        error = "geometry edit: no scene given";
+        return false;
+    }
+    GeometryOptions geometry;
+    geometry.res = options_.res;
+    geometry.skeleton = options_.skeleton;
+    geometry.memory_budget = options_.memory_budget;
+    geometry.voxelize = options_.voxelize;
+    std::shared_ptr<const VoxelGrid> grid = edit.grid;
+    if (!grid) {
+        const auto t = Clock::now();
+        Result<VoxelGrid> g = voxelize_geometry(*edit.scene, geometry);
+        timings.voxelize = ms_since(t);
+        if (!g) {
+            error = "geometry edit: " + g.error().message;
+            return false;
+        }
+        grid = std::make_shared<const VoxelGrid>(std::move(*g));
+    }
+    if (stopping()) return false;
+    const auto t = Clock::now();
+    Result<Skeleton> skeleton = skeletonize_geometry(*edit.scene, *grid, geometry);
+    timings.skeleton = ms_since(t);
+    if (!skeleton) {
+        error = "geometry edit: " + skeleton.error().message;
+        return false;
+    }
+    geometry_ = Geometry{edit.scene, std::move(grid), std::make_shared<const Skeleton>(std::move(*skeleton)), nullptr, 0};
+    for (auto& [id, w] : lights_) w.table_dirty = w.heuristic_dirty = true;
+    return true;
+}
+
+void SkeletonJob::apply_heuristic(const HeuristicChoice& choice) {
+    heuristic_ = choice;
+    for (auto& [id, w] : lights_) w.heuristic_dirty = true;
+}
+
+void SkeletonJob::apply_lights(const std::map<LightId, LightRequest>& requests) {
+    for (const auto& [id, r] : requests) {
+        if (!r.source) {
+            lights_.erase(id);
+            continue;
+        }
+        auto it = lights_.find(id);
+        if (it == lights_.end()) {
+            if (!r.added) continue;  // an update of a light removed before
+            WorkerLight w;
+            w.snap.id = id;
+            w.snap.source = *r.source;
+            lights_.emplace(id, std::move(w));
+            continue;
+        }
+        WorkerLight& w = it->second;
+        if (!same_table_inputs(w.snap.source, *r.source)) w.table_dirty = true;
+        w.heuristic_dirty = true;
+        w.snap.source = *r.source;
+    }
+}
+
+void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings& timings) {
+    std::vector<WorkerLight*> dirty;
+    for (auto& [id, w] : lights_)
+        if (w.table_dirty || w.heuristic_dirty) {
+            if (!w.snap.table) w.table_dirty = true;
+            dirty.push_back(&w);
+        }
+    if (dirty.empty()) return;
+
+    const Geometry& g = geometry_;
+    if (heuristic_.heuristic == Heuristic::Reflective && !g.reflectivity) {
+        const auto t = Clock::now();
+        geometry_.reflectivity = std::make_shared<const NodeReflectivity>(scene_reflectivity(
+            *g.scene, *g.grid, g.skeleton->map, g.skeleton->graph.node_count()));
+        timings.reflectivity = ms_since(t);
+    }
+    const auto t0 = Clock::now();
+
+    std::vector<LightWork> work(dirty.size());
+    for (std::size_t i = 0; i < dirty.size(); ++i) {
+        work[i].source = &dirty[i]->snap.source;
+        if (!dirty[i]->table_dirty) work[i].table = dirty[i]->snap.table;
+    }
+    const SkeletonGraph& graph = g.skeleton->graph;
+    const VoxelGrid& grid = *g.grid;
+    HeuristicSettings settings;
+    settings.heuristic = heuristic_.heuristic;
+    settings.forward = heuristic_.forward;
+    settings.placement = options_.placement;
+    settings.reflectivity = g.reflectivity.get();
+    auto compute = [&](LightWork& w) {
+        const LightSource& src = *w.source;
+        if (Status v = validate_light(src); !v) {
+            w.error = v.error().message;
+            w.table.reset();
+            w.done = true;
+            return;
+        }
+        if (!w.table) {
+            const Clock::time_point t_table = Clock::now();
+            Result<LightTable> t = build_light_table(*g.skeleton, grid, src, options_.placement);
+            w.built_table = true;
+            if (!t) {
+                w.error = t.error().message;
+                w.done = true;
+                return;
+            }
+            w.table = std::make_shared<const LightTable>(std::move(*t));
+            w.table_ms = ms_since(t_table);
+        }
+        const Clock::time_point t_heuristic = Clock::now();
+        Result<NodeIrradiance> e = node_values(graph, grid, *w.table, src, settings);
+        if (!e) {
+            w.error = e.error().message;
+            w.table.reset();
+            w.done = true;
+            return;
+        }
+        w.irradiance = std::make_shared<const NodeIrradiance>(std::move(*e));
+        w.heuristic_ms = ms_since(t_heuristic);
+        w.done = true;
+    };
+
+    // Each slot is written by exactly one thread and read only after parallel_for returns. The helpers run
+    // at the worker's nice value too (a no-op on a thread already lowered).
+    parallel_for(work.size(), std::min(int(work.size()), std::max(1, options_.light_threads)), nullptr,
+                 [&](std::size_t i) {
+                     lower_this_thread(options_.worker_nice);
+                     if (!stopping()) compute(work[i]);
+                 });
+    if (stopping()) return;
+
+    for (std::size_t i = 0; i < dirty.size(); ++i) {
+        WorkerLight& w = *dirty[i];
+        LightWork& r = work[i];
+        w.snap.table = std::move(r.table);
+        w.snap.irradiance = std::move(r.irradiance);
+        w.snap.error = std::move(r.error);
+        if (!w.snap.irradiance) w.snap.table.reset();
+        w.snap.revision = generation;
+        if (r.built_table) {
+            w.snap.table_ms = r.table_ms;
+            ++w.snap.table_builds;
+            ++timings.tables_built;
+        }
+        if (w.snap.irradiance) {
+            w.snap.heuristic_ms = r.heuristic_ms;
+            ++w.snap.heuristic_runs;
+            ++timings.heuristics_run;
+        }
+        w.table_dirty = w.heuristic_dirty = false;
+    }
+    timings.lights = ms_since(t0);
+}
+
+void SkeletonJob::publish(std::shared_ptr<const SkeletonSnapshot> snapshot) {
+    const std::uint64_t generation = snapshot->generation;
+    std::shared_ptr<const SkeletonSnapshot> old;
+    {
+        std::lock_guard lock(snapshot_mutex_);
+        old = std::exchange(latest_, std::move(snapshot));
+    }
+    published_generation_.store(generation, std::memory_order_release);
+    if (old) retired_.push_back(std::move(old));
+    trim_retired();
+    std::lock_guard lock(mutex_);
+    ++counters_.published;
+}
+
+void SkeletonJob::mark_processed(Ticket ticket) {
+    {
+        std::lock_guard lock(mutex_);
+        processed_ = std::max(processed_, ticket);
+    }
+    processed_cv_.notify_all();
+}
+
+void SkeletonJob::trim_retired() {
+    // use_count() == 1: no other thread holds it, and none can obtain it (it is no longer latest_).
+    std::erase_if(retired_, [](const std::shared_ptr<const SkeletonSnapshot>& s) { return s.use_count() == 1; });
+}
+
+}  // namespace skelgi

@@ -1,0 +1,494 @@
+#include "tools/walkthrough/viewer_app.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <GLFW/glfw3.h>
+#include <fmt/core.h>
+
+#include "util/atomic_file.h"
+#include "engine/pipeline/scene_lights.h"
+#include "engine/vk/image_io.h"
+#include "util/timing.h"
+
+namespace skelgi::walkthrough {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kScriptDt = 1.0 / 30.0;  // a script's frames advance time by exactly this
+constexpr float kIntensityStep = 1.25f;
+
+LightSource source_of(const Light& light) {  // point and spot lights need nothing but the light
+    Scene one;
+    one.lights = {light};
+    return light_sources(one).front();
+}
+
+}  // namespace
+
+Walkthrough::Walkthrough(WalkthroughOptions options) : options_(std::move(options)), heuristic_(options_.heuristic) {
+    const std::string& src = options_.scene->source;
+    has_door_ = src.rfind("builtin:two-rooms", 0) == 0;
+    door_closed_ = src == "builtin:two-rooms?door=closed";
+}
+
+Walkthrough::~Walkthrough() { stop(); }
+
+void Walkthrough::stop() {
+    reference_.reset();
+    renderer_.reset();
+    job_.reset();
+}
+
+std::vector<Light> Walkthrough::lights() const {
+    std::vector<Light> out;
+    for (const WalkLight& l : lights_) out.push_back(l.light);
+    return out;
+}
+
+void Walkthrough::say(std::string message) {
+    if (!options_.script.empty()) fmt::print("skelgi view: {}\n", message);
+    message_ = std::move(message);
+}
+
+Status Walkthrough::start(vk::Context& ctx) {
+    ctx_ = &ctx;
+    const Scene& scene = *options_.scene;
+    Camera start;
+    if (!scene.cameras.empty()) start = scene.cameras.front();
+    fly_ = vk::FlyCamera::from(start, scene.bounds());
+    JobOptions jo;
+    jo.res = options_.res;
+    jo.heuristic.heuristic = heuristic_;
+    job_ = std::make_unique<SkeletonJob>(jo);
+    job_scene_ = options_.scene;
+    geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});
+    const std::vector<LightSource> sources = light_sources(scene);
+    for (std::size_t i = 0; i < scene.lights.size(); ++i) {
+        const SkeletonJob::Added a = job_->add_light(sources[i]);
+        lights_.push_back({scene.lights[i], sources[i], a.id});
+        last_ticket_ = a.ticket;
+    }
+    reference_ = std::make_unique<BackgroundReference>(options_.reference_spp, options_.reference_downscale);
+    return make_renderer(options_.scene);  // draws direct light until the first snapshot arrives
+}
+
+Status Walkthrough::make_renderer(std::shared_ptr<const Scene> geometry) {
+    const Clock::time_point t0 = Clock::now();
+    Scene s = *geometry;
+    s.lights = lights();
+    renderer_.reset();  // the viewer waited for the last frame: nothing of the old renderer is in use
+    Result<std::unique_ptr<vk::Renderer>> r = vk::Renderer::create(*ctx_, s);
+    if (!r) return make_error(geometry->source + ": " + r.error().message);
+    renderer_ = std::move(r).value();
+    drawn_scene_ = std::move(geometry);
+    snapshot_.reset();
+    recorded_ = false;
+    lights_dirty_ = false;
+    last_renderer_ms_ = ms_since(t0);
+    return Ok{};
+}
+
+// The newest snapshot, if the job published one since the last upload. A door edit arrives with a new
+// scene: the renderer is made again for that geometry (so direct and indirect light change together).
+Status Walkthrough::sync_snapshot() {
+    if (snapshot_ && job_->published_generation() == snapshot_->generation) return Ok{};
+    std::shared_ptr<const SkeletonSnapshot> next = job_->latest();
+    if (!next || (snapshot_ && next->generation == snapshot_->generation)) return Ok{};
+    if (!next->error.empty()) say("skeleton job: " + next->error);
+    if (next->scene != drawn_scene_)
+        if (Status s = make_renderer(next->scene); !s) return s;
+    const Clock::time_point t0 = Clock::now();
+    std::vector<const NodeIrradiance*> values;
+    for (const SnapshotLight& l : next->lights)
+        if (l.irradiance) values.push_back(l.irradiance.get());
+    // Same geometry as the uploaded snapshot (a light or heuristic change): only the node values.
+    const bool lights_only = snapshot_ && snapshot_->geometry_generation == next->geometry_generation;
+    if (Status s = lights_only ? renderer_->set_skeleton_lights(values)
+                               : renderer_->set_skeleton(*next->grid, next->skeleton->map, next->skeleton->graph, values);
+        !s)
+        return s;
+    last_swap_ms_ = ms_since(t0);
+    snapshot_ = std::move(next);
+    if (move_ticket_ != 0 && snapshot_->ticket >= move_ticket_) {
+        latencies_.push_back({std::chrono::duration<double, std::milli>(Clock::now() - move_at_).count(), frames_ - move_frame_});
+        move_ticket_ = 0;
+    }
+    return Ok{};
+}
+
+// The newest snapshot and the current lights, in the renderer.
+Status Walkthrough::settle() {
+    if (Status s = sync_snapshot(); !s) return s;
+    if (lights_dirty_) {
+        if (Status s = renderer_->set_lights(lights()); !s) say(s.error().message);
+        lights_dirty_ = false;
+    }
+    return Ok{};
+}
+
+bool Walkthrough::held(const vk::FrameInput& in, int key) const {
+    if (script_keys_.count(key)) return true;
+    return !in.ui_wants_keyboard && glfwGetKey(in.window, key) == GLFW_PRESS;
+}
+
+void Walkthrough::key_event(int key, int action, int mods) {
+    if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
+    const bool shift = mods & GLFW_MOD_SHIFT;
+    if (action == GLFW_REPEAT && key != GLFW_KEY_KP_ADD && key != GLFW_KEY_EQUAL && key != GLFW_KEY_MINUS &&
+        key != GLFW_KEY_KP_SUBTRACT)
+        return;  // only the intensity keys repeat; movement keys are read as held every frame
+    switch (key) {
+        case GLFW_KEY_ESCAPE: quit_ = true; break;
+        case GLFW_KEY_F1: ui_on_ = !ui_on_; break;
+        case GLFW_KEY_TAB: select(shift ? -1 : 1); break;
+        case GLFW_KEY_INSERT:
+        case GLFW_KEY_L: add_light(); break;
+        case GLFW_KEY_DELETE:
+        case GLFW_KEY_BACKSPACE: remove_light(selected_); break;
+        case GLFW_KEY_KP_ADD:
+        case GLFW_KEY_EQUAL:
+            if (selected_ < int(lights_.size()))
+                if (Status s = set_intensity(selected_, lights_[selected_].light.intensity * kIntensityStep); !s) say(s.error().message);
+            break;
+        case GLFW_KEY_MINUS:
+        case GLFW_KEY_KP_SUBTRACT:
+            if (selected_ < int(lights_.size()))
+                if (Status s = set_intensity(selected_, lights_[selected_].light.intensity / kIntensityStep); !s) say(s.error().message);
+            break;
+        case GLFW_KEY_O:
+            if (Status s = set_door(!door_closed_); !s) say(s.error().message);
+            break;
+        case GLFW_KEY_H: {
+            const Heuristic order[] = {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective};
+            int i = 0;
+            while (order[i] != heuristic_) ++i;
+            set_heuristic(order[(i + 1) % 3]);
+            break;
+        }
+        case GLFW_KEY_V: cycle_view(shift ? -1 : 1); break;
+        case GLFW_KEY_0: set_reference(); break;
+        case GLFW_KEY_F12:
+        case GLFW_KEY_P:  // the first free name: never replaces an earlier screenshot
+            if (shift) pending_capture_ = free_name("window", "");
+            else pending_screenshots_.push_back(free_name("screenshot", mode_ == Mode::Reference ? "reference" : vk::view_name(view_)));
+            break;
+        default:
+            if (key >= GLFW_KEY_1 && key <= GLFW_KEY_9 && key - GLFW_KEY_1 < int(std::size(vk::kAllViews)))
+                set_view(vk::kAllViews[key - GLFW_KEY_1]);
+            break;
+    }
+}
+
+std::filesystem::path Walkthrough::free_name(const char* prefix, const char* suffix) {
+    std::filesystem::path name;
+    do {
+        name = fmt::format("{}_{:03}{}{}.png", prefix, next_key_screenshot_++, *suffix ? "_" : "", suffix);
+    } while (std::filesystem::exists(options_.out / name) && next_key_screenshot_ < 100000);
+    return name;
+}
+
+void Walkthrough::select(int delta) {
+    if (lights_.empty()) return say("no light to select (L adds one)");
+    const int n = int(lights_.size());
+    selected_ = ((selected_ + delta) % n + n) % n;
+    say(fmt::format("selected light {} ({})", selected_, lights_[selected_].light.name));
+}
+
+Status Walkthrough::move_light(int index, glm::vec3 offset) {
+    if (index < 0 || index >= int(lights_.size())) return make_error(fmt::format("no light {} (there are {})", index, lights_.size()));
+    WalkLight& l = lights_[index];
+    if (l.light.type == LightType::Area) return make_error(l.light.name + ": an area light is its emissive mesh and does not move");
+    l.light.position += offset;
+    l.source.position = glm::dvec3(l.light.position);
+    last_ticket_ = job_->update_light(l.id, l.source);
+    lights_dirty_ = true;
+    if (move_ticket_ == 0) {
+        move_ticket_ = last_ticket_;
+        move_at_ = Clock::now();
+        move_frame_ = frames_;
+    }
+    return Ok{};
+}
+
+Status Walkthrough::set_intensity(int index, glm::vec3 intensity) {
+    if (index < 0 || index >= int(lights_.size())) return make_error(fmt::format("no light {} (there are {})", index, lights_.size()));
+    WalkLight& l = lights_[index];
+    if (l.light.type == LightType::Area)
+        return make_error(l.light.name + ": an area light's radiance is its material's emission (not editable here)");
+    l.light.intensity = intensity;
+    l.source.intensity = glm::dvec3(intensity);
+    last_ticket_ = job_->update_light(l.id, l.source);
+    lights_dirty_ = true;
+    say(fmt::format("light {} intensity {:.3g} {:.3g} {:.3g} W/sr", index, intensity.x, intensity.y, intensity.z));
+    return Ok{};
+}
+
+// A point light 15 % of the scene's diagonal in front of the camera, as bright as the first point light
+// (10 W/sr white when there is none).
+void Walkthrough::add_light() {
+    const Aabb b = options_.scene->bounds();
+    const float reach = b.empty() ? 1.0f : float(0.15 * glm::length(glm::dvec3(b.max - b.min)));
+    Light l;
+    l.name = fmt::format("added_{}", lights_.size());
+    l.type = LightType::Point;
+    l.position = fly_.position + fly_.forward() * reach;
+    l.intensity = glm::vec3(10.0f);
+    for (const WalkLight& w : lights_)
+        if (w.light.type == LightType::Point) {
+            l.intensity = w.light.intensity;
+            break;
+        }
+    const LightSource src = source_of(l);
+    const SkeletonJob::Added a = job_->add_light(src);
+    last_ticket_ = a.ticket;
+    lights_.push_back({l, src, a.id});
+    selected_ = int(lights_.size()) - 1;
+    lights_dirty_ = true;
+    say(fmt::format("added light {} at {:.2f} {:.2f} {:.2f}", selected_, l.position.x, l.position.y, l.position.z));
+}
+
+void Walkthrough::remove_light(int index) {
+    if (index < 0 || index >= int(lights_.size())) return say(fmt::format("no light {} to remove", index));
+    last_ticket_ = job_->remove_light(lights_[index].id);
+    say(fmt::format("removed light {} ({})", index, lights_[index].light.name));
+    lights_.erase(lights_.begin() + index);
+    selected_ = lights_.empty() ? 0 : std::min(selected_, int(lights_.size()) - 1);
+    lights_dirty_ = true;
+}
+
+void Walkthrough::set_view(vk::View view) {
+    view_ = view;
+    mode_ = Mode::Render;
+    say(std::string("view ") + vk::view_name(view));
+}
+
+void Walkthrough::set_reference() {
+    mode_ = Mode::Reference;
+    say(fmt::format("view reference (path traced, {} spp at 1/{} size; cached per camera)", reference_->spp(),
+                    reference_->downscale()));
+}
+
+void Walkthrough::cycle_view(int delta) {
+    const int n = int(std::size(vk::kAllViews)) + 1;  // + reference
+    int i = mode_ == Mode::Reference ? n - 1 : int(std::find(std::begin(vk::kAllViews), std::end(vk::kAllViews), view_) - std::begin(vk::kAllViews));
+    i = ((i + delta) % n + n) % n;
+    if (i == n - 1) set_reference();
+    else set_view(vk::kAllViews[i]);
+}
+
+void Walkthrough::set_heuristic(Heuristic h) {
+    heuristic_ = h;
+    HeuristicChoice c;
+    c.heuristic = h;
+    last_ticket_ = job_->set_heuristic(c);
+    say(std::string("heuristic ") + std::string(heuristic_name(h)));
+}
+
+Status Walkthrough::set_door(bool closed) {
+    if (!has_door_) return make_error("this scene has no door (builtin:two-rooms has one)");
+    if (closed == door_closed_) return Ok{};
+    Result<Scene> s = load_scene(closed ? "builtin:two-rooms?door=closed" : "builtin:two-rooms");
+    if (!s) return s.error();
+    door_closed_ = closed;
+    job_scene_ = std::make_shared<const Scene>(std::move(s).value());
+    geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});  // the job keeps the lights by id
+    say(closed ? "door closed (skeleton rebuilding)" : "door open (skeleton rebuilding)");
+    return Ok{};
+}
+
+// Camera-space light moves: arrows along the camera's right and (horizontal) forward axes, PageUp/PageDown
+// up and down; fly camera: W/A/S/D, Q/E, Shift faster.
+void Walkthrough::held_keys(const vk::FrameInput& in, double dt) {
+    const float boost = held(in, GLFW_KEY_LEFT_SHIFT) || held(in, GLFW_KEY_RIGHT_SHIFT) ? 4.0f : 1.0f;
+    const glm::vec3 forward = fly_.forward(), right = fly_.right();
+    glm::vec3 move(0.0f);
+    if (held(in, GLFW_KEY_W)) move += forward;
+    if (held(in, GLFW_KEY_S)) move -= forward;
+    if (held(in, GLFW_KEY_D)) move += right;
+    if (held(in, GLFW_KEY_A)) move -= right;
+    if (held(in, GLFW_KEY_E)) move.y += 1.0f;
+    if (held(in, GLFW_KEY_Q)) move.y -= 1.0f;
+    if (glm::length(move) > 0.0f) fly_.position += glm::normalize(move) * fly_.speed * boost * float(dt);
+
+    const glm::vec3 flat_forward = glm::normalize(glm::vec3(forward.x, 0.0f, forward.z) + glm::vec3(1e-6f, 0, 0));
+    glm::vec3 light(0.0f);
+    if (held(in, GLFW_KEY_RIGHT)) light += right;
+    if (held(in, GLFW_KEY_LEFT)) light -= right;
+    if (held(in, GLFW_KEY_UP)) light += flat_forward;
+    if (held(in, GLFW_KEY_DOWN)) light -= flat_forward;
+    if (held(in, GLFW_KEY_PAGE_UP)) light.y += 1.0f;
+    if (held(in, GLFW_KEY_PAGE_DOWN)) light.y -= 1.0f;
+    if (glm::length(light) > 0.0f && !lights_.empty())
+        if (Status s = move_light(selected_, glm::normalize(light) * 0.5f * fly_.speed * boost * float(dt)); !s)
+            say(s.error().message);
+}
+
+// Drag with a mouse button to look; Ctrl + left drag moves the selected light in the camera's image plane
+// (at the light's depth, so it follows the cursor).
+int Walkthrough::light_under(double x, double y, const vk::FrameInput& in) const {
+    Result<vk::CameraMatrices> m = vk::camera_matrices(fly_.camera(), float(in.width) / float(std::max(1u, in.height)),
+                                                       drawn_scene_->bounds());
+    if (!m) return -1;
+    int best = -1;
+    double best_d2 = 12.0 * 12.0;
+    for (std::size_t i = 0; i < lights_.size(); ++i) {
+        if (lights_[i].light.type == LightType::Area) continue;
+        const std::optional<glm::vec2> p = vk::project_to_window(*m, lights_[i].light.position, in.width, in.height);
+        if (!p) continue;
+        const double d2 = (p->x - x) * (p->x - x) + (p->y - y) * (p->y - y);
+        if (d2 <= best_d2) {
+            best_d2 = d2;
+            best = int(i);
+        }
+    }
+    return best;
+}
+
+void Walkthrough::mouse(const vk::FrameInput& in) {
+    const bool drag = in.mouse_left || in.mouse_right;
+    const bool ctrl = held(in, GLFW_KEY_LEFT_CONTROL) || held(in, GLFW_KEY_RIGHT_CONTROL);
+    if (in.mouse_left && !dragging_)  // a click on (within 12 px of) a light's marker selects it
+        if (const int hit = light_under(in.mouse_x, in.mouse_y, in); hit >= 0 && hit != selected_) {
+            selected_ = hit;
+            say(fmt::format("selected light {} ({})", hit, lights_[hit].light.name));
+        }
+    if (drag && dragging_) {
+        const float dx = float(in.mouse_x - last_x_), dy = float(in.mouse_y - last_y_);
+        if (ctrl && in.mouse_left && selected_ < int(lights_.size()) && (dx != 0.0f || dy != 0.0f)) {
+            const glm::vec3 f = fly_.forward(), r = fly_.right(), up = glm::cross(r, f);
+            const float depth = std::max(0.05f, glm::dot(lights_[selected_].light.position - fly_.position, f));
+            const float per_px = 2.0f * depth * std::tan(glm::radians(fly_.fov_y_deg) * 0.5f) / float(std::max(1u, in.height));
+            if (Status s = move_light(selected_, (r * dx - up * dy) * per_px); !s) say(s.error().message);
+        } else if (!ctrl) {
+            fly_.yaw += dx * 0.005f;
+            fly_.pitch = std::clamp(fly_.pitch - dy * 0.005f, -1.5f, 1.5f);
+        }
+    }
+    dragging_ = drag;
+    last_x_ = in.mouse_x;
+    last_y_ = in.mouse_y;
+}
+
+// The scene copy (with the current lights) is made only when the id changes, not every frame.
+const ReferenceKey& Walkthrough::reference_key(const vk::FrameInput& in) {
+    const Camera camera = fly_.camera();
+    const std::vector<Light> current = lights();
+    const std::string id = reference_id(camera, in.width, in.height, drawn_scene_.get(), current);
+    if (id != reference_key_.id) {
+        auto traced = std::make_shared<Scene>(*drawn_scene_);
+        traced->lights = current;
+        reference_key_ = {id, camera, in.width, in.height, std::move(traced)};
+    }
+    return reference_key_;
+}
+
+Status Walkthrough::screenshot(const std::filesystem::path& name, const vk::FrameInput& in) {
+    const std::filesystem::path file = options_.out / name;
+    if (Status s = check_writable(file, {options_.force, "skelgi-out"}); !s) return s;
+    std::vector<std::uint8_t> rgba;
+    if (mode_ == Mode::Reference) {
+        std::shared_ptr<const std::vector<std::uint8_t>> img = reference_->get(reference_key(in), true);
+        if (!img) return make_error(fmt::format("{}: the reference image is not traced yet (wait-reference first)", file.string()));
+        rgba = *img;
+    } else {
+        Result<vk::RenderedImage> img = renderer_->render(fly_.camera(), {in.width, in.height, view_, 0.0f});
+        if (!img) return img.error();
+        rgba = std::move(img->rgba8);
+    }
+    return write_png(name, in.width, in.height, rgba);
+}
+
+Status Walkthrough::write_png(const std::filesystem::path& name, std::uint32_t width, std::uint32_t height,
+                              const std::vector<std::uint8_t>& rgba) {
+    const std::filesystem::path file = options_.out / name;
+    if (Status s = check_writable(file, {options_.force, "skelgi-out"}); !s) return s;
+    Result<std::vector<unsigned char>> png = vk::encode_png(width, height, rgba);
+    if (!png) return png.error();
+    std::error_code ec;
+    std::filesystem::create_directories(file.parent_path(), ec);
+    if (Status s = write_file_atomic(file, *png); !s) return s;
+    ++screenshots_;
+    say(fmt::format("screenshot {}x{} -> {}", width, height, file.string()));
+    return Ok{};
+}
+
+void Walkthrough::window_captured(std::uint32_t width, std::uint32_t height, std::vector<std::uint8_t> rgba) {
+    if (Status s = write_png(capture_in_flight_, width, height, rgba); !s) capture_error_ = s.error().message;
+    capture_in_flight_.clear();
+}
+
+Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
+    if (!capture_error_.empty()) {
+        if (!options_.script.empty()) return make_error(capture_error_);
+        say(capture_error_);
+        capture_error_.clear();
+    }
+    if (!options_.script.empty())
+        if (Status s = run_script(in); !s) return s;
+    if (in.minimised) return Ok{};
+    // The previous frame finished: its GPU times are readable.
+    if (recorded_) timings_ = renderer_->read_timings();
+    const double dt = options_.script.empty() ? in.dt : kScriptDt;
+    held_keys(in, dt);
+    if (script_mouse_.active) {
+        vk::FrameInput scripted = in;
+        scripted.mouse_x = script_mouse_.x;
+        scripted.mouse_y = script_mouse_.y;
+        scripted.mouse_left = script_mouse_.left;
+        scripted.mouse_right = script_mouse_.right;
+        mouse(scripted);
+    } else {
+        mouse(in);
+    }
+    if (Status s = settle(); !s) return s;
+    for (const std::filesystem::path& f : pending_screenshots_)
+        if (Status s = screenshot(f, in); !s) {
+            if (!options_.script.empty()) return s;
+            say(s.error().message);
+        }
+    pending_screenshots_.clear();
+
+    out.renderer = renderer_.get();
+    out.camera = fly_.camera();
+    out.settings.view = mode_ == Mode::Reference ? vk::View::Irradiance : view_;
+    out.ui = ui_on_;
+    if (!pending_capture_.empty() && capture_in_flight_.empty()) {
+        out.capture = true;
+        capture_in_flight_ = std::move(pending_capture_);
+        pending_capture_.clear();
+    }
+    reference_image_ = nullptr;
+    if (mode_ == Mode::Reference) {
+        reference_image_ = reference_->get(reference_key(in), true);
+        out.image = reference_image_.get();  // until it is traced: the skeleton's irradiance view
+    }
+    recorded_ = !out.image;
+    const Clock::time_point now = Clock::now();
+    if (frames_ > 0) intervals_ms_.push_back(std::chrono::duration<double, std::milli>(now - last_frame_at_).count());
+    last_frame_at_ = now;
+    ++frames_;
+    return Ok{};
+}
+
+std::string Walkthrough::stats() const {
+    auto pct = [](std::vector<double> v, double q) {
+        if (v.empty()) return 0.0;
+        std::sort(v.begin(), v.end());
+        return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];  // nearest rank
+    };
+    std::vector<double> ms, frames;
+    for (const Latency& l : latencies_) {
+        ms.push_back(l.ms);
+        frames.push_back(double(l.frames));
+    }
+    return fmt::format("{} frames drawn, frame interval p50 {:.2f} ms p99 {:.2f} ms; {} light moves shown by the indirect "
+                       "light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames)",
+                       frames_, pct(intervals_ms_, 0.5), pct(intervals_ms_, 0.99), latencies_.size(), pct(ms, 0.5),
+                       pct(frames, 0.5), pct(ms, 1.0), pct(frames, 1.0));
+}
+
+}  // namespace skelgi::walkthrough

@@ -1,0 +1,146 @@
+// The walkthrough behind `skelgi view` with a display (docs/walkthrough.md): a vk::ViewerApp that drives a
+// SkeletonJob. The renderer draws with the last snapshot the job published and swaps when a newer
+// generation appears; light moves and door edits are queued to the job and shown by the direct light at
+// once (Renderer::set_lights), by the indirect light when the job catches up. The image never waits for
+// the job (except for a script's explicit wait-job).
+#pragma once
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "engine/pipeline/skeleton_job.h"
+#include "engine/scene/scene.h"
+#include "tools/walkthrough/replay.h"
+#include "tools/walkthrough/viewer_reference.h"
+#include "engine/vk/renderer.h"
+#include "engine/vk/viewer.h"
+
+namespace skelgi::walkthrough {
+
+struct WalkthroughOptions {
+    std::shared_ptr<const Scene> scene;
+    int res = 64;
+    Heuristic heuristic = Heuristic::Backward;
+    std::filesystem::path out = "skelgi-out";  // screenshots
+    bool force = false;                        // replace existing screenshots outside skelgi-out
+    std::vector<ReplayEvent> script;           // empty: interactive
+    std::string script_name;
+    int reference_spp = 16;
+    int reference_downscale = 4;
+    int max_frames = 0;  // quit after this many drawn frames (0: until closed)  // the reference image is traced at 1/N of the window size per axis
+};
+
+class Walkthrough : public vk::ViewerApp {
+public:
+    explicit Walkthrough(WalkthroughOptions options);
+    ~Walkthrough() override;
+
+    Status start(vk::Context& ctx) override;
+    void key_event(int key, int action, int mods) override;
+    Status frame(const vk::FrameInput& in, vk::FrameSetup& out) override;
+    void ui(const vk::FrameInput& in) override;  // viewer_panel.cpp
+    void window_captured(std::uint32_t width, std::uint32_t height, std::vector<std::uint8_t> rgba) override;
+    bool done() const override { return quit_ || (options_.max_frames > 0 && frames_ >= options_.max_frames); }
+    void stop() override;
+
+    int screenshots_written() const { return screenshots_; }
+    // Frame intervals (wall, ms, one per drawn frame after the first) and light move -> indirect image
+    // latencies (request to the frame that uploads the snapshot carrying it): "skelgi view" prints them
+    // after a replay.
+    std::string stats() const;
+
+private:
+    struct WalkLight {
+        Light light;
+        LightSource source;
+        LightId id = 0;
+    };
+    enum class Mode { Render, Reference };
+
+    Status run_script(const vk::FrameInput& in);
+    Status apply_event(const ReplayEvent& e, const vk::FrameInput& in);
+    void held_keys(const vk::FrameInput& in, double dt);
+    void mouse(const vk::FrameInput& in);
+    int light_under(double x, double y, const vk::FrameInput& in) const;  // -1: none within 12 px
+    Status sync_snapshot();
+    Status settle();
+    Status make_renderer(std::shared_ptr<const Scene> geometry);
+    Status screenshot(const std::filesystem::path& file, const vk::FrameInput& in);
+    Status write_png(const std::filesystem::path& name, std::uint32_t width, std::uint32_t height,
+                     const std::vector<std::uint8_t>& rgba);
+    std::filesystem::path free_name(const char* prefix, const char* suffix);
+    const ReferenceKey& reference_key(const vk::FrameInput& in);
+    bool held(const vk::FrameInput& in, int key) const;
+
+    // Actions (keys, script, panel).
+    void select(int delta);
+    Status move_light(int index, glm::vec3 offset);
+    Status set_intensity(int index, glm::vec3 intensity);
+    void add_light();
+    void remove_light(int index);
+    void cycle_view(int delta);
+    void set_view(vk::View view);
+    void set_reference();
+    void set_heuristic(Heuristic h);
+    Status set_door(bool closed);
+    void say(std::string message);  // the panel's status line (and stdout in scripted runs)
+    std::vector<Light> lights() const;
+
+    WalkthroughOptions options_;
+    vk::Context* ctx_ = nullptr;
+    std::unique_ptr<SkeletonJob> job_;
+    std::shared_ptr<const Scene> job_scene_;     // the geometry last sent to the job
+    std::shared_ptr<const Scene> drawn_scene_;   // the renderer's geometry
+    std::unique_ptr<vk::Renderer> renderer_;
+    std::shared_ptr<const SkeletonSnapshot> snapshot_;  // uploaded to renderer_
+    Ticket last_ticket_ = 0;
+    Ticket geometry_ticket_ = 0;  // the last geometry edit (the first scene, a door)
+    std::vector<WalkLight> lights_;
+    bool lights_dirty_ = false;
+    int selected_ = 0;
+    vk::FlyCamera fly_;
+    vk::View view_ = vk::View::Final;
+    Mode mode_ = Mode::Render;
+    Heuristic heuristic_;
+    bool door_closed_ = false;
+    bool has_door_ = false;
+    bool ui_on_ = true;
+    bool quit_ = false;
+    std::set<int> script_keys_;  // keys a script holds down
+    struct ScriptMouse {
+        bool active = false;
+        double x = 0.0, y = 0.0;
+        bool left = false, right = false;
+    } script_mouse_;  // the cursor and buttons a script set (replaces the real ones once set)
+    std::size_t next_event_ = 0;
+    std::vector<std::filesystem::path> pending_screenshots_;
+    std::filesystem::path pending_capture_, capture_in_flight_;  // window captures (panel included)
+    std::string capture_error_;  // a capture that could not be written, returned by the next frame
+    int screenshots_ = 0;
+    int next_key_screenshot_ = 0;
+    int frames_ = 0;  // drawn
+    std::string message_;
+    bool dragging_ = false;
+    double last_x_ = 0.0, last_y_ = 0.0;
+    std::vector<vk::PassTiming> timings_;
+    bool recorded_ = false;  // renderer_ recorded a frame (its timings are readable)
+    double last_swap_ms_ = 0.0, last_renderer_ms_ = 0.0;
+    std::vector<double> intervals_ms_;
+    std::chrono::steady_clock::time_point last_frame_at_{};
+    struct Latency {
+        double ms = 0.0;
+        int frames = 0;
+    };
+    std::vector<Latency> latencies_;
+    Ticket move_ticket_ = 0;  // the oldest light edit not yet shown by the indirect light (0: none)
+    std::chrono::steady_clock::time_point move_at_{};
+    int move_frame_ = 0;
+    std::unique_ptr<BackgroundReference> reference_;
+    std::shared_ptr<const std::vector<std::uint8_t>> reference_image_;  // shown this frame
+    ReferenceKey reference_key_;  // the last one asked for
+};
+
+}  // namespace skelgi::walkthrough

@@ -1,0 +1,47 @@
+// The tunables: every number that sets a trade-off of the product (memory, accuracy, cost), each with the
+// reason for its value. Included by C++ and by GLSL (shaders/gpu_types.h): the #defines are what shaders
+// read; the C++ constants below them are for the CPU side only. Changing a value changes outputs: the golden
+// images and determinism fingerprints say by how much.
+#ifndef SKELGI_CONFIG_H
+#define SKELGI_CONFIG_H
+
+// --- Shared with GLSL --------------------------------------------------------------------------------------
+// Indirect lookup (engine/vk/indirect_lookup.h, shaders/lighting.frag): a surface pixel walks from its voxel
+// along the axes its normal leans on by at least this much; flatter axes point along the surface, where a
+// walk would leave the pixel's own side of the wall.
+#define SKELGI_LOOKUP_AXIS_MIN 0.3
+
+#ifdef __cplusplus
+#include <cstddef>
+#include <cstdint>
+
+namespace skelgi::config {
+
+// Voxel grid memory limit: room for a 512^3 build (about 820 MiB); 1024^3 is refused with the bytes it needs.
+inline constexpr std::size_t kGridMemoryBudget = std::size_t(1) << 30;
+// Albedo of a material a file names but does not define: the mid-grey of a painted interior.
+inline constexpr float kDefaultAlbedo = 0.75f;
+// An area emitter whose area-weighted mean normal is shorter than this is curved or closed (a lamp bulb),
+// and emits evenly in all directions; above it, it is a panel with one emitting side.
+inline constexpr double kFlatEmitter = 0.9;
+// Exact direct light at a point: shadow rays start this many voxels in front of the surface, since
+// surfaces are voxelized solid and a ray from inside the wall voxel would always be blocked.
+inline constexpr double kShadowOffsetVoxels = 1.5;
+// Emitter samples per area light for the exact direct term: about one per voxel face, capped here;
+// denser only costs time, the remaining error is near-field.
+inline constexpr int kMaxEmitterSamples = 1024;
+// Indirect lookup: how far (voxels) a pixel walks along its normal for a voxel with a node, as far as
+// node_for_surface_point marches; and how far (voxels per axis) the nearest-node fallback searches.
+inline constexpr int kLookupMaxWalk = 4;
+inline constexpr int kLookupNearestReach = 3;
+// Render targets of one renderer: refused above this (a window resized to absurd sizes, --width 100000).
+inline constexpr std::uint64_t kRenderTargetBudget = std::uint64_t(2) << 30;
+// Path tracer: Russian roulette only after this many reflections (the first ones carry most of the energy,
+// cutting them only adds variance), and a survival probability capped so a white closed room terminates.
+inline constexpr int kRouletteAfter = 2;
+inline constexpr float kMaxSurvival = 0.95f;
+
+}  // namespace skelgi::config
+#endif  // __cplusplus
+
+#endif  // SKELGI_CONFIG_H
