@@ -13,9 +13,6 @@ namespace skelgi {
 
 namespace {
 
-// Square with normal axis n: its bit, and the two axes it spans.
-constexpr std::uint8_t square_bit(int n) { return n == 0 ? kSquareYZ : n == 1 ? kSquareXZ : kSquareXY; }
-constexpr std::uint8_t edge_bit(int a) { return std::uint8_t(kEdgeX << a); }
 constexpr int bit_index(std::uint8_t bit) { return std::countr_zero(unsigned(bit)); }
 // Which kind of face a bit index is: dimension and axis (edge axis or square normal).
 struct FaceKind {
@@ -373,103 +370,6 @@ CubicalComplex void_complex(const VoxelGrid& grid) {
                 c.bits[p] = b;
             }
     return c;
-}
-
-std::int64_t euler_characteristic(const CubicalComplex& c) {
-    std::int64_t chi = 0;
-    for (std::uint8_t b : c.bits) {
-        chi += (b & kPoint) ? 1 : 0;
-        chi -= std::popcount(unsigned(b & (kEdgeX | kEdgeY | kEdgeZ)));
-        chi += std::popcount(unsigned(b & (kSquareXY | kSquareYZ | kSquareXZ)));
-        chi -= (b & kCube) ? 1 : 0;
-    }
-    return chi;
-}
-
-Topology complex_topology(const CubicalComplex& c) {
-    Topology t;
-    t.euler = euler_characteristic(c);
-    // b0: union-find over the present points, compacted.
-    std::vector<std::size_t> points;
-    bool has_squares = false;
-    for (std::size_t p = 0; p < c.bits.size(); ++p) {
-        if (c.bits[p] & kPoint) points.push_back(p);
-        if (c.bits[p] & (kSquareXY | kSquareYZ | kSquareXZ)) has_squares = true;
-    }
-    std::vector<std::uint32_t> parent(points.size());
-    std::iota(parent.begin(), parent.end(), 0u);
-    auto find = [&](std::uint32_t a) {
-        while (parent[a] != a) a = parent[a] = parent[parent[a]];
-        return a;
-    };
-    auto id_of = [&](std::size_t p) {
-        return std::uint32_t(std::lower_bound(points.begin(), points.end(), p) - points.begin());
-    };
-    const std::size_t s[3] = {1, c.layout.sy, c.layout.sz};
-    for (std::size_t i = 0; i < points.size(); ++i)
-        for (int a = 0; a < 3; ++a)
-            if (c.bits[points[i]] & edge_bit(a)) {
-                const std::uint32_t u = find(std::uint32_t(i)), v = find(id_of(points[i] + s[a]));
-                if (u != v) parent[u] = v;
-            }
-    for (std::size_t i = 0; i < points.size(); ++i) t.components += find(std::uint32_t(i)) == i ? 1 : 0;
-    // b2: bounded components of R^3 minus the complex. Open cells of the doubled lattice, one extra layer
-    // of outside cells around it; cells are adjacent when one is a facet of the other (6-neighbours).
-    if (has_squares) {
-        const glm::ivec3 lat = c.layout.dims - 2;  // lattice points per axis: voxels + 1
-        const glm::ivec3 dd = 2 * lat + 1;          // doubled coords -1 .. 2 * lat - 1, shifted by 1
-        const std::size_t total = std::size_t(dd.x) * std::size_t(dd.y) * std::size_t(dd.z);
-        std::vector<std::uint64_t> seen((total + 63) / 64, 0);
-        auto in_complex = [&](int i, int j, int k) {
-            i -= 1, j -= 1, k -= 1;
-            if (i < 0 || j < 0 || k < 0 || i > 2 * (lat.x - 1) || j > 2 * (lat.y - 1) || k > 2 * (lat.z - 1))
-                return false;
-            const int ox = i & 1, oy = j & 1, oz = k & 1;
-            std::uint8_t bit;
-            const int code = ox | (oy << 1) | (oz << 2);
-            switch (code) {
-                case 0: bit = kPoint; break;
-                case 1: bit = kEdgeX; break;
-                case 2: bit = kEdgeY; break;
-                case 4: bit = kEdgeZ; break;
-                case 3: bit = kSquareXY; break;
-                case 6: bit = kSquareYZ; break;
-                case 5: bit = kSquareXZ; break;
-                default: bit = kCube; break;
-            }
-            return (c.bits[c.layout.index(i >> 1, j >> 1, k >> 1)] & bit) != 0;
-        };
-        std::int64_t comps = 0;
-        std::vector<std::size_t> stack;
-        for (std::size_t start = 0; start < total; ++start) {
-            if ((seen[start >> 6] >> (start & 63)) & 1) continue;
-            const int sx = int(start % std::size_t(dd.x)), sy = int((start / std::size_t(dd.x)) % std::size_t(dd.y)),
-                      sz = int(start / (std::size_t(dd.x) * std::size_t(dd.y)));
-            if (in_complex(sx, sy, sz)) continue;
-            ++comps;
-            seen[start >> 6] |= std::uint64_t(1) << (start & 63);
-            stack.assign(1, start);
-            while (!stack.empty()) {
-                const std::size_t q = stack.back();
-                stack.pop_back();
-                const int qx = int(q % std::size_t(dd.x)), qy = int((q / std::size_t(dd.x)) % std::size_t(dd.y)),
-                          qz = int(q / (std::size_t(dd.x) * std::size_t(dd.y)));
-                const int nb[6][3] = {{qx - 1, qy, qz}, {qx + 1, qy, qz}, {qx, qy - 1, qz},
-                                      {qx, qy + 1, qz}, {qx, qy, qz - 1}, {qx, qy, qz + 1}};
-                for (const auto& m : nb) {
-                    if (m[0] < 0 || m[1] < 0 || m[2] < 0 || m[0] >= dd.x || m[1] >= dd.y || m[2] >= dd.z) continue;
-                    const std::size_t j = std::size_t(m[0]) + std::size_t(dd.x) * (std::size_t(m[1]) + std::size_t(dd.y) * std::size_t(m[2]));
-                    if ((seen[j >> 6] >> (j & 63)) & 1) continue;
-                    if (in_complex(m[0], m[1], m[2])) continue;
-                    seen[j >> 6] |= std::uint64_t(1) << (j & 63);
-                    stack.push_back(j);
-                }
-            }
-        }
-        t.cavities = comps - 1;  // the component of the outside layer is unbounded
-    }
-    t.tunnels = t.components + t.cavities - t.euler;
-    return t;
 }
 
 CollapseResult collapse(CubicalComplex& c, const std::vector<std::uint16_t>& distance,

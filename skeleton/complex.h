@@ -1,4 +1,5 @@
-// The void as a cubical complex (METHOD.md, "The cubical complex in practice") and its collapse.
+// docs/method.md step 4: the void as a cubical complex ("The cubical complex in practice") and its
+// collapse.
 //
 // Layout: one byte per lattice point in a padded box of (W+3) x (H+3) x (D+3) cells, lattice point
 // (x, y, z) in 0..W x 0..H x 0..D stored at (x+1, y+1, z+1); voxel (x, y, z) is the cube anchored at
@@ -28,6 +29,10 @@ enum FaceBit : std::uint8_t {
     kCube = 1u << 7,
 };
 
+// The bit of the square with normal axis n (spanned by axes n + 1 and n + 2, mod 3), of the edge along a.
+constexpr std::uint8_t square_bit(int n) { return n == 0 ? kSquareYZ : n == 1 ? kSquareXZ : kSquareXY; }
+constexpr std::uint8_t edge_bit(int a) { return std::uint8_t(kEdgeX << a); }
+
 struct PaddedLayout {
     glm::ivec3 dims{0};  // padded cell counts: voxel dims + 3
     std::size_t sy = 0, sz = 0;
@@ -49,13 +54,6 @@ struct CubicalComplex {
 
 // The closed complex of the grid's void voxels (each void voxel's cube and all its faces).
 CubicalComplex void_complex(const VoxelGrid& grid);
-
-// Counts of faces by dimension and chi = points - edges + squares - cubes.
-std::int64_t euler_characteristic(const CubicalComplex& c);
-
-// b0 from the points joined by edges; b2 = bounded components of the complement in R^3 (Alexander
-// duality, flood over the open cells of a doubled lattice); b1 = b0 + b2 - chi.
-Topology complex_topology(const CubicalComplex& c);
 
 struct CollapseResult {
     std::size_t removed_pairs = 0;

@@ -1,4 +1,4 @@
-// The skeleton builder (METHOD.md steps 2-6): distance map, opening map, distance-ordered collapse of the
+// The skeleton builder (docs/method.md steps 2-6): distance map, opening map, distance-ordered collapse of the
 // void's cubical complex with a lifespan filter, the graph, and the voxel -> node map.
 #pragma once
 #include <cstddef>
@@ -10,6 +10,11 @@
 #include "graph.h"
 #include "grid.h"
 #include "result.h"
+// The steps' own headers: callers of void_topology, build_adjacency and node_for_surface_point include
+// only this one.
+#include "graph_build.h"
+#include "node_map.h"
+#include "topology.h"
 
 namespace skelgi {
 
@@ -37,15 +42,6 @@ struct SkeletonOptions {
     // edge when its nodes are closer than merge_fraction x the larger maximal ball, keeping components
     // and cycles; the voxel -> node map follows. 0 (the default) is off: the output is unchanged.
     double merge_fraction = 0.0;
-};
-
-// Topology of a cubical complex or of the void of a grid: b1 = b0 + b2 - chi.
-struct Topology {
-    std::int64_t euler = 0;
-    std::int64_t components = 0;  // b0
-    std::int64_t tunnels = 0;     // b1
-    std::int64_t cavities = 0;    // b2
-    bool operator==(const Topology&) const = default;
 };
 
 struct SkeletonStats {
@@ -86,17 +82,5 @@ struct Skeleton {
 
 // Errors: a grid without void or without any solid voxel, inconsistent grid storage, bad options.
 Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& options = {});
-
-// The node for a surface point: the first void voxel with a node met stepping from p along the unit
-// normal n (quarter-voxel steps, up to 4 voxels), else the nearest such voxel around p on the normal's
-// side; kNoNode when there is none (point outside the grid, sealed void).
-std::uint32_t node_for_surface_point(const VoxelGrid& grid, const VoxelNodeMap& map, glm::dvec3 p, glm::dvec3 n);
-
-// Topology of the void of a grid: components with 26-adjacency (closed cubes touching at a corner
-// touch), cavities = components of the solid (6-adjacency) not touching the grid border.
-Topology void_topology(const VoxelGrid& grid);
-
-// Builds the CSR adjacency of a graph from its edges.
-void build_adjacency(SkeletonGraph& graph);
 
 }  // namespace skelgi
