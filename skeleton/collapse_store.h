@@ -1,6 +1,6 @@
-// Working storage of the collapse (skeleton/complex.cpp), sized for a 256^3 grid within the build's
-// memory budget (docs/skeleton.md, "Memory"): the bucket queue of pending free faces, the deadline table
-// of live curve edges and the complement labels. Internal to skeleton/; plain containers, no policy.
+// Working storage of the collapse (docs/method.md step 4, skeleton/complex.cpp), sized for a 256^3 grid
+// within the build's memory budget (docs/skeleton.md, "Memory"): the bucket queue of pending free faces,
+// the deadline table of live curve edges and the complement labels. Internal to skeleton/; plain containers, no policy.
 #pragma once
 #include <algorithm>
 #include <cstddef>

@@ -1,5 +1,4 @@
-// docs/method.md step 4: the void as a cubical complex ("The cubical complex in practice") and its
-// collapse.
+// docs/method.md step 4: the void as a cubical complex and its collapse.
 //
 // Layout: one byte per lattice point in a padded box of (W+3) x (H+3) x (D+3) cells, lattice point
 // (x, y, z) in 0..W x 0..H x 0..D stored at (x+1, y+1, z+1); voxel (x, y, z) is the cube anchored at

@@ -1,4 +1,4 @@
-// Distance map and opening map of the void (METHOD.md steps 2-3).
+// Distance map and opening map of the void (docs/method.md steps 2-3).
 //
 // Metric: Euclidean distance between voxel centres, D(p) = min over solid voxels s of |p - s|, in voxels.
 // The squared map is exact (integers, separable lower-envelope transform of Felzenszwalb & Huttenlocher,

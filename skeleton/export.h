@@ -10,8 +10,8 @@
 
 namespace skelgi {
 
-// One JSON object with the keys of issue 3 (resolution, voxel_size, void_*, graph_*, endpoints,
-// timings_ms, memory_bytes) and a few more (punched, complex topology, lattice nodes).
+// One JSON object: resolution, voxel_size, void_*, graph_*, endpoints, timings_ms, memory_bytes, and a
+// few more (punched, complex topology, lattice nodes).
 std::string skeleton_stats_json(const VoxelGrid& grid, const Skeleton& s);
 
 // {"origin", "voxel_size", "resolution", "positions": [[x,y,z]...], "maxball": [...],

@@ -1,4 +1,5 @@
-// The curvilinear skeleton as a graph, and the map from void voxels to their nearest node.
+// The curvilinear skeleton as a graph, and the map from void voxels to their nearest node (the outputs
+// of docs/method.md steps 5 and 6).
 // Plain data handed from the skeleton builder to light tables, heuristics and the renderer.
 #pragma once
 #include <cstddef>

@@ -1,4 +1,4 @@
-// The voxel grid: a box around the scene, cubic voxels, 1 solid bit per voxel.
+// The voxel grid of docs/method.md step 1: a box around the scene, cubic voxels, 1 solid bit per voxel.
 // This layout is a contract: the CPU and GPU voxelizers must produce identical bits.
 #pragma once
 #include <cstddef>

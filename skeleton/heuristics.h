@@ -1,4 +1,4 @@
-// Irradiance heuristics on the skeleton (METHOD.md step 8), per light and per node. Formulas, their
+// Irradiance heuristics on the skeleton (docs/method.md step 8), per light and per node. Formulas, their
 // physical reasons and how area and spot lights enter: docs/heuristics.md.
 #pragma once
 #include <cstdint>

@@ -1,6 +1,7 @@
-// One light, start to finish: its light table and its heuristic's per-node output, as one value. A scene's
-// lighting is a vector of these, so moving a light recomputes only its entry and adding or removing a light
-// costs only that light (issue 4 item 6). The renderer's skeleton job and the point queries both use it.
+// docs/method.md steps 7-8 for one light, start to finish: its light table and its heuristic's per-node
+// output, as one value. A scene's lighting is a vector of these, so moving a light recomputes only its
+// entry and adding or removing a light costs only that light. The renderer's skeleton job and the point
+// queries both use it.
 #pragma once
 #include <span>
 #include <vector>

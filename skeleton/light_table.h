@@ -1,4 +1,4 @@
-// Light tables (METHOD.md step 7): per light, shortest paths along the skeleton from the light's node.
+// Light tables (docs/method.md step 7): per light, shortest paths along the skeleton from the light's node.
 // A table depends on one light and the skeleton only, so moving a light rebuilds only its own table.
 #pragma once
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Optional merging of skeleton nodes whose maximal balls overlap (METHOD.md step 5, the authors'
+// Optional merging of skeleton nodes whose maximal balls overlap (docs/method.md step 5, the authors'
 // "segmented" skeleton; docs/skeleton.md, "Merging"). Off by default: SkeletonOptions::merge_fraction.
 #pragma once
 #include <cstdint>

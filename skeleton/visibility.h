@@ -9,7 +9,7 @@ namespace skelgi {
 
 // True when the segment a-b touches no solid voxel. Conservative about grazing: a segment running exactly
 // along a voxel face, edge or corner must find every voxel it touches void. Parts of the segment outside
-// the grid count as void (the grid border is not a wall, METHOD.md pitfalls on open scenes).
+// the grid count as void (the grid border is not a wall: docs/method.md step 2 on open scenes).
 bool segment_visible(const VoxelGrid& grid, glm::dvec3 a, glm::dvec3 b);
 
 }  // namespace skelgi

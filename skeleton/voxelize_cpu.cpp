@@ -57,7 +57,7 @@ Result<VoxelGrid> make_grid(const Aabb& b, int res, std::size_t memory_budget_by
     }
     const double voxels = double(grid.dims.x) * double(grid.dims.y) * double(grid.dims.z);
     if (voxels > double(std::numeric_limits<std::int32_t>::max())) {
-        // Name the memory it would take too (issue 9: res 2048 is refused with the bytes it needs).
+        // Name the memory it would take too, so that a refused resolution (2048) says how many bytes it needs.
         const std::string need = voxels < 0x1p60 ? std::to_string(estimated_build_bytes(grid.dims)) + " bytes (" +
                                                        mib(estimated_build_bytes(grid.dims)) + ")"
                                                  : std::string("more than 2^63 bytes");

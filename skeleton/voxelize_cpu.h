@@ -1,4 +1,4 @@
-// The reference (CPU) conservative voxelizer and the grid fitted around a scene.
+// docs/method.md step 1: the reference (CPU) conservative voxelizer and the grid fitted around a scene.
 // The GPU voxelizer (engine/) must reproduce these bits exactly: the rule below is the contract.
 #pragma once
 #include <cstddef>
