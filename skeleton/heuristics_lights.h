@@ -1,7 +1,7 @@
 // One light, start to finish (docs/method.md steps 7-8): its light table and its heuristic's per-node output,
 // as one value. A scene's lighting is a vector of these, so moving a light recomputes only its entry, and
 // adding or removing a light costs only that light. node_values() is the one place that maps a Heuristic to
-// its function: the pipeline, the job and the benchmarks all go through it.
+// its function: the pipeline and the job go through it.
 #pragma once
 #include <span>
 #include <vector>
