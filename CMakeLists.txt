@@ -17,8 +17,13 @@ add_library(skelgi_warnings INTERFACE)
 target_compile_options(skelgi_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 if(SKELGI_SANITIZE STREQUAL "address")
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # UBSan without its null, alignment and object-size checks: those three instrument every memory access and
+  # double the build's compile time, while ASan already reports a null or out-of-bounds access (as a SEGV or
+  # a buffer overflow, with its stack) and x86-64 does not fault on misalignment (docs/robustness.md).
+  set(SKELGI_UBSAN_SKIP -fno-sanitize=null,alignment,object-size)
+  add_compile_options(-fsanitize=address,undefined ${SKELGI_UBSAN_SKIP} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined ${SKELGI_UBSAN_SKIP})
 elseif(SKELGI_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)

@@ -11,10 +11,10 @@
 
 #include <fmt/core.h>
 
-#include "util/parallel.h"
 #include "reference/rng.h"
 #include "skeleton/graph.h"
 #include "util/colour.h"
+#include "util/parallel.h"
 #include "util/timing.h"
 
 namespace skelgi::icache {

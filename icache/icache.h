@@ -24,8 +24,8 @@
 #include <glm/glm.hpp>
 
 #include "engine/scene/scene.h"
-#include "util/result.h"
 #include "reference/tracer.h"
+#include "util/result.h"
 
 namespace skelgi::icache {
 

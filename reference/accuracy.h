@@ -10,8 +10,8 @@
 
 #include <glm/glm.hpp>
 
-#include "engine/scene/scene.h"
 #include "engine/scene/query_points.h"
+#include "engine/scene/scene.h"
 #include "reference/tracer.h"
 
 namespace skelgi::reference {

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "engine/scene/scene.h"
-#include "util/result.h"
 #include "reference/tracer.h"
+#include "util/result.h"
 
 namespace skelgi::reference {
 

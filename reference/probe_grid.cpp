@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "util/parallel.h"
 #include "reference/rng.h"
+#include "util/parallel.h"
 
 namespace skelgi::reference {
 

@@ -15,8 +15,8 @@
 
 #include <glm/glm.hpp>
 
-#include "skeleton/grid.h"
 #include "reference/tracer.h"
+#include "skeleton/grid.h"
 
 namespace skelgi::reference {
 

@@ -15,9 +15,9 @@
 
 #include <glm/glm.hpp>
 
+#include "engine/scene/query_points.h"
 #include "engine/scene/scene.h"
 #include "util/result.h"
-#include "engine/scene/query_points.h"
 
 namespace skelgi::reference {
 

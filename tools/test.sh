@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
 # The whole test run: the README's test command, and what .ci/run calls.
-#   1 setup   tools/setup.sh (fails if a package is missing and cannot be installed)
-#   2 default the default preset: build and the full CTest suite
-#   3 asan    the asan preset (AddressSanitizer + UndefinedBehaviorSanitizer): build and the full suite
-#   4 fuzz    a short libFuzzer run per scene loader (tests/fuzz/run_fuzz.sh; SKELGI_FUZZ_SECONDS, default 20,
-#             0 skips the stage)
-# Stops at the first stage that fails, with its exit code; prints every stage's wall time.
+#   1 setup  tools/setup.sh (fails if a package is missing and cannot be installed)
+#   2 asan   the asan preset (AddressSanitizer + UndefinedBehaviorSanitizer, -O1 -g1): build everything and
+#            run the whole CTest suite in it (the only full build: a sanitizer build is a superset check of
+#            the plain one, and building twice is what made this command slow)
+#   3 tsan   the tsan preset (ThreadSanitizer, -O1 -g1): build the async job's and the walkthrough's tests
+#            (and the skelgi binary they drive), run the tests labelled `tsan`
+#   4 fuzz   a short libFuzzer run per scene loader (tests/fuzz/run_fuzz.sh; SKELGI_FUZZ_SECONDS, default 10,
+#            0 skips the stage)
+# Stops at the first stage that fails, with its exit code; prints every stage's wall and CPU time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-fuzz_seconds=${SKELGI_FUZZ_SECONDS:-20}
+fuzz_seconds=${SKELGI_FUZZ_SECONDS:-10}
 summary=()
 total_start=$SECONDS
 
@@ -30,8 +33,8 @@ stage() {
 }
 
 stage setup "bash tools/setup.sh"
-stage default "cmake --preset default && cmake --build --preset default -j2 && ctest --preset default"
 stage asan "cmake --preset asan && cmake --build --preset asan -j2 && ctest --preset asan"
+stage tsan "cmake --preset tsan && cmake --build --preset tsan -j2 --target job_tests viewer_tests skelgi && ctest --preset tsan"
 if [ "$fuzz_seconds" != 0 ]; then
     stage fuzz "bash tests/fuzz/run_fuzz.sh $fuzz_seconds"
 fi

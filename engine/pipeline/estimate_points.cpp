@@ -10,8 +10,8 @@
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
 #include "skeleton/visibility.h"
-#include "util/timing.h"
 #include "util/config.h"
+#include "util/timing.h"
 
 namespace skelgi {
 namespace {
@@ -93,7 +93,6 @@ Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const Vox
     EstimateTimings local;
     EstimateTimings& tm = timings ? *timings : local;
     tm = {};
-    const SkeletonGraph& graph = skeleton.graph;
     const bool exact_direct = options.terms == EstimateTerms::ExactDirectPlusIndirect;
     HeuristicSettings settings;
     settings.heuristic = heuristic;

@@ -9,8 +9,8 @@
 
 #include <glm/glm.hpp>
 
-#include "engine/scene/scene.h"
 #include "engine/scene/query_points.h"
+#include "engine/scene/scene.h"
 #include "skeleton/graph.h"
 #include "skeleton/grid.h"
 #include "skeleton/heuristics.h"

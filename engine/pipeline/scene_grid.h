@@ -6,9 +6,9 @@
 
 #include "engine/scene/scene.h"
 #include "skeleton/grid.h"
-#include "util/result.h"
 #include "skeleton/skeleton.h"
 #include "util/config.h"
+#include "util/result.h"
 
 namespace skelgi {
 

@@ -24,9 +24,9 @@
 #include "skeleton/heuristics.h"
 #include "skeleton/light_table.h"
 #include "skeleton/reflectivity.h"
-#include "util/result.h"
 #include "skeleton/skeleton.h"
 #include "util/config.h"
+#include "util/result.h"
 
 namespace skelgi {
 

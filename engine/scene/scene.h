@@ -13,8 +13,8 @@
 #include <glm/glm.hpp>
 
 #include "skeleton/grid.h"
-#include "util/result.h"
 #include "util/config.h"
+#include "util/result.h"
 
 namespace skelgi {
 

@@ -18,13 +18,13 @@
 #include <glm/glm.hpp>
 
 #include "engine/scene/scene.h"
+#include "engine/vk/context.h"
+#include "engine/vk/resources.h"
 #include "shaders/gpu_types.h"
 #include "skeleton/graph.h"
 #include "skeleton/grid.h"
 #include "skeleton/heuristics.h"
 #include "util/result.h"
-#include "engine/vk/context.h"
-#include "engine/vk/resources.h"
 
 namespace skelgi::vk {
 

@@ -7,9 +7,9 @@
 
 #include <vulkan/vulkan.h>
 
-#include "util/result.h"
 #include "engine/vk/context.h"
 #include "engine/vk/viewer_swapchain.h"
+#include "util/result.h"
 
 struct GLFWwindow;
 

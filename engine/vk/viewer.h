@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "engine/scene/scene.h"
-#include "util/result.h"
 #include "engine/vk/renderer.h"
+#include "util/result.h"
 
 struct GLFWwindow;
 

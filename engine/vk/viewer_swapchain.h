@@ -5,8 +5,8 @@
 
 #include <vulkan/vulkan.h>
 
-#include "util/result.h"
 #include "engine/vk/context.h"
+#include "util/result.h"
 
 namespace skelgi::vk {
 

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "engine/scene/scene.h"
-#include "skeleton/voxelize_cpu.h"
 #include "engine/vk/check.h"
 #include "engine/vk/resources.h"
+#include "skeleton/voxelize_cpu.h"
 #include "util/timing.h"
 
 namespace skelgi::vk {

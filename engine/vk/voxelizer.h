@@ -19,9 +19,9 @@
 
 #include <glm/glm.hpp>
 
+#include "engine/vk/context.h"
 #include "skeleton/grid.h"
 #include "util/result.h"
-#include "engine/vk/context.h"
 
 namespace skelgi {
 struct Mesh;

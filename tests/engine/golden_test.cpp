@@ -9,11 +9,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/engine/engine_test.h"
 #include "engine/pipeline/pipeline.h"
-#include "tests/engine/image_compare.h"
 #include "engine/vk/image_io.h"
 #include "engine/vk/renderer.h"
+#include "tests/engine/engine_test.h"
+#include "tests/engine/image_compare.h"
 
 namespace skelgi::vk::test {
 namespace {

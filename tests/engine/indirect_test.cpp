@@ -12,11 +12,11 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/engine/engine_test.h"
 #include "engine/pipeline/estimate_points.h"
 #include "engine/pipeline/pipeline.h"
 #include "engine/vk/indirect_lookup.h"
 #include "engine/vk/renderer.h"
+#include "tests/engine/engine_test.h"
 
 namespace skelgi::vk::test {
 namespace {

@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/vk/renderer.h"
 #include "tests/engine/engine_test.h"
 #include "tests/engine/image_compare.h"
-#include "engine/vk/renderer.h"
 
 namespace skelgi::vk::test {
 namespace {

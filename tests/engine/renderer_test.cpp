@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/engine/engine_test.h"
 #include "engine/vk/renderer.h"
+#include "tests/engine/engine_test.h"
 
 namespace skelgi::vk::test {
 namespace {

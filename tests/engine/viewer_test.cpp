@@ -12,8 +12,8 @@
 #include <GLFW/glfw3.h>
 
 #include "engine/scene/scene.h"
-#include "tests/viewer/xvfb.h"
 #include "engine/vk/viewer.h"
+#include "tests/viewer/xvfb.h"
 
 namespace skelgi::vk::test {
 namespace {

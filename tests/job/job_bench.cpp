@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/pipeline/skeleton_job.h"
 #include "engine/pipeline/scene_lights.h"
+#include "engine/pipeline/skeleton_job.h"
 
 namespace {
 

@@ -8,12 +8,12 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/pipeline/scene_grid.h"
+#include "engine/pipeline/scene_lights.h"
 #include "engine/pipeline/skeleton_job.h"
 #include "engine/scene/scene.h"
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
-#include "engine/pipeline/scene_grid.h"
-#include "engine/pipeline/scene_lights.h"
 
 namespace skelgi::jobtest {
 

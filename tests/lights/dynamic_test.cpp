@@ -1,8 +1,8 @@
 // Dynamic lights: each light is its own LitLight, so moving one recomputes only its entry.
 #include <gtest/gtest.h>
 
-#include "tests/lights/fixtures.h"
 #include "skeleton/heuristics_lights.h"
+#include "tests/lights/fixtures.h"
 
 namespace skelgi {
 namespace {

@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/lights/fixtures.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/visibility.h"
+#include "tests/lights/fixtures.h"
 
 namespace skelgi {
 namespace {

@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/lights/fixtures.h"
 #include "skeleton/light_table.h"
+#include "tests/lights/fixtures.h"
 
 namespace skelgi {
 namespace {

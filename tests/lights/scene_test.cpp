@@ -5,12 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/pipeline/estimate_points.h"
+#include "engine/pipeline/scene_lights.h"
 #include "engine/scene/scene.h"
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
 #include "skeleton/voxelize_cpu.h"
-#include "engine/pipeline/estimate_points.h"
-#include "engine/pipeline/scene_lights.h"
 
 namespace skelgi {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/lights/fixtures.h"
 #include "skeleton/heuristics.h"
+#include "tests/lights/fixtures.h"
 
 namespace skelgi {
 namespace {

@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/lights/fixtures.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/heuristics_lights.h"
+#include "tests/lights/fixtures.h"
 
 namespace skelgi {
 namespace {
@@ -71,7 +71,7 @@ TEST(NodeSurfaces, CeilingLampDoesNotLightTheFloorAsIfItWereAtTheNode) {
         auto lit = light_skeleton(w.graph, w.grid, w.map, lamp, settings);
         ASSERT_TRUE(lit) << lit.error().message;
         const double e = lit->irradiance.irradiance[0].x;
-        // Before issue 5 this was I / maxball^2 = 100, 85x the floor's exact value; the room's rms
+        // The old clamp gave I / maxball^2 = 100, 85x the floor's exact value; the room's rms
         // surface distance (7.2) gives 1.6x, as near as one value for floor, walls and ceiling together can be.
         EXPECT_LT(e / exact_floor, 2.0) << heuristic_name(h) << ": " << e << " vs " << exact_floor;
         EXPECT_GT(e / exact_floor, 1.0) << heuristic_name(h);
@@ -81,10 +81,18 @@ TEST(NodeSurfaces, CeilingLampDoesNotLightTheFloorAsIfItWereAtTheNode) {
         const NodeIrradiance old = h == Heuristic::Backward ? backward_irradiance(w.graph, w.grid, bare, lamp)
                                                             : forward_irradiance(w.graph, w.grid, bare, lamp);
         EXPECT_FLOAT_EQ(old.irradiance[0].x, 100.0f);
-        // Once per skeleton: a moved light's table shares the first one's surfaces.
-        auto moved = light_skeleton(w.graph, w.grid, w.map, point_light({5.0, 9.5, 6.0}, 100.0), settings);
-        ASSERT_TRUE(moved);
-        EXPECT_EQ(moved->table.surfaces.get(), lit->table.surfaces.get());
+        // Once per skeleton: every table of a Skeleton shares the skeleton's own surfaces, and reads the
+        // same values as a table that computed them itself.
+        Skeleton sk;
+        sk.graph = w.graph;
+        sk.map = w.map;
+        sk.surfaces = std::make_shared<const NodeSurfaces>(node_surfaces(w.graph, w.grid, w.map));
+        auto same = light_skeleton(sk, w.grid, lamp, settings);
+        auto moved = light_skeleton(sk, w.grid, point_light({5.0, 9.5, 6.0}, 100.0), settings);
+        ASSERT_TRUE(same && moved);
+        EXPECT_EQ(same->table.surfaces.get(), sk.surfaces.get());
+        EXPECT_EQ(moved->table.surfaces.get(), sk.surfaces.get());
+        EXPECT_EQ(same->irradiance.irradiance, lit->irradiance.irradiance);
     }
 }
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "tests/lights/fixtures.h"
 #include "skeleton/visibility.h"
+#include "tests/lights/fixtures.h"
 
 namespace skelgi {
 namespace {

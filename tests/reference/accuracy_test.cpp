@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/scene/scene.h"
 #include "reference/accuracy.h"
 #include "reference/probe_grid.h"
-#include "engine/scene/scene.h"
 
 namespace skelgi::reference {
 namespace {

@@ -13,10 +13,10 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/pipeline/scene_grid.h"
 #include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
 #include "skeleton/skeleton.h"
-#include "engine/pipeline/scene_grid.h"
 
 namespace skelgi {
 namespace {

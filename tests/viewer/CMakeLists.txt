@@ -14,7 +14,8 @@ add_dependencies(viewer_tests skelgi)
 set(viewer_xdg ${CMAKE_BINARY_DIR}/xdg-runtime-viewer)
 file(MAKE_DIRECTORY ${viewer_xdg})
 file(CHMOD ${viewer_xdg} DIRECTORY_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE)
-set(viewer_properties ENVIRONMENT "XDG_RUNTIME_DIR=${viewer_xdg}" TIMEOUT 120)
+# Label `tsan`: the walkthrough runs the job beside its render loop, so these run under ThreadSanitizer too.
+set(viewer_properties ENVIRONMENT "XDG_RUNTIME_DIR=${viewer_xdg}" TIMEOUT 300 LABELS tsan)
 if(SKELGI_VULKAN_TEST_ENV)
   # An ENVIRONMENT_MODIFICATION (see tests/CMakeLists.txt): appended to the preset's ASAN_OPTIONS.
   list(APPEND viewer_properties ENVIRONMENT_MODIFICATION "${SKELGI_VULKAN_TEST_ENV}")

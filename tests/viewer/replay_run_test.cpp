@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/viewer/xvfb.h"
 #include "engine/vk/image_io.h"
+#include "tests/viewer/xvfb.h"
 
 namespace skelgi::test {
 namespace {

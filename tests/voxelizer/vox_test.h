@@ -10,10 +10,10 @@
 #include <gtest/gtest.h>
 #include <glm/glm.hpp>
 
-#include "skeleton/voxelize_cpu.h"
-#include "tests/engine/engine_test.h"
 #include "engine/vk/context.h"
 #include "engine/vk/voxelizer.h"
+#include "skeleton/voxelize_cpu.h"
+#include "tests/engine/engine_test.h"
 
 namespace skelgi::vk::test {
 

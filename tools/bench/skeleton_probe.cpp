@@ -10,10 +10,10 @@
 #include <fstream>
 #include <string>
 
+#include "engine/pipeline/scene_grid.h"
 #include "engine/scene/scene.h"
 #include "skeleton/export.h"
 #include "skeleton/skeleton.h"
-#include "engine/pipeline/scene_grid.h"
 
 using namespace skelgi;
 

@@ -8,8 +8,8 @@
 #include <future>
 #include <memory>
 
-#include "engine/pipeline/skeleton_job.h"
 #include "engine/pipeline/scene_lights.h"
+#include "engine/pipeline/skeleton_job.h"
 #include "engine/vk/context.h"
 #include "engine/vk/renderer.h"
 #include "util/timing.h"

@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tools/skelgi/bench.h"
 #include "skeleton/voxelize_cpu.h"
+#include "tools/skelgi/bench.h"
 
 namespace skelgi::cli {
 

@@ -9,13 +9,13 @@
 
 #include <fmt/core.h>
 
-#include "tools/skelgi/bench.h"
-#include "tools/skelgi/bench_lights.h"
-#include "tools/skelgi/commands.h"
 #include "engine/pipeline/scene_grid.h"
 #include "skeleton/distance.h"
 #include "skeleton/export.h"
 #include "skeleton/voxelize_cpu.h"
+#include "tools/skelgi/bench.h"
+#include "tools/skelgi/bench_lights.h"
+#include "tools/skelgi/commands.h"
 #include "util/timing.h"
 
 namespace skelgi::cli {

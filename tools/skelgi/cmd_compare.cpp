@@ -11,9 +11,9 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/pipeline/estimate_points.h"
 #include "tools/skelgi/commands.h"
 #include "tools/skelgi/compare_run.h"
-#include "engine/pipeline/estimate_points.h"
 #include "util/atomic_file.h"
 
 namespace skelgi::cli {

@@ -10,13 +10,13 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "tools/skelgi/commands.h"
-#include "engine/scene/scene.h"
 #include "engine/pipeline/estimate_points.h"
-#include "engine/scene/query_points.h"
 #include "engine/pipeline/pipeline.h"
 #include "engine/pipeline/scene_grid.h"
+#include "engine/scene/query_points.h"
+#include "engine/scene/scene.h"
 #include "skeleton/skeleton.h"
+#include "tools/skelgi/commands.h"
 
 namespace skelgi::cli {
 namespace {

@@ -10,15 +10,15 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "tools/skelgi/commands.h"
-#include "engine/scene/scene.h"
-#include "util/atomic_file.h"
 #include "engine/pipeline/pipeline.h"
 #include "engine/pipeline/scene_lights.h"
+#include "engine/scene/scene.h"
+#include "engine/vk/image_io.h"
+#include "icache/icache.h"
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
-#include "icache/icache.h"
-#include "engine/vk/image_io.h"
+#include "tools/skelgi/commands.h"
+#include "util/atomic_file.h"
 #include "util/timing.h"
 
 namespace skelgi::cli {

@@ -2,8 +2,8 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "tools/skelgi/commands.h"
 #include "engine/scene/scene.h"
+#include "tools/skelgi/commands.h"
 
 namespace skelgi::cli {
 namespace {

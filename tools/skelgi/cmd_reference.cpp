@@ -6,11 +6,11 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "tools/skelgi/commands.h"
-#include "engine/scene/scene.h"
-#include "util/atomic_file.h"
 #include "engine/scene/query_points.h"
+#include "engine/scene/scene.h"
 #include "reference/tracer.h"
+#include "tools/skelgi/commands.h"
+#include "util/atomic_file.h"
 
 namespace skelgi::cli {
 

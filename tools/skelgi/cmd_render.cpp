@@ -7,14 +7,14 @@
 
 #include <fmt/core.h>
 
-#include "tools/skelgi/commands.h"
-#include "engine/scene/scene.h"
-#include "util/atomic_file.h"
 #include "engine/pipeline/pipeline.h"
-#include "reference/irradiance_view.h"
+#include "engine/scene/scene.h"
 #include "engine/vk/context.h"
 #include "engine/vk/image_io.h"
 #include "engine/vk/renderer.h"
+#include "reference/irradiance_view.h"
+#include "tools/skelgi/commands.h"
+#include "util/atomic_file.h"
 
 namespace skelgi::cli {
 

@@ -6,14 +6,14 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "tools/skelgi/commands.h"
-#include "util/atomic_file.h"
-#include "engine/scene/scene.h"
 #include "engine/pipeline/pipeline.h"
 #include "engine/pipeline/scene_grid.h"
-#include "tools/skelgi/scene_grid_gpu.h"
+#include "engine/scene/scene.h"
 #include "skeleton/export.h"
 #include "skeleton/skeleton.h"
+#include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_grid_gpu.h"
+#include "util/atomic_file.h"
 
 namespace skelgi::cli {
 namespace {

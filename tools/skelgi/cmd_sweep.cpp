@@ -15,11 +15,11 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/pipeline/estimate_points.h"
+#include "reference/svg_plot.h"
 #include "tools/skelgi/commands.h"
 #include "tools/skelgi/compare_run.h"
-#include "engine/pipeline/estimate_points.h"
 #include "util/atomic_file.h"
-#include "reference/svg_plot.h"
 
 namespace skelgi::cli {
 

@@ -8,16 +8,16 @@
 
 #include <fmt/core.h>
 
-#include "tools/skelgi/commands.h"
-#include "engine/scene/scene.h"
-#include "util/atomic_file.h"
 #include "engine/pipeline/pipeline.h"
+#include "engine/scene/scene.h"
 #include "engine/vk/context.h"
 #include "engine/vk/image_io.h"
 #include "engine/vk/renderer.h"
+#include "engine/vk/viewer.h"
+#include "tools/skelgi/commands.h"
 #include "tools/walkthrough/replay.h"
 #include "tools/walkthrough/viewer_app.h"
-#include "engine/vk/viewer.h"
+#include "util/atomic_file.h"
 #include "util/timing.h"
 
 namespace skelgi::cli {

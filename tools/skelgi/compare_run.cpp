@@ -11,9 +11,9 @@
 
 #include "engine/pipeline/estimate_points.h"
 #include "engine/pipeline/pipeline.h"
+#include "reference/probe_grid.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/skeleton.h"
-#include "reference/probe_grid.h"
 #include "util/timing.h"
 
 namespace skelgi::cli {

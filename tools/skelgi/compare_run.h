@@ -9,12 +9,12 @@
 
 #include <glm/glm.hpp>
 
-#include "engine/scene/scene.h"
 #include "engine/scene/query_points.h"
-#include "util/result.h"
-#include "skeleton/skeleton.h"
+#include "engine/scene/scene.h"
 #include "reference/accuracy.h"
 #include "reference/tracer.h"
+#include "skeleton/skeleton.h"
+#include "util/result.h"
 
 namespace skelgi::cli {
 

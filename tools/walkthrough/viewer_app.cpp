@@ -7,9 +7,9 @@
 #include <GLFW/glfw3.h>
 #include <fmt/core.h>
 
-#include "util/atomic_file.h"
 #include "engine/pipeline/scene_lights.h"
 #include "engine/vk/image_io.h"
+#include "util/atomic_file.h"
 #include "util/timing.h"
 
 namespace skelgi::walkthrough {

@@ -13,10 +13,10 @@
 
 #include "engine/pipeline/skeleton_job.h"
 #include "engine/scene/scene.h"
-#include "tools/walkthrough/replay.h"
-#include "tools/walkthrough/viewer_reference.h"
 #include "engine/vk/renderer.h"
 #include "engine/vk/viewer.h"
+#include "tools/walkthrough/replay.h"
+#include "tools/walkthrough/viewer_reference.h"
 
 namespace skelgi::walkthrough {
 
