@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the malformed-input corpus (issue 9) into tests/corpus/ from small valid seeds.
+"""Writes the malformed-input corpus into tests/corpus/ from small valid seeds.
 
 tests/corpus/seeds/   valid files every mutation starts from (a test checks that they load)
 tests/corpus/cases/   the malformed files, plus the side files some of them reference

@@ -1,4 +1,4 @@
-// Per-point irradiance queries (issue 4 item 5): each surface point finds its node through the
+// Per-point irradiance queries: each surface point finds its node through the
 // voxel->node map and reads the heuristic's per-light node values. Shared by `skelgi estimate`,
 // `skelgi compare` and `skelgi sweep`.
 #pragma once

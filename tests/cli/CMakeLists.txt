@@ -2,7 +2,7 @@ add_executable(cli_tests points_csv_test.cpp)
 target_link_libraries(cli_tests PRIVATE skelgi_scene GTest::gtest_main skelgi_warnings)
 gtest_discover_tests(cli_tests)
 
-# The CLI's limits and output safety (issue 9 items 2 and 6), end to end through `skelgi`.
+# The CLI's limits and output safety, end to end through `skelgi`.
 if(TARGET skelgi)
   set(out ${CMAKE_BINARY_DIR}/test-out/cli)
   # expect_error FRAGMENT CMD...: exit code 1 and a "skelgi: error: ...FRAGMENT..." line on stderr.

@@ -1,5 +1,5 @@
 #!/bin/sh
-# `--node-spacing` of skelgi estimate, compare and sweep (issue 5, docs/accuracy.md "Node spacing"): the value
+# `--node-spacing` of skelgi estimate, compare and sweep (docs/accuracy.md "Node spacing"): the value
 # reaches the skeleton build (the node count changes with it, and matches `skelgi skeleton`), it is echoed
 # in the outputs, and a value that is not a finite number >= 0 is refused with exit 1 and a clear message.
 # usage: node_spacing_test.sh SKELGI SOURCE_DIR OUT_DIR

@@ -1,4 +1,4 @@
-# Hostile-input corpus (issue 9): every case must be rejected by `skelgi info` with exit code 1 and one
+# Hostile-input corpus: every case must be rejected by `skelgi info` with exit code 1 and one
 # error line naming the file, within 2 s and 1 GB. The seeds the cases were made from must load.
 # Regenerate the files with tools/make_corpus.py.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
@@ -45,7 +45,7 @@ add_test(NAME info_outside_path_needs_flag
 # With the flag the missing ../x.mtl is only a missing MTL (default albedo), so the scene loads.
 set_tests_properties(info_outside_path_needs_flag PROPERTIES PASS_REGULAR_EXPRESSION "triangles +1")
 
-# Vulkan allocation failures (issue 9 item 4), through `skelgi render`.
+# Vulkan allocation failures, through `skelgi render`.
 if(TARGET skelgi_engine)
   set(vk_env "XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/xdg-runtime;S=$<TARGET_FILE:skelgi>;O=${CMAKE_BINARY_DIR}/test-out/corpus")
   file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/xdg-runtime)

@@ -1,4 +1,4 @@
-// Determinism (issue 9 item 5): the same scene and options give bit-identical skeletons (graph, voxel->node
+// Determinism: the same scene and options give bit-identical skeletons (graph, voxel->node
 // map) and light tables / irradiance across runs, across light-thread counts, and with jobs running in
 // parallel (which would expose any state the builders share between threads).
 #include <future>

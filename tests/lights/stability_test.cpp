@@ -1,4 +1,4 @@
-// Numerical stability at the extremes (issue 4): every output finite, exact zeros where no light goes,
+// Numerical stability at the extremes: every output finite, exact zeros where no light goes,
 // exact scaling laws.
 #include <cmath>
 

@@ -1,4 +1,4 @@
-// Issue 5: a node stands for the surfaces the voxel->node map gives it, not for surfaces at the node. A
+// A node stands for the surfaces the voxel->node map gives it, not for surfaces at the node. A
 // room's one node next to its ceiling lamp must not light the floor as if the floor were one maxball away.
 #include <cmath>
 

@@ -1,7 +1,7 @@
 // Topology on the real scenes: the void before and the collapsed complex after must agree (b2 lowered
 // only by the cavity punches), the graph carries the void's components and tunnels, and every void voxel
-// reaches a node. Every built-in scene, the corridor and the Veach door at res 64, 128 and 256 (issue 3's
-// "Done when"); the last two skip, saying so, when SKELGI_SHARED_SCENES is absent.
+// reaches a node. Every built-in scene, the corridor and the Veach door at res 64, 128 and 256;
+// the last two skip, saying so, when SKELGI_SHARED_SCENES is absent.
 #include <gtest/gtest.h>
 
 #include <cctype>

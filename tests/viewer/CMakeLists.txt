@@ -1,4 +1,4 @@
-# The walkthrough (issue 7 item 4): the replay format, and `skelgi view --script` replays under a private
+# The walkthrough: the replay format, and `skelgi view --script` replays under a private
 # Xvfb (started by the tests on a display number it picks itself, stopped also on failure; the window tests
 # skip, saying why, only when Xvfb is not installed).
 if(NOT TARGET skelgi OR NOT TARGET skelgi_engine OR NOT TARGET skelgi_reference)

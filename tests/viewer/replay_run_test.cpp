@@ -1,4 +1,4 @@
-// `skelgi view --script` end to end under a private Xvfb (issue 7 item 4): each replay in this folder runs
+// `skelgi view --script` end to end under a private Xvfb: each replay in this folder runs
 // with validation on, must exit 0 with no validation message, and its screenshots are checked against
 // `skelgi render` for the same camera, size and skeleton, and against each other.
 #include <sys/wait.h>

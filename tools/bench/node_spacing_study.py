@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Accuracy and cost of the skeleton versus SkeletonOptions::node_spacing (issue 5, docs/accuracy.md
+"""Accuracy and cost of the skeleton versus SkeletonOptions::node_spacing (docs/accuracy.md
 "Node spacing").
 
 For each scene, resolution and spacing, runs

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Error versus record budget N for the irradiance cache's three placements (issue 8).
+"""Error versus record budget N for the irradiance cache's three placements.
 
 Runs `skelgi icache SCENE --records N --placement P --json` for every scene, N and placement, writes one
 CSV row per run and an SVG plot (relative L2 error versus N, log-log, one panel per scene), and a PNG of

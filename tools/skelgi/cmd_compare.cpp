@@ -58,7 +58,7 @@ nlohmann::json summary_json(const reference::FactorSummary& s) {
             {"max_factor", num_json(s.max)},
             {"within_2x", num_json(s.within_2x)},
             {"upper_bound", num_json(s.upper_bound)},
-            // The poster's claim for backward: E >= R on at least 90 % of points (issue 5's goal).
+            // The poster's claim for backward: E >= R on at least 90 % of points.
             {"upper_bound_fraction", num_json(s.upper_bound)}};
 }
 

@@ -1,5 +1,5 @@
 // `skelgi icache`: a view rendered from an irradiance cache of N records placed by Ward's criterion,
-// uniformly, or by the skeleton's density (issue 8), its record overlay and, with --json, its error
+// uniformly, or by the skeleton's density, its record overlay and, with --json, its error
 // against the reference tracer at the same pixels.
 #include <chrono>
 #include <filesystem>
