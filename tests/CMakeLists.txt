@@ -15,6 +15,12 @@ function(skelgi_vulkan_tests)
   endif()
 endfunction()
 
+# Under sanitizers the test programs' own code is compiled without optimisation: it is glue around the
+# libraries (which keep the preset's -O1, where the work is), and -O0 halves its instrumented compile time.
+if(SKELGI_SANITIZE)
+  add_compile_options(-O0)
+endif()
+
 # Sanitizer options for the test binaries that create a Vulkan context (see sanitizer_options.cpp); an
 # object library, so the one source is compiled once and linked into each.
 add_library(skelgi_test_sanitizer_options OBJECT support/sanitizer_options.cpp)

@@ -1,5 +1,11 @@
 # The top layer: the walkthrough app, the skelgi binary, benchmarks and studies.
 
+# Under sanitizers this layer is compiled without optimisation: it is command-line and window glue around
+# the libraries (which keep the preset's -O1, where the work is), and -O0 halves its instrumented compile time.
+if(SKELGI_SANITIZE)
+  add_compile_options(-O0)
+endif()
+
 # The walkthrough (skelgi view): an interactive app on the engine's viewer, driven by the SkeletonJob;
 # a library so that its tests link it instead of compiling its sources.
 file(GLOB WALKTHROUGH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/walkthrough/*.cpp)
