@@ -31,6 +31,10 @@ using uint = std::uint32_t;
 #define SKELGI_NO_NODE 0xFFFFFFFFu
 // LightingPush.info.z bits.
 #define SKELGI_LIGHTING_SMOOTH 1u  // blend the nodes of the 8 voxels around the lookup point
+// final, direct and indirect write the irradiance E (W/m^2) on the surface instead of the radiance it
+// reflects, and SKELGI_NOT_SURFACE where the pixel is background or an emitter (the per-pixel report).
+#define SKELGI_LIGHTING_IRRADIANCE 2u
+#define SKELGI_NOT_SURFACE -1.0
 
 // How the tone-map pass turns the HDR target into 8-bit output.
 #define SKELGI_TONEMAP_RADIANCE 0  // exposure, filmic curve, sRGB encoding

@@ -171,8 +171,11 @@ void main() {
         return;
     }
     float depth = texelFetch(gbuffer_depth, pixel, 0).r;
+    bool irradiance_out = (pc.info.z & SKELGI_LIGHTING_IRRADIANCE) != 0u &&
+                          (pc.info.x == SKELGI_VIEW_FINAL || pc.info.x == SKELGI_VIEW_DIRECT ||
+                           pc.info.x == SKELGI_VIEW_INDIRECT);
     if (depth >= 1.0) {  // nothing drawn: background
-        out_hdr = vec4(0.0, 0.0, 0.0, 1.0);
+        out_hdr = irradiance_out ? vec4(vec3(SKELGI_NOT_SURFACE), 1.0) : vec4(0.0, 0.0, 0.0, 1.0);
         return;
     }
     vec2 uv = gl_FragCoord.xy / size;
@@ -183,6 +186,19 @@ void main() {
     if (dot(n, pc.eye.xyz - p) < 0.0) n = -n;
     vec3 albedo = texelFetch(gbuffer_albedo, pixel, 0).rgb;
     uint view = pc.info.x;
+    if (irradiance_out) {
+        vec3 emission = texelFetch(gbuffer_emission, pixel, 0).rgb;
+        if (max(emission.r, max(emission.g, emission.b)) > 0.0) {
+            out_hdr = vec4(vec3(SKELGI_NOT_SURFACE), 1.0);
+            return;
+        }
+        uint node;
+        vec3 e = vec3(0.0);
+        if (view != SKELGI_VIEW_INDIRECT) e += direct_irradiance(p, n);
+        if (view != SKELGI_VIEW_DIRECT) e += indirect_irradiance(p, n, node);
+        out_hdr = vec4(e, 1.0);
+        return;
+    }
     vec3 result;
     if (view == SKELGI_VIEW_ALBEDO) {
         result = albedo;

@@ -391,7 +391,9 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         push.inverse_view_proj = glm::inverse(cam->view_proj);
         push.eye = glm::vec4(cam->eye, m.bounds.empty() ? 1.0f : farthest_corner(m.bounds, cam->eye));
         push.info = glm::uvec4(std::uint32_t(settings.view), std::uint32_t(m.data->casters.size()),
-                               settings.smooth_indirect ? SKELGI_LIGHTING_SMOOTH : 0u, 0u);
+                               (settings.smooth_indirect ? SKELGI_LIGHTING_SMOOTH : 0u) |
+                                   (settings.irradiance_output ? SKELGI_LIGHTING_IRRADIANCE : 0u),
+                               0u);
         // The legend strip is 1/16 of the image height (at least 8 px) at the bottom of the irradiance view.
         push.params = glm::vec4(settings.irradiance_log10_min, settings.irradiance_log10_max,
                                 float(std::max(8u, m.extent.height / 16u)), 0.0f);

@@ -56,6 +56,10 @@ struct RenderSettings {
     // skeleton's node_for_surface_point picks, for comparisons with `skelgi estimate`).
     bool smooth_indirect = true;
     float irradiance_log10_min = -2.0f, irradiance_log10_max = 2.0f;  // irradiance view range, W/m^2
+    // final, direct, indirect: RenderedImage::rgb holds the irradiance on the surface (W/m^2: direct +
+    // indirect, direct, indirect) instead of the radiance it reflects, and SKELGI_NOT_SURFACE (-1) in all
+    // three channels where a pixel shows background or an emitter (`skelgi compare --pixels`).
+    bool irradiance_output = false;
     bool auto_exposure = false;
 };
 

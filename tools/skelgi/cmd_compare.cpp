@@ -13,6 +13,7 @@
 
 #include "engine/pipeline/estimate_points.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/compare_pixels.h"
 #include "tools/skelgi/compare_run.h"
 #include "util/atomic_file.h"
 
@@ -37,6 +38,11 @@ struct CompareArgs {
     std::string out;
     bool json = false;
     bool force = false;
+    // --pixels: the per-pixel report (compare_pixels.h)
+    bool pixels = false;
+    std::string camera;
+    PixelCompareOptions pixel;
+    std::string images = "skelgi-out/compare-pixels";
 };
 
 std::string fmt_num(double v) {
@@ -135,7 +141,37 @@ std::string markdown_report(const CompareArgs& a, const ReferenceSet& ref, const
     return md;
 }
 
+int run_compare_pixels(const CompareArgs& a) {
+    auto scene = load_scene(a.scene);
+    if (!scene) return fail(scene.error());
+    if (scene->lights.empty()) return fail(scene->source + ": the scene has no lights");
+    std::vector<Camera> cameras;
+    if (!a.camera.empty()) {
+        const Camera* c = find_camera(*scene, a.camera);
+        if (!c) return fail(fmt::format("{}: no camera named '{}'", scene->source, a.camera));
+        cameras.push_back(*c);
+    } else {
+        cameras = scene->cameras;
+    }
+    if (cameras.empty()) return fail(scene->source + ": no camera; pass --camera NAME of a scene with cameras");
+    PixelCompareOptions o = a.pixel;
+    o.res = a.res;
+    o.seed = a.seed;
+    o.threads = a.threads;
+    o.probes = !a.no_probes;
+    o.image_dir = a.images;
+    auto reports = compare_pixels(*scene, cameras, o);
+    if (!reports) return fail(reports.error());
+    if (a.json) {
+        fmt::print("{}\n", pixel_report_json(*scene, o, *reports).dump(2));
+        return 0;
+    }
+    fmt::print("{}", pixel_report_text(*scene, o, *reports));
+    return 0;
+}
+
 int run_compare(const CompareArgs& a) {
+    if (a.pixels) return run_compare_pixels(a);
     if (auto ok = check_node_spacing(a.node_spacing); !ok) return fail(ok.error());
     if (!a.out.empty())
         if (auto ok = check_writable(a.out, OutputPolicy{a.force, {}}); !ok) return fail(ok.error());
@@ -261,7 +297,8 @@ Command add_compare_command(CLI::App& app) {
     sub->add_option("--reference", args->reference, "reuse the points and reference of an earlier `compare --json`")
         ->excludes(pts);
     sub->add_option("--res", args->res, "voxels along the scene's longest side")->check(CLI::Range(8, 1024))->capture_default_str();
-    sub->add_option("--spp", args->spp, "reference samples per point (the cap with --rel-error)")
+    CLI::Option* spp = sub->add_option("--spp", args->spp, "reference samples per point (the cap with --rel-error); "
+                                       "--pixels: per pixel in each of the reference's two halves (default 512)")
         ->check(CLI::Range(std::uint64_t(16), std::uint64_t(1) << 40))
         ->capture_default_str();
     sub->add_option("--min-spp", args->min_spp, "reference samples before a point may stop")
@@ -281,7 +318,27 @@ Command add_compare_command(CLI::App& app) {
     sub->add_option("--out", args->out, "write a Markdown report here");
     sub->add_flag("--json", args->json, "print one JSON object with keys points and summary");
     sub->add_flag("--force", args->force, "overwrite an existing report");
-    return {sub, [args] { return run_compare(*args); }};
+    // The per-pixel report.
+    auto* pixels = sub->add_flag("--pixels", args->pixels,
+                                 "per pixel, as the renderer shows it: direct + each method's indirect against the "
+                                 "path-traced irradiance at the same pixels (every camera, or --camera)");
+    sub->add_option("--camera", args->camera, "--pixels: one camera of the scene (default: all)")->needs(pixels);
+    sub->add_option("--width", args->pixel.width, "--pixels: image width")->needs(pixels)->check(CLI::Range(8u, 4096u))->capture_default_str();
+    sub->add_option("--height", args->pixel.height, "--pixels: image height")->needs(pixels)->check(CLI::Range(8u, 4096u))->capture_default_str();
+    sub->add_option("--block", args->pixel.block,
+                    "--pixels: compare B x B blocks (0: the smallest power of two the reference resolves to 5 %)")
+        ->needs(pixels)->check(CLI::IsMember({0, 1, 2, 4, 8, 16, 32}))->capture_default_str();
+    sub->add_option("--images", args->images, "--pixels: folder of the side-by-side PNGs (method | reference | log2 error)")
+        ->needs(pixels)->capture_default_str();
+    sub->add_option("--cache-dir", args->pixel.cache_dir, "--pixels: reference image cache (default: the reference view's)")
+        ->needs(pixels);
+    return {sub, [args, spp] {
+                if (args->pixels && spp->count() > 0) {
+                    if (args->spp > 65536) return fail("--spp with --pixels: at most 65536 per pixel");
+                    args->pixel.spp = int(args->spp);
+                }
+                return run_compare(*args);
+            }};
 }
 
 }  // namespace skelgi::cli

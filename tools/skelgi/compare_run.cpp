@@ -126,9 +126,8 @@ Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, st
     return out;
 }
 
-std::vector<MethodResult> run_probes(const reference::Tracer& tracer, const Scene& scene,
-                                     std::span<const QueryPoint> points, std::size_t probe_count, int rays_per_probe,
-                                     double budget_ms, std::uint64_t seed) {
+reference::ProbeGrid equal_time_probe_grid(const reference::Tracer& tracer, const Scene& scene, std::size_t probe_count,
+                                          int rays_per_probe, double budget_ms, std::uint64_t seed) {
     reference::ProbeOptions o;
     o.target_probes = std::max<std::size_t>(1, probe_count);
     o.seed = seed;
@@ -143,6 +142,13 @@ std::vector<MethodResult> run_probes(const reference::Tracer& tracer, const Scen
             grid = reference::build_probe_grid(tracer, scene.bounds(), o);
         }
     }
+    return grid;
+}
+
+std::vector<MethodResult> run_probes(const reference::Tracer& tracer, const Scene& scene,
+                                     std::span<const QueryPoint> points, std::size_t probe_count, int rays_per_probe,
+                                     double budget_ms, std::uint64_t seed) {
+    const reference::ProbeGrid grid = equal_time_probe_grid(tracer, scene, probe_count, rays_per_probe, budget_ms, seed);
     MethodResult total, plus_direct;
     total.name = "probes";
     plus_direct.name = "probes+direct";

@@ -12,6 +12,7 @@
 #include "engine/scene/query_points.h"
 #include "engine/scene/scene.h"
 #include "reference/accuracy.h"
+#include "reference/probe_grid.h"
 #include "reference/tracer.h"
 #include "skeleton/skeleton.h"
 #include "util/result.h"
@@ -57,6 +58,11 @@ struct SkeletonSetup {
 // indirect share ("backward+direct"): six methods, on a skeleton built with `options`.
 Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, std::span<const QueryPoint> points,
                                                  SkeletonSetup* setup, const SkeletonOptions& options = {});
+
+// A probe grid of about `probe_count` probes with `rays_per_probe` rays each, or, when it is 0, as many rays
+// as fit in `budget_ms` (measured with a 16-ray pass, at least 16).
+reference::ProbeGrid equal_time_probe_grid(const reference::Tracer& tracer, const Scene& scene, std::size_t probe_count,
+                                          int rays_per_probe, double budget_ms, std::uint64_t seed);
 
 // Probes as many as `probe_count`, with `rays_per_probe` rays, or, when it is 0, as many rays as fit in
 // `budget_ms` (measured with a 16-ray pass). Two methods: "probes" (all light from the probes) and

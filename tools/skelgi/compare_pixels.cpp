@@ -1,0 +1,420 @@
+#include "tools/skelgi/compare_pixels.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <fmt/core.h>
+
+#include "engine/pipeline/pipeline.h"
+#include "engine/vk/context.h"
+#include "engine/vk/image_io.h"
+#include "engine/vk/renderer.h"
+#include "icache/icache.h"
+#include "reference/accuracy.h"
+#include "reference/irradiance_view.h"
+#include "reference/probe_grid.h"
+#include "reference/tracer.h"
+#include "tools/skelgi/compare_run.h"
+#include "util/atomic_file.h"
+#include "util/colour.h"
+#include "util/timing.h"
+
+namespace skelgi::cli {
+namespace {
+
+// Relative standard error a comparison unit may have: the reference is then good to 5 %, far below the
+// factors the methods are judged by.
+constexpr double kMaxUnitNoise = 0.05;
+constexpr int kMaxBlock = 32;
+
+double lum(glm::dvec3 c) { return reference::luminance(c); }
+double lum(glm::vec3 c) { return reference::luminance(glm::dvec3(c)); }
+
+// Comparison units: B x B pixel blocks holding at least half a block of surface pixels (B = 1: every
+// surface pixel). unit[i] is pixel i's unit, -1 for none.
+struct Units {
+    int block = 1;
+    std::vector<int> unit;
+    int count = 0;
+};
+
+Units make_units(std::uint32_t w, std::uint32_t h, int block, const std::vector<std::uint8_t>& surface) {
+    Units u;
+    u.block = block;
+    u.unit.assign(std::size_t(w) * h, -1);
+    const int bw = int((w + block - 1) / block), bh = int((h + block - 1) / block);
+    std::vector<int> members(std::size_t(bw) * bh, 0);
+    for (std::uint32_t y = 0; y < h; ++y)
+        for (std::uint32_t x = 0; x < w; ++x)
+            if (surface[std::size_t(y) * w + x]) ++members[std::size_t(y / block) * bw + x / block];
+    std::vector<int> id(members.size(), -1);
+    const int need = std::max(1, block * block / 2);
+    for (std::size_t b = 0; b < members.size(); ++b)
+        if (members[b] >= need) id[b] = u.count++;
+    for (std::uint32_t y = 0; y < h; ++y)
+        for (std::uint32_t x = 0; x < w; ++x)
+            if (surface[std::size_t(y) * w + x]) u.unit[std::size_t(y) * w + x] = id[std::size_t(y / block) * bw + x / block];
+    return u;
+}
+
+// Mean of per-pixel values over each unit.
+std::vector<double> unit_means(const Units& u, const std::vector<double>& values) {
+    std::vector<double> sum(std::size_t(u.count), 0.0), n(std::size_t(u.count), 0.0);
+    for (std::size_t i = 0; i < u.unit.size(); ++i)
+        if (u.unit[i] >= 0) {
+            sum[std::size_t(u.unit[i])] += values[i];
+            n[std::size_t(u.unit[i])] += 1.0;
+        }
+    for (std::size_t k = 0; k < sum.size(); ++k) sum[k] /= std::max(n[k], 1.0);
+    return sum;
+}
+
+// Median relative standard error of the mean of two independent halves: |a - b| / (a + b) per unit.
+double median_rel_stderr(const std::vector<double>& a, const std::vector<double>& b) {
+    std::vector<double> rel;
+    for (std::size_t k = 0; k < a.size(); ++k)
+        if (a[k] + b[k] > 0.0) rel.push_back(std::abs(a[k] - b[k]) / (a[k] + b[k]));
+    return rel.empty() ? 0.0 : reference::quantile(rel, 0.5);
+}
+
+double factor(double e, double r) {
+    if (e <= 0.0) return std::numeric_limits<double>::infinity();
+    return std::max(e / r, r / e);
+}
+
+struct Comparison {
+    std::vector<double> total, indirect;  // per unit: estimate
+};
+
+struct Reference {
+    std::vector<double> a, b;             // per pixel luminance, the two halves
+    std::vector<double> total, indirect;  // per unit
+    std::vector<std::uint8_t> dark;       // per unit: both halves exactly 0
+    std::vector<double> pixel_total;      // per pixel (mean of the halves)
+};
+
+PixelMethodStats summarize(const std::string& name, const Comparison& c, const Reference& r) {
+    PixelMethodStats s;
+    s.name = name;
+    std::vector<double> f, fi;
+    std::size_t zeros = 0, within = 0;
+    for (std::size_t k = 0; k < r.total.size(); ++k) {
+        if (r.dark[k]) {
+            if (c.total[k] > 0.0) ++s.lit_in_dark;
+            continue;
+        }
+        if (!(r.total[k] > 0.0)) continue;
+        const double v = factor(c.total[k], r.total[k]);
+        f.push_back(v);
+        if (c.total[k] <= 0.0) ++zeros;
+        if (v <= 2.0) ++within;
+        if (r.indirect[k] > 0.0) fi.push_back(factor(c.indirect[k], r.indirect[k]));
+    }
+    s.units = f.size();
+    if (!f.empty()) {
+        s.median_factor = reference::quantile(f, 0.5);
+        s.p90_factor = reference::quantile(f, 0.9);
+        s.within_2x = double(within) / double(f.size());
+        s.zero_fraction = double(zeros) / double(f.size());
+    }
+    if (!fi.empty()) {
+        s.indirect_median_factor = reference::quantile(fi, 0.5);
+        s.indirect_p90_factor = reference::quantile(fi, 0.9);
+    }
+    return s;
+}
+
+// --- side-by-side image ---------------------------------------------------------------------------------
+
+glm::vec3 diverging(double log2_error) {
+    const double t = std::clamp(log2_error / 3.0, -1.0, 1.0);  // +-3 stops
+    const glm::vec3 white(1.0f), blue(0.1f, 0.3f, 1.0f), red(1.0f, 0.15f, 0.0f);
+    return t < 0.0 ? glm::mix(white, blue, float(-t)) : glm::mix(white, red, float(t));
+}
+
+struct Panels {
+    std::uint32_t w, h;
+    std::vector<std::uint8_t> rgba;
+    void put(std::uint32_t panel, std::size_t i, glm::vec3 c) {
+        const std::size_t x = i % w, y = i / w, o = 4 * (y * (3 * w) + panel * w + x);
+        for (int k = 0; k < 3; ++k) rgba[o + std::size_t(k)] = to_unorm8(srgb_encode(c[k]));
+        rgba[o + 3] = 255;
+    }
+};
+
+// method | reference (false colour of log10 E over the reference's 2nd..98th percentile) | log2(e / r)
+// per unit, +-3 stops from blue (too dark) through white to red (too bright); magenta: estimate 0 where the
+// reference is lit; green: lit where the reference is exactly 0; grey: both 0; black: not a surface.
+Status write_side_by_side(const std::filesystem::path& file, std::uint32_t w, std::uint32_t h, const Units& u,
+                          const std::vector<double>& estimate, const Comparison& c, const Reference& r) {
+    std::vector<double> logs;
+    for (std::size_t i = 0; i < r.pixel_total.size(); ++i)
+        if (u.unit[i] >= 0 && r.pixel_total[i] > 0.0) logs.push_back(std::log10(r.pixel_total[i]));
+    double lo = logs.empty() ? -2.0 : reference::quantile(logs, 0.02), hi = logs.empty() ? 2.0 : reference::quantile(logs, 0.98);
+    if (!(hi - lo > 0.1)) hi = lo + 0.1;
+    auto colour = [&](double e) {
+        return e > 0.0 ? reference::false_colour(float((std::log10(e) - lo) / (hi - lo))) : glm::vec3(0.0f);
+    };
+    Panels p{w, h, std::vector<std::uint8_t>(std::size_t(3) * w * h * 4, 0)};
+    for (std::size_t i = 0; i < std::size_t(w) * h; ++i) {
+        for (std::uint32_t k = 0; k < 3; ++k) p.put(k, i, glm::vec3(0.0f));
+        const int k = u.unit[i];
+        if (k < 0) continue;
+        p.put(0, i, colour(estimate[i]));
+        p.put(1, i, colour(r.pixel_total[i]));
+        const double e = c.total[std::size_t(k)], ref = r.total[std::size_t(k)];
+        glm::vec3 err;
+        if (r.dark[std::size_t(k)]) err = e > 0.0 ? glm::vec3(0.0f, 1.0f, 0.0f) : glm::vec3(0.5f);
+        else if (!(ref > 0.0)) err = glm::vec3(0.5f);
+        else if (e <= 0.0) err = glm::vec3(1.0f, 0.0f, 1.0f);
+        else err = diverging(std::log2(e / ref));
+        p.put(2, i, err);
+    }
+    Result<std::vector<unsigned char>> png = vk::encode_png(3 * w, h, p.rgba);
+    if (!png) return png.error();
+    return write_file_atomic(file, *png);
+}
+
+std::string file_part(std::string s) {
+    for (char& ch : s)
+        if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
+    return s.empty() ? std::string("camera") : s;
+}
+
+// The lighting pass's irradiance output: per pixel luminance, and whether the pixel is a surface.
+std::vector<double> luminance_of(const vk::RenderedImage& img, std::vector<std::uint8_t>* surface) {
+    const std::size_t n = std::size_t(img.width) * img.height;
+    std::vector<double> out(n, 0.0);
+    if (surface) surface->assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::vec3 c(img.rgb[3 * i], img.rgb[3 * i + 1], img.rgb[3 * i + 2]);
+        if (c.x == float(SKELGI_NOT_SURFACE)) continue;
+        if (surface) (*surface)[i] = 1;
+        out[i] = std::max(0.0, lum(c));
+    }
+    return out;
+}
+
+}  // namespace
+
+Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::span<const Camera> cameras,
+                                                      const PixelCompareOptions& o) {
+    if (cameras.empty()) return make_error(scene.source + ": no camera to compare from");
+    Result<reference::Tracer> tracer = reference::Tracer::create(scene);
+    if (!tracer) return tracer.error();
+    Result<std::unique_ptr<vk::Context>> ctx = vk::Context::create();
+    if (!ctx) return ctx.error();
+    Result<std::unique_ptr<vk::Renderer>> renderer = vk::Renderer::create(**ctx, scene);
+    if (!renderer) return make_error(scene.source + ": " + renderer.error().message);
+    vk::RenderSettings settings{o.width, o.height, vk::View::Direct};
+    settings.irradiance_output = true;
+
+    // Per camera: the reference (two halves), the direct light every method shares, the units.
+    std::vector<PixelCameraReport> reports(cameras.size());
+    std::vector<Reference> refs(cameras.size());
+    std::vector<Units> units(cameras.size());
+    std::vector<std::vector<double>> direct(cameras.size());
+    for (std::size_t c = 0; c < cameras.size(); ++c) {
+        const Camera& cam = cameras[c];
+        PixelCameraReport& rep = reports[c];
+        rep.camera = cam.name;
+        rep.width = o.width;
+        rep.height = o.height;
+        settings.view = vk::View::Direct;
+        Result<vk::RenderedImage> d = (*renderer)->render(cam, settings);
+        if (!d) return d.error();
+        std::vector<std::uint8_t> surface;
+        direct[c] = luminance_of(*d, &surface);
+        Reference& r = refs[c];
+        const auto t0 = std::chrono::steady_clock::now();
+        std::vector<double> halves[2];
+        for (int half = 0; half < 2; ++half) {
+            reference::ReferenceViewOptions ro;
+            ro.cache_dir = o.cache_dir;
+            ro.threads = o.threads;
+            ro.seed = o.seed + std::uint64_t(half);
+            Result<reference::ReferenceView> v = reference::reference_irradiance_view(scene, cam, o.width, o.height, o.spp, ro);
+            if (!v) return v.error();
+            halves[half].resize(v->irradiance.pixels.size());
+            for (std::size_t i = 0; i < halves[half].size(); ++i) halves[half][i] = lum(v->irradiance.pixels[i]);
+        }
+        // The reference's direct share (no reflection), for the indirect comparison: smooth, so a quarter
+        // of the samples does.
+        reference::ImageOptions io;
+        io.width = int(o.width);
+        io.height = int(o.height);
+        io.spp = std::max(1, o.spp / 4);
+        io.trace.max_bounces = 0;
+        io.trace.seed = o.seed + 2;
+        io.trace.threads = o.threads;
+        io.trace.progress = false;
+        Result<reference::RenderedImages> rd = tracer->render(cam, io);
+        if (!rd) return rd.error();
+        rep.reference_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        r.a = std::move(halves[0]);
+        r.b = std::move(halves[1]);
+        r.pixel_total.resize(r.a.size());
+        std::vector<double> pixel_indirect(r.a.size());
+        for (std::size_t i = 0; i < r.a.size(); ++i) {
+            r.pixel_total[i] = 0.5 * (r.a[i] + r.b[i]);
+            pixel_indirect[i] = std::max(0.0, r.pixel_total[i] - lum(rd->irradiance.pixels[i]));
+        }
+        for (std::uint8_t s : surface) rep.surface_pixels += s;
+        // Block size: the smallest power of two whose units the reference resolves to kMaxUnitNoise.
+        int block = o.block;
+        for (int b = 1; block == 0; b *= 2) {
+            const Units u = make_units(o.width, o.height, b, surface);
+            if (b == 1) rep.median_rel_stderr_pixel = median_rel_stderr(unit_means(u, r.a), unit_means(u, r.b));
+            if (b >= kMaxBlock || median_rel_stderr(unit_means(u, r.a), unit_means(u, r.b)) <= kMaxUnitNoise) block = b;
+        }
+        units[c] = make_units(o.width, o.height, block, surface);
+        const Units& u = units[c];
+        if (o.block != 0)
+            rep.median_rel_stderr_pixel =
+                median_rel_stderr(unit_means(make_units(o.width, o.height, 1, surface), r.a),
+                                  unit_means(make_units(o.width, o.height, 1, surface), r.b));
+        rep.block = block;
+        const std::vector<double> ua = unit_means(u, r.a), ub = unit_means(u, r.b);
+        rep.median_rel_stderr = median_rel_stderr(ua, ub);
+        r.total = unit_means(u, r.pixel_total);
+        r.indirect = unit_means(u, pixel_indirect);
+        r.dark.assign(std::size_t(u.count), 0);
+        for (std::size_t k = 0; k < r.dark.size(); ++k) r.dark[k] = ua[k] == 0.0 && ub[k] == 0.0;
+        for (std::uint8_t dk : r.dark) rep.dark_units += dk;
+    }
+
+    auto add_method = [&](std::size_t c, const std::string& name, const std::vector<double>& indirect, double ms) -> Status {
+        std::vector<double> total(indirect.size());
+        for (std::size_t i = 0; i < total.size(); ++i) total[i] = direct[c][i] + indirect[i];
+        Comparison cmp{unit_means(units[c], total), unit_means(units[c], indirect)};
+        PixelMethodStats s = summarize(name, cmp, refs[c]);
+        s.ms = ms;
+        if (!o.image_dir.empty()) {
+            const std::filesystem::path file = o.image_dir / (file_part(reports[c].camera) + "-" + name + ".png");
+            if (Status w = write_side_by_side(file, o.width, o.height, units[c], total, cmp, refs[c]); !w) return w;
+            s.image = file.string();
+        }
+        reports[c].methods.push_back(std::move(s));
+        return Ok{};
+    };
+
+    // The skeleton methods: one geometry, then per heuristic its node values, rendered as the final view does.
+    GeometryOptions geometry;
+    geometry.res = o.res;
+    Result<SceneGeometry> g = build_geometry(scene, geometry);
+    if (!g) return g.error();
+    const double geometry_ms = g->voxelize_ms + g->skeleton_ms;
+    double backward_ms = 0.0;
+    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
+        HeuristicSettings hs;
+        hs.heuristic = h;
+        Result<SceneLighting> lighting = light_scene(scene, g->grid, g->skeleton, hs);
+        if (!lighting) return lighting.error();
+        const double ms = geometry_ms + lighting->reflectivity_ms + lighting->tables_ms + lighting->heuristic_ms;
+        if (h == Heuristic::Backward) backward_ms = ms;
+        if (Status s = (*renderer)->set_skeleton(g->grid, g->skeleton.map, g->skeleton.graph, lighting->irradiance()); !s)
+            return s.error();
+        settings.view = vk::View::Indirect;
+        for (std::size_t c = 0; c < cameras.size(); ++c) {
+            Result<vk::RenderedImage> img = (*renderer)->render(cameras[c], settings);
+            if (!img) return img.error();
+            if (Status s = add_method(c, std::string(heuristic_name(h)), luminance_of(*img, nullptr), ms); !s) return s.error();
+        }
+    }
+
+    // The equal-time probe grid: as many probes as the skeleton has nodes, rays to fill backward's time;
+    // its indirect light beside the same exact direct light.
+    if (o.probes) {
+        const reference::ProbeGrid grid =
+            equal_time_probe_grid(*tracer, scene, g->skeleton.graph.node_count(), 0, backward_ms, o.seed);
+        for (std::size_t c = 0; c < cameras.size(); ++c) {
+            icache::ViewOptions vo;
+            vo.width = int(o.width);
+            vo.height = int(o.height);
+            vo.distance_rays = 1;
+            vo.threads = o.threads;
+            Result<icache::ViewSurfaces> view = icache::view_surfaces(*tracer, cameras[c], vo);
+            if (!view) return view.error();
+            std::vector<double> indirect(view->pixels.size(), 0.0);
+            for (std::size_t i = 0; i < indirect.size(); ++i)
+                if (view->pixels[i].hit)
+                    indirect[i] = lum(reference::probe_irradiance(grid, *tracer, view->pixels[i].p, view->pixels[i].n, true));
+            if (Status s = add_method(c, "probes", indirect, grid.ms); !s) return s.error();
+        }
+    }
+    if ((*ctx)->validation_counts().errors > 0)
+        return make_error(fmt::format("{} Vulkan validation errors", (*ctx)->validation_counts().errors));
+    return reports;
+}
+
+namespace {
+
+nlohmann::json finite_or_inf(double v) {
+    if (std::isinf(v)) return "inf";
+    return v;
+}
+
+}  // namespace
+
+nlohmann::json pixel_report_json(const Scene& scene, const PixelCompareOptions& o,
+                                 std::span<const PixelCameraReport> reports) {
+    nlohmann::json doc;
+    doc["scene"] = scene.source;
+    doc["res"] = o.res;
+    doc["width"] = o.width;
+    doc["height"] = o.height;
+    doc["spp"] = {{"per_half", o.spp}, {"halves", 2}};
+    nlohmann::json cams = nlohmann::json::array();
+    for (const PixelCameraReport& r : reports) {
+        nlohmann::json px = nlohmann::json::object();
+        px["reference"] = {{"median_rel_stderr", r.median_rel_stderr},
+                           {"median_rel_stderr_pixel", r.median_rel_stderr_pixel},
+                           {"surface_pixels", r.surface_pixels},
+                           {"dark_units", r.dark_units},
+                           {"seconds", r.reference_seconds}};
+        for (const PixelMethodStats& m : r.methods)
+            px[m.name] = {{"median_factor", finite_or_inf(m.median_factor)},
+                          {"p90_factor", finite_or_inf(m.p90_factor)},
+                          {"within_2x", m.within_2x},
+                          {"zero_fraction", m.zero_fraction},
+                          {"indirect_median_factor", finite_or_inf(m.indirect_median_factor)},
+                          {"indirect_p90_factor", finite_or_inf(m.indirect_p90_factor)},
+                          {"units", m.units},
+                          {"lit_in_dark", m.lit_in_dark},
+                          {"ms", m.ms},
+                          {"image", m.image}};
+        cams.push_back({{"camera", r.camera}, {"block", r.block}, {"pixels", std::move(px)}});
+    }
+    if (!cams.empty()) {
+        doc["pixels"] = cams.front()["pixels"];
+        doc["block"] = cams.front()["block"];
+    }
+    doc["cameras"] = std::move(cams);
+    return doc;
+}
+
+std::string pixel_report_text(const Scene& scene, const PixelCompareOptions& o,
+                              std::span<const PixelCameraReport> reports) {
+    auto num = [](double v) { return std::isinf(v) ? std::string("inf") : fmt::format("{:.2f}", v); };
+    std::string out;
+    for (const PixelCameraReport& r : reports) {
+        out += fmt::format("{} camera '{}': {}x{}, skeleton res {}, reference 2 x {} spp ({:.0f} s), noise {:.1f} % per "
+                           "pixel, block {} ({:.1f} %), {} surface pixels, {} dark units\n",
+                           scene.source, r.camera, r.width, r.height, o.res, o.spp, r.reference_seconds,
+                           100.0 * r.median_rel_stderr_pixel, r.block, 100.0 * r.median_rel_stderr, r.surface_pixels,
+                           r.dark_units);
+        out += "| method | median | p90 | within 2x | zeros | indirect median / p90 | lit in dark | ms |\n";
+        out += "|---|---|---|---|---|---|---|---|\n";
+        for (const PixelMethodStats& m : r.methods)
+            out += fmt::format("| {} | {} | {} | {:.0f} % | {:.1f} % | {} / {} | {} | {:.0f} |\n", m.name,
+                               num(m.median_factor), num(m.p90_factor), 100.0 * m.within_2x, 100.0 * m.zero_fraction,
+                               num(m.indirect_median_factor), num(m.indirect_p90_factor), m.lit_in_dark, m.ms);
+        for (const PixelMethodStats& m : r.methods)
+            if (!m.image.empty()) out += fmt::format("wrote {}\n", m.image);
+    }
+    return out;
+}
+
+}  // namespace skelgi::cli
