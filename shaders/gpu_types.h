@@ -70,8 +70,6 @@ struct NodeTerm {
 };
 // Bits of LookupCell.walk: 3 per axis direction (+x, -x, +y, -y, +z, -z), then the nearest-node offset.
 #define SKELGI_WALK_NONE 7u           // no voxel with a node within 4 steps
-#define SKELGI_NEAREST_SHIFT 18u      // 3 x 3 bits: offset + 3 per axis
-#define SKELGI_NEAREST_VALID (1u << 27)
 #define SKELGI_BLOCK_UNIFORM (1u << 28)  // those of the 2x2x2 voxels from here to +(1,1,1) with a node share one
 struct LookupCell {
     uint node;  // the voxel's node if void, mapped and lit; SKELGI_NO_NODE otherwise

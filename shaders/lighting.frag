@@ -62,7 +62,7 @@ vec3 direct_irradiance(vec3 p, vec3 n) {
 bool inside_grid(ivec3 v) { return all(greaterThanEqual(v, ivec3(0))) && all(lessThan(v, ivec3(skel.dims.xyz))); }
 uint cell_index(ivec3 v) { return uint(v.x) + skel.dims.x * (uint(v.y) + skel.dims.y * uint(v.z)); }
 
-// The node of voxel v: set only for void, mapped voxels whose node some light reaches.
+// The node of voxel v: set for void, mapped voxels (a node no light reaches has a zero term).
 uint node_at(ivec3 v) { return inside_grid(v) ? cells[cell_index(v)].node : SKELGI_NO_NODE; }
 
 ivec3 voxel_of(vec3 q) { return ivec3(floor((q - skel.origin_voxel.xyz) / skel.origin_voxel.w)); }
@@ -76,7 +76,8 @@ vec3 node_indirect(uint node, vec3 n) {
 
 // The node a surface point (p, n) reads, by the precomputed walks of its voxel (engine/vk/indirect_lookup.h):
 // along the axes in order of decreasing |n| (those with |n_axis| >= SKELGI_LOOKUP_AXIS_MIN), in the
-// normal's sign, the first voxel with a node within 4 steps; else the nearest voxel with a node within 3.
+// normal's sign, the first voxel with a node within 4 steps (never past the void it entered); else the
+// nearest voxel with a node in front of the surface.
 // q: p moved by the same whole-voxel offset (the smoothing's centre).
 uint surface_node(vec3 p, vec3 n, out vec3 q) {
     q = p;
@@ -98,11 +99,23 @@ uint surface_node(vec3 p, vec3 n, out vec3 q) {
         q = p + vec3(offset) * skel.origin_voxel.w;
         return cells[cell_index(v + offset)].node;
     }
-    if ((walk & SKELGI_NEAREST_VALID) == 0u) return SKELGI_NO_NODE;
-    ivec3 offset = ivec3((walk >> SKELGI_NEAREST_SHIFT) & 7u, (walk >> (SKELGI_NEAREST_SHIFT + 3u)) & 7u,
-                         (walk >> (SKELGI_NEAREST_SHIFT + 6u)) & 7u) - 3;
-    q = p + vec3(offset) * skel.origin_voxel.w;
-    return cells[cell_index(v + offset)].node;
+    // No walk found one (a pixel in the solid corner of two walls): the nearest voxel with a node in front of
+    // the surface (o . n > 0, never the wall's other side) within SKELGI_LOOKUP_FALLBACK_REACH; ties: scan order.
+    uint found = SKELGI_NO_NODE;
+    int best = 1 << 30;
+    for (int dz = -SKELGI_LOOKUP_FALLBACK_REACH; dz <= SKELGI_LOOKUP_FALLBACK_REACH; ++dz)
+        for (int dy = -SKELGI_LOOKUP_FALLBACK_REACH; dy <= SKELGI_LOOKUP_FALLBACK_REACH; ++dy)
+            for (int dx = -SKELGI_LOOKUP_FALLBACK_REACH; dx <= SKELGI_LOOKUP_FALLBACK_REACH; ++dx) {
+                ivec3 o = ivec3(dx, dy, dz);
+                int d2 = dx * dx + dy * dy + dz * dz;
+                if (d2 >= best || !(dot(vec3(o), n) > 0.0) || !inside_grid(v + o)) continue;
+                uint m = cells[cell_index(v + o)].node;
+                if (m == SKELGI_NO_NODE) continue;
+                best = d2;
+                found = m;
+                q = p + vec3(o) * skel.origin_voxel.w;
+            }
+    return found;
 }
 
 vec3 indirect_irradiance(vec3 p, vec3 n, out uint node) {

@@ -32,6 +32,7 @@ Result<LitLight> light_with(Result<LightTable> table, double table_ms, const Ske
     Result<NodeIrradiance> values = node_values(graph, grid, lit.table, source, settings);
     if (!values) return values.error();
     lit.irradiance = std::move(*values);
+    if (settings.bounce) lit.indirect = indirect_share(*settings.bounce, graph, grid, lit.table, lit.irradiance);
     lit.heuristic_ms = ms_since(t0);
     return lit;
 }

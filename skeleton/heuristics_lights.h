@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "skeleton/bounce.h"
 #include "skeleton/graph.h"
 #include "skeleton/grid.h"
 #include "skeleton/heuristics.h"
@@ -21,6 +22,9 @@ struct HeuristicSettings {
     ForwardOptions forward;
     LightTableOptions placement;
     const NodeReflectivity* reflectivity = nullptr;  // required by Heuristic::Reflective
+    // When given, each light also gets its indirect share (skeleton/bounce.h), what the renderer and the
+    // point estimates' direct + indirect terms add to exact direct light.
+    const BounceGather* bounce = nullptr;
 };
 
 // The node values of settings.heuristic for one light whose table is built. Errors: Reflective without
@@ -31,8 +35,9 @@ Result<NodeIrradiance> node_values(const SkeletonGraph& graph, const VoxelGrid& 
 struct LitLight {
     LightSource source;
     LightTable table;
-    NodeIrradiance irradiance;
-    double table_ms = 0.0, heuristic_ms = 0.0;  // wall time of the two steps
+    NodeIrradiance irradiance;  // the heuristic's node values
+    NodeIrradiance indirect;    // their indirect share (empty unless HeuristicSettings::bounce was given)
+    double table_ms = 0.0, heuristic_ms = 0.0;  // wall time of the two steps (the share counts as heuristic)
 };
 
 // Errors: those of build_light_table and node_values.

@@ -10,6 +10,10 @@
 // along the axes its normal leans on by at least this much; flatter axes point along the surface, where a
 // walk would leave the pixel's own side of the wall.
 #define SKELGI_LOOKUP_AXIS_MIN 0.3
+// When no walk finds a node (a pixel in the solid corner where two walls meet), the lookup takes the
+// nearest voxel with a node in front of the surface within this many voxels per axis: two covers the
+// conservative voxelization's corner fillets at the resolutions used; the search costs only those pixels.
+#define SKELGI_LOOKUP_FALLBACK_REACH 2
 
 #ifdef __cplusplus
 #include <cstddef>
@@ -31,11 +35,17 @@ inline constexpr double kShadowOffsetVoxels = 1.5;
 // denser only costs time, the remaining error is near-field.
 inline constexpr int kMaxEmitterSamples = 1024;
 // Indirect lookup: how far (voxels) a pixel walks along its normal for a voxel with a node, as far as
-// node_for_surface_point marches; and how far (voxels per axis) the nearest-node fallback searches.
+// node_for_surface_point marches.
 inline constexpr int kLookupMaxWalk = 4;
-inline constexpr int kLookupNearestReach = 3;
+// A skeleton component whose widest maximal ball is under this many voxels is left out of the lookup: the
+// one-voxel margin of void around the scene (at most sqrt(3) voxels) and slits the grid cannot resolve.
+inline constexpr double kLookupThinVoxels = 2.0;
 // Render targets of one renderer: refused above this (a window resized to absurd sizes, --width 100000).
 inline constexpr std::uint64_t kRenderTargetBudget = std::uint64_t(2) << 30;
+// The indirect share (skeleton/bounce.h) sums the bounces of an enclosure as rho / (1 - rho): the
+// enclosure's mean albedo is capped here, since real enclosures leak through their openings and a white
+// room would otherwise get 1 / (1 - rho) -> infinity; 0.9 still allows the tenfold gain of a near-closed one.
+inline constexpr double kMaxEnclosureAlbedo = 0.9;
 // Path tracer: Russian roulette only after this many reflections (the first ones carry most of the energy,
 // cutting them only adds variance), and a survival probability capped so a white closed room terminates.
 inline constexpr int kRouletteAfter = 2;

@@ -131,9 +131,9 @@ Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const Vox
             }
             glm::dvec3 E = node_E;
             if (exact_direct) {
-                // The node's estimate stands for the indirect share: measured against the path tracer it beat
-                // rho and rho / (1 - rho) times it on every built-in scene (docs/heuristics.md).
-                const glm::dvec3 indirect = node_E;
+                // The node's indirect share (skeleton/bounce.h), as the renderer adds it to exact direct light.
+                const glm::dvec3 indirect =
+                    e.node != kNoNode ? glm::dvec3(lit[l].indirect.irradiance[e.node]) : glm::dvec3(0.0);
                 const glm::dvec3 direct = direct_irradiance(grid, lit[l].source, lit[l].table, samples[l], q.p, q.n);
                 E = direct + indirect;
                 const glm::dvec3 to_light = lit[l].table.light_position - q.p;

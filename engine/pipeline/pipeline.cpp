@@ -36,9 +36,9 @@ Result<SceneGeometry> build_geometry(const Scene& scene, const GeometryOptions& 
     return out;
 }
 
-std::vector<const NodeIrradiance*> SceneLighting::irradiance() const {
+std::vector<const NodeIrradiance*> SceneLighting::indirect() const {
     std::vector<const NodeIrradiance*> out;
-    for (const LitLight& l : lights) out.push_back(&l.irradiance);
+    for (const LitLight& l : lights) out.push_back(&l.indirect);
     return out;
 }
 
@@ -46,12 +46,12 @@ Result<SceneLighting> light_scene(const Scene& scene, const VoxelGrid& grid, con
                                   const HeuristicSettings& settings) {
     SceneLighting out;
     HeuristicSettings s = settings;
-    if (s.heuristic == Heuristic::Reflective && s.reflectivity == nullptr) {
-        const auto t0 = std::chrono::steady_clock::now();
-        out.reflectivity = scene_reflectivity(scene, grid, skeleton.map, skeleton.graph.node_count());
-        out.reflectivity_ms = ms_since(t0);
-        s.reflectivity = &out.reflectivity;
-    }
+    const auto t0 = std::chrono::steady_clock::now();
+    out.reflectivity = scene_reflectivity(scene, grid, skeleton.map, skeleton.graph.node_count());
+    out.bounce = bounce_gather(skeleton.graph, grid, out.reflectivity);
+    out.reflectivity_ms = ms_since(t0);
+    if (s.reflectivity == nullptr) s.reflectivity = &out.reflectivity;
+    s.bounce = &out.bounce;
     for (const LightSource& source : light_sources(scene)) {
         Result<LitLight> lit = light_skeleton(skeleton, grid, source, s);
         if (!lit) return lit.error();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/scene/scene.h"
+#include "skeleton/bounce.h"
 #include "skeleton/grid.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/heuristics_lights.h"
@@ -44,15 +45,16 @@ Result<SceneGeometry> build_geometry(const Scene& scene, const GeometryOptions& 
 Result<VoxelGrid> voxelize_geometry(const Scene& scene, const GeometryOptions& options);
 Result<Skeleton> skeletonize_geometry(const Scene& scene, const VoxelGrid& grid, const GeometryOptions& options);
 
-// Steps 7-8 for every light of a scene.
+// Steps 7-8 for every light of a scene, with each light's indirect share.
 struct SceneLighting {
-    NodeReflectivity reflectivity;  // made for Heuristic::Reflective when the settings bring none
+    NodeReflectivity reflectivity;  // sampled from the scene (the reflective heuristic and the indirect share)
+    BounceGather bounce;            // the enclosures of the indirect share
     std::vector<LitLight> lights;   // scene order
     std::vector<std::string> warnings;  // lights moved out of solid
     double reflectivity_ms = 0.0, tables_ms = 0.0, heuristic_ms = 0.0;  // wall, all lights together
 
-    // The per-light node values in the renderer's form (Renderer::set_skeleton).
-    std::vector<const NodeIrradiance*> irradiance() const;
+    // The per-light indirect shares, in the renderer's form (Renderer::set_skeleton).
+    std::vector<const NodeIrradiance*> indirect() const;
 };
 
 // Errors: a light that cannot be placed or is invalid (build_light_table).
@@ -66,7 +68,7 @@ struct SceneSkeleton {
     SceneLighting lighting;
     double build_ms = 0.0;  // wall: voxelize + skeleton + tables + heuristic
 
-    std::vector<const NodeIrradiance*> irradiance() const { return lighting.irradiance(); }
+    std::vector<const NodeIrradiance*> indirect() const { return lighting.indirect(); }
 };
 
 Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, const GeometryOptions& geometry,

@@ -40,7 +40,7 @@ bool same_table_inputs(const LightSource& a, const LightSource& b) {
 struct LightWork {
     const LightSource* source = nullptr;
     std::shared_ptr<const LightTable> table;  // in: the table to reuse (null: build one); out: the table
-    std::shared_ptr<const NodeIrradiance> irradiance;
+    std::shared_ptr<const NodeIrradiance> irradiance, indirect;
     std::string error;
     bool built_table = false;
     bool done = false;
@@ -310,10 +310,11 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
     if (dirty.empty()) return;
 
     const Geometry& g = geometry_;
-    if (heuristic_.heuristic == Heuristic::Reflective && !g.reflectivity) {
+    if (!g.reflectivity) {  // once per geometry: the reflective heuristic and every light's indirect share
         const auto t = Clock::now();
         geometry_.reflectivity = std::make_shared<const NodeReflectivity>(scene_reflectivity(
             *g.scene, *g.grid, g.skeleton->map, g.skeleton->graph.node_count()));
+        geometry_.bounce = std::make_shared<const BounceGather>(bounce_gather(g.skeleton->graph, *g.grid, *g.reflectivity));
         timings.reflectivity = ms_since(t);
     }
     const auto t0 = Clock::now();
@@ -330,6 +331,7 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
     settings.forward = heuristic_.forward;
     settings.placement = options_.placement;
     settings.reflectivity = g.reflectivity.get();
+    const BounceGather* bounce = g.bounce.get();
     auto compute = [&](LightWork& w) {
         const LightSource& src = *w.source;
         if (Status v = validate_light(src); !v) {
@@ -358,6 +360,7 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
             w.done = true;
             return;
         }
+        w.indirect = std::make_shared<const NodeIrradiance>(indirect_share(*bounce, graph, grid, *w.table, *e));
         w.irradiance = std::make_shared<const NodeIrradiance>(std::move(*e));
         w.heuristic_ms = ms_since(t_heuristic);
         w.done = true;
@@ -377,6 +380,7 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
         LightWork& r = work[i];
         w.snap.table = std::move(r.table);
         w.snap.irradiance = std::move(r.irradiance);
+        w.snap.indirect = std::move(r.indirect);
         w.snap.error = std::move(r.error);
         if (!w.snap.irradiance) w.snap.table.reset();
         w.snap.revision = generation;

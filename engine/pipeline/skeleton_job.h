@@ -23,6 +23,7 @@
 #include "skeleton/grid.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/light_table.h"
+#include "skeleton/bounce.h"
 #include "skeleton/reflectivity.h"
 #include "skeleton/skeleton.h"
 #include "util/config.h"
@@ -74,7 +75,8 @@ struct SnapshotLight {
     LightId id = 0;
     LightSource source;
     std::shared_ptr<const LightTable> table;            // null when the light was refused (see error)
-    std::shared_ptr<const NodeIrradiance> irradiance;   // per node of `skeleton`, null when refused
+    std::shared_ptr<const NodeIrradiance> irradiance;   // the heuristic's, per node of `skeleton`, null when refused
+    std::shared_ptr<const NodeIrradiance> indirect;     // its indirect share (skeleton/bounce.h): what the renderer shows
     std::string error;                                  // why the light has no table (one line)
     std::uint64_t revision = 0;     // generation of the snapshot that first carried this irradiance
     std::uint64_t table_builds = 0;     // light tables built for this light since it was added
@@ -176,7 +178,8 @@ private:
         std::shared_ptr<const Scene> scene;
         std::shared_ptr<const VoxelGrid> grid;
         std::shared_ptr<const Skeleton> skeleton;
-        std::shared_ptr<const NodeReflectivity> reflectivity;  // built when the reflective heuristic needs it
+        std::shared_ptr<const NodeReflectivity> reflectivity;  // built with the first lights of a geometry
+        std::shared_ptr<const BounceGather> bounce;            // the indirect share's enclosures, likewise
         std::uint64_t generation = 0;
     };
     struct WorkerLight {

@@ -45,36 +45,45 @@ std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const 
     return terms;
 }
 
-std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, std::uint32_t node_count) {
+std::vector<std::uint8_t> thin_components(const SkeletonGraph& graph, double voxel_size) {
+    const std::uint32_t n = graph.node_count();
+    std::vector<std::uint32_t> parent(n);
+    for (std::uint32_t k = 0; k < n; ++k) parent[k] = k;
+    auto root = [&](std::uint32_t k) {
+        while (parent[k] != k) k = parent[k] = parent[parent[k]];
+        return k;
+    };
+    for (const SkeletonGraph::Edge& e : graph.edges)
+        if (e.a < n && e.b < n) parent[root(e.a)] = root(e.b);
+    std::vector<double> widest(n, 0.0);
+    for (std::uint32_t k = 0; k < n; ++k)
+        widest[root(k)] = std::max(widest[root(k)], k < graph.maxball.size() ? graph.maxball[k] : 0.0);
+    std::vector<std::uint8_t> thin(n);
+    for (std::uint32_t k = 0; k < n; ++k) thin[k] = widest[root(k)] < config::kLookupThinVoxels * voxel_size ? 1 : 0;
+    return thin;
+}
+
+std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph) {
+    const std::uint32_t node_count = graph.node_count();
+    const std::vector<std::uint8_t> thin = thin_components(graph, grid.voxel_size);
     const std::size_t voxels = grid.voxel_count();
     std::vector<std::uint32_t> out(voxels, SKELGI_NO_NODE);
     for (std::size_t i = 0; i < voxels; ++i) {
         if (grid.solid(i)) continue;  // the lookup never reads a node through a wall
         const std::uint32_t n = map.node_of(i);
-        out[i] = n < node_count ? n : SKELGI_NO_NODE;
+        out[i] = n < node_count && !thin[n] ? n : SKELGI_NO_NODE;
     }
     return out;
 }
 
-std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const std::uint32_t> voxel_node,
-                                          std::span<const std::uint8_t> live) {
+std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const std::uint32_t> voxel_node) {
     const glm::ivec3 dims = grid.dims;
     std::vector<std::uint8_t> solid(voxel_node.size());
     for (std::size_t i = 0; i < solid.size(); ++i) solid[i] = grid.solid(i) ? 1 : 0;
     const std::size_t voxels = voxel_node.size();
     std::vector<gpu::LookupCell> field(voxels);
-    for (std::size_t i = 0; i < voxels; ++i) {
-        const std::uint32_t n = voxel_node[i];
-        field[i].node = (n != SKELGI_NO_NODE && n < live.size() && live[n]) ? n : SKELGI_NO_NODE;
-    }
+    for (std::size_t i = 0; i < voxels; ++i) field[i].node = voxel_node[i];
     auto has_node = [&](glm::ivec3 v) { return inside(dims, v) && field[index(dims, v)].node != SKELGI_NO_NODE; };
-    // Nearest-node offsets in order of distance (ties: the scan order below), searched until the first hit.
-    std::vector<glm::ivec3> by_distance;
-    for (int dz = -config::kLookupNearestReach; dz <= config::kLookupNearestReach; ++dz)
-        for (int dy = -config::kLookupNearestReach; dy <= config::kLookupNearestReach; ++dy)
-            for (int dx = -config::kLookupNearestReach; dx <= config::kLookupNearestReach; ++dx) by_distance.push_back({dx, dy, dz});
-    std::stable_sort(by_distance.begin(), by_distance.end(),
-                     [](glm::ivec3 a, glm::ivec3 b) { return a.x * a.x + a.y * a.y + a.z * a.z < b.x * b.x + b.y * b.y + b.z * b.z; });
     // A surface point the camera sees lies in a voxel next to void (the ray came through it): only voxels
     // with a void voxel among their 26 neighbours get walks, which keeps this linear in practice.
     auto near_void = [&](glm::ivec3 v) {
@@ -91,32 +100,31 @@ std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const
             for (int x = 0; x < dims.x; ++x) {
                 const glm::ivec3 v(x, y, z);
                 std::uint32_t walk = 0;
-                if (field[index(dims, v)].node != SKELGI_NO_NODE) {
-                    // Its own node: every walk is 0 steps and the nearest offset is (0, 0, 0), stored + 3 per axis.
-                    constexpr std::uint32_t kCentre = 3u | (3u << 3) | (3u << 6);
-                    field[index(dims, v)].walk = SKELGI_NEAREST_VALID | (kCentre << SKELGI_NEAREST_SHIFT);
-                    continue;
-                }
+                if (field[index(dims, v)].node != SKELGI_NO_NODE) continue;  // its own node: every walk 0 steps
                 if (!near_void(v)) {
-                    field[index(dims, v)].walk = 0x3FFFFu;  // every walk SKELGI_WALK_NONE, no nearest node
+                    field[index(dims, v)].walk = 0x3FFFFu;  // every walk SKELGI_WALK_NONE
                     continue;
                 }
                 for (int dir = 0; dir < 6; ++dir) {
+                    // Through the solid the pixel's voxel may be part of, into the void in front, and no
+                    // further than that void: a walk that meets solid again would cross a wall.
                     std::uint32_t k = SKELGI_WALK_NONE;
-                    for (int s = 0; s <= config::kLookupMaxWalk; ++s)
-                        if (has_node(v + s * kAxisStep[dir])) {
+                    bool in_void = false;
+                    for (int s = 0; s <= config::kLookupMaxWalk; ++s) {
+                        const glm::ivec3 u = v + s * kAxisStep[dir];
+                        if (!inside(dims, u)) break;
+                        if (solid[index(dims, u)]) {
+                            if (in_void) break;
+                            continue;
+                        }
+                        in_void = true;
+                        if (has_node(u)) {
                             k = std::uint32_t(s);
                             break;
                         }
+                    }
                     walk |= k << (3 * dir);
                 }
-                for (glm::ivec3 o : by_distance)
-                    if (has_node(v + o)) {
-                        walk |= SKELGI_NEAREST_VALID | (std::uint32_t(o.x + 3) << SKELGI_NEAREST_SHIFT) |
-                                (std::uint32_t(o.y + 3) << (SKELGI_NEAREST_SHIFT + 3)) |
-                                (std::uint32_t(o.z + 3) << (SKELGI_NEAREST_SHIFT + 6));
-                        break;
-                    }
                 field[index(dims, v)].walk = walk;
             }
     // Smoothing shortcut: those of the 2x2x2 voxels from v to v + (1,1,1) that have a node all have the
@@ -160,13 +168,21 @@ LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<
         hit.q = p + glm::vec3(offset) * voxel;
         return hit;
     }
-    if (cell.walk & SKELGI_NEAREST_VALID) {
-        const glm::ivec3 offset(int((cell.walk >> SKELGI_NEAREST_SHIFT) & 7u) - 3,
-                                int((cell.walk >> (SKELGI_NEAREST_SHIFT + 3)) & 7u) - 3,
-                                int((cell.walk >> (SKELGI_NEAREST_SHIFT + 6)) & 7u) - 3);
-        hit.node = field[index(dims, v + offset)].node;
-        hit.q = p + glm::vec3(offset) * voxel;
-    }
+    // Fallback, as the shader: within SKELGI_LOOKUP_FALLBACK_REACH voxels, the nearest voxel with a node whose
+    // offset o lies in front of the surface (o . n > 0; ties: the scan order z, y, x).
+    int best = 1 << 30;
+    for (int dz = -SKELGI_LOOKUP_FALLBACK_REACH; dz <= SKELGI_LOOKUP_FALLBACK_REACH; ++dz)
+        for (int dy = -SKELGI_LOOKUP_FALLBACK_REACH; dy <= SKELGI_LOOKUP_FALLBACK_REACH; ++dy)
+            for (int dx = -SKELGI_LOOKUP_FALLBACK_REACH; dx <= SKELGI_LOOKUP_FALLBACK_REACH; ++dx) {
+                const glm::ivec3 o(dx, dy, dz);
+                const int d2 = dx * dx + dy * dy + dz * dz;
+                if (d2 >= best || !(glm::dot(glm::vec3(o), n) > 0.0f) || !inside(dims, v + o)) continue;
+                const std::uint32_t node = field[index(dims, v + o)].node;
+                if (node == SKELGI_NO_NODE) continue;
+                best = d2;
+                hit.node = node;
+                hit.q = p + glm::vec3(o) * voxel;
+            }
     return hit;
 }
 

@@ -6,18 +6,21 @@
 // defined, 1 where it is not: the full value), whatever the light count.
 //
 // Lookup field, one cell per voxel:
-//   node   the voxel's node when the voxel is void, mapped and *lit* (some light gives its node a nonzero
-//          term), else SKELGI_NO_NODE. Unlit nodes (skeleton components no light reaches: e.g. the small
-//          pockets the collapse leaves in concave corners) are skipped, so a surface next to lit void never
-//          reads a dark pocket.
+//   node   the voxel's node when the voxel is void and mapped, lit or not, else SKELGI_NO_NODE. A node no
+//          light reaches reads 0: a sealed room stays dark. The field does not depend on the lights. Nodes
+//          of thin components (thin_components: no maximal ball as wide as config::kLookupThinVoxels, such
+//          as the one-voxel margin of void the grid keeps around the scene, which a lookup at a concave
+//          corner could otherwise reach before the room) are left out, as if their void had no node.
 //   walk   per axis direction (+x, -x, +y, -y, +z, -z) the steps k = 0..4 from this voxel to the first
-//          voxel with a node along it (7: none within 4); and the offset (each -3..3) to the voxel with a
-//          node whose centre is nearest this voxel's centre within 3 voxels (bit 27 says one exists); bit 28:
+//          voxel with a node along it, through solid voxels only before the first void one (a walk never
+//          crosses a wall: it stops where the void it entered ends; 7: none within 4); bit 28:
 //          the 2x2x2 voxels from this one to +(1,1,1) that have a node share one (the smoothing there is
 //          that node's value).
 // Rule for a surface point p with unit normal n (v = the voxel containing p): for each axis in order of
 // decreasing |n_axis| with |n_axis| >= kLookupAxisMin, walk from v in the normal's sign along that axis;
-// the first walk that finds a node within 4 voxels wins; else the nearest-node offset; else no node. The
+// the first walk that finds a node within 4 voxels wins; else the nearest voxel with a node within
+// SKELGI_LOOKUP_FALLBACK_REACH voxels whose offset o from v lies in front of the surface (o . n > 0: never the
+// wall's other side); else no node. The
 // lookup point q is p moved by the same whole-voxel offset (so smoothing stays continuous across a wall).
 #pragma once
 #include <cstdint>
@@ -36,17 +39,19 @@ namespace skelgi::vk {
 // Axes whose normal component is below this are not walked along (they run nearly along the surface).
 inline constexpr float kLookupAxisMin = float(SKELGI_LOOKUP_AXIS_MIN);
 
-// Per node A + B n (gpu::NodeTerm); `live` gets 1 for nodes with a nonzero term.
+// Per node A + B n (gpu::NodeTerm); `live` gets 1 for nodes with a nonzero term (some light reaches them).
 std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights,
                                       std::vector<std::uint8_t>& live);
 
-// voxel_node: per voxel the node of a void voxel, SKELGI_NO_NODE for solid or unmapped ones.
-std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, std::uint32_t node_count);
-// The lookup field (gpu::LookupCell per voxel) from void_voxel_nodes and the live mask.
+// Per node: 1 when its graph component has no maximal ball of config::kLookupThinVoxels voxels or more.
+std::vector<std::uint8_t> thin_components(const SkeletonGraph& graph, double voxel_size);
+// voxel_node: per voxel the node of a void voxel, SKELGI_NO_NODE for solid or unmapped ones and for nodes
+// of thin components.
+std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph);
+// The lookup field (gpu::LookupCell per voxel) from void_voxel_nodes.
 // Walks are computed for voxels with a void voxel among their 26 neighbours (a visible surface point lies
 // in one); the others get none.
-std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const std::uint32_t> voxel_node,
-                                          std::span<const std::uint8_t> live);
+std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const std::uint32_t> voxel_node);
 
 struct LookupHit {
     std::uint32_t node = SKELGI_NO_NODE;

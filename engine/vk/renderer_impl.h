@@ -82,7 +82,6 @@ struct SkeletonState {
     std::vector<glm::vec3> positions;       // per node
     std::vector<float> maxball;             // per node
     std::vector<gpu::NodeTerm> terms;       // per node, all lights
-    std::vector<std::uint8_t> live;         // per node: lit by some light
     std::uint32_t light_count = 0;
 };
 

@@ -71,7 +71,7 @@ void Renderer::Impl::publish_skeleton_terms() {
 }
 
 void Renderer::Impl::publish_skeleton_field() {
-    publish_skeleton_field(lookup_field(skeleton.grid, skeleton.voxel_node, skeleton.live));
+    publish_skeleton_field(lookup_field(skeleton.grid, skeleton.voxel_node));
 }
 
 void Renderer::Impl::publish_skeleton_field(std::span<const gpu::LookupCell> field) {
@@ -88,10 +88,7 @@ Status Renderer::Impl::set_terms(std::span<const NodeIrradiance* const> lights) 
     std::vector<std::uint8_t> live;
     skeleton.terms = node_terms(node_count, lights, live);
     skeleton.light_count = std::uint32_t(lights.size());
-    const bool field_stale = live != skeleton.live;
-    skeleton.live = std::move(live);
-    publish_skeleton_terms();
-    if (field_stale) publish_skeleton_field();
+    publish_skeleton_terms();  // the lookup field does not depend on the lights
     return Ok{};
 }
 
@@ -113,16 +110,17 @@ Result<std::shared_ptr<const PreparedSkeleton>> Renderer::prepare_skeleton(const
     s.grid = grid;
     s.origin = glm::vec3(grid.origin);
     s.voxel = float(grid.voxel_size);
-    s.voxel_node = void_voxel_nodes(grid, map, node_count);
+    s.voxel_node = void_voxel_nodes(grid, map, graph);
     s.positions.resize(node_count);
     s.maxball.resize(node_count);
     for (std::uint32_t n = 0; n < node_count; ++n) {
         s.positions[n] = glm::vec3(graph.position[n]);
         s.maxball[n] = float(n < graph.maxball.size() ? graph.maxball[n] : grid.voxel_size);
     }
-    s.terms = node_terms(node_count, lights, s.live);
+    std::vector<std::uint8_t> live;
+    s.terms = node_terms(node_count, lights, live);
     s.light_count = std::uint32_t(lights.size());
-    out->field = lookup_field(grid, s.voxel_node, s.live);
+    out->field = lookup_field(grid, s.voxel_node);
 
     // Skeleton view: every edge (yellow), and per node a cross of three axis segments (red) whose half
     // length is a quarter of its maximal ball, so node size reads as maxball without hiding the scene.

@@ -116,7 +116,7 @@ TEST_P(Golden, MatchesItsGoldenImage) {
         ASSERT_TRUE(h) << g.name << ": unknown heuristic " << g.heuristic;
         Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, g.skeleton_res, *h);
         ASSERT_TRUE(sk) << sk.error().message;
-        const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+        const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
         ASSERT_TRUE((*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights));
     }
     Result<RenderedImage> img = (*renderer)->render(*camera, {g.width, g.height, *view, g.exposure});

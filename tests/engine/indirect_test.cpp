@@ -1,8 +1,7 @@
 // The skeleton's indirect light in the lighting pass: it equals the CPU implementation of the renderer's
 // lookup rule (vk/indirect_lookup.h) at the same surface points, and, where that rule picks the node
-// skeleton's node_for_surface_point picks, the CPU point estimate (`skelgi estimate --terms heuristic`,
-// estimate_points) times the documented cosine term; it is exactly zero without a skeleton, and
-// final = direct + indirect.
+// skeleton's node_for_surface_point picks, the node's indirect share (skeleton/bounce.h) that the point
+// estimates add to exact direct light; it is exactly zero without a skeleton, and final = direct + indirect.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -61,8 +60,8 @@ TEST_F(Indirect, WithoutASkeletonIndirectIsZeroAndFinalEqualsDirect) {
 
 // Per pixel: the G-buffer point from the depth view, the camera-facing normal from the normal view, the
 // albedo from the albedo view; the GPU's unsmoothed indirect radiance against (a) the CPU lookup rule with
-// the same node terms, every pixel, and (b) the CPU point estimate (node_for_surface_point and the
-// heuristic's value) where both rules pick the same node. Tolerance: 1e-3 relative + 1e-6 absolute (float
+// the same node terms, every pixel, and (b) the node's indirect share where the lookup picks
+// node_for_surface_point's node. Tolerance: 1e-3 relative + 1e-6 absolute (float
 // against double, half-float normals). Pixels whose CPU node changes within 0.05 voxel of the point (a
 // region border, where float rounding of the reconstructed position picks either side) are skipped.
 TEST_F(Indirect, GpuIndirectEqualsTheCpuLookupAndTheCpuEstimate) {
@@ -73,7 +72,7 @@ TEST_F(Indirect, GpuIndirectEqualsTheCpuLookupAndTheCpuEstimate) {
     ASSERT_TRUE(sk) << sk.error().message;
     Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
     ASSERT_TRUE(r) << r.error().message;
-    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
     ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights));
     const Camera& cam = scene->cameras.front();
     Result<RenderedImage> ind = render(**r, cam, View::Indirect), depth = render(**r, cam, View::Depth),
@@ -85,7 +84,7 @@ TEST_F(Indirect, GpuIndirectEqualsTheCpuLookupAndTheCpuEstimate) {
     std::vector<std::uint8_t> live;
     const std::vector<gpu::NodeTerm> terms = node_terms(node_count, lights, live);
     const std::vector<gpu::LookupCell> field =
-        lookup_field(grid, void_voxel_nodes(grid, (*sk)->skeleton.map, node_count), live);
+        lookup_field(grid, void_voxel_nodes(grid, (*sk)->skeleton.map, (*sk)->skeleton.graph));
     auto cpu_node = [&](glm::vec3 p, glm::vec3 n) {
         return lookup_node(grid.dims, glm::vec3(grid.origin), float(grid.voxel_size), field, p, n).node;
     };
@@ -132,12 +131,13 @@ TEST_F(Indirect, GpuIndirectEqualsTheCpuLookupAndTheCpuEstimate) {
         for (int c = 0; c < 3; ++c)
             EXPECT_NEAR(gpu[c], expected[c], 1e-3 * std::abs(expected[c]) + 1e-6)
                 << "pixel " << points[i].name << " channel " << c << " node " << node;
-        // The same node as skeleton's rule: then also the heuristic's value through estimate_points.
+        // The same node as skeleton's rule: then also the node's indirect share that estimate_points adds to
+        // exact direct light (it has no direction, so no cosine).
         const PointEstimate& e = (*cpu)[i];
         if (e.node != node || node == SKELGI_NO_NODE) continue;
         ++same_node;
-        const double cosine = glm::dot(e.direction, e.direction) > 0.25 ? 0.5 + 0.5 * glm::dot(e.n, e.direction) : 1.0;
-        const glm::dvec3 estimate = glm::dvec3(albedo_px) / double(kPi) * e.E * cosine;
+        const glm::dvec3 estimate =
+            glm::dvec3(albedo_px) / double(kPi) * glm::dvec3((*sk)->lighting.lights[0].indirect.irradiance[e.node]);
         for (int c = 0; c < 3; ++c)
             EXPECT_NEAR(gpu[c], estimate[c], 1e-3 * std::abs(estimate[c]) + 1e-6)
                 << "pixel " << e.name << " channel " << c << " node " << e.node;
@@ -163,7 +163,7 @@ void expect_no_dark_surface_facing_lit_void(Indirect& t, Context& ctx, const std
     ASSERT_TRUE(sk) << sk.error().message;
     Result<std::unique_ptr<Renderer>> r = Renderer::create(ctx, *scene);
     ASSERT_TRUE(r) << r.error().message;
-    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
     ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights));
     const Camera& cam = scene->cameras.front();
     Result<RenderedImage> ind = t.render(**r, cam, View::Indirect), depth = t.render(**r, cam, View::Depth),
@@ -173,12 +173,12 @@ void expect_no_dark_surface_facing_lit_void(Indirect& t, Context& ctx, const std
     const std::uint32_t node_count = (*sk)->skeleton.graph.node_count();
     std::vector<std::uint8_t> live;
     const std::vector<gpu::NodeTerm> terms = node_terms(node_count, lights, live);
-    const std::vector<std::uint32_t> voxel_node = void_voxel_nodes(grid, (*sk)->skeleton.map, node_count);
-    const std::vector<gpu::LookupCell> field = lookup_field(grid, voxel_node, live);
+    const std::vector<std::uint32_t> voxel_node = void_voxel_nodes(grid, (*sk)->skeleton.map, (*sk)->skeleton.graph);
+    const std::vector<gpu::LookupCell> field = lookup_field(grid, voxel_node);
     const CameraMatrices m = camera_matrices(cam, float(kW) / float(kH), scene->bounds()).value();
     const glm::mat4 inv = glm::inverse(m.view_proj);
     const float far = farthest_corner(scene->bounds(), cam.eye);
-    std::size_t surface = 0, facing_lit_void = 0, missed = 0, zero = 0, dark_pocket = 0;
+    std::size_t surface = 0, facing_lit_void = 0, missed = 0, reads_dark = 0, zero = 0, dark_pocket = 0;
     for (std::uint32_t y = 0; y < kH; ++y)
         for (std::uint32_t x = 0; x < kW; ++x) {
             const float d = rgb_at(*depth, x, y).x;
@@ -201,6 +201,7 @@ void expect_no_dark_surface_facing_lit_void(Indirect& t, Context& ctx, const std
             const LookupHit hit = lookup_node(grid.dims, glm::vec3(grid.origin), float(grid.voxel_size), field, p, n);
             if (lit_void) ++facing_lit_void;
             if (lit_void && hit.node == SKELGI_NO_NODE) ++missed;
+            if (lit_void && hit.node != SKELGI_NO_NODE && !live[hit.node]) ++reads_dark;
             const glm::vec3 e = rgb_at(*ind, x, y);
             if (e.x + e.y + e.z > 0.0f || glm::length(rgb_at(*albedo, x, y)) == 0.0f) continue;
             ++zero;
@@ -211,10 +212,12 @@ void expect_no_dark_surface_facing_lit_void(Indirect& t, Context& ctx, const std
                 if (v.x + v.y + v.z > 1e-3f * scale) ++dark_pocket;
             }
         }
-    std::printf("%s: %zu surface pixels, %zu face lit void, %zu of those without a node, %zu with zero indirect "
-                "(%zu not explained by an opposed normal)\n", spec.c_str(), surface, facing_lit_void, missed, zero, dark_pocket);
+    std::printf("%s: %zu surface pixels, %zu face lit void, %zu of those without a node, %zu reading a node no "
+                "light reaches, %zu with zero indirect (%zu not explained by an opposed normal)\n",
+                spec.c_str(), surface, facing_lit_void, missed, reads_dark, zero, dark_pocket);
     EXPECT_GT(facing_lit_void, surface / 2);
     EXPECT_EQ(missed, 0u);
+    EXPECT_EQ(reads_dark, 0u);
     EXPECT_EQ(dark_pocket, 0u);
 }
 
@@ -229,15 +232,15 @@ TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLightInTheCorridorSc
 }
 
 // set_skeleton_lights (only the per-light values change) renders exactly what a full set_skeleton with the
-// same values renders: when the values only scale (same lit nodes, field kept) and when a light goes dark
-// (fewer lit nodes, field rebuilt).
+// same values renders: when the values only scale and when a light goes dark (the lookup field does not
+// depend on the lights, so only the node terms change).
 TEST_F(Indirect, SetSkeletonLightsEqualsAFullUpload) {
     Result<Scene> scene = load_scene("builtin:two-rooms");
     ASSERT_TRUE(scene) << scene.error().message;
     Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, 32, Heuristic::Backward);
     ASSERT_TRUE(sk) << sk.error().message;
     const Skeleton& s = (*sk)->skeleton;
-    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
     ASSERT_EQ(lights.size(), 1u);
     NodeIrradiance brighter = *lights[0], dark = *lights[0];
     for (glm::vec3& e : brighter.irradiance) e *= 3.0f;
@@ -274,7 +277,7 @@ TEST_F(Indirect, SkeletonPreparedOnAnotherThreadRendersTheSame) {
     Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, 32, Heuristic::Backward);
     ASSERT_TRUE(sk) << sk.error().message;
     const Skeleton& s = (*sk)->skeleton;
-    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
     auto prepared = std::async(std::launch::async,
                                [&] { return Renderer::prepare_skeleton((*sk)->grid, s.map, s.graph, lights); }).get();
     ASSERT_TRUE(prepared) << prepared.error().message;
@@ -303,7 +306,7 @@ TEST_F(Indirect, SmoothedIndirectBlendsNodesAndFinalIsDirectPlusIndirect) {
     ASSERT_TRUE(sk) << sk.error().message;
     Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
     ASSERT_TRUE(r) << r.error().message;
-    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
     ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights));
     const Camera& cam = scene->cameras.front();
     Result<RenderedImage> sharp = render(**r, cam, View::Indirect, false), smooth = render(**r, cam, View::Indirect, true),
@@ -320,6 +323,41 @@ TEST_F(Indirect, SmoothedIndirectBlendsNodesAndFinalIsDirectPlusIndirect) {
         EXPECT_NEAR(fin->rgb[i], dir->rgb[i] + smooth->rgb[i], 1e-5f * std::max(1.0f, fin->rgb[i]));
     }
     EXPECT_GT(differ, 0u);
+}
+
+// A sealed room gets no light: builtin:two-rooms with its door closed, seen from the camera in the room the
+// lamp is not in, reads exactly 0 indirect irradiance at every surface pixel, for every heuristic, smoothed
+// and not, at resolutions where the 0.1 m divider is 0.4 (res 32), 0.8 (64) and 1.6 (128) voxels thick.
+TEST_F(Indirect, ASealedRoomGetsNoIndirectLight) {
+    Result<Scene> scene = load_scene("builtin:two-rooms?door=closed");
+    ASSERT_TRUE(scene) << scene.error().message;
+    const Camera* dark = find_camera(*scene, "dark");
+    ASSERT_NE(dark, nullptr);
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
+    ASSERT_TRUE(r) << r.error().message;
+    for (int res : {32, 64, 128}) {
+        for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
+            Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, res, h);
+            ASSERT_TRUE(sk) << sk.error().message;
+            ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, (*sk)->indirect()));
+            for (bool smooth : {false, true}) {
+                RenderSettings s{kW, kH, View::Indirect, 0.0f};
+                s.smooth_indirect = smooth;
+                s.irradiance_output = true;
+                Result<RenderedImage> img = (*r)->render(*dark, s);
+                ASSERT_TRUE(img) << img.error().message;
+                std::size_t surface = 0, lit = 0;
+                for (std::size_t i = 0; i < img->rgb.size(); i += 3) {
+                    if (img->rgb[i] == float(SKELGI_NOT_SURFACE)) continue;
+                    ++surface;
+                    if (img->rgb[i] != 0.0f || img->rgb[i + 1] != 0.0f || img->rgb[i + 2] != 0.0f) ++lit;
+                }
+                EXPECT_GT(surface, std::size_t(kW) * kH / 2);
+                EXPECT_EQ(lit, 0u) << heuristic_name(h) << " res " << res << (smooth ? " smoothed" : "") << ": " << lit
+                                   << " of " << surface << " pixels lit";
+            }
+        }
+    }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/pipeline/estimate_points.h"
+#include "engine/pipeline/pipeline.h"
 #include "engine/pipeline/scene_lights.h"
 #include "engine/scene/scene.h"
 #include "skeleton/heuristics_lights.h"
@@ -82,11 +83,17 @@ TEST(SceneLights, ExactDirectTermIsTheInverseSquareLaw) {
     exact.terms = EstimateTerms::ExactDirectPlusIndirect;
     for (Heuristic h : {Heuristic::Backward, Heuristic::Forward}) {
         auto with_direct = estimate_points(b.scene, b.grid, b.skeleton, pts, h, exact);
-        auto node_only = estimate_points(b.scene, b.grid, b.skeleton, pts, h);
-        ASSERT_TRUE(with_direct && node_only);
-        // The two ways differ by exactly the direct term: I / d^2 facing the light, 0 facing away.
-        EXPECT_NEAR((*with_direct)[0].E.x - (*node_only)[0].E.x, 10.0 / (double(1.9f) * double(1.9f)), 1e-9);  // the scene stores floats
-        EXPECT_EQ((*with_direct)[1].E.x, (*node_only)[1].E.x);
+        HeuristicSettings settings;
+        settings.heuristic = h;
+        auto lighting = light_scene(b.scene, b.grid, b.skeleton, settings);
+        ASSERT_TRUE(with_direct && lighting);
+        ASSERT_NE((*with_direct)[0].node, kNoNode);
+        ASSERT_NE((*with_direct)[1].node, kNoNode);
+        const double share0 = lighting->lights[0].indirect.irradiance[(*with_direct)[0].node].x;
+        const double share1 = lighting->lights[0].indirect.irradiance[(*with_direct)[1].node].x;
+        // Exact direct light (I / d^2 facing the light, 0 facing away) plus the node's indirect share.
+        EXPECT_NEAR((*with_direct)[0].E.x - share0, 10.0 / (double(1.9f) * double(1.9f)), 1e-6);  // the scene stores floats
+        EXPECT_EQ((*with_direct)[1].E.x, share1);  // facing away (into the floor slab): no direct light
         // The direct light comes from straight above.
         EXPECT_GT((*with_direct)[0].direction.y, 0.5);
     }

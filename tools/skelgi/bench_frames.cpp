@@ -30,7 +30,7 @@ double percentile(std::vector<double> v, double q) {
 Status upload(vk::Renderer& r, const SkeletonSnapshot* uploaded, const SkeletonSnapshot& s) {
     std::vector<const NodeIrradiance*> lights;
     for (const SnapshotLight& l : s.lights)
-        if (l.irradiance) lights.push_back(l.irradiance.get());
+        if (l.indirect) lights.push_back(l.indirect.get());
     if (changes_between(uploaded, s).geometry) return r.set_skeleton(*s.grid, s.skeleton->map, s.skeleton->graph, lights);
     return r.set_skeleton_lights(lights);
 }
@@ -101,7 +101,7 @@ nlohmann::json bench_frames(BenchContext& ctx) {
             preparing = std::async(std::launch::async, [s = being_prepared] {
                 std::vector<const NodeIrradiance*> lights;
                 for (const SnapshotLight& l : s->lights)
-                    if (l.irradiance) lights.push_back(l.irradiance.get());
+                    if (l.indirect) lights.push_back(l.indirect.get());
                 return vk::Renderer::prepare_skeleton(*s->grid, s->skeleton->map, s->skeleton->graph, lights);
             });
         }

@@ -116,7 +116,7 @@ int run_render(const RenderArgs& a) {
         Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, a.res, *heuristic);
         if (!sk) return fail(fmt::format("{}: {}", scene->source, sk.error().message));
         for (const std::string& w : (*sk)->lighting.warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
-        const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+        const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
         if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights); !s)
             return fail(s.error());
         skeleton_note = fmt::format("{} skeleton res {}, {} nodes, {:.0f} ms", a.heuristic, a.res,

@@ -81,7 +81,7 @@ int run_headless(const ViewArgs& a, const Scene& scene, double load_ms) {
     if (!sk) return fail(fmt::format("{}: {}", scene.source, sk.error().message));
     for (const std::string& w : (*sk)->lighting.warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
     t = Clock::now();
-    const std::vector<const NodeIrradiance*> lights = (*sk)->irradiance();
+    const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
     if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights); !s)
         return fail(s.error());
     const double skeleton_upload_ms = ms_since(t);

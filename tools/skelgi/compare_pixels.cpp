@@ -314,7 +314,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
         if (!lighting) return lighting.error();
         const double ms = geometry_ms + lighting->reflectivity_ms + lighting->tables_ms + lighting->heuristic_ms;
         if (h == Heuristic::Backward) backward_ms = ms;
-        if (Status s = (*renderer)->set_skeleton(g->grid, g->skeleton.map, g->skeleton.graph, lighting->irradiance()); !s)
+        if (Status s = (*renderer)->set_skeleton(g->grid, g->skeleton.map, g->skeleton.graph, lighting->indirect()); !s)
             return s.error();
         settings.view = vk::View::Indirect;
         for (std::size_t c = 0; c < cameras.size(); ++c) {

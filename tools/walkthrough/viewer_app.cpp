@@ -104,7 +104,7 @@ Status Walkthrough::sync_snapshot() {
     const Clock::time_point t0 = Clock::now();
     std::vector<const NodeIrradiance*> values;
     for (const SnapshotLight& l : next->lights)
-        if (l.irradiance) values.push_back(l.irradiance.get());
+        if (l.indirect) values.push_back(l.indirect.get());
     // Same geometry as the uploaded snapshot (a light or heuristic change): only the node values.
     const bool lights_only = snapshot_ && snapshot_->geometry_generation == next->geometry_generation;
     if (Status s = lights_only ? renderer_->set_skeleton_lights(values)

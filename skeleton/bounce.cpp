@@ -1,0 +1,76 @@
+#include "skeleton/bounce.h"
+
+#include <algorithm>
+
+#include "skeleton/visibility.h"
+#include "util/config.h"
+
+namespace skelgi {
+
+BounceGather bounce_gather(const SkeletonGraph& graph, const VoxelGrid& grid, const NodeReflectivity& reflectivity) {
+    const std::uint32_t n = graph.node_count();
+    std::vector<double> area(n, 0.0);
+    double total = 0.0;
+    std::uint32_t sampled = 0;
+    for (std::uint32_t k = 0; k < n && k < reflectivity.weight_sum.size(); ++k) {
+        for (double w : reflectivity.weight_sum[k]) area[k] += w;
+        total += area[k];
+        sampled += area[k] > 0.0 ? 1u : 0u;
+    }
+    const double fallback = sampled > 0 ? total / double(sampled) : 1.0;
+    for (double& a : area)
+        if (!(a > 0.0)) a = fallback;
+
+    BounceGather g;
+    g.offset.reserve(std::size_t(n) + 1);
+    g.gain.resize(n);
+    g.offset.push_back(0);
+    const double rho_max = config::kMaxEnclosureAlbedo;
+    for (std::uint32_t k = 0; k < n; ++k) {
+        const std::size_t first = g.node.size();
+        g.node.push_back(k);
+        g.weight.push_back(area[k]);
+        for (std::uint32_t e = graph.adjacency_offset[k]; e < graph.adjacency_offset[k + 1]; ++e) {
+            const std::uint32_t m = graph.adjacency[e];
+            if (m == k || std::find(g.node.begin() + std::ptrdiff_t(first), g.node.end(), m) != g.node.end()) continue;
+            if (!segment_visible(grid, graph.position[k], graph.position[m])) continue;
+            g.node.push_back(m);
+            g.weight.push_back(area[m]);
+        }
+        double sum = 0.0;
+        for (std::size_t i = first; i < g.node.size(); ++i) sum += g.weight[i];
+        glm::dvec3 rho(0.0);
+        for (std::size_t i = first; i < g.node.size(); ++i) {
+            g.weight[i] /= sum;
+            rho += g.weight[i] * mean_reflectivity(reflectivity, g.node[i]);
+        }
+        rho = glm::min(rho, glm::dvec3(rho_max));
+        g.gain[k] = rho / (glm::dvec3(1.0) - rho);
+        g.offset.push_back(std::uint32_t(g.node.size()));
+    }
+    return g;
+}
+
+NodeIrradiance indirect_share(const BounceGather& g, const SkeletonGraph& graph, const VoxelGrid& grid,
+                              const LightTable& table, const NodeIrradiance& values) {
+    const std::size_t n = g.gain.size();
+    NodeIrradiance out;
+    out.irradiance.assign(n, glm::vec3(0.0f));
+    out.direction.assign(n, glm::vec3(0.0f));
+    if (values.irradiance.size() != n || graph.node_count() != n || table.distance.size() != n) return out;
+    std::vector<std::uint8_t> sees(n, 0);
+    for (std::size_t k = 0; k < n; ++k)
+        sees[k] = table.distance[k] < kUnreachable && values.irradiance[k] != glm::vec3(0.0f) &&
+                  segment_visible(grid, graph.position[k], table.light_position);
+    for (std::size_t k = 0; k < n; ++k) {
+        glm::dvec3 mean(0.0);
+        for (std::uint32_t i = g.offset[k]; i < g.offset[k + 1]; ++i)
+            if (sees[g.node[i]]) mean += g.weight[i] * glm::dvec3(values.irradiance[g.node[i]]);
+        glm::dvec3 e = g.gain[k] * mean;
+        if (!sees[k]) e = glm::max(e, glm::dvec3(values.irradiance[k]));
+        out.irradiance[k] = glm::vec3(e);
+    }
+    return out;
+}
+
+}  // namespace skelgi

@@ -1,0 +1,49 @@
+// The indirect share of a node (docs/method.md step 8, "From node values to indirect light"). A heuristic's
+// node value estimates the light a region's surfaces receive straight from the light (its direction points
+// at the light). What a surface there receives indirectly is that light reflected by the surfaces around
+// it: in an enclosure whose surfaces have mean albedo rho and receive mean direct irradiance E, the
+// reflected light settles (summing the bounces rho E + rho^2 E + ...) at rho E / (1 - rho), the same in
+// every direction to first order (the integrating sphere; e.g. Ashdown, "Radiosity: A Programmer's
+// Perspective", 1994, ch. 2). So per node: E and rho are averaged, area-weighted, over the node and the graph
+// neighbours it sees through the void (its enclosure on the skeleton's scale), and the indirect share is
+// rho / (1 - rho) times that E, with no direction: a ceiling facing away from a lamp receives it too, and a
+// neighbour reached by the light but given 0 by the heuristic (behind an emitting panel) gets its
+// enclosure's share. Only nodes that see the light hold direct light; the others keep their own value
+// (indirect_share). Nodes no path from the light reaches stay exactly 0.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "skeleton/graph.h"
+#include "skeleton/grid.h"
+#include "skeleton/heuristics.h"
+#include "skeleton/light_table.h"
+#include "skeleton/reflectivity.h"
+
+namespace skelgi {
+
+// Made once per skeleton and reflectivity: per node its enclosure (itself and the neighbours it sees) with
+// normalised area weights, and the enclosure's bounce gain rho / (1 - rho) (RGB).
+struct BounceGather {
+    std::vector<std::uint32_t> offset;  // CSR: node k's entries are [offset[k], offset[k + 1])
+    std::vector<std::uint32_t> node;
+    std::vector<double> weight;        // sums to 1 per node
+    std::vector<glm::dvec3> gain;      // rho / (1 - rho), rho clamped to config::kMaxEnclosureAlbedo
+};
+
+// Neighbours count when the segment between the two node positions runs through the void (segment_visible).
+// Areas are the reflectivity's sampled surface areas; a node without samples weighs as much as the mean.
+BounceGather bounce_gather(const SkeletonGraph& graph, const VoxelGrid& grid, const NodeReflectivity& reflectivity);
+
+// The indirect share of one light's node values, no direction (zero vectors). Only the values of nodes that
+// see the light (a straight segment through the void from the node to table.light_position) are direct
+// light; the enclosure mean is taken over those (the others count as 0 in it) and times the gain. A node that
+// does not see the light gets the larger of that and its own value: the heuristic's value there is light that
+// reached it indirectly already (through a doorway, around a corner), which no further gain applies to.
+// Nodes no path from the light reaches, in enclosures of such nodes, stay exactly 0.
+NodeIrradiance indirect_share(const BounceGather& gather, const SkeletonGraph& graph, const VoxelGrid& grid,
+                              const LightTable& table, const NodeIrradiance& values);
+
+}  // namespace skelgi
