@@ -4,6 +4,8 @@
 tests/corpus/seeds/   valid files every mutation starts from (a test checks that they load)
 tests/corpus/cases/   the malformed files, plus the side files some of them reference
 tests/corpus/manifest.json  case file name -> a fragment its error message must contain ("" = any)
+tests/corpus/valid/   valid files that load with a warning (valid but unsupported parts dropped), and
+                      valid.json: file name -> a fragment of that warning
 
 Deterministic (no randomness): running it again rewrites the same bytes. Standard library only.
 Usage: python3 tools/make_corpus.py [--out tests/corpus]
@@ -108,6 +110,7 @@ SCENE_JSON = {
 # ---------------------------------------------------------------- cases
 
 cases = {}  # name -> (bytes, expected fragment)
+valid = {}  # name -> (bytes, expected warning fragment): files that must load
 sides = {}  # side files the cases reference
 
 
@@ -212,9 +215,20 @@ def gltf_cases():
     mutated("gltf_int_positions.gltf", lambda d: d["accessors"][0].update(componentType=5123), "VEC3 of FLOAT")
     mutated("gltf_float_indices.gltf", lambda d: d["accessors"][2].update(componentType=5126, count=3))
     mutated("gltf_vec3_indices.gltf", lambda d: d["accessors"][2].update(type="VEC3", count=2), "SCALAR")
-    mutated("gltf_sparse.gltf", lambda d: d["accessors"][0].update(
-        sparse={"count": 1, "indices": {"bufferView": 2, "componentType": 5123}, "values": {"bufferView": 0}}), "sparse")
-    mutated("gltf_accessor_no_view.gltf", lambda d: d["accessors"][0].pop("bufferView"), "bufferView")
+    # Sparse accessors are valid; these break their rules (count above the accessor's, indices not increasing).
+    mutated("gltf_sparse_count.gltf", lambda d: d["accessors"][0].update(
+        sparse={"count": 9, "indices": {"bufferView": 2, "componentType": 5123}, "values": {"bufferView": 0}}), "sparse count")
+    mutated("gltf_sparse_order.gltf", lambda d: d["accessors"][0].update(
+        sparse={"count": 4, "indices": {"bufferView": 2, "componentType": 5123}, "values": {"bufferView": 0}}), "not increasing")
+    mutated("gltf_sparse_negative.gltf", lambda d: d["accessors"][0].update(
+        sparse={"count": 1, "indices": {"bufferView": -2, "componentType": 5123}, "values": {"bufferView": 0}}), "non-negative integer")
+    # Without a buffer view every element is 0 (valid: tests/corpus/valid/), but a few bytes of JSON may not
+    # make the loader allocate hundreds of megabytes of zeros.
+    def zeros(d, count):
+        del d["accessors"][1]["bufferView"]
+        d["accessors"][1]["count"] = count
+    mutated("gltf_accessor_no_view_huge.gltf", lambda d: zeros(d, 40000000), "without a buffer view")
+    mutated("gltf_buffer_no_uri_used.gltf", lambda d: d["buffers"][0].pop("uri"), "has no uri")
     mutated("gltf_accessor_view_range.gltf", lambda d: d["accessors"][0].update(bufferView=9))
     mutated("gltf_view_buffer_range.gltf", lambda d: d["bufferViews"][0].update(buffer=5))
     mutated("gltf_position_accessor_range.gltf", lambda d: d["meshes"][0]["primitives"][0]["attributes"].update(POSITION=40))
@@ -286,15 +300,36 @@ def gltf_cases():
             d["textures"] = [{"source": 0}]
             d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {"index": 0}
         return change
+    # Images over max_texture_size or outside the folder are refused; images that are missing, remote or
+    # undecodable are dropped with a warning (valid files: tests/corpus/valid/).
     for i, (uri, expect) in enumerate([(data_uri(HUGE_PNG, "image/png"), "max_texture_size"),
-                                       (data_uri(ENORMOUS_PNG, "image/png"), "cannot be decoded"),
                                        (data_uri(WIDE_PNG, "image/png"), "max_texture_size"),
                                        (data_uri(HUGE_JPEG, "image/jpeg"), "max_texture_size"),
-                                       (data_uri(CORRUPT_PNG, "image/png"), "cannot be decoded"),
-                                       (data_uri(b"GIF89a", "image/gif"), "cannot be decoded"),
                                        ("../tex.png", "leaves the folder"), ("/etc/hostname", "absolute path"),
-                                       ("huge.png", "max_texture_size"), ("missing.png", "")]):
+                                       ("huge.png", "max_texture_size")]):
         mutated(f"gltf_image_{i}.gltf", with_image(uri), expect)
+
+    def valid_case(name, change, warning):
+        doc = json.loads(text)
+        change(doc)
+        assert name not in valid, name
+        valid[name] = (dumps(doc).encode(), warning)
+    for name, uri, warning in [("enormous", data_uri(ENORMOUS_PNG, "image/png"), "cannot be decoded"),
+                               ("corrupt", data_uri(CORRUPT_PNG, "image/png"), "cannot be decoded"),
+                               ("gif_header_only", data_uri(b"GIF89a", "image/gif"), "cannot be decoded"),
+                               ("webp", data_uri(b"RIFF\x1a\x00\x00\x00WEBPVP8L\x0d\x00\x00\x00/\x00\x00\x00\x10\x07\x10\x11\x11\x88\x88\xfe\x07\x00", "image/webp"), "cannot be decoded"),
+                               ("missing", "missing.png", "not found"), ("http", "http://example.com/t.png", "scheme 'http'")]:
+        valid_case(f"gltf_image_{name}.gltf", with_image(uri), warning)
+    valid_case("gltf_texture_webp_only.gltf", lambda d: with_image("t.webp")(d) or d["textures"][0].pop("source") or
+               d["textures"][0].update(extensions={"EXT_texture_webp": {"source": 0}}), "only EXT_texture_webp")
+    valid_case("gltf_floats_as_integers.gltf", lambda d: [v.update({k: float(x) for k, x in v.items() if isinstance(x, int)})
+                                                          for v in d["accessors"] + d["bufferViews"] + d["buffers"]] and None, "")
+    valid_case("gltf_accessor_no_view.gltf", lambda d: d["accessors"][1].pop("bufferView"), "no lights")
+    valid_case("gltf_sparse.gltf", lambda d: d["accessors"][0].update(
+        sparse={"count": 1, "indices": {"bufferView": 2, "componentType": 5123}, "values": {"bufferView": 0}}), "")
+    valid_case("gltf_unused_buffer_no_uri.gltf", lambda d: d["buffers"].append({"byteLength": 64}), "buffers[1] has no uri")
+    valid_case("gltf_unused_buffer_http.gltf", lambda d: d["buffers"].append({"byteLength": 64, "uri": "https://example.com/b.bin"}),
+               "scheme 'https'")
     mutated("gltf_texture_range.gltf", lambda d: d["materials"][0]["pbrMetallicRoughness"].update(baseColorTexture={"index": 4}),
             "missing texture")
     mutated("gltf_image_source_range.gltf", lambda d: d.update(textures=[{"source": 6}]) or
@@ -417,8 +452,8 @@ def main():
     p.add_argument("--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "corpus"))
     args = p.parse_args()
     out = os.path.normpath(args.out)
-    seeds_dir, cases_dir = os.path.join(out, "seeds"), os.path.join(out, "cases")
-    for d in (seeds_dir, cases_dir):
+    seeds_dir, cases_dir, valid_dir = os.path.join(out, "seeds"), os.path.join(out, "cases"), os.path.join(out, "valid")
+    for d in (seeds_dir, cases_dir, valid_dir):
         shutil.rmtree(d, ignore_errors=True)
 
     seeds = {
@@ -449,8 +484,16 @@ def main():
     with open(os.path.join(out, "manifest.json"), "w", encoding="utf-8") as f:
         json.dump(manifest, f, indent=0, sort_keys=True)
         f.write("\n")
+    warnings = {}
+    for name, (data, warning) in sorted(valid.items()):
+        write(os.path.join(valid_dir, name), data)
+        warnings[name] = warning
+    with open(os.path.join(valid_dir, "valid.json"), "w", encoding="utf-8") as f:
+        json.dump(warnings, f, indent=0, sort_keys=True)
+        f.write("\n")
     total = sum(len(d) for d, _ in cases.values())
-    print(f"wrote {len(seeds)} seed files, {len(cases)} cases ({total} bytes) and {len(sides)} side files into {out}")
+    print(f"wrote {len(seeds)} seed files, {len(cases)} cases ({total} bytes), {len(sides)} side files and {len(valid)} "
+          f"valid files into {out}")
 
 
 if __name__ == "__main__":

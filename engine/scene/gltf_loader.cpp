@@ -2,10 +2,16 @@
 // node graphs), so the file is checked first: the GLB container, every URI (confined to the file's folder,
 // data URIs base64), the node graph (indices in range, one parent per node, no cycles). Then every
 // accessor is bounds-checked with overflow-safe arithmetic before anything is read or allocated.
+// What is valid but unsupported is dropped with one warning instead: an image that is missing, remote or
+// undecodable (its materials keep their colour factor), a buffer no view reads. Images are read here, not by
+// tinygltf, so that each of those cases has its own message.
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <optional>
+#include <string_view>
 
 #include <fmt/core.h>
 #include <glm/gtc/matrix_transform.hpp>
@@ -24,6 +30,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr int kMaxNodeDepth = 1024;  // far deeper than real scene graphs; bounds the traversal
+// An accessor without a buffer view costs no file bytes: this bounds what a few bytes of JSON can allocate.
+constexpr std::uint64_t kMaxMaterializedBytes = std::uint64_t(256) << 20;
 
 std::uint32_t read_u32(const std::string& b, std::size_t at) {
     std::uint32_t v = 0;
@@ -64,6 +72,35 @@ std::string percent_decode(const std::string& s) {
     return out;
 }
 
+// JSON has one number type: 1024.0 is the integer 1024 (glTF's schema checks "integer" by value), but
+// tinygltf and the size checks below read only numbers written without a fraction. Every float with an exact
+// integer value becomes an integer; to every reader of a float field the value is unchanged.
+void normalize_integers(json& root) {
+    std::vector<json*> stack{&root};
+    while (!stack.empty()) {
+        json* node = stack.back();
+        stack.pop_back();
+        if (node->is_structured()) {
+            for (json& child : *node) stack.push_back(&child);
+        } else if (node->is_number_float()) {
+            const double v = node->get<double>();
+            if (v == std::floor(v) && v >= -9.2e18 && v <= 1.8e19) {
+                if (v >= 0) *node = std::uint64_t(v);
+                else *node = std::int64_t(v);
+            }
+        }
+    }
+}
+
+// "http" of "http://host/x.png"; empty for data URIs and relative paths. One letter before the colon is a
+// Windows drive, which resolve_path refuses as an absolute path.
+std::string uri_scheme(const std::string& uri) {
+    if (uri.rfind("data:", 0) == 0) return {};
+    const std::size_t colon = uri.find(':');
+    if (colon != std::string::npos && uri.find('/') > colon && colon > 1) return uri.substr(0, colon);
+    return {};
+}
+
 // tinygltf converts "extras" and "extensions" recursively: a deeply nested value overflows the stack.
 constexpr std::size_t kMaxJsonDepth = 256;  // real glTF files nest about 10 levels
 
@@ -98,9 +135,7 @@ Status check_document(const json& doc, const fs::path& folder, const LoadOptions
                     return make_error(where + ": data URI is not base64-encoded");
                 continue;
             }
-            const std::size_t colon = uri.find(':');
-            if (colon != std::string::npos && uri.find('/') > colon && colon > 1)
-                return make_error(fmt::format("{}: URI scheme '{}' not supported", where, uri.substr(0, colon)));
+            if (!uri_scheme(uri).empty()) continue;  // not a file: prepare_buffers and read_image decide
             Result<fs::path> p = resolve_path(folder, folder, percent_decode(uri), options.allow_outside_paths, where);
             if (!p) return p.error();
         }
@@ -130,6 +165,27 @@ Status check_document(const json& doc, const fs::path& folder, const LoadOptions
             }
         }
     }
+    // tinygltf reads the sparse fields as int, so a negative or huge value would wrap.
+    if (doc.contains("accessors"))
+        for (std::size_t i = 0; i < doc["accessors"].size(); ++i) {
+            const json& a = doc["accessors"][i];
+            if (!a.contains("sparse")) continue;
+            const json& sp = a["sparse"];
+            const auto field_ok = [](const json& o, const char* part, const char* field) {
+                const json* at = part ? (o.contains(part) && o[part].is_object() ? &o[part] : nullptr) : &o;
+                if (!at) return false;
+                if (!at->contains(field)) return std::strcmp(field, "byteOffset") == 0;
+                return (*at)[field].is_number_unsigned() && (*at)[field].get<std::uint64_t>() <= 0x7fffffffu;
+            };
+            const std::pair<const char*, const char*> fields[] = {{nullptr, "count"},          {"indices", "bufferView"},
+                                                                  {"indices", "byteOffset"},   {"indices", "componentType"},
+                                                                  {"values", "bufferView"},    {"values", "byteOffset"}};
+            if (!sp.is_object()) return make_error(fmt::format("{}: accessors[{}].sparse is not an object", subject, i));
+            for (const auto& [part, field] : fields)
+                if (!field_ok(sp, part, field))
+                    return make_error(fmt::format("{}: accessors[{}].sparse{}{}.{} is missing or not a non-negative integer", subject,
+                                                  i, part ? "." : "", part ? part : "", field));
+        }
     if (doc.contains("nodes")) {
         const json& nodes = doc["nodes"];
         if (!nodes.is_array()) return make_error(subject + ": 'nodes' is not an array");
@@ -194,74 +250,165 @@ bool fs_write(std::string* err, const std::string&, const std::vector<unsigned c
     return false;
 }
 
-struct ImageContext {
-    int max_texture_size;
-    std::string subject;
-    std::string error;
-};
-
-bool load_image(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int,
-                const unsigned char* bytes, int size, void* user) {
-    auto* ctx = static_cast<ImageContext*>(user);
-    const std::string name = image->name.empty() ? fmt::format("images[{}]", index) : image->name;
-    Result<Texture> t = decode_image(std::span(bytes, std::size_t(std::max(size, 0))), name, ctx->max_texture_size, ctx->subject);
-    if (!t) {
-        if (ctx->error.empty()) ctx->error = t.error().message;
-        if (err) *err += t.error().message;
-        return false;
+// Buffers that are valid but cannot or need not be read: one that no buffer view uses is replaced by one
+// zero byte (a warning when it could not have been read: no uri outside a .glb's first buffer, or a remote
+// URI); one that a view uses but that has no uri or a remote URI is refused.
+Status prepare_buffers(json& doc, bool binary, std::vector<std::string>& warnings, const std::string& subject) {
+    if (!doc.contains("buffers")) return Ok{};
+    json& buffers = doc["buffers"];
+    std::vector<int> user(buffers.size(), -1);  // a buffer view that reads each buffer
+    if (doc.contains("bufferViews"))
+        for (std::size_t v = doc["bufferViews"].size(); v-- > 0;) {
+            const json& view = doc["bufferViews"][v];
+            if (view.contains("buffer") && view["buffer"].get<std::uint64_t>() < buffers.size())
+                user[std::size_t(view["buffer"].get<std::uint64_t>())] = int(v);
+        }
+    for (std::size_t i = 0; i < buffers.size(); ++i) {
+        json& b = buffers[i];
+        const bool glb_chunk = binary && i == 0 && !b.contains("uri");
+        if (glb_chunk) continue;
+        const std::string uri = b.contains("uri") ? b["uri"].get<std::string>() : std::string();
+        const std::string scheme = uri_scheme(uri);
+        std::string unreadable;
+        if (!b.contains("uri")) unreadable = binary ? "has no uri (only the first buffer of a .glb may leave it out)" : "has no uri";
+        else if (!scheme.empty()) unreadable = fmt::format("has a URI of scheme '{}', which is not supported", scheme);
+        if (user[i] >= 0) {
+            if (!unreadable.empty())
+                return make_error(fmt::format("{}: buffers[{}] {}, and bufferViews[{}] reads it", subject, i, unreadable, user[i]));
+            continue;
+        }
+        if (!unreadable.empty()) warnings.push_back(fmt::format("{}: buffers[{}] {}; no buffer view reads it, so it is ignored", subject, i, unreadable));
+        b = json{{"byteLength", 1}, {"uri", "data:application/octet-stream;base64,AA=="}};
     }
-    image->width = t->width;
-    image->height = t->height;
-    image->component = 4;
-    image->bits = 8;
-    image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
-    image->image = std::move(t->rgba8);
-    return true;
+    return Ok{};
 }
 
-// An accessor's elements, bounds-checked: element i starts at data + i * stride.
+// Standard base64 (RFC 4648, '=' padding optional); nullopt on any other character.
+std::optional<std::vector<unsigned char>> decode_base64(std::string_view text) {
+    std::vector<unsigned char> out;
+    out.reserve(text.size() / 4 * 3);
+    std::uint32_t acc = 0;
+    int bits = 0;
+    std::size_t pad = 0;
+    for (const char ch : text) {
+        int v = -1;
+        if (ch >= 'A' && ch <= 'Z') v = ch - 'A';
+        else if (ch >= 'a' && ch <= 'z') v = ch - 'a' + 26;
+        else if (ch >= '0' && ch <= '9') v = ch - '0' + 52;
+        else if (ch == '+') v = 62;
+        else if (ch == '/') v = 63;
+        else if (ch == '=') { ++pad; continue; }
+        if (v < 0 || pad > 0) return std::nullopt;
+        acc = (acc << 6) | std::uint32_t(v);
+        bits += 6;
+        if (bits >= 8) {
+            bits -= 8;
+            out.push_back(static_cast<unsigned char>((acc >> bits) & 0xFFu));
+        }
+    }
+    if (pad > 2) return std::nullopt;
+    return out;
+}
+
+// An accessor's elements, bounds-checked: element i starts at data + i * stride. An accessor without a buffer
+// view (all zeros) or with sparse substitutions is materialised, tightly packed, in `owned`.
 struct View {
     const unsigned char* data = nullptr;
     std::size_t count = 0, stride = 0;
     int component_type = 0, components = 0;
     bool normalized = false;
+    std::shared_ptr<std::vector<unsigned char>> owned;
 };
+
+// Bytes [offset, offset + length) of buffer view `index`, checked against the view and its buffer.
+Result<const unsigned char*> view_bytes(const tinygltf::Model& model, int index, std::uint64_t offset, std::uint64_t length,
+                                        const std::string& where) {
+    if (index < 0 || std::size_t(index) >= model.bufferViews.size())
+        return make_error(fmt::format("{}: buffer view {} out of range", where, index));
+    const tinygltf::BufferView& bv = model.bufferViews[std::size_t(index)];
+    if (bv.buffer < 0 || std::size_t(bv.buffer) >= model.buffers.size())
+        return make_error(where + ": buffer view refers to a missing buffer");
+    const tinygltf::Buffer& buf = model.buffers[std::size_t(bv.buffer)];
+    std::uint64_t view_end = 0, end = 0;
+    if (__builtin_add_overflow(std::uint64_t(bv.byteOffset), std::uint64_t(bv.byteLength), &view_end) || view_end > buf.data.size())
+        return make_error(fmt::format("{}: buffer view {} runs past the end of its buffer ({} bytes)", where, index, buf.data.size()));
+    if (__builtin_add_overflow(offset, length, &end) || end > bv.byteLength)
+        return make_error(fmt::format("{}: {} bytes at offset {} run past the end of buffer view {} ({} bytes)", where, length, offset,
+                                      index, bv.byteLength));
+    return buf.data.data() + bv.byteOffset + offset;
+}
+
+// Applies an accessor's sparse substitutions to its tightly packed elements in `dense`.
+Status apply_sparse(const tinygltf::Model& model, const tinygltf::Accessor& a, std::uint64_t elem, std::vector<unsigned char>& dense,
+                    const std::string& where) {
+    const auto& sp = a.sparse;
+    const std::uint64_t n = std::uint64_t(sp.count);
+    if (n == 0 || n > a.count) return make_error(fmt::format("{}: sparse count {} is not in [1, count {}]", where, sp.count, a.count));
+    const int isize = tinygltf::GetComponentSizeInBytes(std::uint32_t(sp.indices.componentType));
+    if (sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        return make_error(where + ": sparse indices must be unsigned byte, short or int");
+    Result<const unsigned char*> idx = view_bytes(model, sp.indices.bufferView, std::uint64_t(sp.indices.byteOffset), n * std::uint64_t(isize), where + " sparse indices");
+    if (!idx) return idx.error();
+    Result<const unsigned char*> val = view_bytes(model, sp.values.bufferView, std::uint64_t(sp.values.byteOffset), n * elem, where + " sparse values");
+    if (!val) return val.error();
+    std::uint64_t previous = 0;
+    for (std::uint64_t k = 0; k < n; ++k) {
+        std::uint64_t at = 0;
+        const unsigned char* p = *idx + k * std::uint64_t(isize);
+        if (isize == 1) at = p[0];
+        else if (isize == 2) { std::uint16_t v; std::memcpy(&v, p, 2); at = v; }
+        else { std::uint32_t v; std::memcpy(&v, p, 4); at = v; }
+        if (at >= a.count || (k > 0 && at <= previous))
+            return make_error(fmt::format("{}: sparse index {} is out of range or not increasing", where, at));
+        previous = at;
+        std::memcpy(dense.data() + at * elem, *val + k * elem, std::size_t(elem));
+    }
+    return Ok{};
+}
 
 Result<View> accessor_view(const tinygltf::Model& model, int index, std::size_t max_count, const std::string& subject) {
     if (index < 0 || std::size_t(index) >= model.accessors.size())
         return make_error(fmt::format("{}: accessor index {} out of range", subject, index));
     const tinygltf::Accessor& a = model.accessors[std::size_t(index)];
     const std::string where = fmt::format("{}: accessors[{}]", subject, index);
-    if (a.sparse.isSparse) return make_error(where + ": sparse accessors are not supported");
-    if (a.bufferView < 0 || std::size_t(a.bufferView) >= model.bufferViews.size())
-        return make_error(where + ": missing or out-of-range bufferView");
-    const tinygltf::BufferView& bv = model.bufferViews[std::size_t(a.bufferView)];
-    if (bv.buffer < 0 || std::size_t(bv.buffer) >= model.buffers.size())
-        return make_error(where + ": buffer view refers to a missing buffer");
-    const tinygltf::Buffer& buf = model.buffers[std::size_t(bv.buffer)];
-    std::uint64_t view_end = 0;
-    if (__builtin_add_overflow(std::uint64_t(bv.byteOffset), std::uint64_t(bv.byteLength), &view_end) || view_end > buf.data.size())
-        return make_error(fmt::format("{}: buffer view {} runs past the end of its buffer ({} bytes)", where, a.bufferView, buf.data.size()));
     const int comp_size = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
     const int comps = tinygltf::GetNumComponentsInType(std::uint32_t(a.type));
     if (comp_size <= 0 || comps <= 0) return make_error(where + ": unknown component type or element type");
     const std::uint64_t elem = std::uint64_t(comp_size) * std::uint64_t(comps);
-    const std::uint64_t stride = bv.byteStride ? std::uint64_t(bv.byteStride) : elem;
-    if (stride < elem || stride > 252) return make_error(fmt::format("{}: byte stride {} is invalid for {}-byte elements", where, stride, elem));
     if (a.count == 0) return make_error(where + ": count is 0");
     if (a.count > max_count) return make_error(fmt::format("{}: count {} exceeds the limit {} (from max_triangles)", where, a.count, max_count));
-    // byteOffset + stride * (count - 1) + elem <= byteLength, without overflow.
-    std::uint64_t span = 0, end = 0;
-    if (__builtin_mul_overflow(stride, std::uint64_t(a.count - 1), &span) || __builtin_add_overflow(span, elem, &span) ||
-        __builtin_add_overflow(span, std::uint64_t(a.byteOffset), &end) || end > bv.byteLength)
-        return make_error(fmt::format("{}: {} elements run past the end of buffer view {} ({} bytes)", where, a.count, a.bufferView, bv.byteLength));
     View v;
-    v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
     v.count = a.count;
-    v.stride = std::size_t(stride);
     v.component_type = a.componentType;
     v.components = comps;
     v.normalized = a.normalized;
+    if (a.bufferView >= 0) {
+        if (std::size_t(a.bufferView) >= model.bufferViews.size()) return make_error(where + ": bufferView out of range");
+        const tinygltf::BufferView& bv = model.bufferViews[std::size_t(a.bufferView)];
+        const std::uint64_t stride = bv.byteStride ? std::uint64_t(bv.byteStride) : elem;
+        if (stride < elem || stride > 252) return make_error(fmt::format("{}: byte stride {} is invalid for {}-byte elements", where, stride, elem));
+        // stride * (count - 1) + elem bytes from byteOffset, without overflow.
+        std::uint64_t span = 0;
+        if (__builtin_mul_overflow(stride, std::uint64_t(a.count - 1), &span) || __builtin_add_overflow(span, elem, &span))
+            return make_error(fmt::format("{}: {} elements run past the end of buffer view {}", where, a.count, a.bufferView));
+        Result<const unsigned char*> bytes = view_bytes(model, a.bufferView, std::uint64_t(a.byteOffset), span, where);
+        if (!bytes) return bytes.error();
+        v.data = *bytes;
+        v.stride = std::size_t(stride);
+        if (!a.sparse.isSparse) return v;
+    }
+    // No buffer view: every element is zero (glTF 2.0, 3.6.2.3), then the sparse values replace some.
+    if (a.bufferView < 0 && elem * a.count > kMaxMaterializedBytes)
+        return make_error(fmt::format("{}: {} elements without a buffer view would take {} bytes (more than {})", where, a.count,
+                                      elem * a.count, kMaxMaterializedBytes));
+    v.owned = std::make_shared<std::vector<unsigned char>>(std::size_t(elem * a.count), static_cast<unsigned char>(0));
+    if (v.data)
+        for (std::size_t i = 0; i < a.count; ++i) std::memcpy(v.owned->data() + i * elem, v.data + i * v.stride, std::size_t(elem));
+    if (a.sparse.isSparse)
+        if (Status st = apply_sparse(model, a, elem, *v.owned, where); !st) return st.error();
+    v.data = v.owned->data();
+    v.stride = std::size_t(elem);
     return v;
 }
 
@@ -322,6 +469,111 @@ bool finite_matrix(const glm::dmat4& m) {
     return true;
 }
 
+// The images materials use, read on first use (tinygltf is given the document without them). A missing,
+// remote or undecodable image is dropped with one warning and reads as -1 (the material keeps its colour
+// factor); a malformed one (a bad buffer view, neither uri nor bufferView) or one over max_texture_size is
+// an error.
+class ImageReader {
+public:
+    ImageReader(const json& images, const tinygltf::Model& model, const fs::path& folder, const LoadOptions& options,
+                const std::string& subject, Scene& scene)
+        : images_(images), model_(model), folder_(folder), options_(options), subject_(subject), scene_(scene),
+          texture_(images.is_array() ? images.size() : 0, kNotRead) {}
+
+    std::size_t size() const { return texture_.size(); }
+
+    // Index into scene.textures, or -1 when the image was dropped.
+    Result<int> texture(std::size_t i) {
+        if (texture_[i] == kNotRead) {
+            Result<int> t = read(i);
+            if (!t) return t;
+            texture_[i] = *t;
+        }
+        return texture_[i];
+    }
+
+private:
+    static constexpr int kNotRead = -2;
+
+    int drop(const std::string& why) {
+        scene_.warnings.push_back(why + "; materials using it keep their colour factor");
+        return -1;
+    }
+
+    Result<int> read(std::size_t i) {
+        const json& image = images_[i];
+        const std::string where = fmt::format("{}: images[{}]", subject_, i);
+        if (!image.is_object()) return make_error(where + " is not an object");
+        const std::string uri = image.contains("uri") && image["uri"].is_string() ? image["uri"].get<std::string>() : "";
+        const std::string mime = image.contains("mimeType") && image["mimeType"].is_string() ? image["mimeType"].get<std::string>() : "";
+        std::string name = image.contains("name") && image["name"].is_string() ? image["name"].get<std::string>() : "";
+        if (name.empty()) name = !uri.empty() && uri.rfind("data:", 0) != 0 ? uri : fmt::format("images[{}]", i);
+        std::vector<unsigned char> owned;
+        std::span<const unsigned char> bytes;
+        if (image.contains("uri") && image.contains("bufferView")) return make_error(where + " has both uri and bufferView");
+        if (image.contains("bufferView")) {
+            if (!image["bufferView"].is_number_unsigned()) return make_error(where + ".bufferView is not a non-negative integer");
+            const std::uint64_t v = image["bufferView"].get<std::uint64_t>();
+            if (v >= model_.bufferViews.size()) return make_error(fmt::format("{}: buffer view {} out of range", where, v));
+            Result<const unsigned char*> at = view_bytes(model_, int(v), 0, model_.bufferViews[std::size_t(v)].byteLength, where);
+            if (!at) return at.error();
+            bytes = std::span(*at, model_.bufferViews[std::size_t(v)].byteLength);
+        } else if (!image.contains("uri")) {
+            return make_error(where + " has neither uri nor bufferView");
+        } else if (uri.rfind("data:", 0) == 0) {
+            const std::size_t comma = uri.find(";base64,");  // check_document refused data URIs without it
+            std::optional<std::vector<unsigned char>> decoded = decode_base64(std::string_view(uri).substr(comma + 8));
+            if (!decoded) return drop(fmt::format("{} ('{}'): data URI is not valid base64", where, name));
+            owned = std::move(*decoded);
+            bytes = owned;
+        } else if (const std::string scheme = uri_scheme(uri); !scheme.empty()) {
+            return drop(fmt::format("{} ('{}'): URI scheme '{}' not supported", where, uri.substr(0, 80), scheme));
+        } else {
+            Result<fs::path> path = resolve_path(folder_, folder_, percent_decode(uri), options_.allow_outside_paths, where);
+            if (!path) return path.error();  // check_document already refused paths that leave the folder
+            Result<std::string> file = read_file(*path, where);
+            if (!file) return drop(file.error().message);
+            owned.assign(file->begin(), file->end());
+            bytes = owned;
+        }
+        bool over_limit = false;
+        Result<Texture> t = decode_image(bytes, name, options_.max_texture_size, subject_, &over_limit);
+        if (!t) {
+            if (over_limit) return t.error();
+            return drop(mime.empty() ? t.error().message : fmt::format("{} (mimeType {})", t.error().message, mime));
+        }
+        scene_.textures.push_back(std::move(*t));
+        return int(scene_.textures.size() - 1);
+    }
+
+    const json& images_;
+    const tinygltf::Model& model_;
+    fs::path folder_;
+    const LoadOptions& options_;
+    const std::string& subject_;
+    Scene& scene_;
+    std::vector<int> texture_;
+};
+
+// The GLB container again with a new JSON chunk and the original BIN chunk (glb_json_chunk checked it).
+std::string rebuild_glb(const std::string& original, const std::string& json_text) {
+    const std::uint64_t json_len = read_u32(original, 12);
+    const std::size_t bin_at = std::size_t(20 + ((json_len + 3) & ~std::uint64_t(3)));
+    const std::size_t total = read_u32(original, 8);
+    std::string padded = json_text;
+    padded.append((4 - padded.size() % 4) % 4, ' ');
+    const std::string rest = bin_at < total ? original.substr(bin_at, total - bin_at) : std::string();
+    std::string out = original.substr(0, 12);
+    const auto put = [&out](std::size_t at, std::uint32_t v) { std::memcpy(out.data() + at, &v, 4); };
+    out.resize(20);
+    put(8, std::uint32_t(20 + padded.size() + rest.size()));
+    put(12, std::uint32_t(padded.size()));
+    put(16, 0x4E4F534Au);
+    out += padded;
+    out += rest;
+    return out;
+}
+
 }  // namespace
 
 Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
@@ -340,19 +592,27 @@ Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
         json_text = *bytes;
     }
     const fs::path folder = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+    std::vector<std::string> warnings;
+    json images;
     try {
-        const json doc = json::parse(json_text);
+        json doc = json::parse(json_text);
+        normalize_integers(doc);
         if (Status st = check_document(doc, folder, options, subject); !st) return st.error();
+        if (Status st = prepare_buffers(doc, binary, warnings, subject); !st) return st.error();
+        if (doc.contains("images")) {
+            images = std::move(doc["images"]);
+            doc.erase("images");
+        }
+        json_text = doc.dump();
     } catch (const json::exception& e) {
         const std::string what = e.what();
         return make_error(fmt::format("{}: invalid glTF JSON ({})", subject, what.substr(0, what.find('\n'))));
     }
+    if (binary) *bytes = rebuild_glb(*bytes, json_text);
 
     tinygltf::TinyGLTF loader;
     FsContext fs_ctx{folder, &options, subject, {}};
     loader.SetFsCallbacks(tinygltf::FsCallbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, &fs_ctx});
-    ImageContext image_ctx{options.max_texture_size, subject, {}};
-    loader.SetImageLoader(&load_image, &image_ctx);
     tinygltf::Model model;
     std::string err, warn;
     bool ok = false;
@@ -365,7 +625,6 @@ Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
         return make_error(fmt::format("{}: cannot load glTF ({})", subject, e.what()));
     }
     if (!fs_ctx.error.empty()) return make_error(fs_ctx.error);
-    if (!image_ctx.error.empty()) return make_error(image_ctx.error);
     if (!ok) {
         std::string first = err.substr(0, err.find('\n'));
         while (!first.empty() && (first.back() == '\r' || first.back() == ' ')) first.pop_back();
@@ -374,18 +633,9 @@ Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
     }
 
     Scene scene;
-    for (std::size_t i = 0; i < model.images.size(); ++i) {
-        Texture t;
-        t.name = model.images[i].name.empty() ? (model.images[i].uri.rfind("data:", 0) == 0 ? fmt::format("images[{}]", i) : model.images[i].uri)
-                                              : model.images[i].name;
-        t.width = model.images[i].width;
-        t.height = model.images[i].height;
-        t.rgba8 = std::move(model.images[i].image);
-        if (t.rgba8.size() != std::size_t(t.width) * std::size_t(t.height) * 4)
-            return make_error(fmt::format("{}: image {} ('{}') could not be loaded", subject, i,
-                                          model.images[i].uri.substr(0, std::min<std::size_t>(model.images[i].uri.size(), 80))));
-        scene.textures.push_back(std::move(t));
-    }
+    scene.warnings = std::move(warnings);
+    ImageReader image_reader(images, model, folder, options, subject, scene);
+    std::vector<bool> texture_warned(model.textures.size(), false);
     for (std::size_t i = 0; i < model.materials.size(); ++i) {
         const tinygltf::Material& gm = model.materials[i];
         Material m;
@@ -394,10 +644,25 @@ Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
         if (f.size() >= 3) m.albedo = glm::vec3(float(f[0]), float(f[1]), float(f[2]));
         const int tex = gm.pbrMetallicRoughness.baseColorTexture.index;
         if (tex >= 0) {
-            if (std::size_t(tex) >= model.textures.size() || model.textures[std::size_t(tex)].source < 0 ||
-                std::size_t(model.textures[std::size_t(tex)].source) >= scene.textures.size())
+            if (std::size_t(tex) >= model.textures.size() ||
+                (model.textures[std::size_t(tex)].source >= 0 && std::size_t(model.textures[std::size_t(tex)].source) >= image_reader.size()))
                 return make_error(fmt::format("{}: materials[{}] refers to a missing texture or image", subject, i));
-            m.albedo_texture = model.textures[std::size_t(tex)].source;
+            const tinygltf::Texture& gt = model.textures[std::size_t(tex)];
+            if (gt.source < 0) {
+                // No core image: only an extension's (EXT_texture_webp, KHR_texture_basisu), which is not read here.
+                if (!texture_warned[std::size_t(tex)]) {
+                    std::string extensions;
+                    for (const auto& [name, value] : gt.extensions) extensions += (extensions.empty() ? "" : ", ") + name;
+                    scene.warnings.push_back(fmt::format("{}: textures[{}] has no image in a supported format{}; materials using it "
+                                                         "keep their colour factor", subject, tex,
+                                                         extensions.empty() ? "" : " (only " + extensions + ")"));
+                    texture_warned[std::size_t(tex)] = true;
+                }
+            } else {
+                Result<int> t = image_reader.texture(std::size_t(gt.source));
+                if (!t) return t.error();
+                m.albedo_texture = *t;
+            }
         }
         float strength = 1.0f;
         auto ext_it = gm.extensions.find("KHR_materials_emissive_strength");

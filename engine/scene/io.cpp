@@ -50,7 +50,8 @@ Result<std::string> read_file(const fs::path& file, const std::string& subject) 
 }
 
 Result<Texture> decode_image(std::span<const unsigned char> bytes, const std::string& name, int max_texture_size,
-                             const std::string& subject) {
+                             const std::string& subject, bool* over_limit) {
+    if (over_limit) *over_limit = bytes.size() > std::size_t(std::numeric_limits<int>::max());
     if (bytes.size() > std::size_t(std::numeric_limits<int>::max()))
         return make_error(fmt::format("{}: image '{}' is too large to decode", subject, name));
     int w = 0, h = 0, channels = 0;
@@ -58,9 +59,11 @@ Result<Texture> decode_image(std::span<const unsigned char> bytes, const std::st
     if (!stbi_info_from_memory(bytes.data(), size, &w, &h, &channels))
         return make_error(fmt::format("{}: image '{}' cannot be decoded ({})", subject, name, stbi_failure_reason()));
     if (w <= 0 || h <= 0) return make_error(fmt::format("{}: image '{}' cannot be decoded (no pixels)", subject, name));
-    if (w > max_texture_size || h > max_texture_size)
+    if (w > max_texture_size || h > max_texture_size) {
+        if (over_limit) *over_limit = true;
         return make_error(fmt::format("{}: image '{}' is {}x{} (max_texture_size is {} per side)", subject, name, w, h,
                                       max_texture_size));
+    }
     unsigned char* pixels = stbi_load_from_memory(bytes.data(), size, &w, &h, &channels, 4);
     if (!pixels)
         return make_error(fmt::format("{}: image '{}' cannot be decoded ({})", subject, name, stbi_failure_reason()));

@@ -22,9 +22,10 @@ Result<std::filesystem::path> resolve_path(const std::filesystem::path& folder, 
 Result<std::string> read_file(const std::filesystem::path& file, const std::string& subject);
 
 // Decodes a PNG/JPEG/... (stb_image) to sRGB rgba8, refusing images larger than max_texture_size per side
-// before allocating their pixels.
+// before allocating their pixels. On failure, *over_limit (when given) says whether the image was refused
+// for its size (a limit) rather than for bytes stb_image cannot decode.
 Result<Texture> decode_image(std::span<const unsigned char> bytes, const std::string& name, int max_texture_size,
-                             const std::string& subject);
+                             const std::string& subject, bool* over_limit = nullptr);
 
 // Loads an image file once per scene (by resolved path) and returns its index in scene.textures.
 Result<int> load_texture_file(Scene& scene, const std::filesystem::path& file, const LoadOptions& options,

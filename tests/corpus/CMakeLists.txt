@@ -1,5 +1,6 @@
 # Hostile-input corpus: every case must be rejected by `skelgi info` with exit code 1 and one
-# error line naming the file, within 2 s and 1 GB. The seeds the cases were made from must load.
+# error line naming the file, within 2 s and 1 GB. The seeds the cases were made from must load, and so
+# must the valid files in valid/ (with the warning valid.json names).
 # Regenerate the files with tools/make_corpus.py.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(CORPUS_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/expect_reject.py)
@@ -14,6 +15,11 @@ add_test(NAME corpus_seeds_load
           ${CMAKE_CURRENT_SOURCE_DIR}/seeds/quad.obj ${CMAKE_CURRENT_SOURCE_DIR}/seeds/quad.gltf
           ${CMAKE_CURRENT_SOURCE_DIR}/seeds/quad_external.gltf ${CMAKE_CURRENT_SOURCE_DIR}/seeds/quad.glb
           ${CMAKE_CURRENT_SOURCE_DIR}/seeds/scene.json)
+# Valid files with parts the loader does not support (an image missing, remote or undecodable, a texture only
+# in an extension's format, an unused buffer without uri): each loads, and says what it dropped in a warning.
+add_test(NAME corpus_valid_load_with_warning
+  COMMAND Python3::Interpreter ${CORPUS_RUNNER} $<TARGET_FILE:skelgi> --accept ${CORPUS_LIMITS}
+          --manifest ${CMAKE_CURRENT_SOURCE_DIR}/valid/valid.json ${CMAKE_CURRENT_SOURCE_DIR}/valid)
 add_test(NAME corpus_rejected_cleanly
   COMMAND Python3::Interpreter ${CORPUS_RUNNER} $<TARGET_FILE:skelgi> ${CORPUS_LIMITS}
           --manifest ${CMAKE_CURRENT_SOURCE_DIR}/manifest.json ${CMAKE_CURRENT_SOURCE_DIR}/cases)

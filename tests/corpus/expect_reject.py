@@ -4,7 +4,8 @@
 Rejected inputs (the default) must exit with code 1, print exactly one line on stderr starting with
 "skelgi: error:" that names the input (and, when manifest.json gives one, contains the expected
 fragment), finish within --time-limit seconds and stay under --memory-mb of memory. With --accept the
-inputs must load (exit 0) under the same limits. Standard library only.
+inputs must load (exit 0) under the same limits, and when the manifest gives a fragment for one, a warning
+line (stdout or stderr) must contain it. Standard library only.
 """
 import argparse
 import json
@@ -31,9 +32,9 @@ def run_one(skelgi, spec, args, expected_fragment):
     else:
         cmd = [skelgi, "info", spec] + args.extra
     start = time.monotonic()
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=limit)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=limit)
     try:
-        _, err = proc.communicate(timeout=args.time_limit)
+        out, err = proc.communicate(timeout=args.time_limit)
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.communicate()
@@ -44,6 +45,9 @@ def run_one(skelgi, spec, args, expected_fragment):
     if args.accept:
         if proc.returncode != 0:
             return f"exit code {proc.returncode}, expected 0: {text.strip()}"
+        warnings = [line for line in (out.decode("utf-8", "replace") + text).splitlines() if "warning" in line]
+        if expected_fragment and not any(expected_fragment in line for line in warnings):
+            return f"no warning contains {expected_fragment!r}: {warnings!r}"
         return None
     if proc.returncode != 1:
         return f"exit code {proc.returncode}, expected 1 (stderr: {text.strip()[:200]!r})"

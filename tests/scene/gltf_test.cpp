@@ -208,11 +208,15 @@ TEST(Gltf, HostileFilesAreOneLineErrors) {
         {"data_not_base64", [](QuadGltf& q) { q.doc["buffers"][0]["uri"] = "data:application/octet-stream,abc"; }, "not base64"},
         {"data_bad", [](QuadGltf& q) { q.doc["buffers"][0]["uri"] = "data:application/octet-stream;base64,@@@"; }, "cannot load glTF"},
         {"missing_bin", [](QuadGltf& q) { q.doc["buffers"][0]["uri"] = "nothere.bin"; }, "not found"},
-        {"sparse", [](QuadGltf& q) { q.doc["accessors"][0]["sparse"] = {{"count", 1}, {"indices", {{"bufferView", 2}, {"componentType", 5123}}}, {"values", {{"bufferView", 0}}}}; }, "sparse"},
+        {"sparse_count", [](QuadGltf& q) { q.doc["accessors"][0]["sparse"] = {{"count", 5}, {"indices", {{"bufferView", 2}, {"componentType", 5123}}}, {"values", {{"bufferView", 0}}}}; }, "sparse count"},
+        {"sparse_order", [](QuadGltf& q) { q.doc["accessors"][0]["sparse"] = {{"count", 4}, {"indices", {{"bufferView", 2}, {"componentType", 5123}}}, {"values", {{"bufferView", 0}}}}; }, "not increasing"},
+        {"used_buffer_no_uri", [](QuadGltf& q) { q.doc["buffers"].push_back({{"byteLength", 4}}); q.doc["bufferViews"].push_back({{"buffer", 1}, {"byteLength", 4}}); }, "buffers[1] has no uri, and bufferViews[3] reads it"},
+        {"used_buffer_http", [](QuadGltf& q) { q.doc["buffers"][0]["uri"] = "http://example.com/q.bin"; }, "scheme 'http', which is not supported"},
+        {"half_integer", [](QuadGltf& q) { q.doc["accessors"][0]["count"] = 4.5; }, "non-negative integer"},
         {"int_positions", [](QuadGltf& q) { q.doc["accessors"][0]["componentType"] = 5123; }, "VEC3 of FLOAT"},
         {"not_multiple_of_3", [](QuadGltf& q) { q.doc["accessors"][2]["count"] = 5; }, "multiple of 3"},
         {"nan_transform", [](QuadGltf& q) { q.doc["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1e308, 1e308, 0, 1}; q.doc["nodes"][0]["scale"] = {1e308, 1e308, 1}; }, "NaN"},
-        {"bad_image", [](QuadGltf& q) { q.doc["images"] = {{{"uri", "data:image/png;base64,AAAA"}}}; }, "cannot be decoded"},
+        {"image_neither_uri_nor_view", [](QuadGltf& q) { q.doc["images"] = {json::object()}; q.doc["textures"] = {{{"source", 0}}}; q.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}}; }, "neither uri nor bufferView"},
         {"scene_range", [](QuadGltf& q) { q.doc["scene"] = 4; }, "out of range"},
         {"deep_extras", [](QuadGltf& q) {
              json deep = json::array();
@@ -232,6 +236,89 @@ TEST(Gltf, HostileFilesAreOneLineErrors) {
         EXPECT_NE(s.error().message.find(c.expect), std::string::npos) << s.error().message;
         EXPECT_EQ(s.error().message.find('\n'), std::string::npos) << s.error().message;
     }
+}
+
+// Valid files with parts this loader does not read: each part is dropped with one warning, the rest loads.
+TEST(Gltf, ValidButUnsupportedPartsAreDroppedWithOneWarningEach) {
+    const auto dir = fresh_dir();
+    QuadGltf q = quad_gltf();
+    // Integers written as floats, everywhere the schema asks for an integer.
+    for (const char* kind : {"accessors", "bufferViews", "buffers"})
+        for (json& item : q.doc[kind])
+            for (auto& [key, value] : item.items())
+                if (value.is_number_integer()) value = value.get<double>();
+    q.doc["nodes"][0]["mesh"] = 0.0;
+    // Sparse: vertex 2 replaced by (3, 3, 0); TEXCOORD_0 without a buffer view: all zeros.
+    append(q.bin, std::vector<std::uint16_t>{2, 0});   // 108: sparse index (padded to 4 bytes)
+    append(q.bin, std::vector<float>{3, 3, 0});        // 112: sparse value
+    q.doc["buffers"][0]["byteLength"] = 124.0;
+    q.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 108}, {"byteLength", 2}});
+    q.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 112}, {"byteLength", 12}});
+    q.doc["accessors"][0]["sparse"] = {{"count", 1}, {"indices", {{"bufferView", 3}, {"componentType", 5123}}}, {"values", {{"bufferView", 4}}}};
+    q.doc["accessors"].push_back({{"componentType", 5126}, {"count", 4}, {"type", "VEC2"}});
+    q.doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = 3;
+    // Buffers no view reads: one without uri, one remote (warned); one local (silently not read).
+    q.doc["buffers"].push_back({{"byteLength", 64}});
+    q.doc["buffers"].push_back({{"byteLength", 64}, {"uri", "http://example.com/b.bin"}});
+    q.doc["buffers"].push_back({{"byteLength", 64}, {"uri", "not-there.bin"}});
+    // Materials whose textures cannot be read keep their factor: a missing file (two materials share it:
+    // one warning), undecodable bytes, a webp image, a remote image, a texture only in EXT_texture_webp.
+    q.doc["images"] = {{{"uri", "missing.png"}},
+                       {{"uri", "data:image/png;base64,AAAA"}},
+                       {{"uri", "data:image/webp;base64,UklGRhoAAABXRUJQ"}, {"mimeType", "image/webp"}},
+                       {{"uri", "https://example.com/t.png"}}};
+    q.doc["textures"] = {{{"source", 0}}, {{"source", 1}}, {{"source", 2}}, {{"source", 3}},
+                         {{"extensions", {{"EXT_texture_webp", {{"source", 2}}}}}}};
+    q.doc["extensionsUsed"] = {"EXT_texture_webp"};
+    for (int t = 0; t < 5; ++t)
+        q.doc["materials"].push_back({{"name", "m" + std::to_string(t)},
+                                      {"pbrMetallicRoughness", {{"baseColorFactor", {0.1, 0.2, 0.3, 1.0}}, {"baseColorTexture", {{"index", t}}}}}});
+    q.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+    const auto file = write_gltf(dir / "valid.gltf", q);
+    Result<Scene> s = load_scene(file.string());
+    ASSERT_TRUE(s) << s.error().message;
+    const Mesh& m = s->meshes[0];
+    EXPECT_EQ(m.positions[2], glm::vec3(16, 6, 0));  // (3, 3, 0) through the node's scale 2 and x + 10
+    EXPECT_EQ(m.positions[1], glm::vec3(12, 0, 0));
+    ASSERT_EQ(m.uvs.size(), 4u);
+    for (const glm::vec2& uv : m.uvs) EXPECT_EQ(uv, glm::vec2(0.0f));
+    EXPECT_TRUE(s->textures.empty());
+    for (const Material& mat : s->materials) EXPECT_EQ(mat.albedo_texture, -1) << mat.name;
+    EXPECT_EQ(s->materials[m.material].albedo, glm::vec3(0.2f, 0.4f, 0.6f));  // the factor of the dropped texture's material
+    const std::vector<const char*> expected = {"buffers[1] has no uri", "buffers[2] has a URI of scheme 'http'", "missing.png",
+                                               "images[1]", "image/webp", "URI scheme 'https' not supported",
+                                               "only EXT_texture_webp"};
+    std::string all;
+    for (const std::string& w : s->warnings) all += w + "\n";
+    EXPECT_EQ(s->warnings.size(), expected.size()) << all;
+    for (const char* e : expected) EXPECT_NE(all.find(e), std::string::npos) << e << " in\n" << all;
+    for (const std::string& w : s->warnings) {
+        EXPECT_EQ(w.rfind(file.string(), 0), 0u) << w;
+        EXPECT_EQ(w.find('\n'), std::string::npos) << w;
+    }
+
+    // The same in a .glb: the BIN chunk survives the rewritten JSON chunk.
+    QuadGltf g = quad_gltf();
+    g.doc["buffers"][0]["byteLength"] = 108.0;
+    g.doc["images"] = {{{"uri", "missing.png"}}};
+    g.doc["textures"] = {{{"source", 0}}};
+    g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+    write_text(dir / "valid.glb", glb_bytes(g.doc, g.bin));
+    s = load_scene((dir / "valid.glb").string());
+    ASSERT_TRUE(s) << s.error().message;
+    EXPECT_EQ(s->triangle_count(), 2u);
+    ASSERT_EQ(s->warnings.size(), 1u);
+    EXPECT_NE(s->warnings[0].find("not found"), std::string::npos) << s->warnings[0];
+}
+
+TEST(Gltf, AccessorWithoutBufferViewIsBounded) {
+    const auto dir = fresh_dir();
+    QuadGltf q = quad_gltf();
+    q.doc["accessors"][1].erase("bufferView");
+    q.doc["accessors"][1]["count"] = 30000000;  // 360 MB of zero normals from a few bytes of JSON
+    Result<Scene> s = load_scene(write_gltf(dir / "s.gltf", q).string());
+    ASSERT_FALSE(s);
+    EXPECT_NE(s.error().message.find("without a buffer view would take"), std::string::npos) << s.error().message;
 }
 
 TEST(Gltf, BrokenGlbContainers) {
