@@ -62,6 +62,7 @@ std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& 
     points.reserve(n);
     constexpr int kProbeRays = 16;
     constexpr int kTries = 16;
+    constexpr std::uint64_t kRounds = 8;
     const bool by_light = tracer.has_lights();
     // First by front faces seen (needs consistently wound solids), and if that keeps too few points,
     // once more by rays that stay inside the scene (any winding, but cannot tell solids from rooms).
@@ -101,11 +102,15 @@ std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& 
     };
     for (bool by_front : {true, false}) {
         // Strata on dropped surfaces (the exterior) come back empty: refine until n points are kept.
+        // The kept fraction of one pass is only an estimate of the next one's, so a pass can still fall a few
+        // points short: each round after the fourth adds a wider margin, which makes n certain unless the
+        // scene itself keeps almost nothing.
         std::size_t strata = n;
-        for (std::uint64_t round = 0; round < 4; ++round) {
+        for (std::uint64_t round = 0; round < kRounds; ++round) {
             points = pass(strata, by_front, round);
             if (points.size() >= n || points.empty()) break;
-            strata = std::size_t(std::ceil(double(strata) * double(n) / double(points.size()) * 1.05));
+            const double margin = round < 3 ? 1.05 : 1.05 + 0.05 * double(round - 2);
+            strata = std::max(strata + 1, std::size_t(std::ceil(double(strata) * double(n) / double(points.size()) * margin)));
         }
         if (2 * points.size() >= n) break;
     }

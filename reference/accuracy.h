@@ -24,9 +24,10 @@ namespace skelgi::reference {
 // dropped, and so is a point no light reaches (Tracer::reaches_light over `unlit_after` samples: 65 536 is
 // the reference's rule for an exact 0; only when the scene emits: inside two overlapping solids, a sealed
 // room; such a point's stratum is not redrawn, its neighbours are as dark). The
-// strata are then refined (up to 3 times) until at least n points are kept, and every (kept / n)-th is
-// returned. When under half of n are kept (a file wound inconsistently), the sides are chosen instead by
-// rays that hit anything at all. Exactly n points come back; fewer only in degenerate scenes.
+// strata are then refined (up to 7 times, the later rounds with a growing margin) until at least n points
+// are kept, and every (kept / n)-th is returned. When under half of n are kept (a file wound
+// inconsistently), the sides are chosen instead by rays that hit anything at all. Exactly n points come
+// back; fewer only when the scene keeps almost no surface (then the caller says so).
 std::vector<QueryPoint> sample_surface_points(const Scene& scene, const Tracer& tracer, std::size_t n,
                                               std::uint64_t seed, std::uint64_t unlit_after = 65536);
 

@@ -156,7 +156,7 @@ TEST(Accuracy, SurfacePointsSkipTheInsideOfSolidsAndTheOutside) {
     auto tracer = Tracer::create(s);
     ASSERT_TRUE(tracer.ok());
     const auto pts = sample_surface_points(s, *tracer, 400, 5);
-    EXPECT_GT(pts.size(), 390u);
+    EXPECT_EQ(pts.size(), 400u) << "exactly n: the refinement rounds make up for the dropped points";
     for (const QueryPoint& q : pts) {
         const bool on_block = q.p.x >= 1 - 1e-6 && q.p.x <= 2 + 1e-6 && q.p.y >= 0.5 - 1e-6 && q.p.y <= 1.5 + 1e-6 &&
                               q.p.z >= 1 - 1e-6 && q.p.z <= 2 + 1e-6;

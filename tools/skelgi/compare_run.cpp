@@ -12,6 +12,7 @@
 #include "engine/pipeline/estimate_points.h"
 #include "engine/pipeline/pipeline.h"
 #include "reference/probe_grid.h"
+#include "reference/rng.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/skeleton.h"
 #include "util/timing.h"
@@ -40,6 +41,51 @@ ReferenceSet compute_reference(const reference::Tracer& tracer, std::vector<Quer
     r.points = std::move(points);
     r.values = tracer.irradiance(r.points, options, &r.stats);
     classify_points(r);
+    return r;
+}
+
+ReferenceSet sample_reference(const reference::Tracer& tracer, const Scene& scene, std::size_t n, std::uint64_t seed,
+                              const reference::PointOptions& options, std::string* shortfall) {
+    ReferenceSet r;
+    const std::vector<QueryPoint> first = reference::sample_surface_points(scene, tracer, n, seed);
+    std::size_t unlit = 0;
+    const auto add_lit = [&](const std::vector<QueryPoint>& points, const std::string& suffix) {
+        reference::TraceStats stats;
+        const std::vector<reference::PointIrradiance> values = tracer.irradiance(points, options, &stats);
+        r.stats.seconds += stats.seconds;
+        r.stats.samples += stats.samples;
+        r.stats.rays += stats.rays;
+        for (std::size_t i = 0; i < points.size() && r.points.size() < n; ++i) {
+            if (!(reference::luminance(values[i].E) > 0.0)) {
+                ++unlit;
+                continue;
+            }
+            r.points.push_back(points[i]);
+            r.points.back().name += suffix;
+            r.values.push_back(values[i]);
+        }
+    };
+    add_lit(first, "");
+    constexpr std::uint64_t kRefills = 4;
+    for (std::uint64_t round = 1; round <= kRefills && !first.empty() && r.points.size() < n; ++round) {
+        const std::size_t missing = n - r.points.size();
+        // Twice what is missing: the points that replace unlit ones are as likely to be unlit.
+        const std::vector<QueryPoint> more =
+            reference::sample_surface_points(scene, tracer, 2 * missing + 2, reference::mix_seed(seed, 0xf111 + round));
+        if (more.empty()) break;
+        add_lit(more, "+" + std::to_string(round));
+    }
+    classify_points(r);
+    if (shortfall) {
+        shortfall->clear();
+        if (r.points.size() < n && first.size() < n)
+            *shortfall = fmt::format("{}: {} of {} points: the sampler found too few surface points that face the scene's "
+                                     "inside and see a light", scene.source, r.points.size(), n);
+        else if (r.points.size() < n)
+            *shortfall = fmt::format("{}: {} of {} points: {} sampled points traced to exactly 0 (no light reached them) and "
+                                     "{} rounds of replacements did not make up for them",
+                                     scene.source, r.points.size(), n, unlit, kRefills);
+    }
     return r;
 }
 

@@ -29,6 +29,13 @@ struct ReferenceSet {
 ReferenceSet compute_reference(const reference::Tracer& tracer, std::vector<QueryPoint> points,
                                const reference::PointOptions& options);
 
+// `n` points sampled over the surfaces (reference::sample_surface_points) and their reference. The sampler's
+// light test cannot see every path the reference does, so a point can still trace to exactly 0; such points
+// are replaced by freshly sampled ones (named "<name>+<round>", up to 4 rounds) until n are lit. When fewer
+// than n come back, `shortfall` says why in one line; otherwise it is left empty.
+ReferenceSet sample_reference(const reference::Tracer& tracer, const Scene& scene, std::size_t n, std::uint64_t seed,
+                              const reference::PointOptions& options, std::string* shortfall);
+
 // The points and reference of a `skelgi compare --json` output, to judge new estimates without tracing
 // again. Errors: unreadable file, missing keys.
 Result<ReferenceSet> load_reference_json(const std::string& path);

@@ -1,0 +1,52 @@
+#!/usr/bin/env python3
+"""`skelgi bench --json` prints each block once: no key twice in one object, the top level holds exactly
+the run's facts and one key per section, and no object of two or more keys appears under two top-level keys
+(a section copied to the top level would; within one section equal values can be a coincidence: with one
+light, per_light_ms equals total_ms). Usage: bench_json_test.py SKELGI. Standard library only.
+"""
+import json
+import subprocess
+import sys
+
+TOP_LEVEL = {"scene", "runs", "triangles", "voxelize_cpu_ms", "resolution", "skeleton", "lights", "voxelize", "frame_ms"}
+
+
+def no_duplicate_keys(pairs):
+    keys = [k for k, _ in pairs]
+    repeated = {k for k in keys if keys.count(k) > 1}
+    if repeated:
+        sys.exit(f"keys repeated in one object: {sorted(repeated)}")
+    return dict(pairs)
+
+
+def blocks(value, path, out):
+    if isinstance(value, dict):
+        if len(value) >= 2:
+            out.setdefault(json.dumps(value, sort_keys=True), []).append(path)
+        for k, v in value.items():
+            blocks(v, f"{path}.{k}", out)
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            blocks(v, f"{path}[{i}]", out)
+
+
+def main():
+    cmd = [sys.argv[1], "bench", "builtin:cornell", "--res", "16", "--runs", "1", "--frames", "2", "--width", "32", "--height",
+           "24", "--json"]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    if p.returncode != 0:
+        sys.exit(f"{' '.join(cmd)}: exit code {p.returncode}\n{p.stderr}")
+    doc = json.loads(p.stdout, object_pairs_hook=no_duplicate_keys)
+    if set(doc) != TOP_LEVEL:
+        sys.exit(f"top-level keys {sorted(doc)}, expected {sorted(TOP_LEVEL)}")
+    seen = {}
+    blocks(doc, "$", seen)
+    top = lambda path: path.split(".")[1].split("[")[0] if "." in path else "$"
+    repeated = [paths for paths in seen.values() if len({top(p) for p in paths}) > 1]
+    if repeated:
+        sys.exit(f"blocks printed more than once: {repeated}")
+    print(f"ok: {len(doc)} top-level keys, {len(seen)} distinct blocks")
+
+
+if __name__ == "__main__":
+    main()
