@@ -447,6 +447,17 @@ def write(path, data):
         f.write(data)
 
 
+def write_with_manifest(files, folder, manifest_path):
+    """Writes name -> (bytes, fragment) into folder, and the name -> fragment map as JSON."""
+    manifest = {}
+    for name, (data, fragment) in sorted(files.items()):
+        write(os.path.join(folder, name), data)
+        manifest[name] = fragment
+    with open(manifest_path, "w", encoding="utf-8") as f:
+        json.dump(manifest, f, indent=0, sort_keys=True)
+        f.write("\n")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "corpus"))
@@ -477,20 +488,8 @@ def main():
     for name, data in sides.items():
         assert name not in cases, name
         write(os.path.join(cases_dir, name), data)
-    manifest = {}
-    for name, (data, expect) in sorted(cases.items()):
-        write(os.path.join(cases_dir, name), data)
-        manifest[name] = expect
-    with open(os.path.join(out, "manifest.json"), "w", encoding="utf-8") as f:
-        json.dump(manifest, f, indent=0, sort_keys=True)
-        f.write("\n")
-    warnings = {}
-    for name, (data, warning) in sorted(valid.items()):
-        write(os.path.join(valid_dir, name), data)
-        warnings[name] = warning
-    with open(os.path.join(valid_dir, "valid.json"), "w", encoding="utf-8") as f:
-        json.dump(warnings, f, indent=0, sort_keys=True)
-        f.write("\n")
+    write_with_manifest(cases, cases_dir, os.path.join(out, "manifest.json"))
+    write_with_manifest(valid, valid_dir, os.path.join(valid_dir, "valid.json"))
     total = sum(len(d) for d, _ in cases.values())
     print(f"wrote {len(seeds)} seed files, {len(cases)} cases ({total} bytes), {len(sides)} side files and {len(valid)} "
           f"valid files into {out}")
