@@ -34,6 +34,20 @@ inline constexpr int kMaxEmitterSamples = 1024;
 // node_for_surface_point marches; and how far (voxels per axis) the nearest-node fallback searches.
 inline constexpr int kLookupMaxWalk = 4;
 inline constexpr int kLookupNearestReach = 3;
+// A scene without cameras (engine/scene/defaults.h): the default camera looks from the front, a little above
+// and to the right, like a first glance at a model; its field of view is a normal lens's.
+inline constexpr float kDefaultCameraDirection[3] = {0.35f, 0.45f, 1.0f};
+inline constexpr float kDefaultCameraFovDeg = 45.0f;
+// A scene without lights, as render and view light it: this irradiance (W/m^2) at the bounds' centre, so a
+// white surface there has a radiance near 1 whatever the scene's size.
+inline constexpr double kDefaultLightIrradiance = 3.14159265358979323846;
+// Skeleton resolution (voxels along the longest side) when a command is given no --res. Commands that
+// measure or export the skeleton (skeleton, estimate, compare, bench) use the one the accuracy tables are
+// measured at (docs/accuracy.md); commands that draw it (render, view, icache) use half, because the
+// walkthrough rebuilds the skeleton on every geometry edit and must stay interactive, and render must draw
+// what view shows.
+inline constexpr int kDefaultSkeletonRes = 128;
+inline constexpr int kDefaultDrawSkeletonRes = 64;
 // Render targets of one renderer: refused above this (a window resized to absurd sizes, --width 100000).
 inline constexpr std::uint64_t kRenderTargetBudget = std::uint64_t(2) << 30;
 // Path tracer: Russian roulette only after this many reflections (the first ones carry most of the energy,

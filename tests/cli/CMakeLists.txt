@@ -31,4 +31,17 @@ if(TARGET skelgi)
   add_test(NAME cli.node_spacing COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/node_spacing_test.sh $<TARGET_FILE:skelgi>
            ${CMAKE_SOURCE_DIR} ${out}/node_spacing)
   set_tests_properties(cli.node_spacing PROPERTIES TIMEOUT 300)
+  if(TARGET skelgi_engine)
+    # A scene without lights or cameras through render, view, compare, bench and info (dark_scene_test.py).
+    find_package(Python3 REQUIRED COMPONENTS Interpreter)
+    file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/xdg-runtime)
+    add_test(NAME cli.dark_scene_defaults
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/dark_scene_test.py $<TARGET_FILE:skelgi> ${out}/dark_scene)
+    # `skelgi bench --json` prints each block once (bench_json_test.py).
+    add_test(NAME cli.bench_json_blocks_once
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/bench_json_test.py $<TARGET_FILE:skelgi>)
+    set_tests_properties(cli.dark_scene_defaults cli.bench_json_blocks_once PROPERTIES
+                         ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/xdg-runtime" TIMEOUT 300)
+    skelgi_vulkan_tests(cli.dark_scene_defaults cli.bench_json_blocks_once)
+  endif()
 endif()

@@ -16,6 +16,7 @@
 #include "tools/skelgi/bench.h"
 #include "tools/skelgi/bench_lights.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 #include "util/timing.h"
 
 namespace skelgi::cli {
@@ -54,7 +55,7 @@ void reset_peak_rss() {
 
 struct BenchArgs {
     std::string scene;
-    int res = 128;
+    int res = config::kDefaultSkeletonRes;
     int runs = 5;
     bool json = false;
     int frames = 0;
@@ -111,6 +112,8 @@ int run_bench(const BenchArgs& a) {
     if (a.runs < 1) return fail("--runs: must be at least 1");
     Result<Scene> scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
+    print_scene_warnings(*scene);
+    warn_no_lights(*scene, "the lights and frame_ms sections are skipped (add a light to time them)");
     BenchContext ctx;
     ctx.scene = &*scene;
     ctx.res = a.res;
@@ -148,16 +151,14 @@ int run_bench(const BenchArgs& a) {
         //@bench-sections
     };
     for (const auto& [name, run] : sections) {
+        if (scene->lights.empty() && (std::string_view(name) == "lights" || std::string_view(name) == "frame_ms")) {
+            report[name] = {{"skipped", "the scene has no lights"}};
+            continue;
+        }
         nlohmann::json j = run(ctx);
         if (j.contains("error")) return fail(scene->source + ": bench " + name + ": " + j["error"].get<std::string>());
         report[name] = j;
     }
-    // Each section's keys at the top level too (the skeleton's first, as `skelgi skeleton --json` prints
-    // them), so `per_light_ms`, `graph_nodes` and `voxelize_gpu_ms` sit where the issues name them.
-    for (const auto& section : sections)
-        if (report.contains(section.first) && report[section.first].is_object())
-            for (auto& [k, v] : report[section.first].items())
-                if (!report.contains(k)) report[k] = v;
     if (a.json) {
         fmt::print("{}\n", report.dump(2));
         return 0;
@@ -185,7 +186,9 @@ Command add_bench_command(CLI::App& app) {
     auto args = std::make_shared<BenchArgs>();
     CLI::App* cmd = app.add_subcommand("bench", "Time each stage on a scene (medians over runs) and report memory");
     cmd->add_option("scene", args->scene, "builtin:<name> or a .gltf, .glb, .obj or .json scene file")->required();
-    cmd->add_option("--res", args->res, "Voxels along the longest side (default 128)");
+    cmd->add_option("--res", args->res, fmt::format("Voxels along the longest side (default {}, as skeleton, estimate and compare; "
+                                                    "render, view and icache draw at {}: util/config.h)",
+                                                    config::kDefaultSkeletonRes, config::kDefaultDrawSkeletonRes));
     cmd->add_option("--runs", args->runs, "Runs per measurement; the median is reported (default 5)");
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->add_option("--frames", args->frames, "Frames per phase of the frame_ms section (default 0: skipped)")->check(CLI::Range(1, 100000));

@@ -13,6 +13,7 @@
 
 #include "engine/pipeline/estimate_points.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 #include "tools/skelgi/compare_run.h"
 #include "util/atomic_file.h"
 
@@ -25,7 +26,7 @@ struct CompareArgs {
     std::string points;
     std::string reference;
     std::size_t sample = 200;
-    int res = 128;
+    int res = config::kDefaultSkeletonRes;
     std::uint64_t spp = std::uint64_t(1) << 20;
     std::uint64_t min_spp = 1024;
     double rel_error = 0.02;
@@ -141,7 +142,8 @@ int run_compare(const CompareArgs& a) {
         if (auto ok = check_writable(a.out, OutputPolicy{a.force, {}}); !ok) return fail(ok.error());
     auto scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
-    if (scene->lights.empty()) return fail(scene->source + ": the scene has no lights");
+    print_scene_warnings(*scene);
+    if (scene->lights.empty()) return fail_no_lights(*scene, "every reference value would be 0, so there is nothing to compare");
     auto tracer = reference::Tracer::create(*scene);
     if (!tracer) return fail(tracer.error());
 
@@ -156,9 +158,6 @@ int run_compare(const CompareArgs& a) {
         auto loaded = load_points_csv(a.points);
         if (!loaded) return fail(loaded.error());
         points = std::move(*loaded);
-    } else if (a.reference.empty()) {
-        points = reference::sample_surface_points(*scene, *tracer, a.sample, a.seed);
-        if (points.empty()) return fail(scene->source + ": no surfaces to sample points on");
     }
 
     reference::PointOptions ro;
@@ -167,7 +166,14 @@ int run_compare(const CompareArgs& a) {
     ro.rel_error = a.rel_error;
     ro.trace.seed = a.seed;
     ro.trace.threads = a.threads;
-    if (a.reference.empty()) ref = compute_reference(*tracer, std::move(points), ro);
+    if (a.reference.empty() && a.points.empty()) {
+        std::string shortfall;
+        ref = sample_reference(*tracer, *scene, a.sample, a.seed, ro, &shortfall);
+        if (ref.points.empty()) return fail(scene->source + ": no lit surface points to sample");
+        if (!shortfall.empty()) fmt::print(stderr, "skelgi: warning: {}\n", shortfall);
+    } else if (a.reference.empty()) {
+        ref = compute_reference(*tracer, std::move(points), ro);
+    }
 
     SkeletonSetup setup;
     SkeletonOptions skeleton_options;
@@ -260,7 +266,10 @@ Command add_compare_command(CLI::App& app) {
         ->capture_default_str();
     sub->add_option("--reference", args->reference, "reuse the points and reference of an earlier `compare --json`")
         ->excludes(pts);
-    sub->add_option("--res", args->res, "voxels along the scene's longest side")->check(CLI::Range(8, 1024))->capture_default_str();
+    sub->add_option("--res", args->res, fmt::format("voxels along the scene's longest side (default {}, as skeleton, estimate and "
+                                                    "bench; render, view and icache draw at {}: util/config.h)",
+                                                    config::kDefaultSkeletonRes, config::kDefaultDrawSkeletonRes))
+        ->check(CLI::Range(8, 1024));
     sub->add_option("--spp", args->spp, "reference samples per point (the cap with --rel-error)")
         ->check(CLI::Range(std::uint64_t(16), std::uint64_t(1) << 40))
         ->capture_default_str();

@@ -17,6 +17,7 @@
 #include "engine/scene/scene.h"
 #include "skeleton/skeleton.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 
 namespace skelgi::cli {
 namespace {
@@ -26,7 +27,7 @@ struct EstimateArgs {
     std::string points;
     std::string heuristic = "all";
     std::string terms = "direct+indirect";  // measured best (docs/heuristics.md)
-    std::string res = "128";
+    std::string res = std::to_string(config::kDefaultSkeletonRes);
     double node_spacing = SkeletonOptions{}.node_spacing;
     bool split = false;
     bool json = false;
@@ -58,7 +59,8 @@ int run_estimate(const EstimateArgs& a) {
     if (!points) return fail(points.error());
     auto scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
-    if (scene->lights.empty()) return fail(scene->source + ": the scene has no lights");
+    print_scene_warnings(*scene);
+    if (scene->lights.empty()) return fail_no_lights(*scene, "every estimate would be 0");
     int res = 0;
     if (a.res == "auto") {
         auto choice = choose_resolution(*scene);
@@ -160,7 +162,9 @@ Command add_estimate_command(CLI::App& app) {
     sub->add_option("scene", args->scene, "builtin:<name> or a scene file")->required();
     sub->add_option("--points", args->points, "query points CSV")->required();
     sub->add_option("--heuristic", args->heuristic, "backward, forward, reflective or all")->capture_default_str();
-    sub->add_option("--res", args->res, "voxels along the scene's longest side, or auto")->capture_default_str();
+    sub->add_option("--res", args->res, fmt::format("voxels along the scene's longest side, or auto (default {}, as skeleton, "
+                                                    "compare and bench; render, view and icache draw at {}: util/config.h)",
+                                                    config::kDefaultSkeletonRes, config::kDefaultDrawSkeletonRes));
     sub->add_option("--terms", args->terms,
                     "heuristic: the node's estimate is the whole value; direct+indirect: exact direct light "
                     "(voxel shadow rays) plus the node's estimate bounced once off its surroundings")

@@ -18,6 +18,7 @@
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 #include "util/atomic_file.h"
 #include "util/timing.h"
 
@@ -38,7 +39,7 @@ struct IcacheArgs {
     std::uint64_t record_spp = 256;
     std::uint64_t reference_spp = 1024;
     std::string reference;  // PFM cache of the reference image
-    int res = 64;
+    int res = config::kDefaultDrawSkeletonRes;
     std::string heuristic = "forward";
     int neighbours = 4;
     std::uint64_t seed = 1;
@@ -152,9 +153,11 @@ int run_icache(const IcacheArgs& a) {
         if (auto ok = check_writable(p, policy); !ok) return fail(ok.error());
     auto scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
-    if (scene->cameras.empty() && a.camera.empty()) return fail(scene->source + ": no camera to render from");
-    const Camera* camera = a.camera.empty() ? &scene->cameras[0] : find_camera(*scene, a.camera);
-    if (!camera) return fail(fmt::format("{}: no camera named '{}'", scene->source, a.camera));
+    print_scene_warnings(*scene);
+    warn_no_lights(*scene, "the cache holds only zeros (skelgi render lights such a scene with a default light)");
+    const Result<Camera> chosen = choose_camera(*scene, a.camera, {}, {}, 0.0f);
+    if (!chosen) return fail(chosen.error());
+    const Camera* camera = &*chosen;
     auto tracer = reference::Tracer::create(*scene);
     if (!tracer) return fail(tracer.error());
 
@@ -276,7 +279,8 @@ Command add_icache_command(CLI::App& app) {
         ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 24));
     sub->add_option("--reference", args->reference,
                     "PFM file caching the reference image (reused when <file>.json matches, else written)");
-    sub->add_option("--res", args->res, "skeleton voxel resolution (skeleton placement)")->check(CLI::Range(8, 512));
+    sub->add_option("--res", args->res, fmt::format("skeleton voxels along the longest side, skeleton placement (default {}, as "
+                                                    "render and view: util/config.h)", config::kDefaultDrawSkeletonRes))->check(CLI::Range(8, 512));
     sub->add_option("--heuristic", args->heuristic, "skeleton estimate for the density: forward or backward");
     sub->add_option("--neighbours", args->neighbours, "records blended per pixel (K)")->check(CLI::Range(1, 64));
     sub->add_option("--seed", args->seed, "random seed");

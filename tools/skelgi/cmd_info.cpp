@@ -4,6 +4,7 @@
 
 #include "engine/scene/scene.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 
 namespace skelgi::cli {
 namespace {
@@ -32,6 +33,7 @@ int run_info(const InfoArgs& a) {
     options.shared_root = a.shared_root;
     Result<Scene> loaded = load_scene(a.scene, options);
     if (!loaded) return fail(loaded.error());
+    warn_no_lights(*loaded, "render and view add a default light, compare and estimate need one (docs/scenes.md)");
     const Scene& s = *loaded;
     const Aabb b = s.bounds();
     std::size_t vertices = 0;

@@ -10,6 +10,7 @@
 #include "engine/scene/scene.h"
 #include "reference/tracer.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 #include "util/atomic_file.h"
 
 namespace skelgi::cli {
@@ -150,6 +151,8 @@ Command add_reference_command(CLI::App& app) {
                 if (args->points.empty() && args->image.empty()) return fail("reference: give --points or --image");
                 auto scene = load_scene(args->scene);
                 if (!scene) return fail(scene.error());
+                print_scene_warnings(*scene);
+                warn_no_lights(*scene, "every traced value is 0");
                 auto tracer = reference::Tracer::create(*scene);
                 if (!tracer) return fail(tracer.error());
                 if (!args->image.empty()) return run_image(*scene, *tracer, *args);

@@ -2,7 +2,6 @@
 // of the HDR values before tone mapping).
 #include <cmath>
 #include <optional>
-#include <sstream>
 #include <string>
 
 #include <fmt/core.h>
@@ -14,6 +13,7 @@
 #include "engine/vk/renderer.h"
 #include "reference/irradiance_view.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 #include "util/atomic_file.h"
 
 namespace skelgi::cli {
@@ -33,22 +33,13 @@ struct RenderArgs {
     bool exposure_given = false;  // without --exposure: automatic (log-average luminance to middle grey)
     bool force = false;
     std::string heuristic = "backward";  // the measured best in closed rooms (docs/heuristics.md)
-    int res = 64;
+    int res = config::kDefaultDrawSkeletonRes;
+    bool no_default_light = false;
     int spp = 64;              // --view reference: path-traced samples per pixel
     bool spp_given = false;
     std::string cache_dir;     // --view reference: where traced images are cached
     bool no_cache = false;
 };
-
-Result<glm::vec3> parse_vec3(const std::string& option, const std::string& text) {
-    std::istringstream in(text);
-    glm::vec3 v;
-    char c1 = 0, c2 = 0;
-    if (!(in >> v.x >> c1 >> v.y >> c2 >> v.z) || c1 != ',' || c2 != ',' || !(in >> std::ws).eof() ||
-        !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
-        return make_error(fmt::format("{} {}: expected three finite numbers x,y,z", option, text));
-    return v;
-}
 
 // The path tracer's irradiance in the irradiance view's false colour (tools/reference/irradiance_view.h):
 // no Vulkan, cached on disk so the second call is instant.
@@ -82,27 +73,11 @@ int run_render(const RenderArgs& a) {
         if (Status s = check_writable(a.pfm, {a.force, {}}); !s) return fail(s.error());
     Result<Scene> scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
-
-    Camera camera;
-    if (!a.eye.empty()) {
-        Result<glm::vec3> eye = parse_vec3("--eye", a.eye), target = parse_vec3("--target", a.target);
-        if (!eye) return fail(eye.error());
-        if (!target) return fail(target.error());
-        camera.name = "command line";
-        camera.eye = *eye;
-        camera.target = *target;
-        camera.fov_y_deg = a.fov;
-        // Keep "up" usable when looking straight up or down.
-        const glm::vec3 forward = camera.target - camera.eye;
-        if (glm::length(glm::cross(forward, camera.up)) < 1e-6f * glm::length(forward)) camera.up = {0.0f, 0.0f, -1.0f};
-    } else if (!a.camera.empty()) {
-        const Camera* c = find_camera(*scene, a.camera);
-        if (!c) return fail(fmt::format("{}: no camera named '{}'", scene->source, a.camera));
-        camera = *c;
-    } else {
-        if (scene->cameras.empty()) return fail(scene->source + ": no camera; pass --camera or --eye/--target");
-        camera = scene->cameras.front();
-    }
+    print_scene_warnings(*scene);
+    Result<Camera> chosen = choose_camera(*scene, a.camera, a.eye, a.target, a.fov);
+    if (!chosen) return fail(chosen.error());
+    const Camera camera = *chosen;
+    light_dark_scene(*scene, camera, a.no_default_light);
 
     if (a.view == "reference") return run_reference_view(a, *scene, camera);
 
@@ -152,7 +127,7 @@ Command add_render_command(CLI::App& app) {
     sub->add_option("--pfm", args->pfm, "also write the HDR values before tone mapping as a PFM file");
     sub->add_option("--width", args->width, "image width in pixels")->check(CLI::Range(1u, 16384u));
     sub->add_option("--height", args->height, "image height in pixels")->check(CLI::Range(1u, 16384u));
-    CLI::Option* camera = sub->add_option("--camera", args->camera, "a camera of the scene (default: its first)");
+    CLI::Option* camera = sub->add_option("--camera", args->camera, "a camera of the scene (default: its first; none: one that frames the bounds)");
     CLI::Option* eye = sub->add_option("--eye", args->eye, "camera position x,y,z")->excludes(camera);
     CLI::Option* target = sub->add_option("--target", args->target, "point looked at x,y,z")->excludes(camera);
     eye->needs(target);
@@ -161,7 +136,12 @@ Command add_render_command(CLI::App& app) {
     sub->add_option("--view", args->view, "final, direct, indirect, irradiance, nodes, skeleton, direction, albedo, normal, depth, or reference (the path "
                     "tracer's irradiance in the irradiance view's colours)");
     sub->add_option("--heuristic", args->heuristic, "skeleton heuristic for the indirect light: backward, forward or reflective");
-    sub->add_option("--res", args->res, "skeleton voxel resolution along the scene's longest side")->check(CLI::Range(8, 512));
+    sub->add_option("--res", args->res, fmt::format("skeleton voxels along the scene's longest side (default {}, as view and icache; "
+                                                    "skeleton, estimate, compare and bench use {}: util/config.h)",
+                                                    config::kDefaultDrawSkeletonRes, config::kDefaultSkeletonRes))
+        ->check(CLI::Range(8, 512));
+    sub->add_flag("--no-default-light", args->no_default_light,
+                  "a scene without lights stays unlit (default: a point light at the camera, docs/scenes.md)");
     CLI::Option* exposure = sub->add_option("--exposure", args->exposure,
                                             "exposure in EV (radiance times 2^EV before tone mapping; default: automatic, "
                                             "the log-average luminance to middle grey)")

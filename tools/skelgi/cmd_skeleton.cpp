@@ -12,6 +12,7 @@
 #include "skeleton/export.h"
 #include "skeleton/skeleton.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 #include "tools/skelgi/scene_grid_gpu.h"
 #include "util/atomic_file.h"
 
@@ -20,7 +21,7 @@ namespace {
 
 struct SkeletonArgs {
     std::string scene;
-    std::string res = "128";
+    std::string res = std::to_string(config::kDefaultSkeletonRes);
     std::string out;
     bool json = false;
     bool force = false;
@@ -44,6 +45,8 @@ int run_skeleton(const SkeletonArgs& a) {
             if (Status s = check_writable(f, OutputPolicy{a.force, {}}); !s) return fail(s.error());
     Result<Scene> scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
+    print_scene_warnings(*scene);
+    warn_no_lights(*scene, "the skeleton does not need them (its outputs are the same)");
     const std::size_t budget = a.memory_mib << 20;
     int res = 0;
     std::string chosen;
@@ -118,7 +121,9 @@ Command add_skeleton_command(CLI::App& app) {
     auto args = std::make_shared<SkeletonArgs>();
     CLI::App* cmd = app.add_subcommand("skeleton", "Build the curvilinear skeleton of a scene's void and report it");
     cmd->add_option("scene", args->scene, "builtin:<name> or a .gltf, .glb, .obj or .json scene file")->required();
-    cmd->add_option("--res", args->res, "Voxels along the longest side, or 'auto' (default 128)");
+    cmd->add_option("--res", args->res, fmt::format("Voxels along the longest side, or 'auto' (default {}, as estimate, compare "
+                                                    "and bench; render, view and icache draw at {}: util/config.h)",
+                                                    config::kDefaultSkeletonRes, config::kDefaultDrawSkeletonRes));
     cmd->add_option("--out", args->out, "Folder for skeleton.json, skeleton.ply and grid.vti");
     cmd->add_flag("--json", args->json, "Print one JSON object instead of text");
     cmd->add_flag("--force", args->force, "Overwrite existing output files");

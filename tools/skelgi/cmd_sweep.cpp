@@ -18,6 +18,7 @@
 #include "engine/pipeline/estimate_points.h"
 #include "reference/svg_plot.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 #include "tools/skelgi/compare_run.h"
 #include "util/atomic_file.h"
 
@@ -84,7 +85,8 @@ int run_sweep(const SweepArgs& a) {
         if (auto ok = check_writable(std::filesystem::path(a.out) / file, policy); !ok) return fail(ok.error());
     auto scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
-    if (scene->lights.empty()) return fail(scene->source + ": the scene has no lights");
+    print_scene_warnings(*scene);
+    if (scene->lights.empty()) return fail_no_lights(*scene, "every reference value would be 0, so there is nothing to sweep");
     auto tracer = reference::Tracer::create(*scene);
     if (!tracer) return fail(tracer.error());
 
@@ -94,14 +96,15 @@ int run_sweep(const SweepArgs& a) {
         if (!loaded) return fail(loaded.error());
         ref = std::move(*loaded);
     } else {
-        auto points = reference::sample_surface_points(*scene, *tracer, a.sample, a.seed);
-        if (points.empty()) return fail(scene->source + ": no surfaces to sample points on");
         reference::PointOptions ro;
         ro.spp = a.spp;
         ro.rel_error = a.rel_error;
         ro.trace.seed = a.seed;
         ro.trace.threads = a.threads;
-        ref = compute_reference(*tracer, std::move(points), ro);
+        std::string shortfall;
+        ref = sample_reference(*tracer, *scene, a.sample, a.seed, ro, &shortfall);
+        if (ref.points.empty()) return fail(scene->source + ": no lit surface points to sample");
+        if (!shortfall.empty()) fmt::print(stderr, "skelgi: warning: {}\n", shortfall);
     }
     fmt::print(stderr, "sweep: reference at {} points ({:.1f} s)\n", ref.points.size(), ref.stats.seconds);
 

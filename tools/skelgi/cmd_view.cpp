@@ -15,6 +15,7 @@
 #include "engine/vk/renderer.h"
 #include "engine/vk/viewer.h"
 #include "tools/skelgi/commands.h"
+#include "tools/skelgi/scene_setup.h"
 #include "tools/walkthrough/replay.h"
 #include "tools/walkthrough/viewer_app.h"
 #include "util/atomic_file.h"
@@ -40,9 +41,12 @@ struct ViewArgs {
     std::uint32_t width = 640, height = 480;
     int frames = 0;  // window: quit after this many frames (0: run until closed)
     std::string heuristic = "backward";
-    int res = 64;
+    int res = config::kDefaultDrawSkeletonRes;
     std::string script;      // window: replay these input events (replay.h)
     int reference_spp = 16;  // window: the reference view's samples per pixel
+    std::string eye, target;  // a camera from the command line instead of the scene's
+    float fov = 60.0f;
+    bool no_default_light = false;
 };
 
 
@@ -63,8 +67,7 @@ bool have_display() {
 
 int run_headless(const ViewArgs& a, const Scene& scene, double load_ms) {
     const Clock::time_point total = Clock::now();
-    std::vector<Camera> cameras = scene.cameras;
-    if (cameras.empty()) return fail(scene.source + ": no camera to render from");
+    const std::vector<Camera>& cameras = scene.cameras;  // run_view put the one to use first when there were none
     const OutputPolicy policy{a.force, kDefaultOut};
 
     Clock::time_point t = Clock::now();
@@ -135,6 +138,14 @@ int run_view(const ViewArgs& a) {
     Result<Scene> scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
     const double load_ms = ms_since(t);
+    print_scene_warnings(*scene);
+    // --eye/--target: that camera only; a scene without cameras: the default one (it starts the window too).
+    if (!a.eye.empty() || scene->cameras.empty()) {
+        Result<Camera> camera = choose_camera(*scene, {}, a.eye, a.target, a.fov);
+        if (!camera) return fail(camera.error());
+        scene->cameras = {*camera};
+    }
+    light_dark_scene(*scene, scene->cameras.front(), a.no_default_light);
     const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
     if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
     WalkthroughOptions wo;
@@ -182,10 +193,19 @@ Command add_view_command(CLI::App& app) {
     sub->add_option("--frames", args->frames, "window: quit after this many frames (for scripted runs)")->check(CLI::NonNegativeNumber);
     sub->add_flag("--force", args->force, "overwrite existing images outside the default folder");
     sub->add_option("--heuristic", args->heuristic, "skeleton heuristic (backward, forward, reflective)");
-    sub->add_option("--res", args->res, "skeleton voxel resolution")->check(CLI::Range(8, 512));
+    sub->add_option("--res", args->res, fmt::format("skeleton voxels along the scene's longest side (default {}, as render and "
+                                                    "icache; skeleton, estimate, compare and bench use {}: util/config.h)",
+                                                    config::kDefaultDrawSkeletonRes, config::kDefaultSkeletonRes))->check(CLI::Range(8, 512));
     sub->add_option("--script", args->script, "window: replay the input events of FILE (docs/walkthrough.md)");
     sub->add_option("--reference-spp", args->reference_spp, "window: samples per pixel of the reference view")
         ->check(CLI::Range(1, 4096));
+    CLI::Option* eye = sub->add_option("--eye", args->eye, "camera position x,y,z (the only camera headless; the start in a window)");
+    CLI::Option* target = sub->add_option("--target", args->target, "point looked at x,y,z (with --eye)");
+    eye->needs(target);
+    target->needs(eye);
+    sub->add_option("--fov", args->fov, "vertical field of view in degrees (with --eye)")->needs(eye)->check(CLI::Range(1.0f, 179.0f));
+    sub->add_flag("--no-default-light", args->no_default_light,
+                  "a scene without lights stays unlit (default: a point light at the first camera, docs/scenes.md)");
     return {sub, [args] { return run_view(*args); }};
 }
 

@@ -22,7 +22,7 @@ namespace skelgi::walkthrough {
 
 struct WalkthroughOptions {
     std::shared_ptr<const Scene> scene;
-    int res = 64;
+    int res = config::kDefaultDrawSkeletonRes;
     Heuristic heuristic = Heuristic::Backward;
     std::filesystem::path out = "skelgi-out";  // screenshots
     bool force = false;                        // replace existing screenshots outside skelgi-out
