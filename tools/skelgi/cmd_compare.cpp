@@ -15,6 +15,7 @@
 #include "tools/skelgi/commands.h"
 #include "tools/skelgi/compare_pixels.h"
 #include "tools/skelgi/compare_run.h"
+#include "tools/skelgi/scene_setup.h"
 #include "util/atomic_file.h"
 
 namespace skelgi::cli {
@@ -26,7 +27,7 @@ struct CompareArgs {
     std::string points;
     std::string reference;
     std::size_t sample = 200;
-    int res = 128;
+    int res = config::kDefaultSkeletonRes;
     std::uint64_t spp = std::uint64_t(1) << 20;
     std::uint64_t min_spp = 1024;
     double rel_error = 0.02;
@@ -144,7 +145,7 @@ std::string markdown_report(const CompareArgs& a, const ReferenceSet& ref, const
 int run_compare_pixels(const CompareArgs& a) {
     auto scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
-    if (scene->lights.empty()) return fail(scene->source + ": the scene has no lights");
+    if (scene->lights.empty()) return fail_no_lights(*scene, "every reference value would be 0, so there is nothing to compare");
     std::vector<Camera> cameras;
     if (!a.camera.empty()) {
         const Camera* c = find_camera(*scene, a.camera);
@@ -177,7 +178,8 @@ int run_compare(const CompareArgs& a) {
         if (auto ok = check_writable(a.out, OutputPolicy{a.force, {}}); !ok) return fail(ok.error());
     auto scene = load_scene(a.scene);
     if (!scene) return fail(scene.error());
-    if (scene->lights.empty()) return fail(scene->source + ": the scene has no lights");
+    print_scene_warnings(*scene);
+    if (scene->lights.empty()) return fail_no_lights(*scene, "every reference value would be 0, so there is nothing to compare");
     auto tracer = reference::Tracer::create(*scene);
     if (!tracer) return fail(tracer.error());
 
@@ -192,9 +194,6 @@ int run_compare(const CompareArgs& a) {
         auto loaded = load_points_csv(a.points);
         if (!loaded) return fail(loaded.error());
         points = std::move(*loaded);
-    } else if (a.reference.empty()) {
-        points = reference::sample_surface_points(*scene, *tracer, a.sample, a.seed);
-        if (points.empty()) return fail(scene->source + ": no surfaces to sample points on");
     }
 
     reference::PointOptions ro;
@@ -203,7 +202,14 @@ int run_compare(const CompareArgs& a) {
     ro.rel_error = a.rel_error;
     ro.trace.seed = a.seed;
     ro.trace.threads = a.threads;
-    if (a.reference.empty()) ref = compute_reference(*tracer, std::move(points), ro);
+    if (a.reference.empty() && a.points.empty()) {
+        std::string shortfall;
+        ref = sample_reference(*tracer, *scene, a.sample, a.seed, ro, &shortfall);
+        if (ref.points.empty()) return fail(scene->source + ": no lit surface points to sample");
+        if (!shortfall.empty()) fmt::print(stderr, "skelgi: warning: {}\n", shortfall);
+    } else if (a.reference.empty()) {
+        ref = compute_reference(*tracer, std::move(points), ro);
+    }
 
     SkeletonSetup setup;
     SkeletonOptions skeleton_options;
@@ -296,7 +302,10 @@ Command add_compare_command(CLI::App& app) {
         ->capture_default_str();
     sub->add_option("--reference", args->reference, "reuse the points and reference of an earlier `compare --json`")
         ->excludes(pts);
-    sub->add_option("--res", args->res, "voxels along the scene's longest side")->check(CLI::Range(8, 1024))->capture_default_str();
+    sub->add_option("--res", args->res, fmt::format("voxels along the scene's longest side (default {}, as skeleton, estimate and "
+                                                    "bench; render, view and icache draw at {}: util/config.h)",
+                                                    config::kDefaultSkeletonRes, config::kDefaultDrawSkeletonRes))
+        ->check(CLI::Range(8, 1024));
     CLI::Option* spp = sub->add_option("--spp", args->spp, "reference samples per point (the cap with --rel-error); "
                                        "--pixels: per pixel in each of the reference's two halves (default 512)")
         ->check(CLI::Range(std::uint64_t(16), std::uint64_t(1) << 40))
