@@ -41,10 +41,11 @@ public:
     }
 
     // Pops every id from key `from` upward, in push order within a key, calling step(id, key); step may
-    // push ids at keys >= the current one (they are drained in this same call).
+    // push ids at keys >= the current one (they are drained in this same call). After abandon() (called
+    // from a step) the drain returns and the queue must not be used again.
     template <class Step>
     void drain(std::uint32_t from, Step&& step) {
-        for (std::size_t key = from; key < buckets_.size(); ++key) {
+        for (std::size_t key = from; key < buckets_.size() && !abandoned_; ++key) {
             if (buckets_[key].head == kNil) continue;
             std::uint32_t c = buckets_[key].head;
             std::size_t pos = 0;
@@ -63,6 +64,7 @@ public:
                     const std::int64_t delta = std::int64_t(z >> 1) ^ -std::int64_t(z & 1);
                     prev = std::uint32_t(std::int64_t(prev) + delta);
                     step(prev, std::uint32_t(key));
+                    if (abandoned_) return;
                     continue;
                 }
                 const std::uint32_t nx = next_[c];
@@ -75,12 +77,15 @@ public:
         }
     }
 
+    void abandon() { abandoned_ = true; }
+
     // Bytes held at the fullest (chunks are reused, never freed before the queue goes).
     std::size_t peak_bytes() const {
         return slabs_.size() * kChunksPerSlab * kChunkBytes + next_.capacity() * 6 + buckets_.capacity() * sizeof(Bucket);
     }
 
 private:
+    bool abandoned_ = false;
     static constexpr std::uint32_t kNil = 0xFFFFFFFFu;
     static constexpr std::size_t kChunkBytes = 1024, kChunksPerSlab = 256, kMaxCode = 5;  // 33-bit zigzag
     struct Bucket {

@@ -125,7 +125,7 @@ class Collapser {
 public:
     Collapser(CubicalComplex& c, const std::vector<std::uint16_t>& d, const std::vector<std::uint16_t>& o,
               const SkeletonOptions& opt)
-        : c_(c), d_(d), o_(o), lat_(c.layout), scale_(opt.lifespan_scale) {}
+        : c_(c), d_(d), o_(o), lat_(c.layout), scale_(opt.lifespan_scale), cancel_(opt.cancel) {}
 
     // Complement components, to punch only sheets that enclose a cavity: every cube cell outside the
     // complex gets the component of the solid it belongs to (0: the unbounded one, touching the grid
@@ -211,15 +211,17 @@ public:
                 if (b & (1u << t)) check(p, t, 0);
         }
         drain(0);
-        if (cavities != Cavities::kNone) {
+        if (cavities != Cavities::kNone && !cancelled()) {
             // Punch the remaining closed sheets, thinnest first; a fresh fire front starts at each hole.
             std::vector<std::uint64_t> sheets;
             for (std::size_t p = 0; p < n; ++p)
                 for (int t = 4; t <= 6; ++t)
                     if (c_.bits[p] & (1u << t))
                         sheets.push_back((std::uint64_t(lat_.field_max(d_, p, t)) << 40) | (p << 3) | unsigned(t));
+            if (cancelled()) return result_;
             std::sort(sheets.begin(), sheets.end());
             for (std::uint64_t s : sheets) {
+                if (cancelled()) break;
                 const std::size_t p = (s >> 3) & ((std::uint64_t(1) << 37) - 1);
                 const int t = int(s & 7);
                 const std::uint8_t bit = std::uint8_t(1u << t);
@@ -239,6 +241,7 @@ public:
                 drain(now);
             }
         }
+        if (result_.cancelled) return result_;
         for (std::size_t p = 0; p < n; ++p) {
             const std::uint8_t b = c_.bits[p];
             result_.remaining_cubes += (b & kCube) ? 1 : 0;
@@ -278,10 +281,22 @@ private:
             deadlines_.set(id, float(deadline));
         }
     }
+    // True once the collapse was cancelled, or when SkeletonOptions::cancel is set now (then marks it).
+    bool cancelled() {
+        if (!result_.cancelled && cancel_ && cancel_->load(std::memory_order_relaxed)) result_.cancelled = true;
+        return result_.cancelled;
+    }
     void drain(std::uint32_t from) {
         queue_.drain(from, [this](std::uint32_t id, std::uint32_t now) { step(id, now); });
     }
     void step(std::uint32_t id, std::uint32_t now) {
+        // SkeletonOptions::cancel, every 2^16 steps: once cancelled the queue is abandoned (the rest of the
+        // collapse is skipped) and the result is marked cancelled.
+        if (cancel_ && (++steps_ & 0xFFFF) == 0 && cancel_->load(std::memory_order_relaxed)) {
+            result_.cancelled = true;
+            queue_.abandon();
+            return;
+        }
         const std::size_t p = id >> 3;
         const int t = int(id & 7);
         const std::uint8_t bit = std::uint8_t(1u << t);
@@ -332,6 +347,8 @@ private:
     const std::vector<std::uint16_t>& o_;
     Lattice lat_;
     double scale_;
+    const std::atomic<bool>* cancel_;
+    std::size_t steps_ = 0;
     collapse_store::BucketQueue queue_;
     collapse_store::DeadlineTable deadlines_;
     CollapseResult result_;

@@ -61,6 +61,7 @@ struct CollapseResult {
     std::size_t remaining_cubes = 0;
     std::size_t remaining_squares = 0;
     std::size_t working_bytes = 0;  // labels, queue and deadline table at their fullest
+    bool cancelled = false;         // SkeletonOptions::cancel stopped it: the complex is half collapsed
 };
 
 // Distance-ordered collapse by free pairs with the lifespan filter (docs/skeleton.md). distance, opening:

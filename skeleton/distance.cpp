@@ -60,7 +60,8 @@ void envelope_1d(const std::int64_t* f, std::int64_t* out, int n, std::vector<in
 
 }  // namespace
 
-std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid) {
+std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std::atomic<bool>* cancel) {
+    auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
     const std::size_t n = grid.voxel_count();
     std::vector<std::uint32_t> out(n, kNoSolid);
@@ -87,6 +88,7 @@ std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid) {
         }
     auto load = [](std::uint32_t s) { return s == kNoSolid ? kInf : std::int64_t(s); };
     auto store = [](std::int64_t s) { return s >= kInf ? kNoSolid : std::uint32_t(s); };
+    if (cancelled()) return out;
     // Pass 2 (y), within each z slice.
     for (int zz = 0; zz < D; ++zz)
         for (int x = 0; x < W; ++x) {
@@ -94,6 +96,7 @@ std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid) {
             envelope_1d(f.data(), g.data(), H, v, z);
             for (int y = 0; y < H; ++y) out[grid.index(x, y, zz)] = store(g[std::size_t(y)]);
         }
+    if (cancelled()) return out;
     // Pass 3 (z): one y at a time, the x-z plane gathered row by row so reads stay contiguous.
     std::vector<std::int64_t> plane(std::size_t(W) * std::size_t(D));
     for (int y = 0; y < H; ++y) {
@@ -163,7 +166,8 @@ namespace {
 // voxel). T is the storage type: 16 bits when every centre's squared radius fits, else 32 (the powers
 // never exceed the largest squared radius, so both give the same integers).
 template <class T>
-void power_passes(const VoxelGrid& grid, std::vector<T>& power, std::vector<std::uint16_t>& radius) {
+void power_passes(const VoxelGrid& grid, std::vector<T>& power, std::vector<std::uint16_t>& radius,
+                  const std::atomic<bool>* cancel) {
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
     const int longest = std::max(W, std::max(H, D));
     std::vector<std::int64_t> f(static_cast<std::size_t>(longest)), g(static_cast<std::size_t>(longest));
@@ -191,10 +195,13 @@ void power_passes(const VoxelGrid& grid, std::vector<T>& power, std::vector<std:
         }
     };
     const std::size_t sy = std::size_t(W), sz = std::size_t(W) * std::size_t(H);
+    auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
     for (int zz = 0; zz < D; ++zz)
         for (int y = 0; y < H; ++y) line(grid.index(0, y, zz), 1, W);
+    if (cancelled()) return;
     for (int zz = 0; zz < D; ++zz)
         for (int x = 0; x < W; ++x) line(grid.index(x, 0, zz), sy, H);
+    if (cancelled()) return;
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) line(grid.index(x, y, 0), sz, D);
     for (std::size_t i = 0; i < power.size(); ++i)
@@ -202,7 +209,8 @@ void power_passes(const VoxelGrid& grid, std::vector<T>& power, std::vector<std:
 }
 
 template <class T>
-void power_opening_as(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius) {
+void power_opening_as(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius,
+                      const std::atomic<bool>* cancel) {
     // Only maximal balls compete: every other ball lies inside one of them. The working buffer starts
     // with each centre's squared radius (its power at the centre) and 0 elsewhere.
     std::vector<T> power(grid.voxel_count(), 0);
@@ -210,17 +218,18 @@ void power_opening_as(const VoxelGrid& grid, const BallCentres& centres, std::ve
         power[i] = T(d2);
         radius[i] = std::uint16_t(std::min(65535.0, std::round(std::sqrt(double(d2)) * kDistanceScale)));
     });
-    power_passes(grid, power, radius);
+    power_passes(grid, power, radius, cancel);
 }
 
 }  // namespace
 
-void power_opening(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius) {
+void power_opening(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius,
+                   const std::atomic<bool>* cancel) {
     radius.assign(grid.voxel_count(), 0);
     if (centres.max_d2() <= 0xFFFFu) {
-        power_opening_as<std::uint16_t>(grid, centres, radius);
+        power_opening_as<std::uint16_t>(grid, centres, radius, cancel);
     } else {
-        power_opening_as<std::uint32_t>(grid, centres, radius);
+        power_opening_as<std::uint32_t>(grid, centres, radius, cancel);
     }
 }
 
@@ -234,7 +243,8 @@ std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& 
 }
 
 std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<std::uint16_t>& distance,
-                                       const BallCentres& centres, double pass_through) {
+                                       const BallCentres& centres, double pass_through,
+                                       const std::atomic<bool>* cancel) {
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
     std::vector<std::uint16_t> open(distance.size(), 0);
     // Which ball last visited a voxel (wrapping generation counter), so a flood may cross voxels that a
@@ -246,6 +256,7 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
     std::vector<std::uint32_t> frontier, next;
     std::size_t run = 0;
     for (std::size_t k = 0; k < centres.size(); ++k) {
+        if ((k & 1023) == 0 && cancel && cancel->load(std::memory_order_relaxed)) return open;
         while (k >= centres.runs[run].end) ++run;
         if (crossing && ++generation == 0) {
             std::fill(stamp.begin(), stamp.end(), std::uint16_t(0));

@@ -12,6 +12,7 @@
 // rooms with pillars (tests/skeleton/distance_test.cpp): 98.9-99.9 % of void voxels exact, the worst
 // shortfall 3 voxels.
 #pragma once
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -23,7 +24,9 @@ inline constexpr std::uint32_t kNoSolid = 0xFFFFFFFFu;  // squared distance wher
 inline constexpr double kDistanceScale = 32.0;           // 16-bit fixed-point maps: value = voxels * 32
 
 // Per voxel: squared distance in voxels^2 (0 on solid voxels, kNoSolid when the grid has no solid voxel).
-std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid);
+// `cancel` (SkeletonOptions::cancel): checked between passes (and every 1024 balls in opening_map); once
+// it is true the functions below return early with an unfinished result that the caller discards.
+std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std::atomic<bool>* cancel = nullptr);
 
 // Centres of maximal balls: void voxels whose ball is not inside a face neighbour's ball
 // (D(q) >= D(c) + 1), sorted by decreasing squared distance, ties by increasing index. Stored as 4-byte
@@ -53,7 +56,8 @@ BallCentres maximal_ball_centres(const VoxelGrid& grid, const std::vector<std::u
 // Needs only the centres (their squared radii are packed in them), so the caller may free the distance
 // map first; the working buffer is 2 bytes per voxel while every squared radius fits 16 bits (radii
 // under 256 voxels), else 4. radius: fixed point, voxel layout, 0 when uncovered.
-void power_opening(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius);
+void power_opening(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius,
+                   const std::atomic<bool>* cancel = nullptr);
 
 // round(sqrt(d2) * kDistanceScale), saturated at 65535.
 std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& d2);
@@ -62,6 +66,6 @@ std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& 
 // flood crosses voxels already claimed by balls at most `pass_through` voxels larger than itself and stops
 // at larger ones: 0 is fastest and least exact, infinity is the exact (and cubic-cost) painting.
 std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<std::uint16_t>& distance,
-                                       const BallCentres& centres, double pass_through = 4.0);
+                                       const BallCentres& centres, double pass_through = 4.0, const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace skelgi

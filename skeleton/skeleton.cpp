@@ -56,11 +56,12 @@ struct DistanceMaps {
     std::vector<std::uint16_t> dist;
 };
 
-Result<DistanceMaps> distance_maps(const VoxelGrid& grid, const PaddedLayout& layout) {
+Result<DistanceMaps> distance_maps(const VoxelGrid& grid, const PaddedLayout& layout, const std::atomic<bool>* cancel) {
     const glm::ivec3 dims = grid.dims;
     DistanceMaps m;
     m.dist.assign(layout.size(), 0);
-    m.d2 = squared_distance_map(grid);
+    m.d2 = squared_distance_map(grid, cancel);
+    if (cancel && cancel->load(std::memory_order_relaxed)) return m;
     std::uint32_t& max_d2 = m.max_d2;
     for (std::uint32_t v : m.d2) max_d2 = std::max(max_d2, v);
     if (std::sqrt(double(max_d2)) * kDistanceScale > 65535.0)
@@ -80,14 +81,17 @@ Result<DistanceMaps> distance_maps(const VoxelGrid& grid, const PaddedLayout& la
 std::vector<std::uint16_t> opening_maps(const VoxelGrid& grid, const PaddedLayout& layout,
                                         std::vector<std::uint32_t>&& d2, std::uint32_t max_d2,
                                         const std::vector<std::uint16_t>& dist, double pass_through,
-                                        std::size_t& peak) {
+                                        std::size_t& peak, const std::atomic<bool>* cancel) {
+    auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
     const glm::ivec3 dims = grid.dims;
     const std::size_t n = grid.voxel_count();
     BallCentres centres = maximal_ball_centres(grid, d2);
     peak = std::max(peak, 4 * n + 2 * layout.size() + 4 * centres.size());
     std::vector<std::uint32_t>().swap(d2);
+    if (cancelled()) return {};
     std::vector<std::uint16_t> power;
-    power_opening(grid, centres, power);
+    power_opening(grid, centres, power, cancel);
+    if (cancelled()) return {};
     peak = std::max(peak, 2 * layout.size() + (max_d2 <= 0xFFFFu ? 4 : 6) * n + 4 * centres.size());
     for (std::uint32_t& i : centres.index) {  // voxel indices -> padded layout
         const int x = int(i % std::uint32_t(dims.x)), y = int((i / std::uint32_t(dims.x)) % std::uint32_t(dims.y)),
@@ -96,7 +100,8 @@ std::vector<std::uint16_t> opening_maps(const VoxelGrid& grid, const PaddedLayou
     }
     VoxelGrid padded;  // opening_map floods in whatever layout its grid argument describes
     padded.dims = layout.dims;
-    std::vector<std::uint16_t> open = opening_map(padded, dist, centres, pass_through);
+    std::vector<std::uint16_t> open = opening_map(padded, dist, centres, pass_through, cancel);
+    if (cancelled()) return {};
     peak = std::max(peak, 2 * n + 4 * layout.size() + 4 * centres.size() + (pass_through > 0 ? 2 * layout.size() : 0));
     for (int z = 0; z < dims.z; ++z)
         for (int y = 0; y < dims.y; ++y)
@@ -127,6 +132,7 @@ void copy_fields(const VoxelGrid& grid, const PaddedLayout& layout, const std::v
 
 Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& options) {
     const auto t_total = Clock::now();
+    auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
     const Result<std::size_t> solid = checked_solid_count(grid, options);
     if (!solid) return solid.error();
     const PaddedLayout layout(grid.dims);
@@ -137,24 +143,28 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
 
     // Distance map (docs/method.md step 2).
     auto t0 = Clock::now();
-    Result<DistanceMaps> distance = distance_maps(grid, layout);
+    Result<DistanceMaps> distance = distance_maps(grid, layout, options.cancel);
     if (!distance) return distance.error();
     std::vector<std::uint16_t> dist = std::move(distance->dist);
     sk.timings.distance = ms_since(t0);
+    if (cancelled()) return make_error(kSkeletonCancelled);
 
     // Opening map (step 3).
     t0 = Clock::now();
     std::vector<std::uint16_t> open = opening_maps(grid, layout, std::move(distance->d2), distance->max_d2, dist,
-                                                   options.opening_pass_through, peak);
+                                                   options.opening_pass_through, peak, options.cancel);
     sk.timings.opening = ms_since(t0);
+    if (cancelled()) return make_error(kSkeletonCancelled);
 
     // Collapse (step 4). The void's chi is read off its complex before the collapse, so that the complex
     // is built once.
     t0 = Clock::now();
     CubicalComplex cx = void_complex(grid);
     const std::int64_t void_euler = euler_characteristic(cx);
+    if (cancelled()) return make_error(kSkeletonCancelled);
     const CollapseResult cr = collapse(cx, dist, open, options);
     sk.timings.collapse = ms_since(t0);
+    if (cr.cancelled || cancelled()) return make_error(kSkeletonCancelled);
     peak = std::max(peak, 4 * layout.size() + cx.bits.size() + cr.working_bytes);
     sk.stats.punched = cr.punched;
     sk.stats.remaining_squares = cr.remaining_squares;
@@ -177,6 +187,7 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
         sk.stats.merged_nodes = before - g.node_count();
     }
     sk.timings.graph = ms_since(t0);
+    if (cancelled()) return make_error(kSkeletonCancelled);
 
     // Topology of the void and of the graph. The void's floods run here, once the collapse's per-point
     // arrays are gone, so their stacks add to less.
@@ -185,6 +196,7 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     sk.stats.graph_components = gt.components;
     sk.stats.endpoints = gt.endpoints;
     sk.stats.graph_cycles = gt.cycles;
+    if (cancelled()) return make_error(kSkeletonCancelled);
 
     // Voxel -> node map (step 6).
     t0 = Clock::now();
@@ -192,6 +204,7 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     peak = std::max(peak, 4 * n + n + 8 * gb.lattice_coord.size());
     sk.map = std::move(nm.map);
     sk.stats.unmapped_void_voxels = nm.unmapped_void_voxels;
+    if (cancelled()) return make_error(kSkeletonCancelled);
     // Per-node surface statistics for the heuristics' falloff (skeleton/node_surfaces.h): one more pass
     // over the grid, once per skeleton, shared by every light table.
     sk.surfaces = std::make_shared<const NodeSurfaces>(node_surfaces(g, grid, sk.map));

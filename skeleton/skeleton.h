@@ -1,6 +1,7 @@
 // The skeleton builder (docs/method.md steps 2-6): distance map, opening map, distance-ordered collapse of the
 // void's cubical complex with a lifespan filter, the graph, and the voxel -> node map.
 #pragma once
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -44,7 +45,12 @@ struct SkeletonOptions {
     // edge when its nodes are closer than merge_fraction x the larger maximal ball, keeping components
     // and cycles; the voxel -> node map follows. 0 (the default) is off: the output is unchanged.
     double merge_fraction = 0.0;
+    // Cancellation: when set and *cancel becomes true, build_skeleton stops soon after and returns the
+    // error kSkeletonCancelled. It is read between the steps and every 2^16 collapse steps; while it stays
+    // false the result is exactly that of a build without it (it is never written here).
+    const std::atomic<bool>* cancel = nullptr;
 };
+inline constexpr const char* kSkeletonCancelled = "skeleton: cancelled";
 
 struct SkeletonStats {
     std::size_t void_voxels = 0;

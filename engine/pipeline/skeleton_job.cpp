@@ -247,6 +247,7 @@ bool SkeletonJob::rebuild(const GeometryEdit& edit, SnapshotTimings& timings, st
     GeometryOptions geometry;
     geometry.res = options_.res;
     geometry.skeleton = options_.skeleton;
+    geometry.skeleton.cancel = &stop_;  // the destructor does not wait for the whole build
     geometry.memory_budget = options_.memory_budget;
     geometry.voxelize = options_.voxelize;
     std::shared_ptr<const VoxelGrid> grid = edit.grid;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <cstdio>
 #include <future>
 #include <mutex>
 #include <thread>
@@ -371,6 +372,52 @@ TEST(SkeletonJob, ShutdownWhileBusyIsClean) {
         // Snapshots the renderer still holds stay valid after the job is gone.
         EXPECT_EQ(s.snap->lights.size(), 4u);
         EXPECT_EQ(s.snap->lights[0].irradiance->irradiance.size(), s.snap->skeleton->graph.node_count());
+    }
+}
+
+// Closing the walkthrough during a rebuild must not wait for the build: the destructor returns within
+// kCloseBound whatever step the res-256 rebuild is in (the skeleton build checks SkeletonOptions::cancel
+// between its steps, inside the opening and every 2^16 collapse steps). Destroyed 0 to 3500 ms after the
+// voxelizer returned: in the distance map (about 0.3 s at res 256), the opening (0.5 s), the collapse (3.4 s)
+// and the mapping. Sanitizers slow every step several times.
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+constexpr double kCloseBoundMs = 5000.0;
+#else
+constexpr double kCloseBoundMs = 500.0;
+#endif
+
+TEST(SkeletonJob, DestroyedDuringARes256RebuildReturnsWithinHalfASecond) {
+    const Scene scene = load("builtin:two-rooms");
+    for (int delay_ms : {0, 150, 500, 800, 2000, 3500}) {
+        std::mutex m;
+        std::condition_variable cv;
+        bool voxelized = false;
+        JobOptions options = options_at(256);
+        // At the job's default nice 19, a machine busy with other work starves the worker, and how soon it
+        // sees the flag is then the scheduler's choice: the test measures the job's own latency.
+        options.worker_nice = 0;
+        options.voxelize = [&](const Scene& s, int res) {
+            Result<VoxelGrid> g = voxelize_scene(s, res);
+            std::lock_guard lock(m);
+            voxelized = true;
+            cv.notify_all();
+            return g;
+        };
+        auto job = std::make_unique<SkeletonJob>(options);
+        job->set_scene(scene);
+        for (const LightSource& l : light_sources(scene)) job->add_light(l);
+        {
+            std::unique_lock lock(m);
+            ASSERT_TRUE(cv.wait_for(lock, kTimeout, [&] { return voxelized; }));
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+        const bool built = job->latest() != nullptr;  // the build outran the delay: nothing left to cancel
+        const auto t0 = std::chrono::steady_clock::now();
+        job.reset();
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        std::printf("destroyed %d ms into the res-256 skeleton build%s: the destructor took %.1f ms\n", delay_ms,
+                    built ? " (already published)" : "", ms);
+        EXPECT_LT(ms, kCloseBoundMs) << "destroyed " << delay_ms << " ms after the voxelization";
     }
 }
 

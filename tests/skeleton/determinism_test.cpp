@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "skeleton/skeleton.h"
+#include "tests/skeleton/same_skeleton.h"
 #include "tests/skeleton/soup.h"
 
 namespace skelgi {
@@ -65,16 +66,7 @@ TEST(Determinism, SameGridSameSkeletonBitForBit) {
         auto a = build_skeleton(g), b = build_skeleton(g);
         ASSERT_TRUE(a && b);
         EXPECT_EQ(fingerprint(g, *a), fingerprint(g, *b));
-        EXPECT_EQ(a->graph.position, b->graph.position);
-        EXPECT_EQ(a->graph.maxball, b->graph.maxball);
-        ASSERT_EQ(a->graph.edges.size(), b->graph.edges.size());
-        for (std::size_t e = 0; e < a->graph.edges.size(); ++e) {
-            EXPECT_EQ(a->graph.edges[e].a, b->graph.edges[e].a);
-            EXPECT_EQ(a->graph.edges[e].b, b->graph.edges[e].b);
-            EXPECT_EQ(a->graph.edges[e].length, b->graph.edges[e].length);
-        }
-        EXPECT_EQ(a->map.palette_index, b->map.palette_index);
-        EXPECT_EQ(a->map.palette, b->map.palette);
+        test::expect_same_skeleton(*a, *b);
     }
 }
 

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstring>
 #include <sstream>
 
@@ -7,6 +8,7 @@
 
 #include "skeleton/export.h"
 #include "skeleton/skeleton.h"
+#include "tests/skeleton/same_skeleton.h"
 #include "tests/skeleton/soup.h"
 
 namespace skelgi {
@@ -35,6 +37,24 @@ TEST(Skeleton, RefusesGridsWithoutVoidOrSolid) {
     ASSERT_FALSE(no_solid);
     EXPECT_NE(no_solid.error().message.find("no solid"), std::string::npos);
     EXPECT_FALSE(build_skeleton(VoxelGrid{}));
+}
+
+// SkeletonOptions::cancel: a flag that stays false changes nothing (bit for bit); a set one stops the
+// build with kSkeletonCancelled. (How soon it stops at res 256: SkeletonJob's destructor test.)
+TEST(Skeleton, ACancelFlagLeftFalseChangesNothingAndASetOneStops) {
+    const VoxelGrid g = room_with_objects();
+    const Result<Skeleton> plain = build_skeleton(g);
+    ASSERT_TRUE(plain);
+    std::atomic<bool> flag{false};
+    SkeletonOptions opt;
+    opt.cancel = &flag;
+    const Result<Skeleton> watched = build_skeleton(g, opt);
+    ASSERT_TRUE(watched);
+    test::expect_same_skeleton(*watched, *plain);
+    flag = true;
+    const Result<Skeleton> cancelled = build_skeleton(g, opt);
+    ASSERT_FALSE(cancelled);
+    EXPECT_EQ(cancelled.error().message, kSkeletonCancelled);
 }
 
 TEST(Skeleton, TinyGridsWork) {
