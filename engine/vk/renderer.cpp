@@ -461,6 +461,23 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         image_barrier(m.hdr, kFragment, VK_ACCESS_2_NONE, kReadOnly, VK_PIPELINE_STAGE_2_COPY_BIT,
                       VK_ACCESS_2_TRANSFER_READ_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)};
     pipeline_barrier(cb, b);
+    m.exposure_recorded = settings.measure_exposure && view_is_radiance(settings.view);
+    if (m.exposure_recorded) {
+        // The HDR target (radiance before the exposure) into a host buffer; read after the frame's fence.
+        const VkDeviceSize bytes = VkDeviceSize(m.extent.width) * m.extent.height * 16;
+        m.exposure_slot = 1 - m.exposure_slot;
+        Buffer& target = m.exposure_readback[m.exposure_slot];
+        if (target.size < bytes) target = create_buffer(*m.ctx, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+        m.stamp(cb, kExposurePass, false);
+        VkBufferImageCopy region{};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {m.extent.width, m.extent.height, 1};
+        vkCmdCopyImageToBuffer(cb, m.hdr.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target.buffer, 1, &region);
+        const VkBufferMemoryBarrier2 to_host = copy_to_host_barrier(target.buffer, bytes);
+        pipeline_barrier(cb, {}, std::span(&to_host, 1));
+        m.stamp(cb, kExposurePass, true);
+        m.exposure_pixels = std::size_t(m.extent.width) * m.extent.height;
+    }
     return Ok{};
 }
 
@@ -483,11 +500,26 @@ bool view_is_radiance(View view) {
            view == View::Direction;
 }
 
-float auto_exposure_ev(const RenderedImage& img) {
+float auto_exposure_ev(const RenderedImage& img) { return auto_exposure_ev(img.rgb, 3); }
+
+std::optional<ExposureMeasure> Renderer::measured_exposure() {
+    Impl& m = *impl_;
+    if (!m.exposure_recorded) return std::nullopt;
+    m.exposure_recorded = false;
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point t0 = Clock::now();
+    const auto* hdr = static_cast<const float*>(m.exposure_readback[m.exposure_slot].mapped);
+    ExposureMeasure out;
+    out.ev = auto_exposure_ev(std::span(hdr, m.exposure_pixels * 4), 4);
+    out.host_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    return out;
+}
+
+float auto_exposure_ev(std::span<const float> rgb, std::size_t stride) {
     double sum = 0.0;
     std::size_t count = 0;
-    for (std::size_t i = 0; i + 2 < img.rgb.size(); i += 3) {
-        const double y = 0.2126 * img.rgb[i] + 0.7152 * img.rgb[i + 1] + 0.0722 * img.rgb[i + 2];
+    for (std::size_t i = 0; i + 2 < rgb.size(); i += stride) {
+        const double y = 0.2126 * rgb[i] + 0.7152 * rgb[i + 1] + 0.0722 * rgb[i + 2];
         if (!(y > 0.0) || !std::isfinite(y)) continue;
         sum += std::log(y);
         ++count;
@@ -499,6 +531,7 @@ float auto_exposure_ev(const RenderedImage& img) {
 Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSettings& requested) {
     Impl& m = *impl_;
     RenderSettings settings = requested;
+    settings.measure_exposure = false;  // the image comes back whole: auto_exposure_ev(RenderedImage)
     if (settings.auto_exposure && view_is_radiance(settings.view)) {
         settings.auto_exposure = false;
         settings.exposure_ev = 0.0f;

@@ -10,6 +10,7 @@
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -57,6 +58,10 @@ struct RenderSettings {
     bool smooth_indirect = true;
     float irradiance_log10_min = -2.0f, irradiance_log10_max = 2.0f;  // irradiance view range, W/m^2
     bool auto_exposure = false;
+    // record() only, radiance views: also copy this frame's lighting pass output into a host-visible
+    // buffer, so that measured_exposure_ev() can compute its auto exposure once the frame has finished
+    // (a window adapting its exposure; GPU time under the pass name "exposure").
+    bool measure_exposure = false;
 };
 
 struct PassTiming {
@@ -82,6 +87,13 @@ bool view_is_radiance(View view);
 // "Photographic Tone Reproduction for Digital Images" (SIGGRAPH 2002). Clamped to -24..24; 0 when no pixel
 // has light.
 float auto_exposure_ev(const RenderedImage& radiance);
+// The same rule over `pixels` values spaced `stride` floats apart (R, G, B first in each).
+float auto_exposure_ev(std::span<const float> values, std::size_t stride);
+
+struct ExposureMeasure {
+    float ev = 0.0f;       // auto_exposure_ev of the frame's radiance
+    double host_ms = 0.0;  // CPU time of that computation
+};
 
 struct CameraMatrices {
     glm::mat4 view{1.0f};
@@ -124,6 +136,10 @@ public:
     const Image& output() const;
     // GPU times of the last recorded frame; call only after that frame's work has finished.
     std::vector<PassTiming> read_timings() const;
+    // auto_exposure_ev of the last recorded frame, when it asked for RenderSettings::measure_exposure and
+    // showed a radiance view; call only after that frame's work has finished. Each frame is measured once:
+    // a second call returns nothing until another frame asks.
+    std::optional<ExposureMeasure> measured_exposure();
 
     std::uint32_t caster_count() const;
 

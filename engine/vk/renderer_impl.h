@@ -39,8 +39,8 @@ struct Draw {
     std::uint32_t material;
 };
 
-enum Pass : std::uint32_t { kShadowPass, kGBufferPass, kLightingPass, kTonemapPass, kReadbackPass, kPassCount };
-inline constexpr const char* kPassNames[kPassCount] = {"shadows", "gbuffer", "lighting", "tonemap", "readback"};
+enum Pass : std::uint32_t { kShadowPass, kGBufferPass, kLightingPass, kTonemapPass, kReadbackPass, kExposurePass, kPassCount };
+inline constexpr const char* kPassNames[kPassCount] = {"shadows", "gbuffer", "lighting", "tonemap", "readback", "exposure"};
 
 float farthest_corner(const Aabb& b, glm::vec3 from);
 inline bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -125,6 +125,13 @@ struct Renderer::Impl {
     std::uint64_t targets_version = 0;
     Image depth, normal, albedo, emission, hdr, ldr;
     Buffer ldr_readback, hdr_readback;
+    // RenderSettings::measure_exposure: the lighting pass output of the frames that asked, made only when a
+    // frame asks (a window's frames; render() never does). Two, used in turn: under the one-frame-in-flight
+    // contract the one a new frame (re)allocates belongs to a frame that has finished.
+    std::array<Buffer, 2> exposure_readback;
+    std::size_t exposure_slot = 0;  // the buffer of the last frame that asked
+    bool exposure_recorded = false;
+    std::size_t exposure_pixels = 0;
 
     VkSampler nearest = VK_NULL_HANDLE, linear_repeat = VK_NULL_HANDLE, shadow_compare = VK_NULL_HANDLE;
     VkDescriptorSetLayout material_layout = VK_NULL_HANDLE, lighting_layout = VK_NULL_HANDLE,

@@ -173,4 +173,16 @@ void pipeline_barrier(VkCommandBuffer cmd, std::span<const VkImageMemoryBarrier2
     vkCmdPipelineBarrier2(cmd, &di);
 }
 
+VkBufferMemoryBarrier2 copy_to_host_barrier(VkBuffer buffer, VkDeviceSize size) {
+    VkBufferMemoryBarrier2 b{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
+    b.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    b.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    b.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+    b.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.buffer = buffer;
+    b.size = size;
+    return b;
+}
+
 }  // namespace skelgi::vk

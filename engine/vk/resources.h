@@ -70,5 +70,7 @@ VkImageMemoryBarrier2 image_barrier(const Image& image, VkPipelineStageFlags2 sr
                                     VkAccessFlags2 dst_access, VkImageLayout new_layout);
 void pipeline_barrier(VkCommandBuffer cmd, std::span<const VkImageMemoryBarrier2> images,
                       std::span<const VkBufferMemoryBarrier2> buffers = {});
+// The first `size` bytes of a buffer that a copy command wrote, made visible to host reads (after the fence).
+VkBufferMemoryBarrier2 copy_to_host_barrier(VkBuffer buffer, VkDeviceSize size);
 
 }  // namespace skelgi::vk

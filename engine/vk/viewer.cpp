@@ -125,14 +125,7 @@ void record_capture(const Context& ctx, VkCommandBuffer cmd, Capture& cap, VkIma
     b.dstAccessMask = VK_ACCESS_2_NONE;
     b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
     b.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-    VkBufferMemoryBarrier2 hb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
-    hb.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
-    hb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    hb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-    hb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-    hb.srcQueueFamilyIndex = hb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    hb.buffer = cap.buffer.buffer;
-    hb.size = bytes;
+    const VkBufferMemoryBarrier2 hb = copy_to_host_barrier(cap.buffer.buffer, bytes);
     pipeline_barrier(cmd, std::span(&b, 1), std::span(&hb, 1));
     cap.pending = true;
     cap.width = extent.width;
