@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <GLFW/glfw3.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "tools/walkthrough/replay.h"
 
 namespace skelgi::walkthrough {
@@ -124,7 +127,29 @@ TEST(ReplayParse, Mouse) {
     expect_error("frame 1 mouse 1\n", "bad.replay:1: mouse: expected y");
 }
 
+TEST(ReplayParse, Exposure) {
+    Result<std::vector<ReplayEvent>> r =
+        parse_replay("frame 1 exposure auto\nframe 2 exposure auto -1.5\nframe 3 exposure 2.25\nframe 4 exposure -3\n", "x.replay");
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_EQ(r->size(), 4u);
+    EXPECT_EQ((*r)[0].command, ReplayCommand::Exposure);
+    EXPECT_TRUE((*r)[0].on);
+    EXPECT_EQ((*r)[0].ev, 0.0f);
+    EXPECT_TRUE((*r)[1].on);
+    EXPECT_EQ((*r)[1].ev, -1.5f);
+    EXPECT_FALSE((*r)[2].on);
+    EXPECT_EQ((*r)[2].ev, 2.25f);
+    EXPECT_EQ((*r)[3].ev, -3.0f);
+    expect_error("frame 1 exposure bright\n", "bad.replay:1: exposure: expected 'auto' or an EV (a number), got 'bright'");
+    expect_error("frame 1 exposure auto up\n", "bad.replay:1: exposure: expected a compensation in EV (a number), got 'up'");
+    expect_error("frame 1 exposure 30\n", "bad.replay:1: exposure: 30 EV is outside -24..24");
+    expect_error("frame 1 exposure 1 2\n", "bad.replay:1: exposure: unexpected '2'");
+    expect_error("frame 1 exposure\n", "bad.replay:1: exposure: expected auto or an EV");
+}
+
 TEST(ReplayParse, KeyNames) {
+    EXPECT_EQ(key_code("LeftBracket"), GLFW_KEY_LEFT_BRACKET);
+    EXPECT_EQ(key_code("rightbracket"), GLFW_KEY_RIGHT_BRACKET);
     EXPECT_EQ(key_code("a"), GLFW_KEY_A);
     EXPECT_EQ(key_code("Z"), GLFW_KEY_Z);
     EXPECT_EQ(key_code("7"), GLFW_KEY_7);
@@ -136,6 +161,84 @@ TEST(ReplayParse, KeyNames) {
     EXPECT_FALSE(key_code("F0"));
     EXPECT_EQ(key_code("F"), GLFW_KEY_F);
     EXPECT_FALSE(key_code(""));
+}
+
+// check_replay: what depends on the scene and the output folder, checked before any window opens (the
+// CLI test ReplayCli.ScriptMistakesAreFoundBeforeAnyWindowOpens shows the order).
+std::string check_error(const std::string& text, const std::string& scene_spec = "builtin:two-rooms",
+                        const std::filesystem::path& out = "skelgi-out", bool force = false) {
+    Result<std::vector<ReplayEvent>> r = parse_replay(text, "s.replay");
+    EXPECT_TRUE(r) << (r ? "" : r.error().message);
+    if (!r) return "";
+    Result<Scene> scene = load_scene(scene_spec);
+    EXPECT_TRUE(scene);
+    if (!scene) return "";
+    const Status s = check_replay(*r, "s.replay", {&*scene, out, {force, "skelgi-out"}});
+    return s ? "" : s.error().message;
+}
+
+TEST(ReplayCheck, LightIndicesFollowAddsRemovesAndKeys) {
+    // builtin:two-rooms has one light (the lamp).
+    EXPECT_EQ(check_error("frame 1 light 0 move 1 0 0\n"), "");
+    EXPECT_EQ(check_error("frame 1 wait-job\nframe 2 light 5 move 1 0 0\n"),
+              "s.replay:2: light: no light 5 (there are 1 at this point of the script)");
+    EXPECT_EQ(check_error("frame 1 light add\nframe 2 light 1 intensity 1 1 1\nframe 3 light 1 remove\nframe 4 select 1\n"),
+              "s.replay:4: select: no light 1 (there are 1 at this point of the script)");
+    EXPECT_EQ(check_error("frame 1 key L press\nframe 2 key Insert down\nframe 3 key Insert up\nframe 4 light 2 move 0 1 0\n"), "");
+    EXPECT_EQ(check_error("frame 1 key Delete press\nframe 2 light 0 remove\n"),
+              "s.replay:2: light: no light 0 (there are 0 at this point of the script)");
+}
+
+TEST(ReplayCheck, AreaLightsDoNotMove) {
+    const std::string scene = std::string(SKELGI_REPLAY_DIR) + "/../scenes/veach-door.json";  // light 0: an area light
+    EXPECT_EQ(check_error("frame 1 light 0 move 0 -0.1 0\n", scene),
+              "s.replay:1: light 0: lamp is an area light (its emissive mesh): it does not move");
+    EXPECT_EQ(check_error("frame 1 light 0 intensity 1 1 1\n", scene),
+              "s.replay:1: light 0: lamp is an area light (its emissive mesh): it takes its radiance from its material");
+    EXPECT_EQ(check_error("frame 1 light add\nframe 2 light 1 move 0 -0.1 0\n", scene), "");
+}
+
+TEST(ReplayCheck, DoorNeedsTwoRooms) {
+    EXPECT_EQ(check_error("frame 3 door closed\n"), "");
+    EXPECT_EQ(check_error("frame 1 wait-job\nframe 3 door closed\n", "builtin:cornell"),
+              "s.replay:2: door: builtin:cornell has no door (builtin:two-rooms has one)");
+}
+
+TEST(ReplayCheck, AReferenceScreenshotNeedsAWaitReferenceAfterTheLastChange) {
+    EXPECT_EQ(check_error("frame 1 view reference\nframe 2 wait-reference\nframe 3 screenshot r.png\n"), "");
+    EXPECT_EQ(check_error("frame 1 view reference\nframe 3 screenshot r.png\n"),
+              "s.replay:2: screenshot of the reference view: no wait-reference before it");
+    EXPECT_EQ(check_error("frame 1 wait-reference\nframe 2 key 0 press\nframe 2 camera eye 0 1 0 target 1 1 0\n"
+                          "frame 3 screenshot r.png\n"),
+              "s.replay:4: screenshot of the reference view: no wait-reference after line 3 changed what it shows");
+    // Held keys move the camera every frame: a wait in an earlier frame does not cover the screenshot.
+    EXPECT_EQ(check_error("frame 1 view reference\nframe 1 key W down\nframe 2 wait-reference\nframe 3 screenshot r.png\n"),
+              "s.replay:4: screenshot of the reference view: no wait-reference after line 2 changed what it shows");
+    EXPECT_EQ(check_error("frame 1 view reference\nframe 1 key W down\nframe 2 wait-reference\nframe 2 screenshot r.png\n"), "");
+    // Back in a rendered view (key 1), the screenshot needs no trace.
+    EXPECT_EQ(check_error("frame 1 view reference\nframe 2 key 1 press\nframe 3 screenshot r.png\n"), "");
+}
+
+TEST(ReplayCheck, OutputFilesThatCannotBeWrittenNameTheirLine) {
+    const std::filesystem::path out = std::filesystem::path(SKELGI_TEST_OUT) / "check_out";
+    std::filesystem::create_directories(out);
+    { std::ofstream(out / "old.png") << "x"; }
+    EXPECT_EQ(check_error("frame 1 wait-job\nframe 2 screenshot old.png\n", "builtin:two-rooms", out),
+              "s.replay:2: screenshot: " + (out / "old.png").string() + ": exists; pass --force to overwrite");
+    EXPECT_EQ(check_error("frame 1 capture old.png\n", "builtin:two-rooms", out),
+              "s.replay:1: capture: " + (out / "old.png").string() + ": exists; pass --force to overwrite");
+    EXPECT_EQ(check_error("frame 1 screenshot new.png\nframe 2 capture new.png\n", "builtin:two-rooms", out),
+              "s.replay:2: capture: " + (out / "new.png").string() + " is written at line 1 already; pass --force to overwrite");
+    EXPECT_EQ(check_error("frame 1 screenshot old.png\nframe 2 screenshot old.png\n", "builtin:two-rooms", out, true), "");
+    EXPECT_FALSE(std::filesystem::exists(out / "new.png")) << "the check wrote a file";
+}
+
+TEST(ReplayParse, ViewNamesAreAllListed) {
+    expect_error("frame 1 view foo\n", "bad.replay:1: view: expected final, direct, albedo, normal, depth, indirect, "
+                                        "irradiance, nodes, skeleton, direction or reference, got 'foo'");
+    Result<std::vector<ReplayEvent>> r = parse_replay("frame 1 view reference\nframe 2 view Direction\n", "v.replay");
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ((*r)[1].text, "direction");
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 // `skelgi render` for the same camera, size and skeleton, and against each other.
 #include <sys/wait.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -77,11 +79,12 @@ protected:
         fs::create_directories(out);
     }
     // Replays tests/viewer/NAME.replay on SCENE with validation on: exit 0, no validation message.
-    void replay(const std::string& scene, const std::string& name, const std::string& extra = "") {
+    void replay(const std::string& scene, const std::string& name, const std::string& extra = "",
+                const std::string& size = kSize) {
         setenv("SKELGI_VALIDATION", "1", 1);
         const fs::path log = out / (name + ".log");
         const int rc = skelgi("view '" + scene + "' --script " + std::string(SKELGI_REPLAY_DIR) + "/" + name +
-                                  ".replay --out '" + out.string() + "' " + kSize + " " + kSkeleton + " " + extra,
+                                  ".replay --out '" + out.string() + "' " + size + " " + kSkeleton + " " + extra,
                               log);
         unsetenv("SKELGI_VALIDATION");
         const std::string text = slurp(log);
@@ -90,8 +93,8 @@ protected:
         EXPECT_EQ(text.find("validation warning"), std::string::npos) << text;
         EXPECT_NE(text.find("replay"), std::string::npos) << text;
     }
-    // The offscreen renderer's image for the same scene, camera, view and skeleton, at the viewer's 0 EV
-    // (without --exposure, `skelgi render` picks the exposure automatically).
+    // The offscreen renderer's image for the same scene, camera, view and skeleton, at 0 EV (the scripts
+    // that compare with it fix the window's exposure there with `exposure 0`).
     vk::Rgba8Image render(const std::string& scene, const std::string& args, const std::string& file) {
         const fs::path png = out / file;
         const int rc = skelgi("render '" + scene + "' --out '" + png.string() + "' --force --exposure 0 " + kSkeleton + " " + args,
@@ -178,7 +181,7 @@ TEST_F(Replay, ResizeMinimiseRestoreAndTheReferenceView) {
     const vk::Rgba8Image restored = load("restored.png"), bare = load("window_nopanel.png"), panel = load("window_panel.png");
     EXPECT_EQ(diff(resized, restored).mean, 0.0) << "the image changed across minimise/restore";
     EXPECT_EQ(diff(restored, bare).mean, 0.0) << "the presented window is not the renderer's image";
-    EXPECT_GT(diff(bare, panel).changed, 0.02) << "the panel did not show in the presented window";
+    EXPECT_GT(diff(bare, panel).changed, 0.01) << "the panel did not show in the presented window";
     ASSERT_EQ(reference.width, 200u);
     ASSERT_EQ(reference.height, 140u);
     // The legend strip (bottom 8 rows at this size) is the irradiance view's; the picture above it is
@@ -194,6 +197,91 @@ TEST_F(Replay, ResizeMinimiseRestoreAndTheReferenceView) {
     top_ref.height = top_irr.height = 140 - legend_rows;
     EXPECT_GT(mean_level(top_ref), 20.0) << "the reference image is (nearly) black";
     EXPECT_GT(diff(top_ref, top_irr).mean, 0.0) << "the reference view shows the skeleton's image";
+}
+
+// Fraction of pixels with a channel at 255.
+double saturated(const vk::Rgba8Image& a) {
+    std::size_t n = 0;
+    for (std::size_t p = 0; p < std::size_t(a.width) * a.height; ++p)
+        if (a.rgba[4 * p] == 255 || a.rgba[4 * p + 1] == 255 || a.rgba[4 * p + 2] == 255) ++n;
+    return double(n) / (double(a.width) * a.height);
+}
+
+// The exposed radiance x behind an 8-bit value: sRGB decoding, then the inverse of the tone map's filmic
+// curve y = x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14) (shaders/tonemap.frag), a quadratic in x.
+double exposed(std::uint8_t v) {
+    const double c = v / 255.0;
+    const double y = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+    const double a = 2.43 * y - 2.51, b = 0.59 * y - 0.03, k = 0.14 * y;
+    return (-b - std::sqrt(b * b - 4.0 * a * k)) / (2.0 * a);
+}
+
+// Sum of exposed radiance of b over a's, over the channels that are neither dark nor clipped in either
+// (so that 8-bit rounding and the clip do not bias the ratio).
+double exposed_ratio(const vk::Rgba8Image& a, const vk::Rgba8Image& b) {
+    double sa = 0.0, sb = 0.0;
+    for (std::size_t p = 0; p < std::size_t(a.width) * a.height; ++p)
+        for (int c = 0; c < 3; ++c) {
+            const std::uint8_t va = a.rgba[4 * p + c], vb = b.rgba[4 * p + c];
+            if (std::min(va, vb) < 24 || std::max(va, vb) > 235) continue;
+            sa += exposed(va);
+            sb += exposed(vb);
+        }
+    return sa > 0.0 ? sb / sa : 0.0;
+}
+
+TEST_F(Replay, AutoExposureAdaptsToABrightLightAndEvKeysScaleTheImage) {
+    replay("builtin:two-rooms", "exposure");
+    const vk::Rgba8Image fixed = load("x_fixed.png"), first = load("x_first.png"), adapted = load("x_adapted.png"),
+                         ev = load("x_ev.png"), plus1 = load("x_ev_plus1.png"), plus05 = load("x_ev_plus05.png");
+    EXPECT_GT(saturated(fixed), 0.25) << "the bright light does not saturate the image at 0 EV (the test shows nothing)";
+    EXPECT_LT(saturated(adapted), 0.03) << "automatic exposure left the image saturated";
+    EXPECT_GT(saturated(first), saturated(adapted) + 0.1) << "the exposure jumped in one frame instead of adapting";
+    EXPECT_EQ(diff(adapted, ev).mean, 0.0) << "X changed the exposure instead of fixing it where it was";
+    const double up1 = exposed_ratio(ev, plus1), down05 = exposed_ratio(plus1, plus05);
+    std::printf("pixels at 255: %.1f %% at 0 EV, %.1f %% one frame into adaptation, %.2f %% adapted; exposed radiance "
+                "x%.3f for ] ], x%.3f for [\n",
+                100.0 * saturated(fixed), 100.0 * saturated(first), 100.0 * saturated(adapted), up1, down05);
+    EXPECT_NEAR(up1, 2.0, 0.1) << "] ] is +1 EV: twice the exposed radiance";
+    EXPECT_NEAR(down05, std::exp2(-0.5), 0.04) << "[ is -0.5 EV";
+}
+
+// Fraction of the window the panel covers: pixels that differ between captures with and without it.
+double covered(const vk::Rgba8Image& bare, const vk::Rgba8Image& panel) {
+    if (bare.width != panel.width || bare.height != panel.height) return 1.0;
+    std::size_t n = 0;
+    for (std::size_t p = 0; p < std::size_t(bare.width) * bare.height; ++p)
+        for (int c = 0; c < 3; ++c)
+            if (bare.rgba[4 * p + c] != panel.rgba[4 * p + c]) {
+                ++n;
+                break;
+            }
+    return double(n) / (double(bare.width) * bare.height);
+}
+
+TEST_F(Replay, ThePanelStartsCollapsedInASmallWindowAndStaysOnScreenAfterAResize) {
+    replay("builtin:two-rooms", "panel_small", "", "--width 640 --height 480");
+    const vk::Rgba8Image bare = load("p_bare.png");
+    const double before = covered(bare, load("p_panel.png")), after = covered(bare, load("p_after_resize.png"));
+    std::printf("640x480: the panel covers %.2f %% of the window, %.2f %% after a resize to 1x1 and back\n", 100.0 * before,
+                100.0 * after);
+    EXPECT_GT(before, 0.005) << "no readable title line in the capture";
+    EXPECT_LT(before, 0.05) << "the panel did not start collapsed to its title line";
+    EXPECT_NEAR(after, before, 0.1 * before) << "after 1x1 and back the panel is not where and what it was";
+}
+
+TEST_F(Replay, ThePanelCoversUnderAThirdOfALargeWindowAndLeavesClicksToTheScene) {
+    replay("builtin:two-rooms", "panel_large", "", "--width 1280 --height 720");
+    const double c = covered(load("p_bare.png"), load("p_panel.png"));
+    std::printf("1280x720: the panel covers %.1f %% of the window\n", 100.0 * c);
+    EXPECT_GT(c, 0.05) << "the panel is not open in a large window";
+    EXPECT_LT(c, 1.0 / 3.0) << "the panel covers a third of the window or more";
+    const std::string log = slurp(out / "panel_large.log");
+    const std::size_t tab = log.find("selected light 0 (lamp)"), click = log.find("selected light 1 (added_1)");
+    EXPECT_TRUE(tab != std::string::npos && click != std::string::npos && click > tab)
+        << "the click on light 1's marker did not select it:\n" << log;
+    EXPECT_EQ(diff(load("p_before_drag.png"), load("p_after_drag.png")).mean, 0.0)
+        << "a drag that started on the panel turned the camera";
 }
 
 // Without a script: real time, the job builds in the background, --frames ends the run.
@@ -220,10 +308,54 @@ TEST(ReplayCli, ABadScriptIsOneErrorWithItsLine) {
     EXPECT_NE(slurp(dir / "none.log").find("none.replay: cannot read the script"), std::string::npos) << slurp(dir / "none.log");
 }
 
+// Mistakes that depend on the scene or the output folder are found before any window opens: with DISPLAY
+// naming a display that does not exist, opening a window would fail first ("window: ...").
+TEST(ReplayCli, ScriptMistakesAreFoundBeforeAnyWindowOpens) {
+    const fs::path dir = fs::path(SKELGI_TEST_OUT) / "check";
+    fs::remove_all(dir);
+    fs::create_directories(dir / "out");
+    { std::ofstream(dir / "out" / "taken.png") << "x"; }
+    const char* saved = std::getenv("DISPLAY");
+    const std::string display = saved ? saved : "";
+    setenv("DISPLAY", ":9999", 1);
+    unsetenv("WAYLAND_DISPLAY");
+    struct Case {
+        const char* script;
+        const char* scene;
+        std::string message;
+    };
+    const Case cases[] = {
+        {"frame 0 wait-job\nframe 1 view foo\n", "builtin:two-rooms",
+         "s.replay:2: view: expected final, direct, albedo, normal, depth, indirect, irradiance, nodes, skeleton, direction or "
+         "reference, got 'foo'"},
+        {"frame 0 wait-job\nframe 1 light 5 move 0 1 0\n", "builtin:two-rooms",
+         "s.replay:2: light: no light 5 (there are 1 at this point of the script)"},
+        {"frame 0 wait-job\nframe 1 door closed\n", "builtin:cornell",
+         "s.replay:2: door: builtin:cornell has no door (builtin:two-rooms has one)"},
+        {"frame 0 view reference\nframe 1 screenshot r.png\n", "builtin:two-rooms",
+         "s.replay:2: screenshot of the reference view: no wait-reference before it"},
+        {"frame 0 wait-job\nframe 1 capture taken.png\n", "builtin:two-rooms",
+         "s.replay:2: capture: " + (dir / "out" / "taken.png").string() + ": exists; pass --force to overwrite"},
+    };
+    int i = 0;
+    for (const Case& c : cases) {
+        { std::ofstream(dir / "s.replay") << c.script; }
+        const fs::path log = dir / ("case" + std::to_string(i++) + ".log");
+        const int rc = skelgi(std::string("view ") + c.scene + " --script '" + (dir / "s.replay").string() + "' --out '" +
+                                  (dir / "out").string() + "'",
+                              log);
+        const std::string text = slurp(log);
+        EXPECT_EQ(rc, 1) << text;
+        EXPECT_EQ(text, "skelgi: error: " + c.message + "\n") << c.script;
+    }
+    if (saved) setenv("DISPLAY", display.c_str(), 1);
+    else unsetenv("DISPLAY");
+}
+
 TEST(ReplayCli, AScriptNeedsADisplay) {
     const fs::path dir = fs::path(SKELGI_TEST_OUT) / "nodisplay";
     fs::create_directories(dir);
-    const int rc = skelgi("view builtin:cornell --headless --script " + std::string(SKELGI_REPLAY_DIR) + "/door.replay",
+    const int rc = skelgi("view builtin:two-rooms --headless --script " + std::string(SKELGI_REPLAY_DIR) + "/door.replay",
                           dir / "log");
     EXPECT_EQ(rc, 1);
     EXPECT_NE(slurp(dir / "log").find("a replay needs a display"), std::string::npos) << slurp(dir / "log");

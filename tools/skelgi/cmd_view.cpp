@@ -143,6 +143,9 @@ int run_view(const ViewArgs& a) {
         if (!events) return fail(events.error());
         wo.script = std::move(events).value();
         wo.script_name = fs::path(a.script).filename().string();
+        // Everything that depends on the scene and the output folder, before any window opens.
+        if (Status s = check_replay(wo.script, wo.script_name, {&*scene, a.out, {a.force, kDefaultOut}}); !s)
+            return fail(s.error());
     }
     if (a.headless || !have_display()) {
         if (!a.script.empty())

@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <GLFW/glfw3.h>
 #include <fmt/core.h>
+
+#include "engine/vk/renderer.h"
 
 namespace skelgi::walkthrough {
 
@@ -71,6 +75,10 @@ public:
         return Ok{};
     }
     void set_command(std::string c) { command_ = std::move(c); }
+    LineParser& operator--() {  // give the last word back
+        if (at_ > 0) --at_;
+        return *this;
+    }
 
 private:
     std::string name_;
@@ -79,6 +87,14 @@ private:
     std::size_t at_ = 0;
     std::string command_ = "frame";
 };
+
+// "final, direct, ..., direction or reference": every name `view` accepts.
+std::string view_names() {
+    std::string out;
+    for (vk::View v : vk::kAllViews) out += std::string(vk::view_name(v)) + ", ";
+    out.resize(out.size() - 2);
+    return out + " or reference";
+}
 
 Status parse_command(LineParser& p, ReplayEvent& e) {
     Result<std::string> cmd_word = p.need("a command");
@@ -191,6 +207,8 @@ Status parse_command(LineParser& p, ReplayEvent& e) {
         e.text = file ? *w : lower(*w);
         if (e.command == ReplayCommand::Door && e.text != "open" && e.text != "closed")
             return p.error(fmt::format("door: expected open or closed, got '{}'", *w));
+        if (e.command == ReplayCommand::View && e.text != "reference" && !vk::parse_view(e.text))
+            return p.error(fmt::format("view: expected {}, got '{}'", view_names(), *w));
         if (e.command == ReplayCommand::Heuristic && e.text != "backward" && e.text != "forward" && e.text != "reflective")
             return p.error(fmt::format("heuristic: expected backward, forward or reflective, got '{}'", *w));
         if (file) {
@@ -216,6 +234,20 @@ Status parse_command(LineParser& p, ReplayEvent& e) {
         if (!w) return w.error();
         if (lower(*w) != "on" && lower(*w) != "off") return p.error(fmt::format("panel: expected on or off, got '{}'", *w));
         e.on = lower(*w) == "on";
+        return p.end();
+    }
+    if (cmd == "exposure") {
+        e.command = ReplayCommand::Exposure;
+        Result<std::string> w = p.need("auto or an EV");
+        if (!w) return w.error();
+        e.on = lower(*w) == "auto";
+        if (!e.on) --p;  // the word is the EV
+        if (!e.on || !p.done()) {
+            Result<double> ev = p.number(e.on ? "a compensation in EV" : "'auto' or an EV");
+            if (!ev) return ev.error();
+            if (std::abs(*ev) > 24.0) return p.error(fmt::format("exposure: {} EV is outside -24..24", *ev));
+            e.ev = float(*ev);
+        }
         return p.end();
     }
     static const std::pair<const char*, ReplayCommand> bare[] = {
@@ -248,7 +280,8 @@ std::optional<int> key_code(std::string_view name) {
         {"pageup", GLFW_KEY_PAGE_UP},   {"pagedown", GLFW_KEY_PAGE_DOWN}, {"insert", GLFW_KEY_INSERT},
         {"delete", GLFW_KEY_DELETE},    {"backspace", GLFW_KEY_BACKSPACE}, {"home", GLFW_KEY_HOME},
         {"end", GLFW_KEY_END},          {"plus", GLFW_KEY_KP_ADD},       {"minus", GLFW_KEY_MINUS},
-        {"equal", GLFW_KEY_EQUAL},      {"leftshift", GLFW_KEY_LEFT_SHIFT}};
+        {"equal", GLFW_KEY_EQUAL},      {"leftshift", GLFW_KEY_LEFT_SHIFT}, {"leftbracket", GLFW_KEY_LEFT_BRACKET},
+        {"rightbracket", GLFW_KEY_RIGHT_BRACKET}};
     for (const auto& [word, code] : named)
         if (n == word) return code;
     return std::nullopt;
@@ -292,6 +325,167 @@ Result<std::vector<ReplayEvent>> load_replay(const std::filesystem::path& path) 
     const std::string text = ss.str();
     if (text.size() > (std::size_t(16) << 20)) return Error{fmt::format("{}: script over 16 MiB", path.string())};
     return parse_replay(text, path.filename().string());
+}
+
+namespace {
+// Whether check_writable lets an existing `file` be replaced (what a second write of it needs).
+bool replaceable(const std::filesystem::path& file, const OutputPolicy& policy) {
+    if (policy.force) return true;
+    if (policy.default_folder.empty()) return false;
+    std::error_code ec;
+    const std::filesystem::path folder = std::filesystem::weakly_canonical(policy.default_folder, ec);
+    return !ec && std::filesystem::weakly_canonical(file, ec).parent_path() == folder && !ec;
+}
+}  // namespace
+
+bool scene_has_door(const Scene& scene) { return scene.source.rfind("builtin:two-rooms", 0) == 0; }
+
+Status check_replay(const std::vector<ReplayEvent>& events, const std::string& name, const ReplayTarget& target) {
+    struct ScriptLight {
+        std::string name;
+        bool area = false;
+    };
+    std::vector<ScriptLight> lights;
+    for (const Light& l : target.scene->lights) lights.push_back({l.name, l.type == LightType::Area});
+    int selected = 0;
+    bool selection_known = true;  // a mouse click may select a light the check cannot predict
+    const int views = int(std::size(vk::kAllViews)) + 1;  // + reference, the last; V cycles through them
+    int view = 0;
+    bool reference_ready = false;  // a wait-reference since the last change of what the reference shows
+    int reference_changed_line = 0;
+    std::map<int, int> held;       // keys held down (-> their line): each frame they move the camera or a light
+    std::uint64_t frame = 0;
+    std::map<std::filesystem::path, int> written;  // output file -> the line that writes it first
+    const bool has_door = scene_has_door(*target.scene);
+
+    for (const ReplayEvent& e : events) {
+        auto fail = [&](const std::string& what) { return make_error(fmt::format("{}:{}: {}", name, e.line, what)); };
+        auto changed = [&] {
+            reference_ready = false;
+            reference_changed_line = e.line;
+        };
+        if (e.frame != frame && !held.empty()) {
+            reference_ready = false;
+            reference_changed_line = 0;
+            for (const auto& [key, line] : held) reference_changed_line = std::max(reference_changed_line, line);
+        }
+        frame = e.frame;
+        auto check_index = [&](const char* command) -> Status {
+            if (e.light >= 0 && e.light < int(lights.size())) return Ok{};
+            return fail(fmt::format("{}: no light {} (there are {} at this point of the script)", command, e.light, lights.size()));
+        };
+        auto add = [&] {
+            lights.push_back({fmt::format("added_{}", lights.size()), false});
+            selected = int(lights.size()) - 1;
+            selection_known = true;
+            changed();
+        };
+        auto remove = [&](int index) {
+            lights.erase(lights.begin() + index);
+            selected = lights.empty() ? 0 : std::min(selected, int(lights.size()) - 1);
+            changed();
+        };
+        switch (e.command) {
+            case ReplayCommand::Key: {
+                if (e.action == KeyAction::Up) {
+                    held.erase(e.key);
+                    break;
+                }
+                const bool shift = e.mods & GLFW_MOD_SHIFT;
+                switch (e.key) {
+                    case GLFW_KEY_L:
+                    case GLFW_KEY_INSERT: add(); break;
+                    case GLFW_KEY_DELETE:
+                    case GLFW_KEY_BACKSPACE:
+                        if (!lights.empty()) {
+                            if (!selection_known) {
+                                // Which light went is not known: from here on only the count is checked.
+                                for (ScriptLight& l : lights) l.area = false;
+                            }
+                            remove(selection_known ? selected : 0);
+                        }
+                        break;
+                    case GLFW_KEY_TAB:
+                        if (!lights.empty()) {
+                            const int n = int(lights.size());
+                            selected = ((selected + (shift ? -1 : 1)) % n + n) % n;
+                        }
+                        break;
+                    case GLFW_KEY_V: view = ((view + (shift ? -1 : 1)) % views + views) % views; break;
+                    case GLFW_KEY_0: view = views - 1; break;
+                    case GLFW_KEY_O:
+                    case GLFW_KEY_EQUAL:
+                    case GLFW_KEY_KP_ADD:
+                    case GLFW_KEY_MINUS:
+                    case GLFW_KEY_KP_SUBTRACT: changed(); break;
+                    default:
+                        if (e.key >= GLFW_KEY_1 && e.key <= GLFW_KEY_9) view = e.key - GLFW_KEY_1;
+                        break;
+                }
+                if (e.action == KeyAction::Down) held[e.key] = e.line;
+                break;
+            }
+            case ReplayCommand::Camera: changed(); break;
+            case ReplayCommand::Mouse:
+                changed();  // a drag turns the camera or moves a light; a click may select one
+                if (e.text == "left") selection_known = false;
+                break;
+            case ReplayCommand::LightMove:
+            case ReplayCommand::LightIntensity:
+                if (Status s = check_index("light"); !s) return s;
+                if (lights[std::size_t(e.light)].area)
+                    return fail(fmt::format("light {}: {} is an area light (its emissive mesh): it {}", e.light,
+                                            lights[std::size_t(e.light)].name,
+                                            e.command == ReplayCommand::LightMove ? "does not move"
+                                                                                  : "takes its radiance from its material"));
+                changed();
+                break;
+            case ReplayCommand::LightAdd: add(); break;
+            case ReplayCommand::LightRemove:
+                if (Status s = check_index("light"); !s) return s;
+                remove(e.light);
+                break;
+            case ReplayCommand::Select:
+                if (Status s = check_index("select"); !s) return s;
+                selected = e.light;
+                selection_known = true;
+                break;
+            case ReplayCommand::View:
+                if (e.text == "reference") view = views - 1;
+                else
+                    for (int i = 0; i < views - 1; ++i)
+                        if (e.text == vk::view_name(vk::kAllViews[i])) view = i;
+                break;
+            case ReplayCommand::Door:
+                if (!has_door)
+                    return fail(fmt::format("door: {} has no door (builtin:two-rooms has one)", target.scene->source));
+                changed();
+                break;
+            case ReplayCommand::WaitReference: reference_ready = true; break;
+            case ReplayCommand::Resize: changed(); break;
+            case ReplayCommand::Screenshot:
+            case ReplayCommand::Capture: {
+                const bool screenshot = e.command == ReplayCommand::Screenshot;
+                if (screenshot && view == views - 1 && !reference_ready)
+                    return fail(reference_changed_line > 0
+                                    ? fmt::format("screenshot of the reference view: no wait-reference after line {} "
+                                                  "changed what it shows",
+                                                  reference_changed_line)
+                                    : std::string("screenshot of the reference view: no wait-reference before it"));
+                const std::filesystem::path file = target.out / e.text;
+                if (auto [it, first] = written.emplace(file, e.line); !first) {
+                    if (!replaceable(file, target.policy))
+                        return fail(fmt::format("{}: {} is written at line {} already; pass --force to overwrite",
+                                                screenshot ? "screenshot" : "capture", file.string(), it->second));
+                } else if (Status s = check_writable(file, target.policy); !s) {
+                    return fail(fmt::format("{}: {}", screenshot ? "screenshot" : "capture", s.error().message));
+                }
+                break;
+            }
+            default: break;
+        }
+    }
+    return Ok{};
 }
 
 }  // namespace skelgi::walkthrough

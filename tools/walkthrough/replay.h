@@ -14,6 +14,8 @@
 
 #include <glm/glm.hpp>
 
+#include "engine/scene/scene.h"
+#include "util/atomic_file.h"
 #include "util/result.h"
 
 namespace skelgi::walkthrough {
@@ -38,6 +40,7 @@ enum class ReplayCommand {
     Minimise,        // minimise
     Restore,         // restore
     Panel,           // panel on|off
+    Exposure,        // exposure auto [COMPENSATION_EV] | exposure EV   (automatic, or fixed at EV)
     Quit,            // quit
 };
 
@@ -55,15 +58,33 @@ struct ReplayEvent {
     float fov_deg = 0.0f;       // 0: keep the current one
     int width = 0, height = 0;
     std::string text;  // view, heuristic, door state, screenshot file
-    bool on = true;    // panel
+    bool on = true;    // panel; exposure: auto
+    float ev = 0.0f;   // exposure: the compensation (auto) or the fixed EV
 };
 
 // Errors name the script and line: "walk.replay:12: light: expected an index, got 'x'".
 Result<std::vector<ReplayEvent>> parse_replay(std::string_view text, const std::string& name);
 Result<std::vector<ReplayEvent>> load_replay(const std::filesystem::path& path);
 
+// The scenes with a door the walkthrough can open and close (builtin:two-rooms and its ?door= variants).
+bool scene_has_door(const Scene& scene);
+
+// What a script is checked against before any window opens.
+struct ReplayTarget {
+    const Scene* scene = nullptr;   // its lights (index, name, area or not) and whether it has a door
+    std::filesystem::path out;      // --out: where screenshots and captures go
+    OutputPolicy policy;            // --force and the default folder
+};
+// Replays the script's effect on the light list, the selection and the view without a window and checks
+// what depends on the scene and the output folder: light indices (added and removed lights counted,
+// the L/Insert and Delete/Backspace keys included), moves and intensity changes of area lights, `door` on
+// a scene without one, a screenshot in the reference view with no `wait-reference` after the last change of
+// camera, lights, door or size, and output files that exist or that the script writes twice where they may
+// not be replaced. Errors name the script and line like parse_replay's.
+Status check_replay(const std::vector<ReplayEvent>& events, const std::string& name, const ReplayTarget& target);
+
 // GLFW key code for a name in scripts (A-Z, 0-9, F1-F12, Tab, Escape, Enter, Space, Left, Right, Up, Down,
-// PageUp, PageDown, Insert, Delete, Backspace, Home, End, Plus, Minus, Equal).
+// PageUp, PageDown, Insert, Delete, Backspace, Home, End, Plus, Minus, Equal, LeftBracket, RightBracket).
 std::optional<int> key_code(std::string_view name);
 
 }  // namespace skelgi::walkthrough

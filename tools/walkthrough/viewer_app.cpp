@@ -20,6 +20,12 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kScriptDt = 1.0 / 30.0;  // a script's frames advance time by exactly this
 constexpr float kIntensityStep = 1.25f;
+// Automatic exposure follows the frame's log-average EV exponentially in log space with this time
+// constant: a light that moves or flickers for a frame shifts the exposure by dt/tau of the change, and a
+// lasting change is 95 % adapted after 3 tau.
+constexpr double kExposureTau = 0.5;  // seconds
+constexpr float kExposureStep = 0.5f;  // EV per [ or ] press
+constexpr float kExposureLimit = 24.0f;  // the range auto_exposure_ev clamps to
 
 LightSource source_of(const Light& light) {  // point and spot lights need nothing but the light
     Scene one;
@@ -30,9 +36,8 @@ LightSource source_of(const Light& light) {  // point and spot lights need nothi
 }  // namespace
 
 Walkthrough::Walkthrough(WalkthroughOptions options) : options_(std::move(options)), heuristic_(options_.heuristic) {
-    const std::string& src = options_.scene->source;
-    has_door_ = src.rfind("builtin:two-rooms", 0) == 0;
-    door_closed_ = src == "builtin:two-rooms?door=closed";
+    has_door_ = scene_has_door(*options_.scene);
+    door_closed_ = options_.scene->source == "builtin:two-rooms?door=closed";
 }
 
 Walkthrough::~Walkthrough() { stop(); }
@@ -139,8 +144,8 @@ void Walkthrough::key_event(int key, int action, int mods) {
     if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
     const bool shift = mods & GLFW_MOD_SHIFT;
     if (action == GLFW_REPEAT && key != GLFW_KEY_KP_ADD && key != GLFW_KEY_EQUAL && key != GLFW_KEY_MINUS &&
-        key != GLFW_KEY_KP_SUBTRACT)
-        return;  // only the intensity keys repeat; movement keys are read as held every frame
+        key != GLFW_KEY_KP_SUBTRACT && key != GLFW_KEY_LEFT_BRACKET && key != GLFW_KEY_RIGHT_BRACKET)
+        return;  // only the intensity and exposure keys repeat; movement keys are read as held every frame
     switch (key) {
         case GLFW_KEY_ESCAPE: quit_ = true; break;
         case GLFW_KEY_F1: ui_on_ = !ui_on_; break;
@@ -170,10 +175,16 @@ void Walkthrough::key_event(int key, int action, int mods) {
             break;
         }
         case GLFW_KEY_V: cycle_view(shift ? -1 : 1); break;
+        case GLFW_KEY_RIGHT_BRACKET: step_exposure(kExposureStep); break;
+        case GLFW_KEY_LEFT_BRACKET: step_exposure(-kExposureStep); break;
+        case GLFW_KEY_X: set_auto_exposure(!auto_exposure_); break;
         case GLFW_KEY_0: set_reference(); break;
         case GLFW_KEY_F12:
         case GLFW_KEY_P:  // the first free name: never replaces an earlier screenshot
-            if (shift) pending_capture_ = free_name("window", "");
+            if (shift) {
+                pending_capture_ = free_name("window", "");
+                capture_line_ = 0;
+            }
             else pending_screenshots_.push_back(free_name("screenshot", mode_ == Mode::Reference ? "reference" : vk::view_name(view_)));
             break;
         default:
@@ -300,6 +311,49 @@ Status Walkthrough::set_door(bool closed) {
     return Ok{};
 }
 
+float Walkthrough::exposure_ev() const {
+    if (!auto_exposure_) return fixed_ev_;
+    return std::clamp(adapted_ev_.value_or(0.0f) + compensation_ev_, -kExposureLimit, kExposureLimit);
+}
+
+void Walkthrough::set_auto_exposure(bool on) {
+    if (on == auto_exposure_) return;
+    if (on) {
+        // Start from the EV on screen (no jump), then adapt.
+        adapted_ev_ = exposure_ev() - compensation_ev_;
+    } else {
+        fixed_ev_ = exposure_ev();  // keep what is on screen
+    }
+    auto_exposure_ = on;
+    say(on ? fmt::format("exposure auto (compensation {:+.1f} EV)", compensation_ev_)
+           : fmt::format("exposure fixed at {:+.2f} EV", fixed_ev_));
+}
+
+void Walkthrough::set_fixed_exposure(float ev) {
+    auto_exposure_ = false;
+    fixed_ev_ = std::clamp(ev, -kExposureLimit, kExposureLimit);
+    say(fmt::format("exposure fixed at {:+.2f} EV", fixed_ev_));
+}
+
+void Walkthrough::step_exposure(float delta) {
+    if (auto_exposure_) {
+        compensation_ev_ = std::clamp(compensation_ev_ + delta, -kExposureLimit, kExposureLimit);
+        say(fmt::format("exposure auto, compensation {:+.1f} EV", compensation_ev_));
+    } else {
+        set_fixed_exposure(fixed_ev_ + delta);
+    }
+}
+
+void Walkthrough::adapt_exposure(double dt) {
+    const std::optional<vk::ExposureMeasure> m = renderer_->measured_exposure();
+    if (!m) return;
+    measured_ev_ = m->ev;
+    exposure_host_ms_ = m->host_ms;
+    exposure_cpu_ms_.push_back(m->host_ms);
+    if (!adapted_ev_) adapted_ev_ = m->ev;  // the first frame: no fade-in from 0 EV
+    else *adapted_ev_ += float((m->ev - *adapted_ev_) * (1.0 - std::exp(-dt / kExposureTau)));
+}
+
 // Camera-space light moves: arrows along the camera's right and (horizontal) forward axes, PageUp/PageDown
 // up and down; fly camera: W/A/S/D, Q/E, Shift faster.
 void Walkthrough::held_keys(const vk::FrameInput& in, double dt) {
@@ -349,6 +403,17 @@ int Walkthrough::light_under(double x, double y, const vk::FrameInput& in) const
 }
 
 void Walkthrough::mouse(const vk::FrameInput& in) {
+    // A press on the panel belongs to the panel until the buttons are released (the viewer already hides
+    // the real mouse while ImGui wants it; this covers a script's cursor, which ImGui does not see).
+    const bool any = in.mouse_left || in.mouse_right;
+    if (!any) panel_press_ = false;
+    else if (!dragging_ && !panel_press_ && ui_on_ && in.mouse_x >= panel_min_.x && in.mouse_x < panel_max_.x &&
+             in.mouse_y >= panel_min_.y && in.mouse_y < panel_max_.y)
+        panel_press_ = true;
+    if (panel_press_) {
+        dragging_ = false;
+        return;
+    }
     const bool drag = in.mouse_left || in.mouse_right;
     const bool ctrl = held(in, GLFW_KEY_LEFT_CONTROL) || held(in, GLFW_KEY_RIGHT_CONTROL);
     if (in.mouse_left && !dragging_)  // a click on (within 12 px of) a light's marker selects it
@@ -395,7 +460,7 @@ Status Walkthrough::screenshot(const std::filesystem::path& name, const vk::Fram
         if (!img) return make_error(fmt::format("{}: the reference image is not traced yet (wait-reference first)", file.string()));
         rgba = *img;
     } else {
-        Result<vk::RenderedImage> img = renderer_->render(fly_.camera(), {in.width, in.height, view_, 0.0f});
+        Result<vk::RenderedImage> img = renderer_->render(fly_.camera(), {in.width, in.height, view_, exposure_ev()});
         if (!img) return img.error();
         rgba = std::move(img->rgba8);
     }
@@ -417,7 +482,9 @@ Status Walkthrough::write_png(const std::filesystem::path& name, std::uint32_t w
 }
 
 void Walkthrough::window_captured(std::uint32_t width, std::uint32_t height, std::vector<std::uint8_t> rgba) {
-    if (Status s = write_png(capture_in_flight_, width, height, rgba); !s) capture_error_ = s.error().message;
+    if (Status s = write_png(capture_in_flight_, width, height, rgba); !s)
+        capture_error_ = capture_line_ > 0 ? fmt::format("{}:{}: capture: {}", options_.script_name, capture_line_, s.error().message)
+                                           : s.error().message;
     capture_in_flight_.clear();
 }
 
@@ -427,12 +494,19 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
         say(capture_error_);
         capture_error_.clear();
     }
+    const double dt = options_.script.empty() ? in.dt : kScriptDt;
+    // The previous frame finished: its GPU times and its exposure are readable (before the script, so that
+    // a screenshot of this frame uses this frame's exposure).
+    if (recorded_ && !in.minimised) {
+        timings_ = renderer_->read_timings();
+        for (const vk::PassTiming& t : timings_)
+            if (t.pass == "exposure") exposure_gpu_ms_.push_back(t.gpu_ms);
+        adapt_exposure(dt);
+        recorded_ = false;
+    }
     if (!options_.script.empty())
         if (Status s = run_script(in); !s) return s;
     if (in.minimised) return Ok{};
-    // The previous frame finished: its GPU times are readable.
-    if (recorded_) timings_ = renderer_->read_timings();
-    const double dt = options_.script.empty() ? in.dt : kScriptDt;
     held_keys(in, dt);
     if (script_mouse_.active) {
         vk::FrameInput scripted = in;
@@ -455,6 +529,8 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     out.renderer = renderer_.get();
     out.camera = fly_.camera();
     out.settings.view = mode_ == Mode::Reference ? vk::View::Irradiance : view_;
+    out.settings.exposure_ev = exposure_ev();
+    out.settings.measure_exposure = auto_exposure_;
     out.ui = ui_on_;
     if (!pending_capture_.empty() && capture_in_flight_.empty()) {
         out.capture = true;
@@ -486,9 +562,11 @@ std::string Walkthrough::stats() const {
         frames.push_back(double(l.frames));
     }
     return fmt::format("{} frames drawn, frame interval p50 {:.2f} ms p99 {:.2f} ms; {} light moves shown by the indirect "
-                       "light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames)",
+                       "light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames); automatic exposure "
+                       "measured {} frames: HDR copy p50 {:.2f} ms GPU, log-average p50 {:.2f} ms CPU",
                        frames_, pct(intervals_ms_, 0.5), pct(intervals_ms_, 0.99), latencies_.size(), pct(ms, 0.5),
-                       pct(frames, 0.5), pct(ms, 1.0), pct(frames, 1.0));
+                       pct(frames, 0.5), pct(ms, 1.0), pct(frames, 1.0), exposure_cpu_ms_.size(),
+                       pct(exposure_gpu_ms_, 0.5), pct(exposure_cpu_ms_, 0.5));
 }
 
 }  // namespace skelgi::walkthrough

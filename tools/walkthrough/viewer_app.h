@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -85,6 +86,13 @@ private:
     void set_view(vk::View view);
     void set_reference();
     void set_heuristic(Heuristic h);
+    // Exposure: automatic (the headless rule, auto_exposure_ev, adapted over time plus a compensation) or
+    // fixed. step_exposure moves the compensation (auto) or the fixed EV (manual).
+    void set_auto_exposure(bool on);
+    void set_fixed_exposure(float ev);
+    void step_exposure(float delta);
+    void adapt_exposure(double dt);  // after a frame finished: its measured EV pulls the adapted one
+    float exposure_ev() const;       // what this frame is drawn with
     Status set_door(bool closed);
     void say(std::string message);  // the panel's status line (and stdout in scripted runs)
     std::vector<Light> lights() const;
@@ -108,6 +116,13 @@ private:
     bool door_closed_ = false;
     bool has_door_ = false;
     bool ui_on_ = true;
+    bool auto_exposure_ = true;
+    float fixed_ev_ = 0.0f;          // manual
+    float compensation_ev_ = 0.0f;   // auto: added to the adapted EV
+    std::optional<float> adapted_ev_;  // auto: none until the first radiance frame was measured
+    float measured_ev_ = 0.0f;       // the last frame's own auto_exposure_ev
+    double exposure_host_ms_ = 0.0;  // CPU time of that measurement
+    std::vector<double> exposure_gpu_ms_, exposure_cpu_ms_;  // per measured frame, for stats()
     bool quit_ = false;
     std::set<int> script_keys_;  // keys a script holds down
     struct ScriptMouse {
@@ -118,12 +133,15 @@ private:
     std::size_t next_event_ = 0;
     std::vector<std::filesystem::path> pending_screenshots_;
     std::filesystem::path pending_capture_, capture_in_flight_;  // window captures (panel included)
+    int capture_line_ = 0;       // the script line of the capture in flight (0: a key's)
     std::string capture_error_;  // a capture that could not be written, returned by the next frame
     int screenshots_ = 0;
     int next_key_screenshot_ = 0;
     int frames_ = 0;  // drawn
     std::string message_;
     bool dragging_ = false;
+    bool panel_press_ = false;  // the held button went down on the panel: not a scene click or drag
+    glm::vec2 panel_min_{0.0f}, panel_max_{0.0f};  // the panel's rectangle last frame (window pixels)
     double last_x_ = 0.0, last_y_ = 0.0;
     std::vector<vk::PassTiming> timings_;
     bool recorded_ = false;  // renderer_ recorded a frame (its timings are readable)

@@ -1,4 +1,5 @@
 // The walkthrough's on-screen panel (Dear ImGui, F1 toggles it) and the light markers drawn over the frame.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -18,6 +19,10 @@ double resident_mib() {  // this process's resident set, from /proc (0 where the
     return double(resident) * 4096.0 / (1024.0 * 1024.0);
 }
 
+// The panel: at most this share of the window's width; collapsed at first below this window size.
+constexpr float kPanelWidth = 0.3f;
+constexpr std::uint32_t kPanelOpenWidth = 1000, kPanelOpenHeight = 600;
+
 const char* kHelp =
     "W/A/S/D, Q/E   fly (Shift: faster); drag: look\n"
     "Tab/Shift+Tab  select light\n"
@@ -29,17 +34,20 @@ const char* kHelp =
     "O              open/close the door (two-rooms)\n"
     "1-9, V/Shift+V views (V reaches direction); 0 reference\n"
     "H              next heuristic\n"
+    "[ / ]          exposure -/+ 0.5 EV; X auto on/off\n"
     "P or F12       screenshot (Shift: the window, panel included)\n"
     "F1 panel; Esc quit";
 
 }  // namespace
 
 void Walkthrough::ui(const vk::FrameInput& in) {
-    // Light markers: a circle at each point or spot light in view, the selected one in yellow.
+    // Light markers: a circle at each point or spot light in view, the selected one in yellow. On the
+    // background list, under the panel: a marker the panel hides is not clickable either (clicks on the
+    // panel go to the panel).
     Result<vk::CameraMatrices> m = vk::camera_matrices(fly_.camera(), float(in.width) / float(std::max(1u, in.height)),
                                                        drawn_scene_->bounds());
     if (m) {
-        ImDrawList* draw = ImGui::GetForegroundDrawList();
+        ImDrawList* draw = ImGui::GetBackgroundDrawList();
         for (std::size_t i = 0; i < lights_.size(); ++i) {
             const Light& l = lights_[i].light;
             if (l.type == LightType::Area) continue;
@@ -52,9 +60,38 @@ void Walkthrough::ui(const vk::FrameInput& in) {
         }
     }
 
+    // The panel follows the window: text scaled with its height (1 at 720 rows), at most kPanelWidth of
+    // its width and its height less a margin (so by default it covers under a third of the window), collapsed
+    // to its title line when the window is small, and moved back inside the window after any resize.
+    const float win_w = float(in.width), win_h = float(in.height);
+    ImGui::GetIO().FontGlobalScale = std::clamp(win_h / 720.0f, 0.75f, 2.0f);
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowCollapsed(in.width < kPanelOpenWidth || in.height < kPanelOpenHeight, ImGuiCond_FirstUseEver);
+    // The title is the one-line summary a collapsed panel shows ("###" keeps the window's identity); the
+    // panel is at least as wide as it (up to the window's width), collapsed or not.
+    const std::string title = fmt::format("{}  {}  {:+.1f} EV{}  {:.1f} fps###skelgi",
+                                          mode_ == Mode::Reference ? "reference" : vk::view_name(view_),
+                                          heuristic_name(heuristic_), exposure_ev(), auto_exposure_ ? " auto" : "",
+                                          ImGui::GetIO().Framerate);
+    const ImGuiStyle& style = ImGui::GetStyle();
+    const float title_w = ImGui::CalcTextSize(title.c_str(), nullptr, true).x + ImGui::GetFontSize() +
+                          4.0f * style.FramePadding.x + 2.0f * style.WindowPadding.x;
+    const ImVec2 max_size(std::max({1.0f, win_w * kPanelWidth, std::min(title_w, win_w)}), std::max(1.0f, win_h - 16.0f));
+    ImGui::SetNextWindowSizeConstraints(ImVec2(std::min(title_w, max_size.x), 0), max_size);
     ImGui::SetNextWindowBgAlpha(0.75f);
-    ImGui::Begin("skelgi", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+    ImGui::Begin(title.c_str(), nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_HorizontalScrollbar);
+    {
+        const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+        const ImVec2 inside(std::clamp(pos.x, 0.0f, std::max(0.0f, win_w - size.x)),
+                            std::clamp(pos.y, 0.0f, std::max(0.0f, win_h - size.y)));
+        if (inside.x != pos.x || inside.y != pos.y) ImGui::SetWindowPos(inside);
+        panel_min_ = glm::vec2(inside.x, inside.y);
+        panel_max_ = panel_min_ + glm::vec2(size.x, size.y);
+    }
+    if (ImGui::IsWindowCollapsed()) {
+        ImGui::End();
+        return;
+    }
     ImGui::Text("%s  %ux%u  %.1f fps", options_.scene->source.c_str(), in.width, in.height, ImGui::GetIO().Framerate);
     ImGui::Text("view %s   heuristic %s", mode_ == Mode::Reference ? "reference" : vk::view_name(view_),
                 std::string(heuristic_name(heuristic_)).c_str());
@@ -64,7 +101,21 @@ void Walkthrough::ui(const vk::FrameInput& in) {
                            reference_image_ ? "" : " (showing the skeleton's irradiance meanwhile)");
     if (has_door_) ImGui::Text("door %s", door_closed_ ? "closed" : "open");
 
-    if (ImGui::CollapsingHeader("GPU (ms, last frame)", ImGuiTreeNodeFlags_DefaultOpen)) {
+    // Exposure: the EV on screen; auto adapts to the frame's log-average luminance (as `skelgi render`
+    // picks it), the slider then sets the compensation.
+    ImGui::Text("exposure %+.2f EV (%s)", exposure_ev(), auto_exposure_ ? "auto" : "fixed");
+    bool automatic = auto_exposure_;
+    if (ImGui::Checkbox("auto exposure (X)", &automatic)) set_auto_exposure(automatic);
+    if (auto_exposure_) {
+        float c = compensation_ev_;
+        if (ImGui::SliderFloat("compensation EV", &c, -8.0f, 8.0f, "%+.1f")) compensation_ev_ = c;
+        ImGui::Text("frame log-average %+.2f EV (%.1f ms CPU)", measured_ev_, exposure_host_ms_);
+    } else {
+        float ev = fixed_ev_;
+        if (ImGui::SliderFloat("EV", &ev, -16.0f, 16.0f, "%+.1f")) fixed_ev_ = ev;
+    }
+
+    if (ImGui::CollapsingHeader("GPU (ms, last frame)")) {
         double total = 0.0;
         for (const vk::PassTiming& p : timings_) {
             ImGui::Text("%-10s %7.2f", p.pass.c_str(), p.gpu_ms);
@@ -74,7 +125,7 @@ void Walkthrough::ui(const vk::FrameInput& in) {
         ImGui::Text("skeleton upload %.1f ms, renderer made in %.0f ms", last_swap_ms_, last_renderer_ms_);
     }
 
-    if (ImGui::CollapsingHeader("Skeleton job", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ImGui::CollapsingHeader("Skeleton job")) {
         const bool idle = snapshot_ && snapshot_->ticket >= last_ticket_;
         const JobCounters c = job_->counters();
         const bool rebuilding = !snapshot_ || snapshot_->ticket < geometry_ticket_;

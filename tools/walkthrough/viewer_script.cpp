@@ -89,7 +89,10 @@ Status Walkthrough::apply_event(const ReplayEvent& e, const vk::FrameInput& in) 
             if (in.minimised) return at(make_error("screenshot: the window is minimised"));
             if (Status s = settle(); !s) return at(s);
             return at(screenshot(e.text, in));
-        case ReplayCommand::Capture: pending_capture_ = e.text; return Ok{};
+        case ReplayCommand::Capture:
+            pending_capture_ = e.text;
+            capture_line_ = e.line;
+            return Ok{};
         case ReplayCommand::Resize:
             if (!vk::resize_window(in.window, e.width, e.height))
                 return at(make_error(fmt::format("resize: the window did not take {}x{}", e.width, e.height)));
@@ -97,6 +100,14 @@ Status Walkthrough::apply_event(const ReplayEvent& e, const vk::FrameInput& in) 
         case ReplayCommand::Minimise: vk::minimise_window(in.window); return Ok{};
         case ReplayCommand::Restore: vk::restore_window(in.window); return Ok{};
         case ReplayCommand::Panel: ui_on_ = e.on; return Ok{};
+        case ReplayCommand::Exposure:
+            if (e.on) {
+                compensation_ev_ = e.ev;
+                set_auto_exposure(true);
+            } else {
+                set_fixed_exposure(e.ev);
+            }
+            return Ok{};
         case ReplayCommand::Quit: quit_ = true; return Ok{};
     }
     return Ok{};
