@@ -67,7 +67,9 @@ NodeIrradiance indirect_share(const BounceGather& g, const SkeletonGraph& graph,
         for (std::uint32_t i = g.offset[k]; i < g.offset[k + 1]; ++i)
             if (sees[g.node[i]]) mean += g.weight[i] * glm::dvec3(values.irradiance[g.node[i]]);
         glm::dvec3 e = g.gain[k] * mean;
-        if (!sees[k]) e = glm::max(e, glm::dvec3(values.irradiance[k]));
+        // Light reaching a node that does not see the light has reflected at least once on its way: its
+        // enclosure's albedo once (rho = gain / (1 + gain)).
+        if (!sees[k]) e = glm::max(e, g.gain[k] / (glm::dvec3(1.0) + g.gain[k]) * glm::dvec3(values.irradiance[k]));
         out.irradiance[k] = glm::vec3(e);
     }
     return out;

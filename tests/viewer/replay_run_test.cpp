@@ -126,7 +126,7 @@ TEST_F(Replay, ALightMoveChangesTheIndirectImageAfterTheJob) {
                 "the viewer's indirect view vs skelgi render");
     expect_same(load("final.png"), render("builtin:two-rooms", kSize, "r_final.png"), "final vs skelgi render");
     const Diff d = diff(before, moved);
-    EXPECT_GT(d.changed, 0.05) << "moving the lamp 1.9 m did not change the indirect image (mean diff " << d.mean << ")";
+    EXPECT_GT(d.changed, 0.05) << "moving the lamp into the other room did not change the indirect image (mean diff " << d.mean << ")";
     EXPECT_EQ(diff(before, back).mean, 0.0) << "moving the lamp back did not restore the image exactly";
     EXPECT_GT(diff(load("direct_before.png"), load("direct_moved.png")).changed, 0.05)
         << "the direct light did not follow the move at once";
