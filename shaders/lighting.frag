@@ -67,8 +67,8 @@ uint node_at(ivec3 v) { return inside_grid(v) ? cells[cell_index(v)].node : SKEL
 
 ivec3 voxel_of(vec3 q) { return ivec3(floor((q - skel.origin_voxel.xyz) / skel.origin_voxel.w)); }
 
-// A node's indirect irradiance at normal n, all lights summed: A + B n (engine/vk/indirect_lookup.h; equal
-// to the sum over lights of E (1 + n.d)/2, the full E where d is undefined).
+// A node's indirect irradiance at normal n, all lights summed: A + B n (engine/vk/indirect_lookup.h; the
+// indirect shares are isotropic, B = 0).
 vec3 node_indirect(uint node, vec3 n) {
     NodeTerm t = node_terms[node];
     return t.a.rgb + t.bx.rgb * n.x + t.by.rgb * n.y + t.bz.rgb * n.z;

@@ -58,6 +58,7 @@ NodeIrradiance indirect_share(const BounceGather& g, const SkeletonGraph& graph,
     out.irradiance.assign(n, glm::vec3(0.0f));
     out.direction.assign(n, glm::vec3(0.0f));
     if (values.irradiance.size() != n || graph.node_count() != n || table.distance.size() != n) return out;
+    if (values.direction.size() == n) out.direction = values.direction;  // where the light comes from, for display
     std::vector<std::uint8_t> sees(n, 0);
     for (std::size_t k = 0; k < n; ++k)
         sees[k] = table.distance[k] < kUnreachable && values.irradiance[k] != glm::vec3(0.0f) &&

@@ -8,8 +8,8 @@
 // neighbours it sees through the void (its enclosure on the skeleton's scale), and the indirect share is
 // rho / (1 - rho) times that E, with no direction: a ceiling facing away from a lamp receives it too, and a
 // neighbour reached by the light but given 0 by the heuristic (behind an emitting panel) gets its
-// enclosure's share. Only nodes that see the light hold direct light; the others keep their own value
-// (indirect_share). Nodes no path from the light reaches stay exactly 0.
+// enclosure's share. Only nodes that see the light hold direct light; the others keep at least rho times
+// their own value (indirect_share). Nodes no path from the light reaches stay exactly 0.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -37,11 +37,13 @@ struct BounceGather {
 // Areas are the reflectivity's sampled surface areas; a node without samples weighs as much as the mean.
 BounceGather bounce_gather(const SkeletonGraph& graph, const VoxelGrid& grid, const NodeReflectivity& reflectivity);
 
-// The indirect share of one light's node values, no direction (zero vectors). Only the values of nodes that
+// The indirect share of one light's node values. Its irradiance is the same in every direction; its
+// direction field keeps the heuristic's (where the light comes from), for display only. Only the values of nodes that
 // see the light (a straight segment through the void from the node to table.light_position) are direct
 // light; the enclosure mean is taken over those (the others count as 0 in it) and times the gain. A node that
-// does not see the light gets the larger of that and its own value: the heuristic's value there is light that
-// reached it indirectly already (through a doorway, around a corner), which no further gain applies to.
+// does not see the light gets the larger of that and rho times its own value: the heuristic's value there is
+// light that reached it indirectly (through a doorway, around a corner), so it has reflected at least once
+// on its way and no further gain applies to it.
 // Nodes no path from the light reaches, in enclosures of such nodes, stay exactly 0.
 NodeIrradiance indirect_share(const BounceGather& gather, const SkeletonGraph& graph, const VoxelGrid& grid,
                               const LightTable& table, const NodeIrradiance& values);

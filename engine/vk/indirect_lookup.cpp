@@ -25,17 +25,8 @@ std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const 
     live.assign(node_count, 0);
     for (const NodeIrradiance* l : lights)
         for (std::uint32_t k = 0; k < node_count; ++k) {
-            const glm::vec3 e = l->irradiance[k], d = l->direction[k];
-            gpu::NodeTerm& t = terms[k];
-            // The shader's old per-light rule: (1 + n.d)/2 where |d|^2 > 1/4, the full value where d is undefined.
-            if (glm::dot(d, d) > 0.25f) {
-                t.a += glm::vec4(0.5f * e, 0.0f);
-                t.bx += glm::vec4(0.5f * e * d.x, 0.0f);
-                t.by += glm::vec4(0.5f * e * d.y, 0.0f);
-                t.bz += glm::vec4(0.5f * e * d.z, 0.0f);
-            } else {
-                t.a += glm::vec4(e, 0.0f);
-            }
+            // The indirect share is isotropic: it adds to A only.
+            terms[k].a += glm::vec4(l->irradiance[k], 0.0f);
         }
     for (std::uint32_t k = 0; k < node_count; ++k) {
         const gpu::NodeTerm& t = terms[k];
@@ -43,6 +34,20 @@ std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const 
         live[k] = (t.a.x > 0.0f || t.a.y > 0.0f || t.a.z > 0.0f) ? 1 : 0;
     }
     return terms;
+}
+
+std::vector<glm::vec3> node_directions(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights) {
+    std::vector<glm::vec3> out(node_count, glm::vec3(0.0f));
+    for (const NodeIrradiance* l : lights)
+        for (std::uint32_t k = 0; k < node_count && k < l->direction.size(); ++k) {
+            const glm::vec3 e = l->irradiance[k];
+            out[k] += l->direction[k] * (e.x + e.y + e.z);
+        }
+    for (glm::vec3& d : out) {
+        const float len = glm::length(d);
+        d = len > 0.0f && std::isfinite(len) ? d / len : glm::vec3(0.0f);
+    }
+    return out;
 }
 
 std::vector<std::uint8_t> thin_components(const SkeletonGraph& graph, double voxel_size) {

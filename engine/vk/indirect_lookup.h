@@ -1,9 +1,10 @@
 // The renderer's indirect-light lookup, precomputed on the CPU when a skeleton is uploaded, and the same
 // rule evaluated on the CPU for tests (docs/rendering.md, "Indirect light"). No Vulkan here.
 //
-// Node terms: the shader's cosine term (1 + n.d)/2 times E is linear in n, so the sum over lights
-// collapses exactly to A + B n per node, A = sum_l E_l c_l, B = sum_l E_l d_l / 2 (c_l = 1/2 where d_l is
-// defined, 1 where it is not: the full value), whatever the light count.
+// Node terms: the shader reads a node's indirect irradiance at normal n as A + B n, summed over lights. The
+// values it is given are indirect shares (skeleton/bounce.h), the same in every direction: A = sum_l E_l and
+// B = 0. Their directions (the heuristic's, toward the light) are drawn by the direction view only. The
+// linear form is kept for a directional share.
 //
 // Lookup field, one cell per voxel:
 //   node   the voxel's node when the voxel is void and mapped, lit or not, else SKELGI_NO_NODE. A node no
@@ -45,6 +46,9 @@ std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const 
 
 // Per node: 1 when its graph component has no maximal ball of config::kLookupThinVoxels voxels or more.
 std::vector<std::uint8_t> thin_components(const SkeletonGraph& graph, double voxel_size);
+// Per node, where its light comes from: the mean of the lights' directions weighted by their values' RGB
+// sums, normalised; 0 where no light arrives or the directions cancel. Drawn by the direction view.
+std::vector<glm::vec3> node_directions(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights);
 // voxel_node: per voxel the node of a void voxel, SKELGI_NO_NODE for solid or unmapped ones and for nodes
 // of thin components.
 std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph);

@@ -169,8 +169,7 @@ public:
                                                                            std::span<const NodeIrradiance* const> lights);
     Status set_skeleton(const PreparedSkeleton& prepared);
     // Only the per-light node values changed (same grid, map and graph as the last set_skeleton: a light
-    // moved, was added or removed): new node terms; the lookup field is rebuilt only when the set of nodes
-    // some light reaches changed.
+    // moved, was added or removed): new node terms only (the lookup field does not depend on the lights).
     Status set_skeleton_lights(std::span<const NodeIrradiance* const> lights);
     void clear_skeleton();  // back to no indirect light
 

@@ -82,6 +82,7 @@ struct SkeletonState {
     std::vector<glm::vec3> positions;       // per node
     std::vector<float> maxball;             // per node
     std::vector<gpu::NodeTerm> terms;       // per node, all lights
+    std::vector<glm::vec3> direction;       // per node, where its light comes from (node_directions), for display
     std::uint32_t light_count = 0;
 };
 

@@ -41,16 +41,14 @@ void Renderer::Impl::publish_skeleton_terms() {
         std::memcpy(bytes.data() + sizeof(header), skeleton.terms.data(), sizeof(gpu::NodeTerm) * skeleton.terms.size());
     auto next = std::make_shared<FrameData>(*data);
     next->skeleton_nodes = host_buffer(*ctx, bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-    // Direction view: per lit node an arrow towards where its light comes from (the luminance-weighted
-    // mean of the lights' directions, B in A + B n), as long as its maximal ball, coloured by log10 of the
-    // irradiance on a surface facing that way on the irradiance view's default scale (-2..2).
+    // Direction view: per lit node an arrow towards where its light comes from (node_directions), as long
+    // as its maximal ball, coloured by log10 of the node's indirect irradiance on a surface facing that way on
+    // the irradiance view's default scale (-2..2).
     std::vector<Vertex> arrows;
-    for (std::size_t k = 0; k < skeleton.terms.size() && k < skeleton.positions.size(); ++k) {
+    for (std::size_t k = 0; k < skeleton.terms.size() && k < skeleton.positions.size() && k < skeleton.direction.size(); ++k) {
         const gpu::NodeTerm& t = skeleton.terms[k];
-        const glm::vec3 b(glm::dot(glm::vec3(t.bx), glm::vec3(1.0f)), glm::dot(glm::vec3(t.by), glm::vec3(1.0f)),
-                          glm::dot(glm::vec3(t.bz), glm::vec3(1.0f)));
-        if (!(glm::length(b) > 0.0f)) continue;
-        const glm::vec3 d = glm::normalize(b);
+        if (!(glm::length(skeleton.direction[k]) > 0.0f)) continue;
+        const glm::vec3 d = skeleton.direction[k];
         const glm::vec3 e = node_term_value(t, d);
         const float mean = (e.x + e.y + e.z) / 3.0f;
         if (!(mean > 0.0f)) continue;
@@ -87,6 +85,7 @@ Status Renderer::Impl::set_terms(std::span<const NodeIrradiance* const> lights) 
             return make_error("skeleton: a light's node values do not match the graph's node count");
     std::vector<std::uint8_t> live;
     skeleton.terms = node_terms(node_count, lights, live);
+    skeleton.direction = node_directions(node_count, lights);
     skeleton.light_count = std::uint32_t(lights.size());
     publish_skeleton_terms();  // the lookup field does not depend on the lights
     return Ok{};
@@ -119,6 +118,7 @@ Result<std::shared_ptr<const PreparedSkeleton>> Renderer::prepare_skeleton(const
     }
     std::vector<std::uint8_t> live;
     s.terms = node_terms(node_count, lights, live);
+    s.direction = node_directions(node_count, lights);
     s.light_count = std::uint32_t(lights.size());
     out->field = lookup_field(grid, s.voxel_node);
 

@@ -151,9 +151,9 @@ TEST_F(Indirect, GpuIndirectEqualsTheCpuLookupAndTheCpuEstimate) {
 }
 
 // The corridor's corner wedges: no surface pixel that faces lit void (a voxel with a lit node within 3
-// voxels on its normal's side, the reach of the old fallback) may read no node, and a pixel whose indirect
-// light is zero must be one whose node term is zero for its normal (a wall facing exactly away from the
-// node's light direction), never a dark pocket.
+// voxels on its normal's side) may read no node or a node no light reaches (a pocket of void, such as the
+// grid's margin beyond a thin wall), and a pixel whose indirect light is zero must be one whose node term is
+// zero for its normal, never a dark pocket.
 void expect_no_dark_surface_facing_lit_void(Indirect& t, Context& ctx, const std::string& spec) {
     LoadOptions load;
     load.shared_root = SKELGI_SHARED_SCENES;

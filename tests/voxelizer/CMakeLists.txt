@@ -12,6 +12,11 @@ target_compile_definitions(voxelizer_tests PRIVATE
   SKELGI_SHARED_SCENES="${SKELGI_SHARED_SCENES}"
   SKELGI_TEST_SCENES="${CMAKE_SOURCE_DIR}/tests/scenes")
 target_compile_options(voxelizer_tests PRIVATE -Wno-missing-field-initializers)  # Vulkan struct style, see engine/vk
+if(SKELGI_SANITIZE)
+  # The watertightness test floods 512^3 grids in its own code: keep the libraries' -O1 for it (at the glue's
+  # -O0 it took 35 s under ASan instead of 9).
+  set_source_files_properties(watertight_test.cpp PROPERTIES COMPILE_OPTIONS -O1)
+endif()
 gtest_discover_tests(voxelizer_tests
   PROPERTIES ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/xdg-runtime" TIMEOUT 600
   DISCOVERY_TIMEOUT 60)
