@@ -1,5 +1,5 @@
 # libFuzzer targets, one per scene loader; built only with -DSKELGI_FUZZ=ON and clang (the `fuzz` preset), see
-# docs/robustness.md. tests/fuzz/run_fuzz.sh builds and runs them all (tools/test.sh does, 20 s each):
+# docs/robustness.md. tests/fuzz/run_fuzz.sh builds and runs them all (tools/test.sh does, 10 s each):
 #   bash tests/fuzz/run_fuzz.sh 60            # or by hand, after cmake --preset fuzz:
 #   cmake --build build/fuzz --target fuzz_obj && build/fuzz/bin/fuzz_obj -max_total_time=60 CORPUS_DIR
 if(NOT SKELGI_FUZZ)
