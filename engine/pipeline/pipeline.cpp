@@ -46,12 +46,18 @@ Result<SceneLighting> light_scene(const Scene& scene, const VoxelGrid& grid, con
                                   const HeuristicSettings& settings) {
     SceneLighting out;
     HeuristicSettings s = settings;
+    // Per geometry, not per light: made here only when the caller brings none (several heuristics on one
+    // skeleton share them).
     const auto t0 = std::chrono::steady_clock::now();
-    out.reflectivity = scene_reflectivity(scene, grid, skeleton.map, skeleton.graph.node_count());
-    out.bounce = bounce_gather(skeleton.graph, grid, out.reflectivity);
+    if (s.reflectivity == nullptr) {
+        out.reflectivity = scene_reflectivity(scene, grid, skeleton.map, skeleton.graph.node_count());
+        s.reflectivity = &out.reflectivity;
+    }
+    if (s.bounce == nullptr) {
+        out.bounce = bounce_gather(skeleton.graph, grid, *s.reflectivity);
+        s.bounce = &out.bounce;
+    }
     out.reflectivity_ms = ms_since(t0);
-    if (s.reflectivity == nullptr) s.reflectivity = &out.reflectivity;
-    s.bounce = &out.bounce;
     for (const LightSource& source : light_sources(scene)) {
         Result<LitLight> lit = light_skeleton(skeleton, grid, source, s);
         if (!lit) return lit.error();

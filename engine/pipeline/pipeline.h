@@ -47,8 +47,10 @@ Result<Skeleton> skeletonize_geometry(const Scene& scene, const VoxelGrid& grid,
 
 // Steps 7-8 for every light of a scene, with each light's indirect share.
 struct SceneLighting {
-    NodeReflectivity reflectivity;  // sampled from the scene (the reflective heuristic and the indirect share)
-    BounceGather bounce;            // the enclosures of the indirect share
+    // Sampled from the scene for the reflective heuristic and the indirect share, and the share's enclosures;
+    // left empty when the settings brought them (HeuristicSettings::reflectivity, ::bounce).
+    NodeReflectivity reflectivity;
+    BounceGather bounce;
     std::vector<LitLight> lights;   // scene order
     std::vector<std::string> warnings;  // lights moved out of solid
     double reflectivity_ms = 0.0, tables_ms = 0.0, heuristic_ms = 0.0;  // wall, all lights together
@@ -57,7 +59,8 @@ struct SceneLighting {
     std::vector<const NodeIrradiance*> indirect() const;
 };
 
-// Errors: a light that cannot be placed or is invalid (build_light_table).
+// Errors: a light that cannot be placed or is invalid (build_light_table). Reflectivity and enclosures come
+// from the settings when given (they are per geometry: pass the first call's to the next heuristic's).
 Result<SceneLighting> light_scene(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton,
                                   const HeuristicSettings& settings);
 

@@ -19,21 +19,20 @@ std::size_t index(glm::ivec3 dims, glm::ivec3 v) {
 
 }  // namespace
 
-std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights,
-                                      std::vector<std::uint8_t>& live) {
+std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights) {
     std::vector<gpu::NodeTerm> terms(node_count, gpu::NodeTerm{});
-    live.assign(node_count, 0);
     for (const NodeIrradiance* l : lights)
-        for (std::uint32_t k = 0; k < node_count; ++k) {
-            // The indirect share is isotropic: it adds to A only.
-            terms[k].a += glm::vec4(l->irradiance[k], 0.0f);
-        }
-    for (std::uint32_t k = 0; k < node_count; ++k) {
-        const gpu::NodeTerm& t = terms[k];
-        // A + B n >= 0 for every unit n iff A >= |B| per channel; a node is lit when A > 0 somewhere.
-        live[k] = (t.a.x > 0.0f || t.a.y > 0.0f || t.a.z > 0.0f) ? 1 : 0;
-    }
+        for (std::uint32_t k = 0; k < node_count; ++k)
+            terms[k].a += glm::vec4(l->irradiance[k], 0.0f);  // the indirect share is isotropic: A only
     return terms;
+}
+
+std::vector<std::uint8_t> lit_nodes(std::span<const gpu::NodeTerm> terms) {
+    std::vector<std::uint8_t> lit(terms.size());
+    // A + B n >= 0 for every unit n iff A >= |B| per channel; a node is lit when A > 0 somewhere.
+    for (std::size_t k = 0; k < terms.size(); ++k)
+        lit[k] = (terms[k].a.x > 0.0f || terms[k].a.y > 0.0f || terms[k].a.z > 0.0f) ? 1 : 0;
+    return lit;
 }
 
 std::vector<glm::vec3> node_directions(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights) {

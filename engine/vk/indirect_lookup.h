@@ -40,9 +40,10 @@ namespace skelgi::vk {
 // Axes whose normal component is below this are not walked along (they run nearly along the surface).
 inline constexpr float kLookupAxisMin = float(SKELGI_LOOKUP_AXIS_MIN);
 
-// Per node A + B n (gpu::NodeTerm); `live` gets 1 for nodes with a nonzero term (some light reaches them).
-std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights,
-                                      std::vector<std::uint8_t>& live);
+// Per node A + B n (gpu::NodeTerm).
+std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights);
+// Per node 1 when its term is nonzero (some light reaches it).
+std::vector<std::uint8_t> lit_nodes(std::span<const gpu::NodeTerm> terms);
 
 // Per node: 1 when its graph component has no maximal ball of config::kLookupThinVoxels voxels or more.
 std::vector<std::uint8_t> thin_components(const SkeletonGraph& graph, double voxel_size);

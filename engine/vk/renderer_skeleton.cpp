@@ -83,8 +83,7 @@ Status Renderer::Impl::set_terms(std::span<const NodeIrradiance* const> lights) 
     for (const NodeIrradiance* l : lights)
         if (!l || l->irradiance.size() != node_count || l->direction.size() != node_count)
             return make_error("skeleton: a light's node values do not match the graph's node count");
-    std::vector<std::uint8_t> live;
-    skeleton.terms = node_terms(node_count, lights, live);
+    skeleton.terms = node_terms(node_count, lights);
     skeleton.direction = node_directions(node_count, lights);
     skeleton.light_count = std::uint32_t(lights.size());
     publish_skeleton_terms();  // the lookup field does not depend on the lights
@@ -116,8 +115,7 @@ Result<std::shared_ptr<const PreparedSkeleton>> Renderer::prepare_skeleton(const
         s.positions[n] = glm::vec3(graph.position[n]);
         s.maxball[n] = float(n < graph.maxball.size() ? graph.maxball[n] : grid.voxel_size);
     }
-    std::vector<std::uint8_t> live;
-    s.terms = node_terms(node_count, lights, live);
+    s.terms = node_terms(node_count, lights);
     s.direction = node_directions(node_count, lights);
     s.light_count = std::uint32_t(lights.size());
     out->field = lookup_field(grid, s.voxel_node);

@@ -81,8 +81,7 @@ TEST_F(Indirect, GpuIndirectEqualsTheCpuLookupAndTheCpuEstimate) {
 
     const VoxelGrid& grid = (*sk)->grid;
     const std::uint32_t node_count = (*sk)->skeleton.graph.node_count();
-    std::vector<std::uint8_t> live;
-    const std::vector<gpu::NodeTerm> terms = node_terms(node_count, lights, live);
+    const std::vector<gpu::NodeTerm> terms = node_terms(node_count, lights);
     const std::vector<gpu::LookupCell> field =
         lookup_field(grid, void_voxel_nodes(grid, (*sk)->skeleton.map, (*sk)->skeleton.graph));
     auto cpu_node = [&](glm::vec3 p, glm::vec3 n) {
@@ -171,8 +170,8 @@ void expect_no_dark_surface_facing_lit_void(Indirect& t, Context& ctx, const std
     ASSERT_TRUE(ind && depth && normal && albedo);
     const VoxelGrid& grid = (*sk)->grid;
     const std::uint32_t node_count = (*sk)->skeleton.graph.node_count();
-    std::vector<std::uint8_t> live;
-    const std::vector<gpu::NodeTerm> terms = node_terms(node_count, lights, live);
+    const std::vector<gpu::NodeTerm> terms = node_terms(node_count, lights);
+    const std::vector<std::uint8_t> live = lit_nodes(terms);
     const std::vector<std::uint32_t> voxel_node = void_voxel_nodes(grid, (*sk)->skeleton.map, (*sk)->skeleton.graph);
     const std::vector<gpu::LookupCell> field = lookup_field(grid, voxel_node);
     const CameraMatrices m = camera_matrices(cam, float(kW) / float(kH), scene->bounds()).value();

@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "engine/pipeline/pipeline.h"
+#include "engine/pipeline/scene_lights.h"
 #include "engine/vk/context.h"
 #include "engine/vk/image_io.h"
 #include "engine/vk/renderer.h"
@@ -262,19 +263,18 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
             pixel_indirect[i] = std::max(0.0, r.pixel_total[i] - lum(rd->irradiance.pixels[i]));
         }
         for (std::uint8_t s : surface) rep.surface_pixels += s;
+        // The noise of the mean of the halves per unit of b x b pixels.
+        auto noise = [&](int b) {
+            const Units u = make_units(o.width, o.height, b, surface);
+            return median_rel_stderr(unit_means(u, r.a), unit_means(u, r.b));
+        };
+        rep.median_rel_stderr_pixel = noise(1);
         // Block size: the smallest power of two whose units the reference resolves to kMaxUnitNoise.
         int block = o.block;
-        for (int b = 1; block == 0; b *= 2) {
-            const Units u = make_units(o.width, o.height, b, surface);
-            if (b == 1) rep.median_rel_stderr_pixel = median_rel_stderr(unit_means(u, r.a), unit_means(u, r.b));
-            if (b >= kMaxBlock || median_rel_stderr(unit_means(u, r.a), unit_means(u, r.b)) <= kMaxUnitNoise) block = b;
-        }
+        for (int b = 1; block == 0; b *= 2)
+            if (b >= kMaxBlock || (b == 1 ? rep.median_rel_stderr_pixel : noise(b)) <= kMaxUnitNoise) block = b;
         units[c] = make_units(o.width, o.height, block, surface);
         const Units& u = units[c];
-        if (o.block != 0)
-            rep.median_rel_stderr_pixel =
-                median_rel_stderr(unit_means(make_units(o.width, o.height, 1, surface), r.a),
-                                  unit_means(make_units(o.width, o.height, 1, surface), r.b));
         rep.block = block;
         const std::vector<double> ua = unit_means(u, r.a), ub = unit_means(u, r.b);
         rep.median_rel_stderr = median_rel_stderr(ua, ub);
@@ -305,14 +305,21 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
     geometry.res = o.res;
     Result<SceneGeometry> g = build_geometry(scene, geometry);
     if (!g) return g.error();
-    const double geometry_ms = g->voxelize_ms + g->skeleton_ms;
+    // The per-geometry surface data (reflectivity, enclosures) once, shared by the three heuristics and
+    // counted in each one's time like the geometry.
+    const auto t_surfaces = std::chrono::steady_clock::now();
+    const NodeReflectivity reflectivity = scene_reflectivity(scene, g->grid, g->skeleton.map, g->skeleton.graph.node_count());
+    const BounceGather bounce = bounce_gather(g->skeleton.graph, g->grid, reflectivity);
+    const double geometry_ms = g->voxelize_ms + g->skeleton_ms + ms_since(t_surfaces);
     double backward_ms = 0.0;
     for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
         HeuristicSettings hs;
         hs.heuristic = h;
+        hs.reflectivity = &reflectivity;
+        hs.bounce = &bounce;
         Result<SceneLighting> lighting = light_scene(scene, g->grid, g->skeleton, hs);
         if (!lighting) return lighting.error();
-        const double ms = geometry_ms + lighting->reflectivity_ms + lighting->tables_ms + lighting->heuristic_ms;
+        const double ms = geometry_ms + lighting->tables_ms + lighting->heuristic_ms;
         if (h == Heuristic::Backward) backward_ms = ms;
         if (Status s = (*renderer)->set_skeleton(g->grid, g->skeleton.map, g->skeleton.graph, lighting->indirect()); !s)
             return s.error();
