@@ -2,7 +2,8 @@
 """Per-pixel accuracy must not regress: runs `skelgi compare SCENE --pixels` on a small image (the path-traced
 reference is cached in the build tree, so only the first run traces) and fails when a method's median or p90
 factor error is more than 10 % above the figure recorded in pixel_bounds.json (the same figures as
-docs/accuracy.md, "Per pixel, small image"), or when a unit the reference says is dark gets light.
+docs/accuracy.md, "Per pixel, small image"), when it has more seams (region borders where it jumps while the
+reference is flat) than recorded, or when a unit the reference says is dark gets light.
 
     pixel_accuracy_test.py SKELGI BOUNDS_JSON CACHE_DIR OUT_DIR
 """
@@ -35,6 +36,10 @@ def main():
                 status = "ok" if value <= limit else "REGRESSED"
                 print(f"{case['name']} {method} {key}: {value:.3f} (recorded {expected[key]:.3f}, limit {limit:.3f}) {status}")
                 failures += status != "ok"
+            if got["seams"] > expected["seams"]:
+                print(f"{case['name']} {method}: {got['seams']} seams of {got['region_borders']} region borders "
+                      f"(recorded {expected['seams']}) REGRESSED")
+                failures += 1
             if got["lit_in_dark"] != 0:
                 print(f"{case['name']} {method}: {got['lit_in_dark']} units lit where the reference is dark")
                 failures += 1

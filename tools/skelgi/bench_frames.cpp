@@ -48,11 +48,18 @@ nlohmann::json bench_frames(BenchContext& ctx) {
     if (!renderer) return {{"error", renderer.error().message}};
     vk::Renderer& r = **renderer;
     const Camera& camera = scene.cameras.front();
-    auto frame = [&](vk::View view, std::vector<double>& out) -> Status {
+    // gpu: the frame's passes by their timestamps, the readback (an offscreen cost a window does not have) left out.
+    auto frame = [&](vk::View view, std::vector<double>& out, std::vector<double>* gpu = nullptr) -> Status {
         const auto t0 = Clock::now();
         Result<vk::RenderedImage> img = r.render(camera, {ctx.width, ctx.height, view, 0.0f});
         if (!img) return img.error();
         out.push_back(ms_since(t0));
+        if (gpu) {
+            double sum = 0.0;
+            for (const vk::PassTiming& p : img->passes)
+                if (p.pass != "readback") sum += p.gpu_ms;
+            gpu->push_back(sum);
+        }
         return Ok{};
     };
 
@@ -75,14 +82,19 @@ nlohmann::json bench_frames(BenchContext& ctx) {
     if (Status s = upload(r, nullptr, *snap); !s) return {{"error", s.error().message}};
     std::shared_ptr<const SkeletonSnapshot> uploaded = snap;
 
-    // Warm-up (shadow maps, pipelines' first use), then direct-only and final frames with nothing running.
-    std::vector<double> warm, direct, idle, rebuild;
+    // Warm-up (shadow maps, pipelines' first use), then direct-only and final frames with nothing running,
+    // interleaved (direct, final, direct, final, ...) so that each final frame is compared with the direct
+    // frame drawn just before it on the same, equally loaded machine: the indirect light's overhead is the
+    // median of those pairs' ratios, not a ratio of two medians taken at different times.
+    std::vector<double> warm, direct, idle, rebuild, direct_gpu, idle_gpu, overhead, overhead_gpu;
     for (int i = 0; i < 3; ++i)
         if (Status s = frame(vk::View::Final, warm); !s) return {{"error", s.error().message}};
-    for (int i = 0; i < ctx.frames; ++i)
-        if (Status s = frame(vk::View::Direct, direct); !s) return {{"error", s.error().message}};
-    for (int i = 0; i < ctx.frames; ++i)
-        if (Status s = frame(vk::View::Final, idle); !s) return {{"error", s.error().message}};
+    for (int i = 0; i < ctx.frames; ++i) {
+        if (Status s = frame(vk::View::Direct, direct, &direct_gpu); !s) return {{"error", s.error().message}};
+        if (Status s = frame(vk::View::Final, idle, &idle_gpu); !s) return {{"error", s.error().message}};
+        overhead.push_back(idle.back() / direct.back() - 1.0);
+        if (direct_gpu.back() > 0.0) overhead_gpu.push_back(idle_gpu.back() / direct_gpu.back() - 1.0);
+    }
 
     // Frames while the job rebuilds the geometry again and again. A newer generation is prepared for the
     // renderer on a helper thread (Renderer::prepare_skeleton: the lookup field) while frames keep drawing
@@ -165,6 +177,12 @@ nlohmann::json bench_frames(BenchContext& ctx) {
     out["device"] = (*vctx)->properties.deviceName;
     out["direct_p50"] = percentile(direct, 0.5);
     out["final_p50"] = percentile(idle, 0.5);
+    out["direct_gpu_p50"] = percentile(direct_gpu, 0.5);
+    out["final_gpu_p50"] = percentile(idle_gpu, 0.5);
+    // (final - direct) / direct, median over the interleaved pairs: wall time, and the passes' GPU time.
+    out["indirect_overhead_p50"] = percentile(overhead, 0.5);
+    out["indirect_overhead_gpu_p50"] = percentile(overhead_gpu, 0.5);
+    out["indirect_overhead_p10_p90"] = {percentile(overhead, 0.1), percentile(overhead, 0.9)};
     out["p99_idle"] = percentile(idle, 0.99);
     out["p99_rebuild"] = percentile(rebuild, 0.99);
     out["rebuild_p50"] = percentile(rebuild, 0.5);

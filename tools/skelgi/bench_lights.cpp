@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "engine/pipeline/scene_lights.h"
+#include "skeleton/bounce.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/light_table.h"
 #include "util/timing.h"
@@ -22,7 +23,7 @@ double median(std::vector<double> v) {
 }
 
 struct StepTimes {
-    double table = 0, backward = 0, forward = 0, reflective = 0;
+    double table = 0, backward = 0, forward = 0, reflective = 0, indirect_share = 0;
     std::uint64_t visibility_tests = 0;
     std::size_t reachable = 0;
 };
@@ -30,7 +31,7 @@ struct StepTimes {
 // One light through every step, each timed on its own (the reflective step recomputes its chain, as a
 // renderer running only that heuristic would).
 StepTimes time_light(const Skeleton& sk, const VoxelGrid& grid, const LightSource& light, const NodeReflectivity& refl,
-                     bool& ok) {
+                     const BounceGather& bounce, bool& ok) {
     StepTimes t;
     auto t0 = Clock::now();
     auto table = build_light_table(sk, grid, light);
@@ -49,13 +50,23 @@ StepTimes time_light(const Skeleton& sk, const VoxelGrid& grid, const LightSourc
     t0 = Clock::now();
     const NodeIrradiance r = reflective_irradiance(sk.graph, *table, light, backward_chain(sk.graph, grid, *table), refl);
     t.reflective = ms_since(t0);
+    // What every heuristic's values go through before the renderer shows them (timed on backward's).
+    t0 = Clock::now();
+    const NodeIrradiance share = indirect_share(bounce, sk.graph, grid, *table, b);
+    t.indirect_share = ms_since(t0);
     // Keep the optimiser from dropping the work it times.
-    ok = !b.irradiance.empty() && !f.irradiance.empty() && !r.irradiance.empty();
+    ok = !b.irradiance.empty() && !f.irradiance.empty() && !r.irradiance.empty() && !share.irradiance.empty();
     return t;
 }
 
-nlohmann::json times_json(double table, double backward, double forward, double reflective) {
-    return {{"table", table}, {"backward", backward}, {"forward", forward}, {"reflective", reflective}};
+// total: what one light costs as the renderer uses it, table + the slowest heuristic + the indirect share.
+nlohmann::json times_json(double table, double backward, double forward, double reflective, double share) {
+    return {{"table", table},
+            {"backward", backward},
+            {"forward", forward},
+            {"reflective", reflective},
+            {"indirect_share", share},
+            {"total", table + std::max({backward, forward, reflective}) + share}};
 }
 
 }  // namespace
@@ -72,12 +83,15 @@ nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, cons
     auto t0 = Clock::now();
     const NodeReflectivity refl = scene_reflectivity(scene, grid, skeleton.map, skeleton.graph.node_count());
     j["reflectivity_ms"] = ms_since(t0);
+    t0 = Clock::now();
+    const BounceGather bounce = bounce_gather(skeleton.graph, grid, refl);
+    j["bounce_gather_ms"] = ms_since(t0);
 
-    std::vector<double> table, backward, forward, reflective;
+    std::vector<double> table, backward, forward, reflective, share;
     StepTimes last;
     for (int i = 0; i < std::max(1, runs); ++i) {
         bool ok = false;
-        last = time_light(skeleton, grid, sources.front(), refl, ok);
+        last = time_light(skeleton, grid, sources.front(), refl, bounce, ok);
         if (!ok) {
             auto err = build_light_table(skeleton, grid, sources.front());
             j["error"] = err ? std::string("heuristic produced no output") : err.error().message;
@@ -87,10 +101,11 @@ nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, cons
         backward.push_back(last.backward);
         forward.push_back(last.forward);
         reflective.push_back(last.reflective);
+        share.push_back(last.indirect_share);
     }
     j["reachable_nodes"] = last.reachable;
     j["visibility_tests_per_node"] = last.reachable ? double(last.visibility_tests) / double(last.reachable) : 0.0;
-    j["per_light_ms"] = times_json(median(table), median(backward), median(forward), median(reflective));
+    j["per_light_ms"] = times_json(median(table), median(backward), median(forward), median(reflective), median(share));
     j["runs"] = std::max(1, runs);
 
     // More lights: copies of the first one moved onto reachable nodes spread along its table, so every
@@ -110,26 +125,29 @@ nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, cons
             if (k > 0) l.position = skeleton.graph.position[base->order[at]];
             lights.push_back(l);
         }
-        std::vector<double> tt, tb, tf, tr;
+        std::vector<double> tt, tb, tf, tr, ts;
         for (int i = 0; i < std::max(1, runs); ++i) {
             StepTimes sum;
             for (const LightSource& l : lights) {
                 bool ok = false;
-                const StepTimes s = time_light(skeleton, grid, l, refl, ok);
+                const StepTimes s = time_light(skeleton, grid, l, refl, bounce, ok);
                 sum.table += s.table;
                 sum.backward += s.backward;
                 sum.forward += s.forward;
                 sum.reflective += s.reflective;
+                sum.indirect_share += s.indirect_share;
             }
             tt.push_back(sum.table);
             tb.push_back(sum.backward);
             tf.push_back(sum.forward);
             tr.push_back(sum.reflective);
+            ts.push_back(sum.indirect_share);
         }
         const double n = double(count);
         counts.push_back({{"count", count},
-                          {"total_ms", times_json(median(tt), median(tb), median(tf), median(tr))},
-                          {"per_light_ms", times_json(median(tt) / n, median(tb) / n, median(tf) / n, median(tr) / n)}});
+                          {"total_ms", times_json(median(tt), median(tb), median(tf), median(tr), median(ts))},
+                          {"per_light_ms", times_json(median(tt) / n, median(tb) / n, median(tf) / n, median(tr) / n,
+                                                      median(ts) / n)}});
     }
     j["lights"] = counts;
     return j;

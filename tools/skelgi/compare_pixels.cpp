@@ -1,9 +1,11 @@
 #include "tools/skelgi/compare_pixels.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include <fmt/core.h>
 
@@ -127,6 +129,117 @@ PixelMethodStats summarize(const std::string& name, const Comparison& c, const R
     return s;
 }
 
+// --- seams ------------------------------------------------------------------------------------------------
+// A region border is where two 4-adjacent surface pixels read different nodes. It is judged on one surface
+// only: the pixels kSeamReach beyond it on either side (a, b) read the same nodes as the border pixels, and
+// every pixel from a to b has the same normal (within kSameNormal) and a depth within kSameDepth of a's, so
+// the border does not run along an edge of the geometry. There the method's jump is max(E_a/E_b, E_b/E_a) of
+// the irradiance shown, and the reference's the same ratio of its irradiance averaged over the (2 kSeamReach
+// + 1)^2 window around a and b (pixels of the same surface only; a per-pixel reference is too noisy for a
+// 1.1x threshold). A node pair with at least kSeamMinSamples such samples is a seam when the medians of the
+// method's jumps exceed 1.5 and of the reference's stay under 1.1.
+constexpr int kSeamReach = 2;
+constexpr float kSameNormal = 0.995f;
+constexpr float kSameDepth = 0.05f;
+constexpr std::size_t kSeamMinSamples = 3;
+
+struct SeamSample {
+    std::size_t a, b;      // pixels either side of the border
+    std::size_t pair;      // node pair index
+    double reference_jump;
+};
+
+struct Seams {
+    std::vector<SeamSample> samples;
+    std::size_t pairs = 0;  // node pairs with at least kSeamMinSamples samples
+    std::vector<std::size_t> pair_samples;
+};
+
+Seams find_borders(std::uint32_t w, std::uint32_t h, const std::vector<std::uint8_t>& surface, const vk::RenderedImage& nodes,
+                   const vk::RenderedImage& normals, const vk::RenderedImage& depth, const std::vector<double>& reference) {
+    const std::size_t n = std::size_t(w) * h;
+    // Node ids from the nodes view's colours (a hash of the id: equal colours, equal nodes).
+    std::vector<std::int64_t> node(n, -1);
+    std::map<std::array<float, 3>, std::int64_t> ids;
+    std::vector<glm::vec3> normal(n);
+    std::vector<float> dist(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::array<float, 3> c{nodes.rgb[3 * i], nodes.rgb[3 * i + 1], nodes.rgb[3 * i + 2]};
+        normal[i] = glm::vec3(normals.rgb[3 * i], normals.rgb[3 * i + 1], normals.rgb[3 * i + 2]) * 2.0f - 1.0f;
+        dist[i] = depth.rgb[3 * i];
+        if (!surface[i] || (c[0] == 0.0f && c[1] == 0.0f && c[2] == 0.0f)) continue;
+        node[i] = ids.emplace(c, std::int64_t(ids.size())).first->second;
+    }
+    auto same_surface = [&](std::size_t i, std::size_t j) {
+        return surface[i] && surface[j] && glm::dot(normal[i], normal[j]) >= kSameNormal &&
+               std::abs(dist[i] - dist[j]) <= kSameDepth * std::max(dist[i], 1e-6f);
+    };
+    auto smoothed = [&](int x, int y) {
+        const std::size_t c = std::size_t(y) * w + std::size_t(x);
+        double sum = 0.0;
+        int count = 0;
+        for (int dy = -kSeamReach; dy <= kSeamReach; ++dy)
+            for (int dx = -kSeamReach; dx <= kSeamReach; ++dx) {
+                const int u = x + dx, v = y + dy;
+                if (u < 0 || v < 0 || u >= int(w) || v >= int(h)) continue;
+                const std::size_t i = std::size_t(v) * w + std::size_t(u);
+                if (!same_surface(c, i)) continue;
+                sum += reference[i];
+                ++count;
+            }
+        return count > 0 ? sum / count : 0.0;
+    };
+    Seams out;
+    std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> pair_index;
+    for (int y = 0; y < int(h); ++y)
+        for (int x = 0; x < int(w); ++x)
+            for (int axis = 0; axis < 2; ++axis) {
+                const int dx = axis == 0 ? 1 : 0, dy = axis == 1 ? 1 : 0;
+                const int ax = x - kSeamReach * dx, ay = y - kSeamReach * dy;
+                const int bx = x + (kSeamReach + 1) * dx, by = y + (kSeamReach + 1) * dy;
+                if (ax < 0 || ay < 0 || bx >= int(w) || by >= int(h)) continue;
+                const std::size_t p = std::size_t(y) * w + std::size_t(x), q = p + std::size_t(dx) + std::size_t(dy) * w;
+                if (node[p] < 0 || node[q] < 0 || node[p] == node[q]) continue;
+                const std::size_t a = std::size_t(ay) * w + std::size_t(ax), b = std::size_t(by) * w + std::size_t(bx);
+                if (node[a] != node[p] || node[b] != node[q]) continue;
+                bool one_surface = true;
+                for (int t = 1; t <= 2 * kSeamReach + 1 && one_surface; ++t)
+                    one_surface = same_surface(a, a + std::size_t(t) * (std::size_t(dx) + std::size_t(dy) * w));
+                if (!one_surface) continue;
+                const double ra = smoothed(ax, ay), rb = smoothed(bx, by);
+                if (!(ra > 0.0) || !(rb > 0.0)) continue;
+                const auto key = std::minmax(node[p], node[q]);
+                const std::size_t pair = pair_index.emplace(key, pair_index.size()).first->second;
+                out.samples.push_back({a, b, pair, std::max(ra / rb, rb / ra)});
+            }
+    out.pair_samples.assign(pair_index.size(), 0);
+    for (const SeamSample& s : out.samples) ++out.pair_samples[s.pair];
+    for (std::size_t c : out.pair_samples) out.pairs += c >= kSeamMinSamples ? 1 : 0;
+    return out;
+}
+
+// The seams of one method's per-pixel irradiance; marks[pixel] = 1 on the samples of its seams.
+std::size_t count_seams(const Seams& seams, const std::vector<double>& estimate, std::vector<std::uint8_t>* marks) {
+    std::vector<std::vector<double>> method(seams.pair_samples.size()), reference(seams.pair_samples.size());
+    for (const SeamSample& s : seams.samples) {
+        const double ea = estimate[s.a], eb = estimate[s.b];
+        const double jump = ea > 0.0 && eb > 0.0 ? std::max(ea / eb, eb / ea) : (ea == eb ? 1.0 : std::numeric_limits<double>::infinity());
+        method[s.pair].push_back(jump);
+        reference[s.pair].push_back(s.reference_jump);
+    }
+    std::vector<std::uint8_t> seam(method.size(), 0);
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < method.size(); ++k) {
+        if (method[k].size() < kSeamMinSamples) continue;
+        seam[k] = reference::quantile(method[k], 0.5) > 1.5 && reference::quantile(reference[k], 0.5) < 1.1;
+        count += seam[k];
+    }
+    if (marks)
+        for (const SeamSample& s : seams.samples)
+            if (seam[s.pair]) (*marks)[s.a] = (*marks)[s.b] = 1;
+    return count;
+}
+
 // --- side-by-side image ---------------------------------------------------------------------------------
 
 glm::vec3 diverging(double log2_error) {
@@ -147,9 +260,11 @@ struct Panels {
 
 // method | reference (false colour of log10 E over the reference's 2nd..98th percentile) | log2(e / r)
 // per unit, +-3 stops from blue (too dark) through white to red (too bright); magenta: estimate 0 where the
-// reference is lit; green: lit where the reference is exactly 0; grey: both 0; black: not a surface.
+// reference is lit; green: lit where the reference is exactly 0; grey: both 0; black: not a surface; yellow:
+// the pixels either side of a seam.
 Status write_side_by_side(const std::filesystem::path& file, std::uint32_t w, std::uint32_t h, const Units& u,
-                          const std::vector<double>& estimate, const Comparison& c, const Reference& r) {
+                          const std::vector<double>& estimate, const Comparison& c, const Reference& r,
+                          const std::vector<std::uint8_t>& seam_marks) {
     std::vector<double> logs;
     for (std::size_t i = 0; i < r.pixel_total.size(); ++i)
         if (u.unit[i] >= 0 && r.pixel_total[i] > 0.0) logs.push_back(std::log10(r.pixel_total[i]));
@@ -171,6 +286,7 @@ Status write_side_by_side(const std::filesystem::path& file, std::uint32_t w, st
         else if (!(ref > 0.0)) err = glm::vec3(0.5f);
         else if (e <= 0.0) err = glm::vec3(1.0f, 0.0f, 1.0f);
         else err = diverging(std::log2(e / ref));
+        if (!seam_marks.empty() && seam_marks[i]) err = glm::vec3(1.0f, 0.9f, 0.0f);
         p.put(2, i, err);
     }
     Result<std::vector<unsigned char>> png = vk::encode_png(3 * w, h, p.rgba);
@@ -217,6 +333,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
     std::vector<Reference> refs(cameras.size());
     std::vector<Units> units(cameras.size());
     std::vector<std::vector<double>> direct(cameras.size());
+    std::vector<std::vector<std::uint8_t>> surfaces(cameras.size());
     for (std::size_t c = 0; c < cameras.size(); ++c) {
         const Camera& cam = cameras[c];
         PixelCameraReport& rep = reports[c];
@@ -226,7 +343,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
         settings.view = vk::View::Direct;
         Result<vk::RenderedImage> d = (*renderer)->render(cam, settings);
         if (!d) return d.error();
-        std::vector<std::uint8_t> surface;
+        std::vector<std::uint8_t>& surface = surfaces[c];
         direct[c] = luminance_of(*d, &surface);
         Reference& r = refs[c];
         const auto t0 = std::chrono::steady_clock::now();
@@ -285,15 +402,24 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
         for (std::uint8_t dk : r.dark) rep.dark_units += dk;
     }
 
-    auto add_method = [&](std::size_t c, const std::string& name, const std::vector<double>& indirect, double ms) -> Status {
+    // Per camera its region borders, found once the skeleton is set (the nodes view reads it).
+    std::vector<Seams> borders(cameras.size());
+    auto add_method = [&](std::size_t c, const std::string& name, const std::vector<double>& indirect, double ms,
+                          bool regions) -> Status {
         std::vector<double> total(indirect.size());
         for (std::size_t i = 0; i < total.size(); ++i) total[i] = direct[c][i] + indirect[i];
         Comparison cmp{unit_means(units[c], total), unit_means(units[c], indirect)};
         PixelMethodStats s = summarize(name, cmp, refs[c]);
         s.ms = ms;
+        std::vector<std::uint8_t> marks;
+        if (regions) {
+            marks.assign(total.size(), 0);
+            s.region_borders = borders[c].pairs;
+            s.seams = count_seams(borders[c], total, &marks);
+        }
         if (!o.image_dir.empty()) {
             const std::filesystem::path file = o.image_dir / (file_part(reports[c].camera) + "-" + name + ".png");
-            if (Status w = write_side_by_side(file, o.width, o.height, units[c], total, cmp, refs[c]); !w) return w;
+            if (Status w = write_side_by_side(file, o.width, o.height, units[c], total, cmp, refs[c], marks); !w) return w;
             s.image = file.string();
         }
         reports[c].methods.push_back(std::move(s));
@@ -323,11 +449,23 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
         if (h == Heuristic::Backward) backward_ms = ms;
         if (Status s = (*renderer)->set_skeleton(g->grid, g->skeleton.map, g->skeleton.graph, lighting->indirect()); !s)
             return s.error();
-        settings.view = vk::View::Indirect;
         for (std::size_t c = 0; c < cameras.size(); ++c) {
+            if (h == Heuristic::Backward) {  // the regions are the same for every heuristic
+                vk::RenderedImage views[3];
+                const vk::View kinds[3] = {vk::View::Nodes, vk::View::Normal, vk::View::Depth};
+                for (int v = 0; v < 3; ++v) {
+                    settings.view = kinds[v];
+                    Result<vk::RenderedImage> img = (*renderer)->render(cameras[c], settings);
+                    if (!img) return img.error();
+                    views[v] = std::move(*img);
+                }
+                borders[c] = find_borders(o.width, o.height, surfaces[c], views[0], views[1], views[2], refs[c].pixel_total);
+            }
+            settings.view = vk::View::Indirect;
             Result<vk::RenderedImage> img = (*renderer)->render(cameras[c], settings);
             if (!img) return img.error();
-            if (Status s = add_method(c, std::string(heuristic_name(h)), luminance_of(*img, nullptr), ms); !s) return s.error();
+            if (Status s = add_method(c, std::string(heuristic_name(h)), luminance_of(*img, nullptr), ms, true); !s)
+                return s.error();
         }
     }
 
@@ -348,7 +486,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
             for (std::size_t i = 0; i < indirect.size(); ++i)
                 if (view->pixels[i].hit)
                     indirect[i] = lum(reference::probe_irradiance(grid, *tracer, view->pixels[i].p, view->pixels[i].n, true));
-            if (Status s = add_method(c, "probes", indirect, grid.ms); !s) return s.error();
+            if (Status s = add_method(c, "probes", indirect, grid.ms, false); !s) return s.error();
         }
     }
     if ((*ctx)->validation_counts().errors > 0)
@@ -390,6 +528,8 @@ nlohmann::json pixel_report_json(const Scene& scene, const PixelCompareOptions& 
                           {"indirect_p90_factor", finite_or_inf(m.indirect_p90_factor)},
                           {"units", m.units},
                           {"lit_in_dark", m.lit_in_dark},
+                          {"region_borders", m.region_borders},
+                          {"seams", m.seams},
                           {"ms", m.ms},
                           {"image", m.image}};
         cams.push_back({{"camera", r.camera}, {"block", r.block}, {"pixels", std::move(px)}});
@@ -412,12 +552,14 @@ std::string pixel_report_text(const Scene& scene, const PixelCompareOptions& o,
                            scene.source, r.camera, r.width, r.height, o.res, o.spp, r.reference_seconds,
                            100.0 * r.median_rel_stderr_pixel, r.block, 100.0 * r.median_rel_stderr, r.surface_pixels,
                            r.dark_units);
-        out += "| method | median | p90 | within 2x | zeros | indirect median / p90 | lit in dark | ms |\n";
-        out += "|---|---|---|---|---|---|---|---|\n";
+        out += "| method | median | p90 | within 2x | zeros | indirect median / p90 | lit in dark | seams / borders | ms |\n";
+        out += "|---|---|---|---|---|---|---|---|---|\n";
         for (const PixelMethodStats& m : r.methods)
-            out += fmt::format("| {} | {} | {} | {:.0f} % | {:.1f} % | {} / {} | {} | {:.0f} |\n", m.name,
+            out += fmt::format("| {} | {} | {} | {:.0f} % | {:.1f} % | {} / {} | {} | {} | {:.0f} |\n", m.name,
                                num(m.median_factor), num(m.p90_factor), 100.0 * m.within_2x, 100.0 * m.zero_fraction,
-                               num(m.indirect_median_factor), num(m.indirect_p90_factor), m.lit_in_dark, m.ms);
+                               num(m.indirect_median_factor), num(m.indirect_p90_factor), m.lit_in_dark,
+                               m.name == "probes" ? std::string("-") : fmt::format("{} / {}", m.seams, m.region_borders),
+                               m.ms);
         for (const PixelMethodStats& m : r.methods)
             if (!m.image.empty()) out += fmt::format("wrote {}\n", m.image);
     }

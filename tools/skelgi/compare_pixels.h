@@ -42,6 +42,10 @@ struct PixelMethodStats {
     double indirect_median_factor = 0.0, indirect_p90_factor = 0.0;  // indirect alone, where the reference's is > 0
     std::size_t units = 0;       // lit units compared
     std::size_t lit_in_dark = 0; // units where the reference is exactly 0 and the estimate is not
+    // Region borders (see Seams in compare_pixels.cpp): node pairs whose regions meet on one surface in the
+    // image, and those of them where the method's irradiance jumps by more than 1.5x across the border while
+    // the reference changes by under 1.1x. Skeleton methods only (the probe grid has no regions).
+    std::size_t region_borders = 0, seams = 0;
     double ms = 0.0;             // what the method cost: skeleton build + its tables and heuristic, or the probe grid
     std::string image;           // the side-by-side PNG, when written
 };
