@@ -118,6 +118,39 @@ private:
     std::size_t s_[3];
 };
 
+// The same incidences as Lattice, as signed index offsets per face type, for the collapse's inner loop:
+// each check and step is instantiated per type, so the loops over cofaces, facets and voxels unroll.
+struct FaceTables {
+    std::ptrdiff_t co[8][6];  // cofaces: offset and bit
+    std::uint8_t co_bit[8][6];
+    std::ptrdiff_t fa[8][6];  // facets
+    std::uint8_t fa_bit[8][6];
+    std::ptrdiff_t vox[8][8];  // voxels whose cubes contain the face (offsets <= 0)
+    explicit FaceTables(const Lattice& lat) {
+        for (int t = 0; t < 8; ++t) {
+            const FaceList c = lat.cofaces(kBase, t), f = lat.facets(kBase, t);
+            for (int i = 0; i < c.n; ++i) co[t][i] = std::ptrdiff_t(c.f[i].p - kBase), co_bit[t][i] = c.f[i].bit;
+            for (int i = 0; i < f.n; ++i) fa[t][i] = std::ptrdiff_t(f.f[i].p - kBase), fa_bit[t][i] = f.f[i].bit;
+            const FaceKind k = kind_of(t);
+            int n = 0;
+            vox[t][n++] = 0;
+            auto spread = [&](int axis) {
+                const int m = n;
+                for (int i = 0; i < m; ++i) vox[t][n++] = vox[t][i] - std::ptrdiff_t(lat.stride(axis));
+            };
+            if (k.dim == 0) spread(0), spread(1), spread(2);
+            else if (k.dim == 1) spread((k.axis + 1) % 3), spread((k.axis + 2) % 3);
+            else if (k.dim == 2) spread(k.axis);
+        }
+    }
+    static constexpr int coface_count(int t) { return t == 0 ? 6 : t <= 3 ? 4 : t <= 6 ? 2 : 0; }
+    static constexpr int facet_count(int t) { return t == 0 ? 0 : t <= 3 ? 2 : t <= 6 ? 4 : 6; }
+    static constexpr int voxel_count(int t) { return t == 0 ? 8 : t <= 3 ? 4 : t <= 6 ? 2 : 1; }
+
+private:
+    static constexpr std::size_t kBase = std::size_t(1) << 40;  // any index far from 0: offsets are differences
+};
+
 class Collapser {
     // kNone: no bounded complement component, nothing to punch; kUntold: too many to label, every
     // remaining sheet is punched; kLabelled: comp_ holds them.
@@ -125,7 +158,7 @@ class Collapser {
 public:
     Collapser(CubicalComplex& c, const std::vector<std::uint16_t>& d, const std::vector<std::uint16_t>& o,
               const SkeletonOptions& opt)
-        : c_(c), d_(d), o_(o), lat_(c.layout), scale_(opt.lifespan_scale), cancel_(opt.cancel) {}
+        : c_(c), d_(d), o_(o), lat_(c.layout), ft_(lat_), scale_(opt.lifespan_scale), cancel_(opt.cancel) {}
 
     // Complement components, to punch only sheets that enclose a cavity: every cube cell outside the
     // complex gets the component of the solid it belongs to (0: the unbounded one, touching the grid
@@ -260,23 +293,44 @@ private:
     }
     // A face whose coface set just shrank: free -> queue it; an edge with no square left -> a curve is born.
     void check(std::size_t p, int t, std::uint32_t now) {
-        if (!(c_.bits[p] & (1u << t))) return;
-        const FaceList co = lat_.cofaces(p, t);
-        int k = 0, which = -1;
-        for (int i = 0; i < co.n; ++i)
-            if (present(co.f[i])) ++k, which = i;
-        const std::uint32_t id = std::uint32_t(p * 8 + std::size_t(t));
+        switch (t) {
+            case 0: check_t<0>(p, now); break;
+            case 1: check_t<1>(p, now); break;
+            case 2: check_t<2>(p, now); break;
+            case 3: check_t<3>(p, now); break;
+            case 4: check_t<4>(p, now); break;
+            case 5: check_t<5>(p, now); break;
+            case 6: check_t<6>(p, now); break;
+            default: break;  // a cube has no coface
+        }
+    }
+    static constexpr int dim_of(int t) { return t == 0 ? 0 : t <= 3 ? 1 : t <= 6 ? 2 : 3; }
+    // Max of a per-voxel field over the N voxels whose cubes contain face (p, t).
+    template <int N>
+    std::uint16_t field_max(const std::uint16_t* f, std::size_t p, int t) const {
+        std::uint16_t m = 0;
+        for (int i = 0; i < N; ++i) m = std::max(m, f[std::ptrdiff_t(p) + ft_.vox[t][i]]);
+        return m;
+    }
+    template <int T>
+    void check_t(std::size_t p, std::uint32_t now) {
+        const std::uint8_t* bits = c_.bits.data();
+        if (!(bits[p] & (1u << T))) return;
+        int k = 0, which = 0;
+        for (int i = 0; i < FaceTables::coface_count(T); ++i)
+            if (bits[std::ptrdiff_t(p) + ft_.co[T][i]] & ft_.co_bit[T][i]) ++k, which = i;
+        const std::uint32_t id = std::uint32_t(p * 8 + std::size_t(T));
         if (k == 1) {
-            const Face g = co.f[which];
-            const std::uint32_t dg = lat_.field_max(d_, g.p, bit_index(g.bit));
+            const std::size_t gp = std::size_t(std::ptrdiff_t(p) + ft_.co[T][which]);
+            const std::uint32_t dg = field_max<(4 >> dim_of(T))>(d_.data(), gp, bit_index(ft_.co_bit[T][which]));
             // Volumes burn in distance-map order. Sheets and curves burn like a grassfire along themselves:
             // one voxel of time per step, and never before the distance map reaches them, so a flat thin
             // sheet does not vanish in one instant (which would leave every curve it uncovers "old").
-            const std::uint32_t key = kind_of(t).dim <= 1 ? std::max(dg, now + std::uint32_t(kDistanceScale))
-                                                           : std::max(dg, now);
+            const std::uint32_t key =
+                dim_of(T) <= 1 ? std::max(dg, now + std::uint32_t(kDistanceScale)) : std::max(dg, now);
             queue_.push(key, id);
-        } else if (k == 0 && kind_of(t).dim == 1) {
-            const double de = lat_.field_max(d_, p, t), oe = lat_.field_max(o_, p, t);
+        } else if (k == 0 && dim_of(T) == 1) {
+            const double de = field_max<4>(d_.data(), p, T), oe = field_max<4>(o_.data(), p, T);
             const double deadline = double(now) + scale_ * (oe - de + double(now));
             deadlines_.set(id, float(deadline));
         }
@@ -298,19 +352,34 @@ private:
             return;
         }
         const std::size_t p = id >> 3;
-        const int t = int(id & 7);
-        const std::uint8_t bit = std::uint8_t(1u << t);
-        if (!(c_.bits[p] & bit)) return;
-        const FaceList co = lat_.cofaces(p, t);
-        int k = 0, which = -1;
-        for (int i = 0; i < co.n; ++i)
-            if (present(co.f[i])) ++k, which = i;
+        switch (id & 7) {
+            case 0: step_t<0>(p, now); break;
+            case 1: step_t<1>(p, now); break;
+            case 2: step_t<2>(p, now); break;
+            case 3: step_t<3>(p, now); break;
+            case 4: step_t<4>(p, now); break;
+            case 5: step_t<5>(p, now); break;
+            case 6: step_t<6>(p, now); break;
+            default: break;  // a cube is never free
+        }
+    }
+    // Removes the free face (p, T) with its only coface g, then checks the faces whose cofaces shrank:
+    // g's other facets, then p's facets (this order fixes the queue's push order, hence the skeleton).
+    template <int T>
+    void step_t(std::size_t p, std::uint32_t now) {
+        std::uint8_t* bits = c_.bits.data();
+        constexpr std::uint8_t bit = std::uint8_t(1u << T);
+        if (!(bits[p] & bit)) return;
+        int k = 0, which = 0;
+        for (int i = 0; i < FaceTables::coface_count(T); ++i)
+            if (bits[std::ptrdiff_t(p) + ft_.co[T][i]] & ft_.co_bit[T][i]) ++k, which = i;
         if (k != 1) return;
-        const Face g = co.f[which];
-        const int tg = bit_index(g.bit);
-        if (t == 0) {
+        const std::size_t gp = std::size_t(std::ptrdiff_t(p) + ft_.co[T][which]);
+        const std::uint8_t gbit = ft_.co_bit[T][which];
+        const int tg = bit_index(gbit);
+        const std::uint32_t gid = std::uint32_t(gp * 8 + std::size_t(tg));
+        if constexpr (T == 0) {
             // Lifespan filter: an old enough curve edge is kept for good.
-            const std::uint32_t gid = std::uint32_t(g.p * 8 + std::size_t(tg));
             float* deadline = deadlines_.find(gid);
             if (deadline && *deadline == collapse_store::DeadlineTable::kProtected) return;
             if (deadline && double(now) > double(*deadline)) {
@@ -318,20 +387,27 @@ private:
                 ++result_.protected_edges;
                 return;
             }
+            bits[p] &= std::uint8_t(~bit);
+            bits[gp] &= std::uint8_t(~gbit);
+            ++result_.removed_pairs;
+            if (deadline) deadlines_.erase(gid);
+        } else {
+            bits[p] &= std::uint8_t(~bit);
+            bits[gp] &= std::uint8_t(~gbit);
+            ++result_.removed_pairs;
         }
-        c_.bits[p] &= std::uint8_t(~bit);
-        c_.bits[g.p] &= std::uint8_t(~g.bit);
-        ++result_.removed_pairs;
-        if (t == 0) deadlines_.erase(std::uint32_t(g.p * 8 + std::size_t(tg)));
-        if (tg == 7 && !comp_.empty()) {
-            const std::size_t other = co.f[0].p == g.p ? co.f[1].p : co.f[0].p;
-            comp_.set(g.p, comp_.get(other));
+        if (dim_of(T) == 2 && !comp_.empty()) {  // g is a cube: it joins the cell across p
+            const std::size_t other = std::size_t(std::ptrdiff_t(p) + ft_.co[T][which == 0 ? 1 : 0]);
+            comp_.set(gp, comp_.get(other));
         }
-        const FaceList gf = lat_.facets(g.p, tg);
-        for (int i = 0; i < gf.n; ++i)
-            if (!(gf.f[i].p == p && gf.f[i].bit == bit)) check(gf.f[i].p, bit_index(gf.f[i].bit), now);
-        const FaceList ff = lat_.facets(p, t);
-        for (int i = 0; i < ff.n; ++i) check(ff.f[i].p, bit_index(ff.f[i].bit), now);
+        constexpr int kGFacets = FaceTables::facet_count(dim_of(T) == 0 ? 1 : dim_of(T) == 1 ? 4 : 7);
+        for (int i = 0; i < kGFacets; ++i) {
+            const std::size_t q = std::size_t(std::ptrdiff_t(gp) + ft_.fa[tg][i]);
+            const std::uint8_t b = ft_.fa_bit[tg][i];
+            if (!(q == p && b == bit)) check(q, bit_index(b), now);
+        }
+        for (int i = 0; i < FaceTables::facet_count(T); ++i)
+            check(std::size_t(std::ptrdiff_t(p) + ft_.fa[T][i]), bit_index(ft_.fa_bit[T][i]), now);
     }
 
     std::uint32_t find(std::uint32_t a) {
@@ -346,6 +422,7 @@ private:
     const std::vector<std::uint16_t>& d_;
     const std::vector<std::uint16_t>& o_;
     Lattice lat_;
+    FaceTables ft_;
     double scale_;
     const std::atomic<bool>* cancel_;
     std::size_t steps_ = 0;
