@@ -14,67 +14,106 @@ namespace skelgi {
 
 namespace {
 
-// Depth-first flood of the components of the voxels whose solid bit is `solid`, each from its lowest
-// voxel. for_neighbours(v, push) offers push() the voxel's neighbours; a component counts unless
-// counts(v) is false for one of its voxels.
-template <class Neighbours, class Counts>
-std::int64_t count_components(const VoxelGrid& grid, bool solid, Neighbours&& for_neighbours, Counts&& counts) {
-    const glm::ivec3 d = grid.dims;
-    std::vector<std::uint64_t> seen((grid.voxel_count() + 63) / 64, 0);
-    std::vector<std::uint32_t> stack;
-    auto test_and_set = [&](std::size_t i) {
-        const std::uint64_t m = std::uint64_t(1) << (i & 63);
-        if (seen[i >> 6] & m) return true;
-        seen[i >> 6] |= m;
-        return false;
-    };
-    auto push = [&](glm::ivec3 v) {
-        if (!grid.inside(v)) return;
-        const std::size_t j = grid.index(v.x, v.y, v.z);
-        if (grid.solid(j) != solid || test_and_set(j)) return;
-        stack.push_back(std::uint32_t(j));
-    };
-    std::int64_t components = 0;
-    for (std::size_t start = 0; start < grid.voxel_count(); ++start) {
-        if (grid.solid(start) != solid || test_and_set(start)) continue;
-        bool counted = true;
-        stack.assign(1, std::uint32_t(start));
-        while (!stack.empty()) {
-            const std::size_t q = stack.back();
-            stack.pop_back();
-            const glm::ivec3 v(int(q % std::size_t(d.x)), int((q / std::size_t(d.x)) % std::size_t(d.y)),
-                               int(q / (std::size_t(d.x) * std::size_t(d.y))));
-            if (!counts(v)) counted = false;
-            for_neighbours(v, push);
-        }
-        if (counted) ++components;
+// The grid's rows (fixed y, z) as runs of voxels with the same solid bit, joined by union-find: a
+// component count costs the runs, not the voxels times their neighbours.
+class RowRuns {
+public:
+    RowRuns(const VoxelGrid& grid, bool solid) : d_(grid.dims) {
+        row_start_.reserve(std::size_t(d_.y) * std::size_t(d_.z) + 1);
+        for (int z = 0; z < d_.z; ++z)
+            for (int y = 0; y < d_.y; ++y) {
+                row_start_.push_back(std::uint32_t(runs_.size()));
+                const std::size_t row = grid.index(0, y, z);
+                for (int x = 0; x < d_.x;) {
+                    if (grid.solid(row + std::size_t(x)) != solid) {
+                        ++x;
+                        continue;
+                    }
+                    const int x0 = x;
+                    while (x < d_.x && grid.solid(row + std::size_t(x)) == solid) ++x;
+                    runs_.push_back(Run{x0, x - 1});
+                }
+            }
+        row_start_.push_back(std::uint32_t(runs_.size()));
+        parent_.resize(runs_.size());
+        std::iota(parent_.begin(), parent_.end(), 0u);
     }
-    return components;
-}
+    // Joins every run of row (y, z) with the runs of row (y + dy, z + dz) it touches: x ranges that
+    // overlap, or (grow = 1) that come within one voxel of each other.
+    void join_rows(int y, int z, int dy, int dz, int grow) {
+        const int y2 = y + dy, z2 = z + dz;
+        if (y2 < 0 || z2 < 0 || y2 >= d_.y || z2 >= d_.z) return;
+        std::uint32_t i = row_start_[row(y, z)], j = row_start_[row(y2, z2)];
+        const std::uint32_t ie = row_start_[row(y, z) + 1], je = row_start_[row(y2, z2) + 1];
+        while (i < ie && j < je) {
+            if (runs_[j].x1 + grow < runs_[i].x0) ++j;
+            else if (runs_[i].x1 + grow < runs_[j].x0) ++i;
+            else {
+                unite(i, j);
+                if (runs_[i].x1 < runs_[j].x1) ++i;
+                else ++j;
+            }
+        }
+    }
+    // Components; with off_border, only those with no voxel on the grid's outer layer.
+    std::int64_t count(bool off_border) {
+        std::vector<std::uint8_t> border(runs_.size(), 0);
+        if (off_border)
+            for (int z = 0; z < d_.z; ++z)
+                for (int y = 0; y < d_.y; ++y)
+                    for (std::uint32_t i = row_start_[row(y, z)]; i < row_start_[row(y, z) + 1]; ++i)
+                        if (z == 0 || y == 0 || z == d_.z - 1 || y == d_.y - 1 || runs_[i].x0 == 0 ||
+                            runs_[i].x1 == d_.x - 1)
+                            border[find(i)] = 1;
+        std::int64_t n = 0;
+        for (std::uint32_t i = 0; i < runs_.size(); ++i) n += (find(i) == i && !border[i]) ? 1 : 0;
+        return n;
+    }
+    int rows_y() const { return d_.y; }
+    int rows_z() const { return d_.z; }
 
-// Components of the void with 26-adjacency (closed unit cubes that share a corner are connected).
-std::int64_t void_components(const VoxelGrid& grid) {
-    auto neighbours26 = [](glm::ivec3 v, auto&& push) {
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) push(glm::ivec3(v.x + dx, v.y + dy, v.z + dz));
+private:
+    struct Run {
+        int x0, x1;  // inclusive
     };
-    return count_components(grid, false, neighbours26, [](glm::ivec3) { return true; });
+    std::size_t row(int y, int z) const { return std::size_t(y) + std::size_t(d_.y) * std::size_t(z); }
+    std::uint32_t find(std::uint32_t a) {
+        while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
+        return a;
+    }
+    void unite(std::uint32_t a, std::uint32_t b) {
+        a = find(a), b = find(b);
+        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+    }
+    glm::ivec3 d_;
+    std::vector<Run> runs_;
+    std::vector<std::uint32_t> row_start_;
+    std::vector<std::uint32_t> parent_;
+};
+
+// Components of the void with 26-adjacency (closed unit cubes that share a corner are connected): a run
+// touches the runs within one voxel along x in the 8 neighbouring rows (4 of them earlier in the scan).
+std::int64_t void_components(const VoxelGrid& grid) {
+    RowRuns r(grid, false);
+    for (int z = 0; z < r.rows_z(); ++z)
+        for (int y = 0; y < r.rows_y(); ++y) {
+            r.join_rows(y, z, -1, 0, 1);
+            r.join_rows(y, z, -1, -1, 1);
+            r.join_rows(y, z, 0, -1, 1);
+            r.join_rows(y, z, 1, -1, 1);
+        }
+    return r.count(false);
 }
 
 // Components of the solid (6-adjacency, the dual of 26) that do not touch the grid border: cavities.
 std::int64_t void_cavities(const VoxelGrid& grid) {
-    const glm::ivec3 d = grid.dims;
-    auto neighbours6 = [](glm::ivec3 v, auto&& push) {
-        const int x = v.x, y = v.y, z = v.z;
-        const glm::ivec3 nb[6] = {{x - 1, y, z}, {x + 1, y, z}, {x, y - 1, z},
-                                  {x, y + 1, z}, {x, y, z - 1}, {x, y, z + 1}};
-        for (const glm::ivec3& w : nb) push(w);
-    };
-    auto off_border = [&](glm::ivec3 v) {
-        return !(v.x == 0 || v.y == 0 || v.z == 0 || v.x == d.x - 1 || v.y == d.y - 1 || v.z == d.z - 1);
-    };
-    return count_components(grid, true, neighbours6, off_border);
+    RowRuns r(grid, true);
+    for (int z = 0; z < r.rows_z(); ++z)
+        for (int y = 0; y < r.rows_y(); ++y) {
+            r.join_rows(y, z, -1, 0, 0);
+            r.join_rows(y, z, 0, -1, 0);
+        }
+    return r.count(true);
 }
 
 }  // namespace
