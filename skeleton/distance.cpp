@@ -4,6 +4,8 @@
 #include <bit>
 #include <cmath>
 
+#include "util/parallel.h"
+
 namespace skelgi {
 
 namespace {
@@ -60,19 +62,24 @@ void envelope_1d(const std::int64_t* f, std::int64_t* out, int n, std::vector<in
 
 }  // namespace
 
-std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std::atomic<bool>* cancel) {
+std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std::atomic<bool>* cancel, int threads) {
     auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
     const std::size_t n = grid.voxel_count();
     std::vector<std::uint32_t> out(n, kNoSolid);
-    const int longest = std::max(W, std::max(H, D));
-    std::vector<std::int64_t> f(static_cast<std::size_t>(longest)), g(static_cast<std::size_t>(longest));
-    std::vector<int> v(static_cast<std::size_t>(longest));
-    std::vector<std::int64_t> z(static_cast<std::size_t>(longest) + 1);
-    // Pass 1 (x): distance to the nearest solid in the row, two sweeps.
-    for (int zz = 0; zz < D; ++zz)
+    const std::size_t longest = std::size_t(std::max(W, std::max(H, D)));
+    // Every pass transforms independent lines: a work item is a slice of lines, with its own scratch,
+    // writing only its own voxels, so the map is the same whatever the thread count.
+    struct Scratch {
+        std::vector<std::int64_t> f, g, z;
+        std::vector<int> v;
+        explicit Scratch(std::size_t len) : f(len), g(len), z(len + 1), v(len) {}
+    };
+    // Pass 1 (x): distance to the nearest solid in the row, two sweeps; one z slice per item.
+    parallel_for(std::size_t(D), threads, nullptr, [&](std::size_t zz) {
+        std::vector<std::int64_t> f(static_cast<std::size_t>(W));
         for (int y = 0; y < H; ++y) {
-            const std::size_t row = grid.index(0, y, zz);
+            const std::size_t row = grid.index(0, y, int(zz));
             std::int64_t last = -1;
             for (int x = 0; x < W; ++x) {
                 if (grid.solid(row + std::size_t(x))) last = x;
@@ -86,31 +93,36 @@ std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std
                 out[row + std::size_t(x)] = d >= kInf ? kNoSolid : std::uint32_t(d * d);
             }
         }
+    });
     auto load = [](std::uint32_t s) { return s == kNoSolid ? kInf : std::int64_t(s); };
     auto store = [](std::int64_t s) { return s >= kInf ? kNoSolid : std::uint32_t(s); };
     if (cancelled()) return out;
-    // Pass 2 (y), within each z slice.
-    for (int zz = 0; zz < D; ++zz)
+    // Pass 2 (y), one z slice per item.
+    parallel_for(std::size_t(D), threads, nullptr, [&](std::size_t zz) {
+        Scratch s(longest);
         for (int x = 0; x < W; ++x) {
-            for (int y = 0; y < H; ++y) f[std::size_t(y)] = load(out[grid.index(x, y, zz)]);
-            envelope_1d(f.data(), g.data(), H, v, z);
-            for (int y = 0; y < H; ++y) out[grid.index(x, y, zz)] = store(g[std::size_t(y)]);
+            for (int y = 0; y < H; ++y) s.f[std::size_t(y)] = load(out[grid.index(x, y, int(zz))]);
+            envelope_1d(s.f.data(), s.g.data(), H, s.v, s.z);
+            for (int y = 0; y < H; ++y) out[grid.index(x, y, int(zz))] = store(s.g[std::size_t(y)]);
         }
+    });
     if (cancelled()) return out;
-    // Pass 3 (z): one y at a time, the x-z plane gathered row by row so reads stay contiguous.
-    std::vector<std::int64_t> plane(std::size_t(W) * std::size_t(D));
-    for (int y = 0; y < H; ++y) {
+    // Pass 3 (z): one y per item, the x-z plane gathered row by row so reads stay contiguous.
+    parallel_for(std::size_t(H), threads, nullptr, [&](std::size_t yy) {
+        const int y = int(yy);
+        Scratch s(longest);
+        std::vector<std::int64_t> plane(std::size_t(W) * std::size_t(D));
         for (int zz = 0; zz < D; ++zz)
             for (int x = 0; x < W; ++x)
                 plane[std::size_t(x) * std::size_t(D) + std::size_t(zz)] = load(out[grid.index(x, y, zz)]);
         for (int x = 0; x < W; ++x) {
-            envelope_1d(plane.data() + std::size_t(x) * std::size_t(D), g.data(), D, v, z);
-            std::copy(g.begin(), g.begin() + D, plane.begin() + std::ptrdiff_t(std::size_t(x) * std::size_t(D)));
+            envelope_1d(plane.data() + std::size_t(x) * std::size_t(D), s.g.data(), D, s.v, s.z);
+            std::copy(s.g.begin(), s.g.begin() + D, plane.begin() + std::ptrdiff_t(std::size_t(x) * std::size_t(D)));
         }
         for (int zz = 0; zz < D; ++zz)
             for (int x = 0; x < W; ++x)
                 out[grid.index(x, y, zz)] = store(plane[std::size_t(x) * std::size_t(D) + std::size_t(zz)]);
-    }
+    });
     return out;
 }
 
@@ -167,50 +179,59 @@ namespace {
 // never exceed the largest squared radius, so both give the same integers).
 template <class T>
 void power_passes(const VoxelGrid& grid, std::vector<T>& power, std::vector<std::uint16_t>& radius,
-                  const std::atomic<bool>* cancel) {
+                  const std::atomic<bool>* cancel, int threads) {
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
-    const int longest = std::max(W, std::max(H, D));
-    std::vector<std::int64_t> f(static_cast<std::size_t>(longest)), g(static_cast<std::size_t>(longest));
-    std::vector<int> v(static_cast<std::size_t>(longest)), arg(static_cast<std::size_t>(longest));
-    std::vector<std::int64_t> z(static_cast<std::size_t>(longest) + 1);
-    std::vector<std::uint16_t> r(static_cast<std::size_t>(longest));
+    const std::size_t longest = std::size_t(std::max(W, std::max(H, D)));
+    struct Scratch {
+        std::vector<std::int64_t> f, g, z;
+        std::vector<int> v, arg;
+        std::vector<std::uint16_t> r;
+        explicit Scratch(std::size_t len) : f(len), g(len), z(len + 1), v(len), arg(len), r(len) {}
+    };
     // Each pass is the upper envelope of inverted parabolas, computed as the lower envelope of their negatives.
-    auto line = [&](std::size_t start, std::size_t stride, int len) {
+    auto line = [&](Scratch& s, std::size_t start, std::size_t stride, int len) {
         for (int k = 0; k < len; ++k) {
             const std::size_t i = start + stride * std::size_t(k);
-            f[std::size_t(k)] = power[i] == 0 ? kInf : -std::int64_t(power[i]);
-            r[std::size_t(k)] = radius[i];
+            s.f[std::size_t(k)] = power[i] == 0 ? kInf : -std::int64_t(power[i]);
+            s.r[std::size_t(k)] = radius[i];
         }
-        envelope_1d(f.data(), g.data(), len, v, z, arg.data());
+        envelope_1d(s.f.data(), s.g.data(), len, s.v, s.z, s.arg.data());
         for (int k = 0; k < len; ++k) {
             const std::size_t i = start + stride * std::size_t(k);
-            const std::int64_t pw = -g[std::size_t(k)];
-            const int a = arg[std::size_t(k)];
-            if (a < 0 || g[std::size_t(k)] >= kInf || pw <= 0) {
+            const std::int64_t pw = -s.g[std::size_t(k)];
+            const int a = s.arg[std::size_t(k)];
+            if (a < 0 || s.g[std::size_t(k)] >= kInf || pw <= 0) {
                 power[i] = 0;
             } else {
                 power[i] = T(pw);
-                radius[i] = r[std::size_t(a)];
+                radius[i] = s.r[std::size_t(a)];
             }
         }
     };
+    // Lines of one pass are independent; a work item is a slice of them (same result at any thread count).
     const std::size_t sy = std::size_t(W), sz = std::size_t(W) * std::size_t(H);
     auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
-    for (int zz = 0; zz < D; ++zz)
-        for (int y = 0; y < H; ++y) line(grid.index(0, y, zz), 1, W);
+    parallel_for(std::size_t(D), threads, nullptr, [&](std::size_t zz) {
+        Scratch s(longest);
+        for (int y = 0; y < H; ++y) line(s, grid.index(0, y, int(zz)), 1, W);
+    });
     if (cancelled()) return;
-    for (int zz = 0; zz < D; ++zz)
-        for (int x = 0; x < W; ++x) line(grid.index(x, 0, zz), sy, H);
+    parallel_for(std::size_t(D), threads, nullptr, [&](std::size_t zz) {
+        Scratch s(longest);
+        for (int x = 0; x < W; ++x) line(s, grid.index(x, 0, int(zz)), sy, H);
+    });
     if (cancelled()) return;
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x) line(grid.index(x, y, 0), sz, D);
+    parallel_for(std::size_t(H), threads, nullptr, [&](std::size_t y) {
+        Scratch s(longest);
+        for (int x = 0; x < W; ++x) line(s, grid.index(x, int(y), 0), sz, D);
+    });
     for (std::size_t i = 0; i < power.size(); ++i)
         if (power[i] == 0) radius[i] = 0;
 }
 
 template <class T>
 void power_opening_as(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius,
-                      const std::atomic<bool>* cancel) {
+                      const std::atomic<bool>* cancel, int threads) {
     // Only maximal balls compete: every other ball lies inside one of them. The working buffer starts
     // with each centre's squared radius (its power at the centre) and 0 elsewhere.
     std::vector<T> power(grid.voxel_count(), 0);
@@ -218,18 +239,18 @@ void power_opening_as(const VoxelGrid& grid, const BallCentres& centres, std::ve
         power[i] = T(d2);
         radius[i] = std::uint16_t(std::min(65535.0, std::round(std::sqrt(double(d2)) * kDistanceScale)));
     });
-    power_passes(grid, power, radius, cancel);
+    power_passes(grid, power, radius, cancel, threads);
 }
 
 }  // namespace
 
 void power_opening(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius,
-                   const std::atomic<bool>* cancel) {
+                   const std::atomic<bool>* cancel, int threads) {
     radius.assign(grid.voxel_count(), 0);
     if (centres.max_d2() <= 0xFFFFu) {
-        power_opening_as<std::uint16_t>(grid, centres, radius, cancel);
+        power_opening_as<std::uint16_t>(grid, centres, radius, cancel, threads);
     } else {
-        power_opening_as<std::uint32_t>(grid, centres, radius, cancel);
+        power_opening_as<std::uint32_t>(grid, centres, radius, cancel, threads);
     }
 }
 

@@ -26,7 +26,10 @@ inline constexpr double kDistanceScale = 32.0;           // 16-bit fixed-point m
 // Per voxel: squared distance in voxels^2 (0 on solid voxels, kNoSolid when the grid has no solid voxel).
 // `cancel` (SkeletonOptions::cancel): checked between passes (and every 1024 balls in opening_map); once
 // it is true the functions below return early with an unfinished result that the caller discards.
-std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std::atomic<bool>* cancel = nullptr);
+// threads (SkeletonOptions::threads; 0: all hardware threads): the passes' lines are split among them; the
+// map is the same at every count.
+std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std::atomic<bool>* cancel = nullptr,
+                                                int threads = 1);
 
 // Centres of maximal balls: void voxels whose ball is not inside a face neighbour's ball
 // (D(q) >= D(c) + 1), sorted by decreasing squared distance, ties by increasing index. Stored as 4-byte
@@ -57,7 +60,7 @@ BallCentres maximal_ball_centres(const VoxelGrid& grid, const std::vector<std::u
 // map first; the working buffer is 2 bytes per voxel while every squared radius fits 16 bits (radii
 // under 256 voxels), else 4. radius: fixed point, voxel layout, 0 when uncovered.
 void power_opening(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius,
-                   const std::atomic<bool>* cancel = nullptr);
+                   const std::atomic<bool>* cancel = nullptr, int threads = 1);
 
 // round(sqrt(d2) * kDistanceScale), saturated at 65535.
 std::vector<std::uint16_t> fixed_distance_map(const std::vector<std::uint32_t>& d2);

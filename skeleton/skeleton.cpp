@@ -13,6 +13,7 @@
 #include "skeleton/distance.h"
 #include "skeleton/merge.h"
 #include "skeleton/node_surfaces.h"
+#include "util/parallel.h"
 #include "util/timing.h"
 
 #if defined(__GLIBC__)
@@ -38,6 +39,7 @@ Result<std::size_t> checked_solid_count(const VoxelGrid& grid, const SkeletonOpt
     if (!(options.lifespan_scale >= 0.0) || !(options.node_spacing >= 0.0) || !std::isfinite(options.lifespan_scale) ||
         !std::isfinite(options.node_spacing))
         return make_error("skeleton: lifespan_scale and node_spacing must be finite and >= 0");
+    if (options.threads < 0) return make_error("skeleton: threads must be >= 0 (0: all hardware threads)");
     if (!(options.merge_fraction >= 0.0) || !std::isfinite(options.merge_fraction))
         return make_error("skeleton: merge_fraction must be finite and >= 0 (0: no merging)");
     std::size_t solid = 0;
@@ -56,22 +58,25 @@ struct DistanceMaps {
     std::vector<std::uint16_t> dist;
 };
 
-Result<DistanceMaps> distance_maps(const VoxelGrid& grid, const PaddedLayout& layout, const std::atomic<bool>* cancel) {
+Result<DistanceMaps> distance_maps(const VoxelGrid& grid, const PaddedLayout& layout, const std::atomic<bool>* cancel,
+                                   int threads) {
     const glm::ivec3 dims = grid.dims;
     DistanceMaps m;
     m.dist.assign(layout.size(), 0);
-    m.d2 = squared_distance_map(grid, cancel);
+    m.d2 = squared_distance_map(grid, cancel, threads);
     if (cancel && cancel->load(std::memory_order_relaxed)) return m;
     std::uint32_t& max_d2 = m.max_d2;
     for (std::uint32_t v : m.d2) max_d2 = std::max(max_d2, v);
     if (std::sqrt(double(max_d2)) * kDistanceScale > 65535.0)
         return make_error("skeleton: distances over 2047 voxels do not fit the 16-bit maps (grid too large)");
-    for (int z = 0; z < dims.z; ++z)
+    parallel_for(std::size_t(dims.z), threads, nullptr, [&](std::size_t zz) {
+        const int z = int(zz);
         for (int y = 0; y < dims.y; ++y)
             for (int x = 0; x < dims.x; ++x) {
                 const std::uint32_t v = m.d2[grid.index(x, y, z)];
                 m.dist[layout.index(x, y, z)] = std::uint16_t(std::lround(std::sqrt(double(v)) * kDistanceScale));
             }
+    });
     return m;
 }
 
@@ -81,7 +86,7 @@ Result<DistanceMaps> distance_maps(const VoxelGrid& grid, const PaddedLayout& la
 std::vector<std::uint16_t> opening_maps(const VoxelGrid& grid, const PaddedLayout& layout,
                                         std::vector<std::uint32_t>&& d2, std::uint32_t max_d2,
                                         const std::vector<std::uint16_t>& dist, double pass_through,
-                                        std::size_t& peak, const std::atomic<bool>* cancel) {
+                                        std::size_t& peak, const std::atomic<bool>* cancel, int threads) {
     auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
     const glm::ivec3 dims = grid.dims;
     const std::size_t n = grid.voxel_count();
@@ -90,7 +95,7 @@ std::vector<std::uint16_t> opening_maps(const VoxelGrid& grid, const PaddedLayou
     std::vector<std::uint32_t>().swap(d2);
     if (cancelled()) return {};
     std::vector<std::uint16_t> power;
-    power_opening(grid, centres, power, cancel);
+    power_opening(grid, centres, power, cancel, threads);
     if (cancelled()) return {};
     peak = std::max(peak, 2 * layout.size() + (max_d2 <= 0xFFFFu ? 4 : 6) * n + 4 * centres.size());
     for (std::uint32_t& i : centres.index) {  // voxel indices -> padded layout
@@ -103,12 +108,14 @@ std::vector<std::uint16_t> opening_maps(const VoxelGrid& grid, const PaddedLayou
     std::vector<std::uint16_t> open = opening_map(padded, dist, centres, pass_through, cancel);
     if (cancelled()) return {};
     peak = std::max(peak, 2 * n + 4 * layout.size() + 4 * centres.size() + (pass_through > 0 ? 2 * layout.size() : 0));
-    for (int z = 0; z < dims.z; ++z)
+    parallel_for(std::size_t(dims.z), threads, nullptr, [&](std::size_t zz) {
+        const int z = int(zz);
         for (int y = 0; y < dims.y; ++y)
             for (int x = 0; x < dims.x; ++x) {
                 std::uint16_t& o = open[layout.index(x, y, z)];
                 o = std::max(o, power[grid.index(x, y, z)]);
             }
+    });
     return open;
 }
 
@@ -143,7 +150,8 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
 
     // Distance map (docs/method.md step 2).
     auto t0 = Clock::now();
-    Result<DistanceMaps> distance = distance_maps(grid, layout, options.cancel);
+    const int threads = resolve_thread_count(options.threads);
+    Result<DistanceMaps> distance = distance_maps(grid, layout, options.cancel, threads);
     if (!distance) return distance.error();
     std::vector<std::uint16_t> dist = std::move(distance->dist);
     sk.timings.distance = ms_since(t0);
@@ -152,7 +160,7 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     // Opening map (step 3).
     t0 = Clock::now();
     std::vector<std::uint16_t> open = opening_maps(grid, layout, std::move(distance->d2), distance->max_d2, dist,
-                                                   options.opening_pass_through, peak, options.cancel);
+                                                   options.opening_pass_through, peak, options.cancel, threads);
     sk.timings.opening = ms_since(t0);
     if (cancelled()) return make_error(kSkeletonCancelled);
 

@@ -49,6 +49,10 @@ struct SkeletonOptions {
     // error kSkeletonCancelled. It is read between the steps and every 2^16 collapse steps; while it stays
     // false the result is exactly that of a build without it (it is never written here).
     const std::atomic<bool>* cancel = nullptr;
+    // Threads of the line-separable steps (distance map, power opening, the layout conversions); 0: all
+    // hardware threads. The collapse, the opening flood and the map stay on the calling thread. Every
+    // step's result is independent of the count (tests/skeleton/determinism_test.cpp builds at 1, 2, 8).
+    int threads = 1;
 };
 inline constexpr const char* kSkeletonCancelled = "skeleton: cancelled";
 

@@ -87,5 +87,30 @@ TEST(Determinism, OutputUnchangedByMemoryWork) {
     }
 }
 
+// SkeletonOptions::threads splits the line-separable steps among workers: 1, 2 and 8 threads give the
+// same skeleton bit for bit (and the fingerprint above), on grids whose line counts are not multiples
+// of the thread counts.
+TEST(Determinism, SameSkeletonAtEveryThreadCount) {
+    for (const VoxelGrid& g : {hall(), specks()}) {
+        SkeletonOptions one;
+        one.threads = 1;
+        auto a = build_skeleton(g, one);
+        ASSERT_TRUE(a) << a.error().message;
+        for (int threads : {2, 8}) {
+            SkeletonOptions o;
+            o.threads = threads;
+            auto b = build_skeleton(g, o);
+            ASSERT_TRUE(b) << b.error().message;
+            EXPECT_EQ(fingerprint(g, *a), fingerprint(g, *b)) << threads << " threads";
+            test::expect_same_skeleton(*a, *b);
+            EXPECT_EQ(a->stats.void_topology, b->stats.void_topology);
+            EXPECT_EQ(a->stats.complex_topology, b->stats.complex_topology);
+        }
+    }
+    SkeletonOptions bad;
+    bad.threads = -1;
+    EXPECT_FALSE(build_skeleton(hall(), bad));
+}
+
 }  // namespace
 }  // namespace skelgi

@@ -17,6 +17,7 @@
 #include "tools/skelgi/bench_lights.h"
 #include "tools/skelgi/commands.h"
 #include "tools/skelgi/scene_setup.h"
+#include "util/parallel.h"
 #include "util/timing.h"
 
 namespace skelgi::cli {
@@ -78,28 +79,52 @@ nlohmann::json bench_skeleton(BenchContext& ctx) {
     out["distance_map_ms"] = median(edt_ms);
     out["distance_map_mvoxel_per_s"] = voxels / (median(edt_ms) * 1e3);
 
-    std::vector<double> t[6];
+    // The build at one thread (timings_ms, memory) and at every count of skeleton_threads, interleaved
+    // round by round so that load changes hit every count alike.
+    std::vector<int> counts = {1, 2, resolve_thread_count(0)};
+    std::sort(counts.begin(), counts.end());
+    counts.erase(std::unique(counts.begin(), counts.end()), counts.end());
+    std::vector<std::vector<double>> t(counts.size() * 6);
     std::size_t peak_bytes = 0, resident_bytes = 0;
-    for (int r = 0; r < ctx.runs; ++r) {
-        ctx.skeleton.reset();
-        const Rss before = read_rss();
-        reset_peak_rss();
-        Result<Skeleton> s = build_skeleton(ctx.grid, ctx.options);
-        const Rss after = read_rss();
-        if (!s) return {{"error", s.error().message}};
-        // the peak above the resident set before the build (grid and scene excluded), clear_refs permitting
-        peak_bytes = std::max(peak_bytes, after.peak > before.now ? after.peak - before.now : 0);
-        resident_bytes = after.now > before.now ? after.now - before.now : 0;
-        const SkeletonTimings& k = s->timings;
-        const double v[6] = {k.distance, k.opening, k.collapse, k.graph, k.mapping, k.total};
-        for (int i = 0; i < 6; ++i) t[i].push_back(v[i]);
-        ctx.skeleton.emplace(std::move(s).value());
-    }
+    bool same_across_threads = true;
+    for (int r = 0; r < ctx.runs; ++r)
+        for (std::size_t c = 0; c < counts.size(); ++c) {
+            SkeletonOptions options = ctx.options;
+            options.threads = counts[c];
+            if (counts[c] == 1) ctx.skeleton.reset();
+            const Rss before = read_rss();
+            reset_peak_rss();
+            Result<Skeleton> s = build_skeleton(ctx.grid, options);
+            const Rss after = read_rss();
+            if (!s) return {{"error", s.error().message}};
+            const SkeletonTimings& k = s->timings;
+            const double v[6] = {k.distance, k.opening, k.collapse, k.graph, k.mapping, k.total};
+            for (int i = 0; i < 6; ++i) t[c * 6 + std::size_t(i)].push_back(v[i]);
+            if (counts[c] == 1) {
+                // the peak above the resident set before the build (grid and scene excluded), clear_refs permitting
+                peak_bytes = std::max(peak_bytes, after.peak > before.now ? after.peak - before.now : 0);
+                resident_bytes = after.now > before.now ? after.now - before.now : 0;
+                ctx.skeleton.emplace(std::move(s).value());
+            } else if (ctx.skeleton) {
+                const Skeleton& one = *ctx.skeleton;
+                bool same = s->graph.position == one.graph.position && s->graph.maxball == one.graph.maxball &&
+                            s->graph.edges.size() == one.graph.edges.size() &&
+                            s->map.palette_index == one.map.palette_index && s->map.palette == one.map.palette;
+                for (std::size_t e = 0; same && e < one.graph.edges.size(); ++e)
+                    same = s->graph.edges[e].a == one.graph.edges[e].a && s->graph.edges[e].b == one.graph.edges[e].b;
+                same_across_threads = same_across_threads && same;
+            }
+        }
     nlohmann::json stats = nlohmann::json::parse(skeleton_stats_json(ctx.grid, *ctx.skeleton));
     stats.update(out);
     out = std::move(stats);
     const char* names[6] = {"distance", "opening", "collapse", "graph", "mapping", "total"};
-    for (int i = 0; i < 6; ++i) out["timings_ms"][names[i]] = median(t[i]);
+    for (int i = 0; i < 6; ++i) out["timings_ms"][names[i]] = median(t[std::size_t(i)]);
+    out["skeleton_threads"] = counts;
+    for (std::size_t c = 0; c < counts.size(); ++c)
+        for (int i = 0; i < 6; ++i)
+            out["timings_ms_by_threads"][std::to_string(counts[c])][names[i]] = median(t[c * 6 + std::size_t(i)]);
+    out["same_skeleton_across_threads"] = same_across_threads;
     out["memory_bytes"]["build_peak_rss"] = peak_bytes;
     out["memory_bytes"]["resident_rss_growth"] = resident_bytes;
     out["memory_bytes"]["resident"] = ctx.grid.solid_bits.size() * 8 + ctx.skeleton->memory.skeleton;

@@ -33,6 +33,7 @@ struct SkeletonArgs {
     bool merge = false;
     double merge_fraction = 1.0;
     std::size_t memory_mib = config::kGridMemoryBudget >> 20;
+    int threads = 1;
 };
 
 int run_skeleton(const SkeletonArgs& a) {
@@ -67,6 +68,7 @@ int run_skeleton(const SkeletonArgs& a) {
     geometry.memory_budget = budget;
     geometry.voxelize = [&](const Scene& s, int r) { return voxelize_scene_with(s, r, budget, voxelizer); };
     geometry.skeleton.lifespan_scale = a.lifespan_scale;
+    geometry.skeleton.threads = a.threads;
     geometry.skeleton.node_spacing = a.node_spacing;
     geometry.skeleton.opening_pass_through = a.opening_pass_through;
     geometry.skeleton.punch_cavities = !a.no_punch;
@@ -140,6 +142,9 @@ Command add_skeleton_command(CLI::App& app) {
     cmd->add_flag("--cpu-voxelizer", args->cpu_voxelizer,
                   "Voxelize with the CPU reference instead of the GPU (the grids are identical)");
     cmd->add_option("--memory-mib", args->memory_mib, "Memory budget for the build, MiB");
+    cmd->add_option("--threads", args->threads,
+                    "Threads of the build's line-separable steps (default 1, 0: all hardware threads; same output)")
+        ->check(CLI::NonNegativeNumber);
     return {cmd, [args]() { return run_skeleton(*args); }};
 }
 
