@@ -4,7 +4,9 @@
 #include <bit>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <numeric>
+#include <utility>
 
 #include "skeleton/collapse_store.h"
 #include "skeleton/distance.h"
@@ -130,7 +132,10 @@ struct FaceTables {
         for (int t = 0; t < 8; ++t) {
             const FaceList c = lat.cofaces(kBase, t), f = lat.facets(kBase, t);
             for (int i = 0; i < c.n; ++i) co[t][i] = std::ptrdiff_t(c.f[i].p - kBase), co_bit[t][i] = c.f[i].bit;
-            for (int i = 0; i < f.n; ++i) fa[t][i] = std::ptrdiff_t(f.f[i].p - kBase), fa_bit[t][i] = f.f[i].bit;
+            for (int i = 0; i < f.n; ++i) {
+                fa[t][i] = std::ptrdiff_t(f.f[i].p - kBase), fa_bit[t][i] = f.f[i].bit;
+                if (f.f[i].bit != (1u << facet_type(t, i))) std::abort();  // the static dispatch relies on it
+            }
             const FaceKind k = kind_of(t);
             int n = 0;
             vox[t][n++] = 0;
@@ -146,6 +151,17 @@ struct FaceTables {
     static constexpr int coface_count(int t) { return t == 0 ? 6 : t <= 3 ? 4 : t <= 6 ? 2 : 0; }
     static constexpr int facet_count(int t) { return t == 0 ? 0 : t <= 3 ? 2 : t <= 6 ? 4 : 6; }
     static constexpr int voxel_count(int t) { return t == 0 ? 8 : t <= 3 ? 4 : t <= 6 ? 2 : 1; }
+    // The type (bit index) of facet i of a face of type t, in Lattice::facets order (the offsets differ
+    // with the strides, the types do not; the constructor checks both agree).
+    static constexpr int facet_type(int t, int i) {
+        if (t == 7) return square_type(i / 2);  // the squares of normal 0, 1, 2, two each
+        if (t >= 4) {
+            const int n = kind_of(t).axis;
+            return 1 + (i < 2 ? (n + 1) % 3 : (n + 2) % 3);  // edges along n + 1, then n + 2
+        }
+        return 0;  // an edge's two points
+    }
+    static constexpr int square_type(int n) { return n == 0 ? 5 : n == 1 ? 6 : 4; }
 
 private:
     static constexpr std::size_t kBase = std::size_t(1) << 40;  // any index far from 0: offsets are differences
@@ -400,14 +416,38 @@ private:
             const std::size_t other = std::size_t(std::ptrdiff_t(p) + ft_.co[T][which == 0 ? 1 : 0]);
             comp_.set(gp, comp_.get(other));
         }
-        constexpr int kGFacets = FaceTables::facet_count(dim_of(T) == 0 ? 1 : dim_of(T) == 1 ? 4 : 7);
-        for (int i = 0; i < kGFacets; ++i) {
-            const std::size_t q = std::size_t(std::ptrdiff_t(gp) + ft_.fa[tg][i]);
-            const std::uint8_t b = ft_.fa_bit[tg][i];
-            if (!(q == p && b == bit)) check(q, bit_index(b), now);
+        // Dispatch once on g's type, so that every face checked below has a type known at compile time.
+        if constexpr (dim_of(T) == 0) {
+            switch (tg) {
+                case 1: check_after<T, 1>(p, gp, now); break;
+                case 2: check_after<T, 2>(p, gp, now); break;
+                default: check_after<T, 3>(p, gp, now); break;
+            }
+        } else if constexpr (dim_of(T) == 1) {
+            switch (tg) {
+                case 4: check_after<T, 4>(p, gp, now); break;
+                case 5: check_after<T, 5>(p, gp, now); break;
+                default: check_after<T, 6>(p, gp, now); break;
+            }
+        } else {
+            check_after<T, 7>(p, gp, now);
         }
-        for (int i = 0; i < FaceTables::facet_count(T); ++i)
-            check(std::size_t(std::ptrdiff_t(p) + ft_.fa[T][i]), bit_index(ft_.fa_bit[T][i]), now);
+    }
+    // After (p, T) went with its coface (gp, TG): g's other facets, then p's facets, in table order.
+    template <int T, int TG>
+    void check_after(std::size_t p, std::size_t gp, std::uint32_t now) {
+        [&]<int... I>(std::integer_sequence<int, I...>) {
+            (check_facet_of_coface<T, TG, I>(p, gp, now), ...);
+        }(std::make_integer_sequence<int, FaceTables::facet_count(TG)>{});
+        [&]<int... I>(std::integer_sequence<int, I...>) {
+            (check_t<FaceTables::facet_type(T, I)>(std::size_t(std::ptrdiff_t(p) + ft_.fa[T][I]), now), ...);
+        }(std::make_integer_sequence<int, FaceTables::facet_count(T)>{});
+    }
+    template <int T, int TG, int I>
+    void check_facet_of_coface(std::size_t p, std::size_t gp, std::uint32_t now) {
+        constexpr int tf = FaceTables::facet_type(TG, I);
+        const std::size_t q = std::size_t(std::ptrdiff_t(gp) + ft_.fa[TG][I]);
+        if (!(tf == T && q == p)) check_t<tf>(q, now);
     }
 
     std::uint32_t find(std::uint32_t a) {
