@@ -28,21 +28,35 @@ std::vector<std::uint32_t> nearest_node_labels(const VoxelGrid& grid, const std:
             frontier.push_back(std::uint32_t(j));
         }
     }
+    // The 27 offsets of the neighbourhood in visiting order (z, then y, then x): interior voxels use them
+    // directly, voxels on the grid's outer layer test each neighbour's coordinates.
+    std::ptrdiff_t offset[27];
+    for (int k = 0; k < 27; ++k)
+        offset[k] = std::ptrdiff_t(k % 3 - 1) +
+                    std::ptrdiff_t(dims.x) * (std::ptrdiff_t(k / 3 % 3 - 1) + std::ptrdiff_t(dims.y) * std::ptrdiff_t(k / 9 - 1));
+    const std::uint32_t sx = std::uint32_t(dims.x), sxy = std::uint32_t(dims.x) * std::uint32_t(dims.y);
     while (!frontier.empty()) {
         next.clear();
         for (std::uint32_t q : frontier) {
-            const int x = int(q % std::uint32_t(dims.x)), y = int((q / std::uint32_t(dims.x)) % std::uint32_t(dims.y)),
-                      z = int(q / (std::uint32_t(dims.x) * std::uint32_t(dims.y)));
+            const int x = int(q % sx), y = int((q / sx) % std::uint32_t(dims.y)), z = int(q / sxy);
             const bool interior = x > 0 && y > 0 && z > 0 && x + 1 < dims.x && y + 1 < dims.y && z + 1 < dims.z;
-            for (int dz = -1; dz <= 1; ++dz)
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        if (!interior && !grid.inside(glm::ivec3(x + dx, y + dy, z + dz))) continue;
-                        const std::size_t j = grid.index(x + dx, y + dy, z + dz);
-                        if (label[j] != kNoNode || grid.solid(j)) continue;
-                        label[j] = label[q];
-                        next.push_back(std::uint32_t(j));
-                    }
+            const std::uint32_t node = label[q];
+            if (interior) {
+                for (int k = 0; k < 27; ++k) {
+                    const std::size_t j = std::size_t(std::ptrdiff_t(q) + offset[k]);
+                    if (label[j] != kNoNode || grid.solid(j)) continue;
+                    label[j] = node;
+                    next.push_back(std::uint32_t(j));
+                }
+                continue;
+            }
+            for (int k = 0; k < 27; ++k) {
+                if (!grid.inside(glm::ivec3(x + k % 3 - 1, y + k / 3 % 3 - 1, z + k / 9 - 1))) continue;
+                const std::size_t j = std::size_t(std::ptrdiff_t(q) + offset[k]);
+                if (label[j] != kNoNode || grid.solid(j)) continue;
+                label[j] = node;
+                next.push_back(std::uint32_t(j));
+            }
         }
         frontier.swap(next);
     }
