@@ -1,7 +1,30 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package skelgi needs to build, test and run.
 # Non-interactive, idempotent, and quick when everything is already present.
+# --bench also creates tools/bench/.venv with the Python peers of the skeleton benchmarks (numpy, scipy,
+# edt, scikit-image from PyPI; tools/bench/compare_peers.py and compare_edt.py use it).
 set -euo pipefail
+
+BENCH=0
+for arg in "$@"; do
+  case "$arg" in
+    --bench) BENCH=1 ;;
+    *) echo "setup: unknown option '$arg' (expected --bench)" >&2; exit 2 ;;
+  esac
+done
+
+bench_venv() {
+  [ "$BENCH" -eq 1 ] || return 0
+  local venv
+  venv="$(cd "$(dirname "$0")" && pwd)/bench/.venv"
+  if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import numpy, scipy, edt, skimage" 2>/dev/null; then
+    echo "setup: bench venv present ($venv)"
+    return 0
+  fi
+  echo "setup: creating the bench venv ($venv)"
+  python3 -m venv "$venv"
+  "$venv/bin/python" -m pip install --quiet numpy scipy edt scikit-image
+}
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
@@ -23,6 +46,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#PACKAGES[@]} packages present"
+  bench_venv
   exit 0
 fi
 
@@ -36,4 +60,5 @@ echo "setup: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+bench_venv
 echo "setup: done"
