@@ -274,7 +274,14 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
     std::vector<std::uint16_t> stamp(crossing ? distance.size() : 0, 0);
     std::uint16_t generation = 0;
     const std::uint32_t slack = std::uint32_t(std::lround(pass_through * kDistanceScale));
-    std::vector<std::uint32_t> frontier, next;
+    // Frontier entries carry their coordinates (no divisions per visited voxel); neighbours are visited
+    // in the fixed order -x, +x, -y, +y, -z, +z.
+    struct Cell {
+        std::uint32_t index;
+        std::int32_t x, y, z;
+    };
+    std::vector<Cell> frontier, next;
+    const std::ptrdiff_t sy = W, sz = std::ptrdiff_t(W) * H;
     std::size_t run = 0;
     for (std::size_t k = 0; k < centres.size(); ++k) {
         if ((k & 1023) == 0 && cancel && cancel->load(std::memory_order_relaxed)) return open;
@@ -291,19 +298,21 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
         const std::uint32_t limit = std::uint32_t(value) + slack;
         if (open[c] == 0) open[c] = value;
         if (crossing) stamp[c] = generation;
-        frontier.assign(1, c);
+        frontier.assign(1, Cell{c, cx, cy, cz});
         while (!frontier.empty()) {
             next.clear();
-            for (std::uint32_t p : frontier) {
-                const int px = int(p % std::uint32_t(W)), py = int((p / std::uint32_t(W)) % std::uint32_t(H)),
-                          pz = int(p / (std::uint32_t(W) * std::uint32_t(H)));
-                const int nb[6][3] = {{px - 1, py, pz}, {px + 1, py, pz}, {px, py - 1, pz},
-                                      {px, py + 1, pz}, {px, py, pz - 1}, {px, py, pz + 1}};
-                for (const auto& q : nb) {
-                    if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= W || q[1] >= H || q[2] >= D) continue;
-                    const std::int64_t dx = q[0] - cx, dy = q[1] - cy, dz = q[2] - cz;
+            for (const Cell& p : frontier) {
+                const Cell nb[6] = {{std::uint32_t(p.index - 1), p.x - 1, p.y, p.z},
+                                    {std::uint32_t(p.index + 1), p.x + 1, p.y, p.z},
+                                    {std::uint32_t(std::ptrdiff_t(p.index) - sy), p.x, p.y - 1, p.z},
+                                    {std::uint32_t(std::ptrdiff_t(p.index) + sy), p.x, p.y + 1, p.z},
+                                    {std::uint32_t(std::ptrdiff_t(p.index) - sz), p.x, p.y, p.z - 1},
+                                    {std::uint32_t(std::ptrdiff_t(p.index) + sz), p.x, p.y, p.z + 1}};
+                for (const Cell& q : nb) {
+                    if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= W || q.y >= H || q.z >= D) continue;
+                    const std::int64_t dx = q.x - cx, dy = q.y - cy, dz = q.z - cz;
                     if (dx * dx + dy * dy + dz * dz >= r2) continue;
-                    const std::uint32_t j = std::uint32_t(grid.index(q[0], q[1], q[2]));
+                    const std::uint32_t j = q.index;
                     if (distance[j] == 0) continue;
                     if (crossing) {
                         if (stamp[j] == generation) continue;
@@ -314,7 +323,7 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
                     } else if (!crossing || open[j] > limit) {
                         continue;  // claimed by a clearly larger ball: stop here (keeps the cost linear-ish)
                     }
-                    next.push_back(j);
+                    next.push_back(q);
                 }
             }
             frontier.swap(next);
