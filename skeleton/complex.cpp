@@ -294,7 +294,7 @@ public:
         for (std::size_t p = 0; p < n; ++p) {
             const std::uint8_t b = c_.bits[p];
             result_.remaining_cubes += (b & kCube) ? 1 : 0;
-            result_.remaining_squares += std::size_t(std::popcount(unsigned(b & (kSquareXY | kSquareYZ | kSquareXZ))));
+            result_.remaining_squares += std::size_t(((b >> 4) & 1) + ((b >> 5) & 1) + ((b >> 6) & 1));  // no library popcount
         }
         result_.working_bytes = comp_.bytes() + queue_.peak_bytes() + deadlines_.peak_bytes();
         return result_;

@@ -2,6 +2,7 @@
 #include "skeleton/topology.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <numeric>
 #include <vector>
@@ -132,13 +133,17 @@ Topology void_topology(const VoxelGrid& grid) {
 }
 
 std::int64_t euler_characteristic(const CubicalComplex& c) {
+    // Each byte's share of chi from a 256-entry table (no popcount per byte: the baseline x86-64 target
+    // has no popcount instruction and calls a library routine for it).
+    static constexpr auto kShare = [] {
+        std::array<std::int8_t, 256> t{};
+        for (unsigned b = 0; b < 256; ++b)
+            t[b] = std::int8_t(((b & kPoint) ? 1 : 0) - std::popcount(b & unsigned(kEdgeX | kEdgeY | kEdgeZ)) +
+                               std::popcount(b & unsigned(kSquareXY | kSquareYZ | kSquareXZ)) - ((b & kCube) ? 1 : 0));
+        return t;
+    }();
     std::int64_t chi = 0;
-    for (std::uint8_t b : c.bits) {
-        chi += (b & kPoint) ? 1 : 0;
-        chi -= std::popcount(unsigned(b & (kEdgeX | kEdgeY | kEdgeZ)));
-        chi += std::popcount(unsigned(b & (kSquareXY | kSquareYZ | kSquareXZ)));
-        chi -= (b & kCube) ? 1 : 0;
-    }
+    for (std::uint8_t b : c.bits) chi += kShare[b];
     return chi;
 }
 
