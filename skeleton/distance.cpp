@@ -12,7 +12,13 @@ namespace {
 
 constexpr std::int64_t kInf = std::int64_t(1) << 62;
 
-std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
+// floor(a / b) for b > 0. Through a double division (several times faster than a 64-bit integer one),
+// exact while |a| < 2^53: both operands are exact doubles, and a quotient k - r/b (r >= 1) is more than
+// half an ulp below k, so it cannot round up to k. The envelopes' operands stay below 2^40 (squared
+// distances of grids under 2^12 voxels a side, differences of them); larger ones take the integer path.
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+    constexpr std::int64_t kExact = std::int64_t(1) << 52;
+    if (a > -kExact && a < kExact && b < kExact) return std::int64_t(std::floor(double(a) / double(b)));
     std::int64_t q = a / b;
     if ((a % b != 0) && (a < 0)) --q;
     return q;

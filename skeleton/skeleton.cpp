@@ -69,13 +69,20 @@ Result<DistanceMaps> distance_maps(const VoxelGrid& grid, const PaddedLayout& la
     for (std::uint32_t v : m.d2) max_d2 = std::max(max_d2, v);
     if (std::sqrt(double(max_d2)) * kDistanceScale > 65535.0)
         return make_error("skeleton: distances over 2047 voxels do not fit the 16-bit maps (grid too large)");
+    // round(sqrt(d2) * scale) per voxel, from a table of every squared distance up to the largest while
+    // it is smaller than the grid (the same expression, evaluated once per value instead of per voxel).
+    auto fixed = [](std::uint32_t v) { return std::uint16_t(std::lround(std::sqrt(double(v)) * kDistanceScale)); };
+    std::vector<std::uint16_t> table(std::size_t(max_d2) < grid.voxel_count() ? std::size_t(max_d2) + 1 : 0);
+    for (std::size_t v = 0; v < table.size(); ++v) table[v] = fixed(std::uint32_t(v));
     parallel_for(std::size_t(dims.z), threads, nullptr, [&](std::size_t zz) {
         const int z = int(zz);
-        for (int y = 0; y < dims.y; ++y)
+        for (int y = 0; y < dims.y; ++y) {
+            const std::size_t row = grid.index(0, y, z), prow = layout.index(0, y, z);
             for (int x = 0; x < dims.x; ++x) {
-                const std::uint32_t v = m.d2[grid.index(x, y, z)];
-                m.dist[layout.index(x, y, z)] = std::uint16_t(std::lround(std::sqrt(double(v)) * kDistanceScale));
+                const std::uint32_t v = m.d2[row + std::size_t(x)];
+                m.dist[prow + std::size_t(x)] = table.empty() ? fixed(v) : table[v];
             }
+        }
     });
     return m;
 }
