@@ -46,7 +46,10 @@ def main():
     problems = []
     files = 0
     for layer in ALLOWED:
-        for dirpath, _, names in os.walk(os.path.join(root, layer)):
+        for dirpath, dirs, names in os.walk(os.path.join(root, layer)):
+            # hidden folders hold no project source: tools/bench/.venv (tools/setup.sh --bench) is a
+            # Python venv whose packages carry C headers of their own
+            dirs[:] = [d for d in dirs if not d.startswith(".")]
             for name in sorted(names):
                 if not name.endswith(SOURCE_EXT):
                     continue
