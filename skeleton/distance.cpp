@@ -18,7 +18,11 @@ constexpr std::int64_t kInf = std::int64_t(1) << 62;
 // distances of grids under 2^12 voxels a side, differences of them); larger ones take the integer path.
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {
     constexpr std::int64_t kExact = std::int64_t(1) << 52;
-    if (a > -kExact && a < kExact && b < kExact) return std::int64_t(std::floor(double(a) / double(b)));
+    if (a > -kExact && a < kExact && b < kExact) {
+        const double t = double(a) / double(b);
+        const std::int64_t q = std::int64_t(t);  // toward zero; floor by hand (std::floor is a library
+        return q - (double(q) > t ? 1 : 0);      // call on the baseline x86-64 target)
+    }
     std::int64_t q = a / b;
     if ((a % b != 0) && (a < 0)) --q;
     return q;
