@@ -144,7 +144,7 @@ Command add_skeleton_command(CLI::App& app) {
     cmd->add_option("--memory-mib", args->memory_mib, "Memory budget for the build, MiB");
     cmd->add_option("--threads", args->threads,
                     "Threads of the build's line-separable steps (default 1, 0: all hardware threads; same output)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::Range(0, 4096));
     return {cmd, [args]() { return run_skeleton(*args); }};
 }
 
