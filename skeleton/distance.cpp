@@ -4,13 +4,25 @@
 #include <bit>
 #include <cmath>
 
+#include "util/parallel.h"
+
 namespace skelgi {
 
 namespace {
 
 constexpr std::int64_t kInf = std::int64_t(1) << 62;
 
-std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
+// floor(a / b) for b > 0. Through a double division (several times faster than a 64-bit integer one),
+// exact while |a| < 2^53: both operands are exact doubles, and a quotient k - r/b (r >= 1) is more than
+// half an ulp below k, so it cannot round up to k. The envelopes' operands stay below 2^40 (squared
+// distances of grids under 2^12 voxels a side, differences of them); larger ones take the integer path.
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+    constexpr std::int64_t kExact = std::int64_t(1) << 52;
+    if (a > -kExact && a < kExact && b < kExact) {
+        const double t = double(a) / double(b);
+        const std::int64_t q = std::int64_t(t);  // toward zero; floor by hand (std::floor is a library
+        return q - (double(q) > t ? 1 : 0);      // call on the baseline x86-64 target)
+    }
     std::int64_t q = a / b;
     if ((a % b != 0) && (a < 0)) --q;
     return q;
@@ -60,19 +72,24 @@ void envelope_1d(const std::int64_t* f, std::int64_t* out, int n, std::vector<in
 
 }  // namespace
 
-std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std::atomic<bool>* cancel) {
+std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std::atomic<bool>* cancel, int threads) {
     auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
     const std::size_t n = grid.voxel_count();
     std::vector<std::uint32_t> out(n, kNoSolid);
-    const int longest = std::max(W, std::max(H, D));
-    std::vector<std::int64_t> f(static_cast<std::size_t>(longest)), g(static_cast<std::size_t>(longest));
-    std::vector<int> v(static_cast<std::size_t>(longest));
-    std::vector<std::int64_t> z(static_cast<std::size_t>(longest) + 1);
-    // Pass 1 (x): distance to the nearest solid in the row, two sweeps.
-    for (int zz = 0; zz < D; ++zz)
+    const std::size_t longest = std::size_t(std::max(W, std::max(H, D)));
+    // Every pass transforms independent lines: a work item is a slice of lines, with its own scratch,
+    // writing only its own voxels, so the map is the same whatever the thread count.
+    struct Scratch {
+        std::vector<std::int64_t> f, g, z;
+        std::vector<int> v;
+        explicit Scratch(std::size_t len) : f(len), g(len), z(len + 1), v(len) {}
+    };
+    // Pass 1 (x): distance to the nearest solid in the row, two sweeps; one z slice per item.
+    parallel_for(std::size_t(D), threads, nullptr, [&](std::size_t zz) {
+        std::vector<std::int64_t> f(static_cast<std::size_t>(W));
         for (int y = 0; y < H; ++y) {
-            const std::size_t row = grid.index(0, y, zz);
+            const std::size_t row = grid.index(0, y, int(zz));
             std::int64_t last = -1;
             for (int x = 0; x < W; ++x) {
                 if (grid.solid(row + std::size_t(x))) last = x;
@@ -86,31 +103,36 @@ std::vector<std::uint32_t> squared_distance_map(const VoxelGrid& grid, const std
                 out[row + std::size_t(x)] = d >= kInf ? kNoSolid : std::uint32_t(d * d);
             }
         }
+    });
     auto load = [](std::uint32_t s) { return s == kNoSolid ? kInf : std::int64_t(s); };
     auto store = [](std::int64_t s) { return s >= kInf ? kNoSolid : std::uint32_t(s); };
     if (cancelled()) return out;
-    // Pass 2 (y), within each z slice.
-    for (int zz = 0; zz < D; ++zz)
+    // Pass 2 (y), one z slice per item.
+    parallel_for(std::size_t(D), threads, nullptr, [&](std::size_t zz) {
+        Scratch s(longest);
         for (int x = 0; x < W; ++x) {
-            for (int y = 0; y < H; ++y) f[std::size_t(y)] = load(out[grid.index(x, y, zz)]);
-            envelope_1d(f.data(), g.data(), H, v, z);
-            for (int y = 0; y < H; ++y) out[grid.index(x, y, zz)] = store(g[std::size_t(y)]);
+            for (int y = 0; y < H; ++y) s.f[std::size_t(y)] = load(out[grid.index(x, y, int(zz))]);
+            envelope_1d(s.f.data(), s.g.data(), H, s.v, s.z);
+            for (int y = 0; y < H; ++y) out[grid.index(x, y, int(zz))] = store(s.g[std::size_t(y)]);
         }
+    });
     if (cancelled()) return out;
-    // Pass 3 (z): one y at a time, the x-z plane gathered row by row so reads stay contiguous.
-    std::vector<std::int64_t> plane(std::size_t(W) * std::size_t(D));
-    for (int y = 0; y < H; ++y) {
+    // Pass 3 (z): one y per item, the x-z plane gathered row by row so reads stay contiguous.
+    parallel_for(std::size_t(H), threads, nullptr, [&](std::size_t yy) {
+        const int y = int(yy);
+        Scratch s(longest);
+        std::vector<std::int64_t> plane(std::size_t(W) * std::size_t(D));
         for (int zz = 0; zz < D; ++zz)
             for (int x = 0; x < W; ++x)
                 plane[std::size_t(x) * std::size_t(D) + std::size_t(zz)] = load(out[grid.index(x, y, zz)]);
         for (int x = 0; x < W; ++x) {
-            envelope_1d(plane.data() + std::size_t(x) * std::size_t(D), g.data(), D, v, z);
-            std::copy(g.begin(), g.begin() + D, plane.begin() + std::ptrdiff_t(std::size_t(x) * std::size_t(D)));
+            envelope_1d(plane.data() + std::size_t(x) * std::size_t(D), s.g.data(), D, s.v, s.z);
+            std::copy(s.g.begin(), s.g.begin() + D, plane.begin() + std::ptrdiff_t(std::size_t(x) * std::size_t(D)));
         }
         for (int zz = 0; zz < D; ++zz)
             for (int x = 0; x < W; ++x)
                 out[grid.index(x, y, zz)] = store(plane[std::size_t(x) * std::size_t(D) + std::size_t(zz)]);
-    }
+    });
     return out;
 }
 
@@ -167,50 +189,59 @@ namespace {
 // never exceed the largest squared radius, so both give the same integers).
 template <class T>
 void power_passes(const VoxelGrid& grid, std::vector<T>& power, std::vector<std::uint16_t>& radius,
-                  const std::atomic<bool>* cancel) {
+                  const std::atomic<bool>* cancel, int threads) {
     const int W = grid.dims.x, H = grid.dims.y, D = grid.dims.z;
-    const int longest = std::max(W, std::max(H, D));
-    std::vector<std::int64_t> f(static_cast<std::size_t>(longest)), g(static_cast<std::size_t>(longest));
-    std::vector<int> v(static_cast<std::size_t>(longest)), arg(static_cast<std::size_t>(longest));
-    std::vector<std::int64_t> z(static_cast<std::size_t>(longest) + 1);
-    std::vector<std::uint16_t> r(static_cast<std::size_t>(longest));
+    const std::size_t longest = std::size_t(std::max(W, std::max(H, D)));
+    struct Scratch {
+        std::vector<std::int64_t> f, g, z;
+        std::vector<int> v, arg;
+        std::vector<std::uint16_t> r;
+        explicit Scratch(std::size_t len) : f(len), g(len), z(len + 1), v(len), arg(len), r(len) {}
+    };
     // Each pass is the upper envelope of inverted parabolas, computed as the lower envelope of their negatives.
-    auto line = [&](std::size_t start, std::size_t stride, int len) {
+    auto line = [&](Scratch& s, std::size_t start, std::size_t stride, int len) {
         for (int k = 0; k < len; ++k) {
             const std::size_t i = start + stride * std::size_t(k);
-            f[std::size_t(k)] = power[i] == 0 ? kInf : -std::int64_t(power[i]);
-            r[std::size_t(k)] = radius[i];
+            s.f[std::size_t(k)] = power[i] == 0 ? kInf : -std::int64_t(power[i]);
+            s.r[std::size_t(k)] = radius[i];
         }
-        envelope_1d(f.data(), g.data(), len, v, z, arg.data());
+        envelope_1d(s.f.data(), s.g.data(), len, s.v, s.z, s.arg.data());
         for (int k = 0; k < len; ++k) {
             const std::size_t i = start + stride * std::size_t(k);
-            const std::int64_t pw = -g[std::size_t(k)];
-            const int a = arg[std::size_t(k)];
-            if (a < 0 || g[std::size_t(k)] >= kInf || pw <= 0) {
+            const std::int64_t pw = -s.g[std::size_t(k)];
+            const int a = s.arg[std::size_t(k)];
+            if (a < 0 || s.g[std::size_t(k)] >= kInf || pw <= 0) {
                 power[i] = 0;
             } else {
                 power[i] = T(pw);
-                radius[i] = r[std::size_t(a)];
+                radius[i] = s.r[std::size_t(a)];
             }
         }
     };
+    // Lines of one pass are independent; a work item is a slice of them (same result at any thread count).
     const std::size_t sy = std::size_t(W), sz = std::size_t(W) * std::size_t(H);
     auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
-    for (int zz = 0; zz < D; ++zz)
-        for (int y = 0; y < H; ++y) line(grid.index(0, y, zz), 1, W);
+    parallel_for(std::size_t(D), threads, nullptr, [&](std::size_t zz) {
+        Scratch s(longest);
+        for (int y = 0; y < H; ++y) line(s, grid.index(0, y, int(zz)), 1, W);
+    });
     if (cancelled()) return;
-    for (int zz = 0; zz < D; ++zz)
-        for (int x = 0; x < W; ++x) line(grid.index(x, 0, zz), sy, H);
+    parallel_for(std::size_t(D), threads, nullptr, [&](std::size_t zz) {
+        Scratch s(longest);
+        for (int x = 0; x < W; ++x) line(s, grid.index(x, 0, int(zz)), sy, H);
+    });
     if (cancelled()) return;
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x) line(grid.index(x, y, 0), sz, D);
+    parallel_for(std::size_t(H), threads, nullptr, [&](std::size_t y) {
+        Scratch s(longest);
+        for (int x = 0; x < W; ++x) line(s, grid.index(x, int(y), 0), sz, D);
+    });
     for (std::size_t i = 0; i < power.size(); ++i)
         if (power[i] == 0) radius[i] = 0;
 }
 
 template <class T>
 void power_opening_as(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius,
-                      const std::atomic<bool>* cancel) {
+                      const std::atomic<bool>* cancel, int threads) {
     // Only maximal balls compete: every other ball lies inside one of them. The working buffer starts
     // with each centre's squared radius (its power at the centre) and 0 elsewhere.
     std::vector<T> power(grid.voxel_count(), 0);
@@ -218,18 +249,18 @@ void power_opening_as(const VoxelGrid& grid, const BallCentres& centres, std::ve
         power[i] = T(d2);
         radius[i] = std::uint16_t(std::min(65535.0, std::round(std::sqrt(double(d2)) * kDistanceScale)));
     });
-    power_passes(grid, power, radius, cancel);
+    power_passes(grid, power, radius, cancel, threads);
 }
 
 }  // namespace
 
 void power_opening(const VoxelGrid& grid, const BallCentres& centres, std::vector<std::uint16_t>& radius,
-                   const std::atomic<bool>* cancel) {
+                   const std::atomic<bool>* cancel, int threads) {
     radius.assign(grid.voxel_count(), 0);
     if (centres.max_d2() <= 0xFFFFu) {
-        power_opening_as<std::uint16_t>(grid, centres, radius, cancel);
+        power_opening_as<std::uint16_t>(grid, centres, radius, cancel, threads);
     } else {
-        power_opening_as<std::uint32_t>(grid, centres, radius, cancel);
+        power_opening_as<std::uint32_t>(grid, centres, radius, cancel, threads);
     }
 }
 
@@ -253,7 +284,14 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
     std::vector<std::uint16_t> stamp(crossing ? distance.size() : 0, 0);
     std::uint16_t generation = 0;
     const std::uint32_t slack = std::uint32_t(std::lround(pass_through * kDistanceScale));
-    std::vector<std::uint32_t> frontier, next;
+    // Frontier entries carry their coordinates (no divisions per visited voxel); neighbours are visited
+    // in the fixed order -x, +x, -y, +y, -z, +z.
+    struct Cell {
+        std::uint32_t index;
+        std::int32_t x, y, z;
+    };
+    std::vector<Cell> frontier, next;
+    const std::ptrdiff_t sy = W, sz = std::ptrdiff_t(W) * H;
     std::size_t run = 0;
     for (std::size_t k = 0; k < centres.size(); ++k) {
         if ((k & 1023) == 0 && cancel && cancel->load(std::memory_order_relaxed)) return open;
@@ -270,19 +308,21 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
         const std::uint32_t limit = std::uint32_t(value) + slack;
         if (open[c] == 0) open[c] = value;
         if (crossing) stamp[c] = generation;
-        frontier.assign(1, c);
+        frontier.assign(1, Cell{c, cx, cy, cz});
         while (!frontier.empty()) {
             next.clear();
-            for (std::uint32_t p : frontier) {
-                const int px = int(p % std::uint32_t(W)), py = int((p / std::uint32_t(W)) % std::uint32_t(H)),
-                          pz = int(p / (std::uint32_t(W) * std::uint32_t(H)));
-                const int nb[6][3] = {{px - 1, py, pz}, {px + 1, py, pz}, {px, py - 1, pz},
-                                      {px, py + 1, pz}, {px, py, pz - 1}, {px, py, pz + 1}};
-                for (const auto& q : nb) {
-                    if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= W || q[1] >= H || q[2] >= D) continue;
-                    const std::int64_t dx = q[0] - cx, dy = q[1] - cy, dz = q[2] - cz;
+            for (const Cell& p : frontier) {
+                const Cell nb[6] = {{std::uint32_t(p.index - 1), p.x - 1, p.y, p.z},
+                                    {std::uint32_t(p.index + 1), p.x + 1, p.y, p.z},
+                                    {std::uint32_t(std::ptrdiff_t(p.index) - sy), p.x, p.y - 1, p.z},
+                                    {std::uint32_t(std::ptrdiff_t(p.index) + sy), p.x, p.y + 1, p.z},
+                                    {std::uint32_t(std::ptrdiff_t(p.index) - sz), p.x, p.y, p.z - 1},
+                                    {std::uint32_t(std::ptrdiff_t(p.index) + sz), p.x, p.y, p.z + 1}};
+                for (const Cell& q : nb) {
+                    if (q.x < 0 || q.y < 0 || q.z < 0 || q.x >= W || q.y >= H || q.z >= D) continue;
+                    const std::int64_t dx = q.x - cx, dy = q.y - cy, dz = q.z - cz;
                     if (dx * dx + dy * dy + dz * dz >= r2) continue;
-                    const std::uint32_t j = std::uint32_t(grid.index(q[0], q[1], q[2]));
+                    const std::uint32_t j = q.index;
                     if (distance[j] == 0) continue;
                     if (crossing) {
                         if (stamp[j] == generation) continue;
@@ -293,7 +333,7 @@ std::vector<std::uint16_t> opening_map(const VoxelGrid& grid, const std::vector<
                     } else if (!crossing || open[j] > limit) {
                         continue;  // claimed by a clearly larger ball: stop here (keeps the cost linear-ish)
                     }
-                    next.push_back(j);
+                    next.push_back(q);
                 }
             }
             frontier.swap(next);
