@@ -24,7 +24,25 @@ void embree_error(void* user, RTCError code, const char* message) {
     if (out->empty()) *out = fmt::format("embree error {}: {}", int(code), message ? message : "");
 }
 
+// Embree calls this for every candidate hit on a cut-out mesh (intersect and occluded rays): a hit where
+// the surface is cut out is rejected, so the ray goes on.
+void alpha_filter(const RTCFilterFunctionNArguments* args) {
+    const auto* surface = static_cast<const tracer_detail::AlphaSurface*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+        if (!surface->exists(prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i))) args->valid[i] = 0;
+    }
+}
+
 }  // namespace
+
+bool tracer_detail::AlphaSurface::exists(unsigned prim, float u, float v) const {
+    if (!textured) return alpha_test(material, nullptr, {});
+    const std::uint32_t* tri = &indices[3 * std::size_t(prim)];
+    const glm::vec2 uv = (1.0f - u - v) * uvs[tri[0]] + u * uvs[tri[1]] + v * uvs[tri[2]];
+    return alpha_test(material, &texture, uv);
+}
 
 Tracer::Tracer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Tracer::Tracer(Tracer&&) noexcept = default;
@@ -118,6 +136,20 @@ Result<Tracer> Tracer::create(const Scene& scene) {
             vb[3 * v + 2] = mesh.positions[v].z;
         }
         std::memcpy(ib, mesh.indices.data(), mesh.indices.size() * sizeof(unsigned));
+        if (mesh.material < scene.materials.size() && scene.materials[mesh.material].cut_out()) {
+            auto surface = std::make_unique<AlphaSurface>();
+            surface->material = scene.materials[mesh.material];
+            if (const Texture* t = alpha_texture(scene, mesh)) {
+                surface->textured = true;
+                surface->texture = *t;
+                surface->uvs = mesh.uvs;
+                surface->indices = mesh.indices;
+            }
+            rtcSetGeometryUserData(g, surface.get());
+            rtcSetGeometryIntersectFilterFunction(g, &alpha_filter);
+            rtcSetGeometryOccludedFilterFunction(g, &alpha_filter);
+            impl->alpha_surfaces.push_back(std::move(surface));
+        }
         rtcCommitGeometry(g);
         const unsigned id = rtcAttachGeometry(impl->scene, g);
         rtcReleaseGeometry(g);

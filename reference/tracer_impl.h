@@ -5,10 +5,12 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include <embree3/rtcore.h>
 
+#include "engine/scene/alpha.h"
 #include "reference/rng.h"
 #include "reference/tracer.h"
 #include "util/config.h"
@@ -79,6 +81,17 @@ struct LightRecord {
     glm::vec3 radiance{0.0f};
 };
 
+// A cut-out (alpha-masked) mesh's surface for Embree's filter callbacks: hits where alpha_test fails are
+// rejected, for camera, bounce and shadow rays alike (engine/scene/alpha.h).
+struct AlphaSurface {
+    Material material;
+    bool textured = false;
+    Texture texture;
+    std::vector<glm::vec2> uvs;
+    std::vector<std::uint32_t> indices;
+    bool exists(unsigned prim, float u, float v) const;
+};
+
 struct Hit {
     float t = 0.0f;
     std::uint32_t geom = RTC_INVALID_GEOMETRY_ID;
@@ -120,6 +133,7 @@ struct Tracer::Impl {
     std::vector<MeshRecord> meshes;  // indexed by Embree geometry id
     std::vector<MaterialRecord> materials;
     std::vector<LinearTexture> textures;
+    std::vector<std::unique_ptr<AlphaSurface>> alpha_surfaces;  // Embree's filters point at these
     std::vector<LightRecord> lights;
     std::vector<float> light_cdf;  // light choice in proportion to emitted power
     std::vector<float> light_prob;

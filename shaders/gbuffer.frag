@@ -1,6 +1,7 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #include "gpu_types.h"
+#include "alpha.glsl"
 
 layout(location = 0) in vec3 in_normal;
 layout(location = 1) in vec2 in_uv;
@@ -13,6 +14,7 @@ layout(location = 1) out vec4 out_albedo;
 layout(location = 2) out vec4 out_emission;
 
 void main() {
+    if (alpha_cut(albedo_texture, in_uv, pc.alpha)) discard;  // cut-out (alpha-masked) surface
     out_normal = vec4(normalize(in_normal), 0.0);
     vec3 albedo = pc.albedo.rgb;
     if (pc.albedo.w > 0.5) albedo *= texture(albedo_texture, in_uv).rgb;

@@ -80,11 +80,14 @@ struct GBufferPush {
     mat4 view_proj;
     vec4 albedo;             // rgb linear albedo; w: 1 when the material's texture multiplies it
     vec4 emission;           // rgb radiance W/(sr m^2), front faces only
+    vec4 alpha;              // the alpha test (shaders/alpha.glsl): x cutoff (0: opaque), y alpha factor,
+                             // z: 1 when the texture's alpha multiplies it (textured mesh with uvs)
 };
 
 struct ShadowPush {
     mat4 view_proj;          // one cube face
     vec4 light_position_far; // xyz: caster position; w: far distance (depth = distance / far)
+    vec4 alpha;              // as GBufferPush::alpha: cut-out surfaces cast no shadow where they are cut
 };
 
 struct LightingPush {

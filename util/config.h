@@ -37,6 +37,9 @@ inline constexpr int kMaxEmitterSamples = 1024;
 // Indirect lookup: how far (voxels) a pixel walks along its normal for a voxel with a node, as far as
 // node_for_surface_point marches.
 inline constexpr int kLookupMaxWalk = 4;
+// Cut-out (alpha-masked) triangles are voxelized as n x n sub-triangles (engine/scene/alpha.h); n is capped
+// here so that one huge masked triangle costs at most 65536 sub-triangles, at the price of a coarser cut.
+inline constexpr int kAlphaMaxSubdivision = 256;
 // A skeleton component whose widest maximal ball is under this many voxels is left out of the lookup: the
 // one-voxel margin of void around the scene (at most sqrt(3) voxels) and slits the grid cannot resolve.
 inline constexpr double kLookupThinVoxels = 2.0;

@@ -4,6 +4,7 @@
 
 #include <fmt/core.h>
 
+#include "engine/scene/alpha.h"
 #include "skeleton/voxelize_cpu.h"
 
 namespace skelgi {
@@ -12,7 +13,9 @@ Result<VoxelGrid> voxelize_scene(const Scene& scene, int res, std::size_t memory
     if (scene.triangle_count() == 0) return make_error(scene.source + ": the scene has no triangles to voxelize");
     Result<VoxelGrid> grid = make_grid(scene.bounds(), res, memory_budget);
     if (!grid) return make_error(scene.source + ": " + grid.error().message);
-    for (const Mesh& m : scene.meshes) voxelize_triangles(*grid, m.positions, m.indices);
+    // Cut-out (alpha-masked) surfaces are voxelized where they exist only (engine/scene/alpha.h).
+    const VoxelSurfaces surfaces = voxel_surfaces(scene, grid->voxel_size);
+    for (const VoxelSurfaces::Soup& s : surfaces.soups) voxelize_triangles(*grid, s.positions, s.indices);
     return grid;
 }
 

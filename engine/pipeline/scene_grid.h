@@ -13,7 +13,8 @@
 namespace skelgi {
 
 
-// make_grid around the scene's bounds (geometry and lights), then every mesh voxelized.
+// make_grid around the scene's bounds (geometry and lights), then voxel_surfaces(scene, voxel_size) voxelized
+// (engine/scene/alpha.h: cut-out parts left out, the same list voxelize_scene_gpu voxelizes).
 Result<VoxelGrid> voxelize_scene(const Scene& scene, int res, std::size_t memory_budget = config::kGridMemoryBudget);
 
 struct ResolutionTrial {

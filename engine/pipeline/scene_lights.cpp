@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/scene/alpha.h"
 #include "skeleton/skeleton.h"
 #include "util/config.h"
 
@@ -67,6 +68,11 @@ NodeReflectivity scene_reflectivity(const Scene& scene, const VoxelGrid& grid, c
     for (const Mesh& m : scene.meshes) {
         const glm::dvec3 albedo = m.material < scene.materials.size() ? glm::dvec3(scene.materials[m.material].albedo)
                                                                       : glm::dvec3(0.0);
+        // Cut-out (alpha-masked) surfaces reflect only where they exist (engine/scene/alpha.h).
+        const Material* cut = m.material < scene.materials.size() && scene.materials[m.material].cut_out()
+                                  ? &scene.materials[m.material] : nullptr;
+        const Texture* cut_texture = cut ? alpha_texture(scene, m) : nullptr;
+        if (cut && !cut_texture && !alpha_test(*cut, nullptr, {})) continue;
         for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
             if (m.indices[t] >= m.positions.size() || m.indices[t + 1] >= m.positions.size() ||
                 m.indices[t + 2] >= m.positions.size())
@@ -88,6 +94,10 @@ NodeReflectivity scene_reflectivity(const Scene& scene, const VoxelGrid& grid, c
                         const double u = flip ? (i + 2.0 / 3.0) / k : (i + 1.0 / 3.0) / k;
                         const double v = flip ? (j + 2.0 / 3.0) / k : (j + 1.0 / 3.0) / k;
                         const glm::dvec3 p = a + (b - a) * u + (c - a) * v;
+                        if (cut_texture) {
+                            const glm::dvec2 ua(m.uvs[m.indices[t]]), ub(m.uvs[m.indices[t + 1]]), uc(m.uvs[m.indices[t + 2]]);
+                            if (!alpha_test(*cut, cut_texture, glm::vec2(ua + (ub - ua) * u + (uc - ua) * v))) continue;
+                        }
                         // A triangle may stand for a two-sided surface: each side lights the void it faces.
                         for (double side : {1.0, -1.0}) {
                             const std::uint32_t node = node_for_surface_point(grid, map, p, normal * side);

@@ -118,6 +118,71 @@ Scene corridor() {
     return s;
 }
 
+// One rectangle in the plane y = y0 over [x0, x1] x [z0, z1], facing +y or -y, uv (0, 0) at (x0, z0) and
+// (1, 1) at (x1, z1).
+void add_horizontal_quad(Mesh& mesh, float y0, float x0, float x1, float z0, float z1, bool up) {
+    const auto base = std::uint32_t(mesh.positions.size());
+    const glm::vec3 n(0.0f, up ? 1.0f : -1.0f, 0.0f);
+    for (const glm::vec2 c : {glm::vec2(0, 0), glm::vec2(0, 1), glm::vec2(1, 1), glm::vec2(1, 0)}) {
+        mesh.positions.push_back({x0 + c.x * (x1 - x0), y0, z0 + c.y * (z1 - z0)});
+        mesh.normals.push_back(n);
+        mesh.uvs.push_back(c);
+    }
+    // Counter-clockwise seen from +y; finalize_scene's orient_to_normals turns the downward one round.
+    for (std::uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) mesh.indices.push_back(base + i);
+}
+
+// A closed 2 x 2 x 2 m room (interior [-1, 1] x [0, 2] x [-1, 1]) with a point light under the ceiling and
+// a horizontal grille below it: a 1.6 x 1.6 m alpha-masked (MASK, cutoff 0.5) quad pair at y = 1.2 whose
+// 16 x 16 texture is opaque on every fourth texel row and column (bars 0.1 m wide) and transparent between
+// (holes 0.3 m wide), so light falls through the holes and the bars' shadows stripe the floor. A BLEND
+// panel of alpha 0.3 (read as MASK at 0.5, so wholly cut out) stands in the room and must vanish
+// everywhere. Tests of the alpha test in the rasterizer, the voxelizers and the tracer use it.
+Scene cutout() {
+    Scene s;
+    const auto white = add_material(s, "white", {0.73f, 0.73f, 0.73f});
+    const auto red = add_material(s, "red", {0.63f, 0.065f, 0.05f});
+    Texture grille_texture{"grille", 16, 16, {}};
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) {
+            const bool bar = x % 4 == 0 || y % 4 == 0;
+            for (int c = 0; c < 3; ++c) grille_texture.rgba8.push_back(255);
+            grille_texture.rgba8.push_back(bar ? 255 : 0);
+        }
+    s.textures.push_back(std::move(grille_texture));
+    Material grille;
+    grille.name = "grille";
+    grille.albedo = {0.2f, 0.3f, 0.8f};
+    grille.albedo_texture = 0;
+    grille.alpha_mode = AlphaMode::Mask;
+    grille.alpha_cutoff = 0.5f;
+    s.materials.push_back(grille);
+    const auto grille_mat = std::uint32_t(s.materials.size() - 1);
+    Material ghost;
+    ghost.name = "ghost";
+    ghost.albedo = {0.8f, 0.8f, 0.1f};
+    ghost.alpha = 0.3f;
+    ghost.alpha_mode = AlphaMode::Blend;
+    s.materials.push_back(ghost);
+    const auto ghost_mat = std::uint32_t(s.materials.size() - 1);
+
+    const float t = kWall;
+    add_box_minmax(add_mesh(s, "floor", white), {-1 - t, -t, -1 - t}, {1 + t, 0, 1 + t});
+    add_box_minmax(add_mesh(s, "ceiling", white), {-1 - t, 2, -1 - t}, {1 + t, 2 + t, 1 + t});
+    add_box_minmax(add_mesh(s, "back_wall", white), {-1 - t, -t, -1 - t}, {1 + t, 2 + t, -1});
+    add_box_minmax(add_mesh(s, "front_wall", white), {-1 - t, -t, 1}, {1 + t, 2 + t, 1 + t});
+    add_box_minmax(add_mesh(s, "left_wall", red), {-1 - t, -t, -1 - t}, {-1, 2 + t, 1 + t});
+    add_box_minmax(add_mesh(s, "right_wall", white), {1, -t, -1 - t}, {1 + t, 2 + t, 1 + t});
+    add_horizontal_quad(add_mesh(s, "grille_top", grille_mat), 1.21f, -0.8f, 0.8f, -0.8f, 0.8f, true);
+    add_horizontal_quad(add_mesh(s, "grille_bottom", grille_mat), 1.2f, -0.8f, 0.8f, -0.8f, 0.8f, false);
+    add_box_minmax(add_mesh(s, "ghost", ghost_mat), {-0.5f, 0.0f, -0.45f}, {0.5f, 0.9f, -0.4f});
+    s.lights.push_back(point_light("lamp", {0.0f, 1.8f, 0.0f}, {10.0f, 10.0f, 10.0f}));
+    // Under the grille looking up through it; above it looking down at the striped floor.
+    s.cameras.push_back(camera("default", {0.0f, 0.35f, 0.95f}, {0.0f, 1.1f, -0.4f}, 60.0f));
+    s.cameras.push_back(camera("floor", {0.85f, 1.85f, 0.85f}, {-0.1f, 0.0f, -0.1f}, 60.0f));
+    return s;
+}
+
 }  // namespace
 
 Result<Scene> load_builtin(const std::string& spec) {
@@ -126,9 +191,9 @@ Result<Scene> load_builtin(const std::string& spec) {
     const std::string name = body.substr(0, q);
     const std::string query = q == std::string::npos ? std::string() : body.substr(q + 1);
     Scene s;
-    if (name == "cornell" || name == "corridor") {
+    if (name == "cornell" || name == "corridor" || name == "cutout") {
         if (!query.empty()) return make_error(fmt::format("{}: builtin:{} takes no options", spec, name));
-        s = name == "cornell" ? cornell() : corridor();
+        s = name == "cornell" ? cornell() : name == "cutout" ? cutout() : corridor();
     } else if (name == "two-rooms") {
         bool closed = false;
         if (query == "door=closed") {
@@ -138,7 +203,7 @@ Result<Scene> load_builtin(const std::string& spec) {
         }
         s = two_rooms(closed);
     } else {
-        return make_error(fmt::format("{}: unknown built-in scene (expected cornell, two-rooms or corridor)", spec));
+        return make_error(fmt::format("{}: unknown built-in scene (expected cornell, two-rooms, corridor or cutout)", spec));
     }
     s.source = spec;
     return s;

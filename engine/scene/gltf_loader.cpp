@@ -642,6 +642,17 @@ Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
         m.name = gm.name.empty() ? fmt::format("material{}", i) : gm.name;
         const auto& f = gm.pbrMetallicRoughness.baseColorFactor;
         if (f.size() >= 3) m.albedo = glm::vec3(float(f[0]), float(f[1]), float(f[2]));
+        if (f.size() >= 4) m.alpha = float(f[3]);
+        if (!std::isfinite(m.alpha) || m.alpha < 0.0f || m.alpha > 1.0f)
+            return make_error(fmt::format("{}: materials[{}] baseColorFactor alpha {} is not in [0, 1]", subject, i, m.alpha));
+        if (gm.alphaMode == "MASK") m.alpha_mode = AlphaMode::Mask;
+        else if (gm.alphaMode == "BLEND") m.alpha_mode = AlphaMode::Blend;
+        else if (gm.alphaMode != "OPAQUE")
+            return make_error(fmt::format("{}: materials[{}] alphaMode \"{}\" is not OPAQUE, MASK or BLEND", subject, i,
+                                          gm.alphaMode.substr(0, 40)));
+        m.alpha_cutoff = float(gm.alphaCutoff);
+        if (!std::isfinite(m.alpha_cutoff) || m.alpha_cutoff < 0.0f)
+            return make_error(fmt::format("{}: materials[{}] alphaCutoff {} is negative or not finite", subject, i, gm.alphaCutoff));
         const int tex = gm.pbrMetallicRoughness.baseColorTexture.index;
         if (tex >= 0) {
             if (std::size_t(tex) >= model.textures.size() ||

@@ -102,6 +102,9 @@ Status finalize_scene(Scene& scene, const LoadOptions& options, const std::strin
             return make_error(fmt::format("{}: more than {} triangles (max_triangles)", subject, options.max_triangles));
     }
     if (total == 0) return make_error(fmt::format("{}: scene has no triangles", subject));
+    for (const Material& m : scene.materials)
+        if (!std::isfinite(m.alpha) || m.alpha < 0.0f || m.alpha > 1.0f || !std::isfinite(m.alpha_cutoff) || m.alpha_cutoff < 0.0f)
+            return make_error(fmt::format("{}: material '{}' has an alpha outside [0, 1] or a negative cutoff", subject, m.name));
     remove_unused_materials(scene);
     for (const Light& l : scene.lights) {
         if (l.type == LightType::Area) {

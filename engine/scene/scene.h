@@ -25,12 +25,25 @@ struct Texture {
     std::vector<std::uint8_t> rgba8;  // sRGB-encoded, row 0 at the top (v = 0)
 };
 
+// How a material's alpha (engine/scene/alpha.h) shapes its surface. Opaque: alpha is ignored. Mask: the
+// surface exists where alpha >= alpha_cutoff and is cut out elsewhere. Blend (glTF's translucency) is read
+// as Mask at 0.5: a surface is either there or not, since nothing here models partial transmission.
+enum class AlphaMode { Opaque, Mask, Blend };
+
 struct Material {
     std::string name;
     glm::vec3 albedo{0.8f};     // linear diffuse reflectance (multiplied by the texture when present)
     int albedo_texture = -1;    // index into Scene::textures, or -1
     glm::vec3 emission{0.0f};   // emitted radiance W/(sr m^2), one-sided (front = counter-clockwise)
+    float alpha = 1.0f;         // coverage factor (glTF baseColorFactor's alpha), times the texture's alpha
+    AlphaMode alpha_mode = AlphaMode::Opaque;
+    float alpha_cutoff = 0.5f;  // Mask: the least alpha that is kept
     bool emissive() const { return emission.x > 0.f || emission.y > 0.f || emission.z > 0.f; }
+    bool cut_out() const { return alpha_mode != AlphaMode::Opaque; }
+    // The threshold the alpha test compares with: 0 when opaque (nothing is cut), 0.5 for Blend.
+    float cutoff() const {
+        return alpha_mode == AlphaMode::Opaque ? 0.0f : alpha_mode == AlphaMode::Blend ? 0.5f : alpha_cutoff;
+    }
 };
 
 // Triangles in world space (node transforms already applied).

@@ -18,7 +18,7 @@
 namespace skelgi::vk {
 
 static_assert(sizeof(gpu::ShadowCaster) == 64, "ShadowCaster must match its std430 layout");
-static_assert(sizeof(gpu::GBufferPush) == 96 && sizeof(gpu::ShadowPush) == 80, "push constants must match GLSL");
+static_assert(sizeof(gpu::GBufferPush) == 112 && sizeof(gpu::ShadowPush) == 96, "push constants must match GLSL");
 static_assert(sizeof(gpu::SkeletonHeader) == 48 && sizeof(gpu::NodeTerm) == 64 && sizeof(gpu::LookupCell) == 8,
               "skeleton layouts must match std430");
 static_assert(sizeof(gpu::LightingPush) == 112 && sizeof(gpu::TonemapPush) == 16, "push constants must match GLSL");
@@ -142,8 +142,12 @@ Status Renderer::Impl::upload_scene(const Scene& scene) {
         for (std::uint32_t i : mesh.indices)
             if (i >= mesh.positions.size()) return make_error("mesh " + mesh.name + ": index out of range");
         if (mesh.indices.empty()) continue;
+        const Material& mat = scene.materials[mesh.material];
+        const bool texture_alpha = mat.albedo_texture >= 0 && std::size_t(mat.albedo_texture) < scene.textures.size() &&
+                                   !mesh.uvs.empty();
         draws.push_back({std::uint32_t(index_data.size()), std::uint32_t(mesh.indices.size()),
-                         std::int32_t(vertex_data.size()), mesh.material});
+                         std::int32_t(vertex_data.size()), mesh.material,
+                         glm::vec4(mat.cutoff(), mat.alpha, texture_alpha ? 1.0f : 0.0f, 0.0f)});
         for (std::size_t v = 0; v < mesh.positions.size(); ++v)
             vertex_data.push_back({mesh.positions[v], mesh.normals[v], mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[v]});
         index_data.insert(index_data.end(), mesh.indices.begin(), mesh.indices.end());
@@ -362,6 +366,7 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         for (const Draw& d : m.draws) {
             gpu::GBufferPush push = m.materials[d.material];
             push.view_proj = cam->view_proj;
+            push.alpha = d.alpha;
             vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.gbuffer_layout, 0, 1, &m.material_sets[d.material], 0, nullptr);
             vkCmdPushConstants(cb, m.gbuffer_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
             vkCmdDrawIndexed(cb, d.index_count, 1, d.first_index, d.vertex_offset, 0);

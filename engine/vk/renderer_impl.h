@@ -37,6 +37,7 @@ struct Draw {
     std::uint32_t first_index, index_count;
     std::int32_t vertex_offset;
     std::uint32_t material;
+    glm::vec4 alpha{0.0f};  // GBufferPush::alpha for this mesh (its texture's alpha only counts with uvs)
 };
 
 enum Pass : std::uint32_t { kShadowPass, kGBufferPass, kLightingPass, kTonemapPass, kReadbackPass, kExposurePass, kPassCount };

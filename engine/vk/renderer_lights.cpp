@@ -150,10 +150,16 @@ void Renderer::Impl::record_shadows(VkCommandBuffer cb) {
             const VkRenderingInfo ri = rendering_info(face, {}, &depth_att);
             vkCmdBeginRendering(cb, &ri);
             set_viewport(cb, face);
-            gpu::ShadowPush push{proj * glm::lookAtRH(pos, pos + kDirs[f], kUps[f]), casters[c].position_far};
-            vkCmdPushConstants(cb, shadow_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                               sizeof(push), &push);
-            for (const Draw& d : draws) vkCmdDrawIndexed(cb, d.index_count, 1, d.first_index, d.vertex_offset, 0);
+            gpu::ShadowPush push{proj * glm::lookAtRH(pos, pos + kDirs[f], kUps[f]), casters[c].position_far, {}};
+            for (const Draw& d : draws) {
+                // The material's set only for its texture's alpha (cut-out surfaces cast no shadow where cut).
+                push.alpha = d.alpha;
+                vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, shadow_layout, 0, 1,
+                                        &material_sets[d.material], 0, nullptr);
+                vkCmdPushConstants(cb, shadow_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                                   sizeof(push), &push);
+                vkCmdDrawIndexed(cb, d.index_count, 1, d.first_index, d.vertex_offset, 0);
+            }
             vkCmdEndRendering(cb);
         }
     }

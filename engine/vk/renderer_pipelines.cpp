@@ -11,7 +11,7 @@ namespace {
 
 struct PipelineDesc {
     VkShaderModule vert = VK_NULL_HANDLE, frag = VK_NULL_HANDLE;
-    enum class Vertices { None, PositionOnly, PositionNormal, Full } vertices = Vertices::None;
+    enum class Vertices { None, PositionOnly, PositionNormal, PositionUv, Full } vertices = Vertices::None;
     std::vector<VkFormat> colors;
     VkFormat depth = VK_FORMAT_UNDEFINED;
     VkCullModeFlags cull = VK_CULL_MODE_NONE;
@@ -29,14 +29,17 @@ VkPipeline make_pipeline(const Context& ctx, const PipelineDesc& d) {
         {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
         {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)},
         {2, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(Vertex, uv)}};
+    const VkVertexInputAttributeDescription position_uv[2] = {attributes[0], attributes[2]};
     VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     if (d.vertices != PipelineDesc::Vertices::None) {
         vi.vertexBindingDescriptionCount = 1;
         vi.pVertexBindingDescriptions = &binding;
         vi.vertexAttributeDescriptionCount = d.vertices == PipelineDesc::Vertices::Full             ? 3
                                              : d.vertices == PipelineDesc::Vertices::PositionNormal ? 2
+                                             : d.vertices == PipelineDesc::Vertices::PositionUv     ? 2
                                                                                                     : 1;
         vi.pVertexAttributeDescriptions = attributes;
+        if (d.vertices == PipelineDesc::Vertices::PositionUv) vi.pVertexAttributeDescriptions = position_uv;
     }
     VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
     ia.topology = d.topology;
@@ -175,7 +178,7 @@ Status Renderer::Impl::create_pipelines() {
 
     gbuffer_layout = make_pipeline_layout(*ctx, material_layout, sizeof(gpu::GBufferPush),
                                           VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT);
-    shadow_layout = make_pipeline_layout(*ctx, VK_NULL_HANDLE, sizeof(gpu::ShadowPush),
+    shadow_layout = make_pipeline_layout(*ctx, material_layout, sizeof(gpu::ShadowPush),
                                          VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT);
     lighting_pipeline_layout = make_pipeline_layout(*ctx, lighting_layout, sizeof(gpu::LightingPush), VK_SHADER_STAGE_FRAGMENT_BIT);
     tonemap_pipeline_layout = make_pipeline_layout(*ctx, tonemap_layout, sizeof(gpu::TonemapPush), VK_SHADER_STAGE_FRAGMENT_BIT);
@@ -200,7 +203,7 @@ Status Renderer::Impl::create_pipelines() {
     using V = PipelineDesc::Vertices;
     gbuffer_pipeline = make_pipeline(*ctx, {*gv, *gf, V::Full, {kNormalFormat, kAlbedoFormat, kEmissionFormat},
                                             kDepthFormat, VK_CULL_MODE_NONE, gbuffer_layout});
-    shadow_pipeline = make_pipeline(*ctx, {*sv, *sf, V::PositionOnly, {}, kShadowFormat, VK_CULL_MODE_NONE, shadow_layout});
+    shadow_pipeline = make_pipeline(*ctx, {*sv, *sf, V::PositionUv, {}, kShadowFormat, VK_CULL_MODE_NONE, shadow_layout});
     lighting_pipeline = make_pipeline(*ctx, {*fv, *lf, V::None, {kHdrFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE,
                                              lighting_pipeline_layout});
     tonemap_pipeline = make_pipeline(*ctx, {*fv, *tf, V::None, {kLdrFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE,

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/scene/alpha.h"
 #include "engine/scene/scene.h"
 #include "engine/vk/check.h"
 #include "engine/vk/resources.h"
@@ -586,9 +587,11 @@ Result<VoxelGrid> voxelize_scene_gpu(const GpuVoxelizer& gpu, const Scene& scene
     if (scene.triangle_count() == 0) return make_error(scene.source + ": the scene has no triangles to voxelize");
     Result<VoxelGrid> grid = make_grid(scene.bounds(), res, memory_budget);
     if (!grid) return make_error(scene.source + ": " + grid.error().message);
+    // The same surfaces voxelize_scene voxelizes: cut-out (alpha-masked) parts left out (engine/scene/alpha.h).
+    const VoxelSurfaces surfaces = voxel_surfaces(scene, grid->voxel_size);
     std::vector<TriangleSoup> soups;
-    soups.reserve(scene.meshes.size());
-    for (const Mesh& m : scene.meshes) soups.push_back({m.positions, m.indices});
+    soups.reserve(surfaces.soups.size());
+    for (const VoxelSurfaces::Soup& s : surfaces.soups) soups.push_back({s.positions, s.indices});
     Result<VoxelGrid> g = gpu.voxelize(*grid, soups, stats);
     if (!g) return make_error(scene.source + ": " + g.error().message);
     return g;

@@ -85,7 +85,7 @@ private:
     VkPipeline pipeline_ = VK_NULL_HANDLE;
 };
 
-// make_grid around the scene's bounds (geometry and lights), then every mesh voxelized on the GPU: the grid
+// make_grid around the scene's bounds, then its voxel_surfaces (cut-out parts left out) voxelized on the GPU: the grid
 // voxelize_scene (tools/skelgi/scene_grid.h) makes on the CPU, with the same errors. Fits the skeleton job's
 // VoxelizeFn. Thread safety: it records and submits through ctx.submit_and_wait (the context's one-time
 // command pool and its queue), which have no lock; a caller on another thread (the job's worker) must keep
@@ -93,7 +93,8 @@ private:
 Result<VoxelGrid> voxelize_scene_gpu(const GpuVoxelizer& gpu, const Scene& scene, int res, std::size_t memory_budget,
                                      VoxelizeGpuStats* stats = nullptr);
 
-// One-shot forms (they build the pipeline for the call).
+// One-shot forms (they build the pipeline for the call). They voxelize every triangle given: the alpha
+// test of cut-out materials (engine/scene/alpha.h) is voxelize_scene_gpu's.
 Result<VoxelGrid> voxelize_gpu(const Context& ctx, const VoxelGrid& grid, std::span<const glm::vec3> positions,
                                std::span<const std::uint32_t> indices, VoxelizeGpuStats* stats = nullptr);
 Result<VoxelGrid> voxelize_gpu(const Context& ctx, const VoxelGrid& grid, std::span<const Mesh> meshes,

@@ -328,5 +328,58 @@ TEST_F(Renderer_, BadSettingsAndCamerasAreClearErrors) {
     EXPECT_FALSE(parse_view("sideways"));
 }
 
+// builtin:cutout's grille (alpha MASK) is cut out in the G-buffer pass and in the shadow maps, by the
+// texel rule of engine/scene/alpha.h; the BLEND panel (alpha 0.3) is cut out whole. The grille made opaque
+// shows the difference, so neither half of the test passes without the alpha test.
+TEST_F(Renderer_, CutoutSurfacesAreCutInGBufferAndShadows) {
+    Result<Scene> cut = load_scene("builtin:cutout");
+    ASSERT_TRUE(cut) << cut.error().message;
+    Scene opaque = *cut;
+    for (Material& m : opaque.materials) m.alpha_mode = AlphaMode::Opaque;
+    const Camera& up = cut->cameras[0];  // under the grille, looking up through it at the ceiling
+    struct Counts {
+        int grille = 0, panel = 0;
+    };
+    const auto count = [](const RenderedImage& img) {
+        Counts c;
+        for (std::uint32_t y = 0; y < img.height; ++y)
+            for (std::uint32_t x = 0; x < img.width; ++x) {
+                const glm::vec3 a = hdr_at(img, x, y);
+                c.grille += a.b > a.r + 0.3f;                           // (0.2, 0.3, 0.8)
+                c.panel += a.r > 0.6f && a.g > 0.6f && a.b < 0.3f;      // (0.8, 0.8, 0.1)
+            }
+        return c;
+    };
+    const Counts with_holes = count(render(*ctx, *cut, up, View::Albedo));
+    const Counts solid = count(render(*ctx, opaque, up, View::Albedo));
+    EXPECT_GT(solid.grille, 200);
+    EXPECT_GT(solid.panel, 50);
+    EXPECT_EQ(with_holes.panel, 0);
+    // The bars cover 7/16 of the grille; seen in perspective the share is near that.
+    const double share = double(with_holes.grille) / double(solid.grille);
+    EXPECT_GT(share, 0.25);
+    EXPECT_LT(share, 0.65);
+
+    // Shadows: under the grille, looking down at the floor. The lamp at (0, 1.8, 0) shines through the hole
+    // around (-0.15, 1.2, -0.15) onto (-0.45, 0, -0.45); the bars crossing at (0.05, 1.2, 0.05) shade (0.15, 0, 0.15).
+    Camera down;
+    down.name = "down";
+    down.eye = {0.0f, 1.0f, 0.0f};
+    down.target = {0.0f, 0.0f, 0.0f};
+    down.up = {0.0f, 0.0f, -1.0f};
+    down.fov_y_deg = 90.0f;
+    const Hit lit = pixel_near(*cut, down, {-0.45f, 0.0f, -0.45f});
+    const Hit shaded = pixel_near(*cut, down, {0.15f, 0.0f, 0.15f});
+    ASSERT_LT(glm::length(lit.point - glm::vec3(-0.45f, 0.0f, -0.45f)), 0.03f);
+    const RenderedImage direct = render(*ctx, *cut, down);
+    const RenderedImage direct_opaque = render(*ctx, opaque, down);
+    const glm::vec3 lamp(0.0f, 1.8f, 0.0f);
+    const glm::vec3 to = lamp - lit.point;
+    const float expect = 0.73f / kPi * 10.0f * (to.y / glm::length(to)) / glm::dot(to, to);
+    EXPECT_NEAR(hdr_at(direct, lit.x, lit.y).r, expect, 0.05f * expect);
+    EXPECT_LT(hdr_at(direct, shaded.x, shaded.y).r, 0.02f * expect);
+    EXPECT_LT(hdr_at(direct_opaque, lit.x, lit.y).r, 0.02f * expect);
+}
+
 }  // namespace
 }  // namespace skelgi::vk::test

@@ -367,5 +367,51 @@ TEST(Tracer, RejectsBadMeshes) {
     EXPECT_NE(t.error().message.find("broken"), std::string::npos);
 }
 
+// builtin:cutout: the grille's holes let rays through and its bars stop them, for camera-like rays
+// (first_hit), shadow rays (visible) and the irradiance estimate's streamed and single rays alike; the
+// BLEND panel (alpha 0.3) stops nothing. The grille made opaque stops the same rays.
+TEST(Tracer, CutoutSurfacesLetRaysThroughTheirHoles) {
+    Result<Scene> scene = load_scene("builtin:cutout");
+    ASSERT_TRUE(scene) << scene.error().message;
+    Scene opaque = *scene;
+    for (Material& m : opaque.materials) m.alpha_mode = AlphaMode::Opaque;
+    Result<Tracer> t = Tracer::create(*scene);
+    Result<Tracer> o = Tracer::create(opaque);
+    ASSERT_TRUE(t && o);
+    // Straight up through the hole centred at texel (6, 6) = (-0.15, -0.15) reaches the ceiling (y = 2);
+    // through the bars crossing at texel (8, 8) = (0.05, 0.05) it stops at the grille (y = 1.2).
+    const glm::dvec3 up(0, 1, 0);
+    EXPECT_NEAR(t->first_hit({-0.15, 0.5, -0.15}, up).distance, 1.5, 1e-4);
+    EXPECT_NEAR(t->first_hit({0.05, 0.5, 0.05}, up).distance, 0.7, 1e-4);
+    EXPECT_NEAR(o->first_hit({-0.15, 0.5, -0.15}, up).distance, 0.7, 1e-4);
+    // Through the panel at z = -0.4 to the back wall at z = -1.
+    EXPECT_NEAR(t->first_hit({0.0, 0.45, 0.5}, {0, 0, -1}).distance, 1.5, 1e-4);
+    EXPECT_NEAR(o->first_hit({0.0, 0.45, 0.5}, {0, 0, -1}).distance, 0.9, 1e-4);
+    // Shadow rays from the lamp (0, 1.8, 0) to the floor: (-0.45, 0, -0.45) crosses y = 1.2 at the hole
+    // (-0.15, -0.15), (0.15, 0, 0.15) at the bars' crossing (0.05, 0.05).
+    const glm::dvec3 lamp(0, 1.8, 0), lit(-0.45, 0.0, -0.45), shaded(0.15, 0.0, 0.15);
+    EXPECT_TRUE(t->visible(lamp, lit));
+    EXPECT_FALSE(t->visible(lamp, shaded));
+    EXPECT_FALSE(o->visible(lamp, lit));
+    for (bool streams : {true, false}) {
+        SCOPED_TRACE(streams);
+        PointOptions po;
+        po.spp = 256;
+        po.trace.max_bounces = 0;
+        po.trace.progress = false;
+        po.trace.threads = 1;
+        po.trace.streams = streams;
+        const std::vector<QueryPoint> points = {{"lit", lit + glm::dvec3(0, 1e-4, 0), up},
+                                                {"shaded", shaded + glm::dvec3(0, 1e-4, 0), up}};
+        const std::vector<PointIrradiance> e = t->irradiance(points, po);
+        const std::vector<PointIrradiance> eo = o->irradiance(points, po);
+        const glm::dvec3 to = lamp - lit;
+        const double expect = 10.0 * (to.y / glm::length(to)) / glm::dot(to, to);
+        EXPECT_NEAR(e[0].E_direct.x, expect, 1e-3 * expect);
+        EXPECT_EQ(e[1].E_direct.x, 0.0);
+        EXPECT_EQ(eo[0].E_direct.x, 0.0);
+    }
+}
+
 }  // namespace
 }  // namespace skelgi::reference

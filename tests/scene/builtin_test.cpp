@@ -36,7 +36,7 @@ TEST(Builtin, BoxIsClosedWithOutwardNormals) {
 }
 
 TEST(Builtin, AllScenesLoadWithLightsAndCameras) {
-    for (const char* spec : {"builtin:cornell", "builtin:two-rooms", "builtin:two-rooms?door=closed", "builtin:corridor"}) {
+    for (const char* spec : {"builtin:cornell", "builtin:two-rooms", "builtin:two-rooms?door=closed", "builtin:corridor", "builtin:cutout"}) {
         SCOPED_TRACE(spec);
         Result<Scene> s = load_scene(spec);
         ASSERT_TRUE(s) << s.error().message;
@@ -47,7 +47,9 @@ TEST(Builtin, AllScenesLoadWithLightsAndCameras) {
         EXPECT_EQ(s->cameras[0].name, "default");
         const Aabb b = s->bounds();
         // Every closed wall box is a positive volume, and the light and cameras sit inside the shell.
-        for (const Mesh& m : s->meshes) EXPECT_GT(signed_volume(m), 0.0) << m.name;
+        // (the cut-out scene's grille is a pair of open quads)
+        for (const Mesh& m : s->meshes)
+            if (!s->materials[m.material].cut_out() || m.name == "ghost") EXPECT_GT(signed_volume(m), 0.0) << m.name;
         EXPECT_TRUE(inside_box(s->lights[0].position, b));
         for (const Camera& c : s->cameras) EXPECT_TRUE(inside_box(c.eye, b)) << c.name;
         EXPECT_GT(b.max.y - b.min.y, 1.5);

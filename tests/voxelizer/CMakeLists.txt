@@ -7,7 +7,7 @@ endif()
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/xdg-runtime)
 # sanitizer_options.cpp: under ASan, no leak check (Vulkan's unloaded modules), as for the engine tests.
 add_executable(voxelizer_tests voxelizer_test.cpp watertight_test.cpp spirv_test.cpp)
-target_link_libraries(voxelizer_tests PRIVATE skelgi_engine skelgi_test_sanitizer_options GTest::gtest GTest::gtest_main skelgi_warnings)
+target_link_libraries(voxelizer_tests PRIVATE skelgi_engine skelgi_pipeline skelgi_test_sanitizer_options GTest::gtest GTest::gtest_main skelgi_warnings)
 target_compile_definitions(voxelizer_tests PRIVATE
   SKELGI_SHARED_SCENES="${SKELGI_SHARED_SCENES}"
   SKELGI_TEST_SCENES="${CMAKE_SOURCE_DIR}/tests/scenes")

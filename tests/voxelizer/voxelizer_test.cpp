@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/pipeline/scene_grid.h"
+#include "engine/scene/alpha.h"
 #include "engine/scene/scene.h"
 #include "tests/voxelizer/vox_test.h"
 
@@ -60,10 +62,17 @@ TEST_P(SceneMatch, GpuEqualsCpu) {
     ASSERT_TRUE(scene) << scene.error().message;
     Result<VoxelGrid> empty = make_grid(scene->bounds(), c.res, kBudget);
     ASSERT_TRUE(empty) << empty.error().message;
+    // What voxelize_scene and voxelize_scene_gpu voxelize: cut-out (alpha-masked) parts left out.
+    const VoxelSurfaces surfaces = voxel_surfaces(*scene, empty->voxel_size);
     std::vector<Soup> soups;
-    for (const Mesh& m : scene->meshes) soups.push_back({m.positions, m.indices});
+    std::size_t triangles = 0;
+    for (const VoxelSurfaces::Soup& s : surfaces.soups) {
+        soups.push_back({{s.positions.begin(), s.positions.end()}, {s.indices.begin(), s.indices.end()}});
+        triangles += s.indices.size() / 3;
+    }
     const VoxelizeGpuStats stats = expect_same(*gpu, *empty, soups);
-    EXPECT_EQ(stats.triangles, scene->triangle_count());
+    EXPECT_EQ(stats.triangles, triangles);
+    if (surfaces.cut_triangles == 0) EXPECT_EQ(triangles, scene->triangle_count());
     // The discrete-GPU path (staging copies) too; on lavapipe the default is the unified-memory one.
     GpuVoxelizeOptions staging;
     staging.force_staging = true;
@@ -82,6 +91,8 @@ const SceneCase kScenes[] = {
     {"builtin:two-rooms?door=closed", 128, false},
     {"builtin:corridor", 32, false},         {"builtin:corridor", 128, false},
     {"builtin:corridor", 256, false},
+    {"builtin:cutout", 32, false},           {"builtin:cutout", 128, false},
+    {"builtin:cutout", 256, false},
     {SKELGI_TEST_SCENES "/corridor.json", 32, true},   {SKELGI_TEST_SCENES "/corridor.json", 128, true},
     {SKELGI_TEST_SCENES "/corridor.json", 256, true},  {SKELGI_TEST_SCENES "/veach-door.json", 32, true},
     {SKELGI_TEST_SCENES "/veach-door.json", 128, true}, {SKELGI_TEST_SCENES "/veach-door.json", 256, true},
@@ -300,6 +311,47 @@ TEST_F(VoxelizerTest, SceneGridMatchesTheCpuSceneGrid) {
     g = voxelize_scene_gpu(*gpu, *scene, 3, kBudget);
     ASSERT_FALSE(g);
     EXPECT_NE(g.error().message.find("too small"), std::string::npos) << g.error().message;
+}
+
+// The grille of builtin:cutout (engine/scene/builtin.cpp): bars on every fourth of 16 texels over
+// [-0.8, 0.8]^2 at y = 1.2 and 1.21, holes between. On both voxelizers through the scene entry points: a
+// hole's centre voxel is void, a bar's is solid, the BLEND panel (alpha 0.3) leaves no voxel; with the
+// grille opaque the hole's voxel is solid.
+TEST_F(VoxelizerTest, CutoutHolesAreVoidOnBoth) {
+    Result<Scene> scene = load_scene("builtin:cutout");
+    ASSERT_TRUE(scene) << scene.error().message;
+    const auto texel_centre = [](int t) { return -0.8 + 1.6 * (t + 0.5) / 16.0; };
+    for (int res : {64, 128}) {
+        SCOPED_TRACE(res);
+        Result<VoxelGrid> cpu = voxelize_scene(*scene, res);
+        ASSERT_TRUE(cpu) << cpu.error().message;
+        Result<VoxelGrid> g = voxelize_scene_gpu(*gpu, *scene, res, kBudget);
+        ASSERT_TRUE(g) << g.error().message;
+        EXPECT_EQ(grid_difference(*g, *cpu), "");
+        const auto solid_at = [&](const VoxelGrid& grid, double x, double y, double z) {
+            const glm::ivec3 v = grid.voxel_of({x, y, z});
+            return grid.solid(v.x, v.y, v.z);
+        };
+        int holes = 0, bars = 0;
+        for (int tx = 1; tx < 16; tx += 4)      // hole texels 1..3, 5..7, ...: centres at texel 2 + 4k
+            for (int tz = 1; tz < 16; tz += 4) {
+                holes += !solid_at(*g, texel_centre(tx + 1), 1.205, texel_centre(tz + 1));
+                bars += solid_at(*g, texel_centre(tx - 1), 1.205, texel_centre(tz + 1));  // texel 4k: a bar
+            }
+        EXPECT_EQ(holes, 16);
+        EXPECT_EQ(bars, 16);
+        // The BLEND panel's middle (box [-0.5, 0.5] x [0, 0.9] x [-0.45, -0.4]) is void.
+        EXPECT_FALSE(solid_at(*g, 0.0, 0.45, -0.425));
+    }
+    for (Material& m : scene->materials) m.alpha_mode = AlphaMode::Opaque;
+    Result<VoxelGrid> cpu = voxelize_scene(*scene, 64);
+    Result<VoxelGrid> g = voxelize_scene_gpu(*gpu, *scene, 64, kBudget);
+    ASSERT_TRUE(cpu && g);
+    EXPECT_EQ(grid_difference(*g, *cpu), "");
+    const glm::ivec3 hole = g->voxel_of({texel_centre(2), 1.205, texel_centre(2)});
+    const glm::ivec3 panel = g->voxel_of({0.0, 0.45, -0.425});
+    EXPECT_TRUE(g->solid(hole.x, hole.y, hole.z));
+    EXPECT_TRUE(g->solid(panel.x, panel.y, panel.z));
 }
 
 TEST_F(VoxelizerTest, RejectsBadInput) {

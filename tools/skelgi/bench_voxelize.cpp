@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/scene/alpha.h"
 #include "skeleton/voxelize_cpu.h"
 #include "tools/skelgi/bench.h"
 
@@ -27,8 +28,9 @@ nlohmann::json bench_voxelize_case(const vk::Context& ctx, const vk::GpuVoxelize
         return j;
     }
     j["dims"] = {empty->dims.x, empty->dims.y, empty->dims.z};
+    const VoxelSurfaces surfaces = voxel_surfaces(scene, empty->voxel_size);  // cut-out parts left out
     std::vector<vk::TriangleSoup> soups;
-    for (const Mesh& m : scene.meshes) soups.push_back({m.positions, m.indices});
+    for (const VoxelSurfaces::Soup& s : surfaces.soups) soups.push_back({s.positions, s.indices});
 
     std::vector<double> cpu_ms, gpu_ts, gpu_run, gpu_total, gpu_prepare, gpu_upload;
     bool identical = true;
@@ -42,7 +44,7 @@ nlohmann::json bench_voxelize_case(const vk::Context& ctx, const vk::GpuVoxelize
     for (int r = 0; r < runs; ++r) {
         VoxelGrid cpu = *empty;
         const Clock::time_point t0 = Clock::now();
-        for (const Mesh& m : scene.meshes) voxelize_triangles(cpu, m.positions, m.indices);
+        for (const VoxelSurfaces::Soup& s : surfaces.soups) voxelize_triangles(cpu, s.positions, s.indices);
         cpu_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         vk::VoxelizeGpuStats st;
         Result<VoxelGrid> g = gpu.voxelize(*empty, soups, &st);

@@ -1,0 +1,167 @@
+// The alpha test (engine/scene/alpha.h), the cut-out surfaces both voxelizers read, and glTF's alphaMode.
+#include <cmath>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "engine/scene/alpha.h"
+#include "engine/scene/scene.h"
+#include "tests/scene/test_util.h"
+
+namespace skelgi {
+namespace {
+
+using nlohmann::json;
+
+Texture alpha_ramp() {  // 4 x 2 texels, alpha 0, 85, 170, 255 along x; row 1 is all 255
+    Texture t{"ramp", 4, 2, {}};
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 4; ++x) t.rgba8.insert(t.rgba8.end(), {10, 20, 30, std::uint8_t(y ? 255 : 85 * x)});
+    return t;
+}
+
+TEST(Alpha, NearestTexelWithRepeatAndCutoff) {
+    const Texture t = alpha_ramp();
+    Material m;
+    m.alpha = 1.0f;
+    m.alpha_mode = AlphaMode::Mask;
+    m.alpha_cutoff = 0.5f;
+    EXPECT_FLOAT_EQ(surface_alpha(m, &t, {0.1f, 0.2f}), 0.0f);
+    EXPECT_FLOAT_EQ(surface_alpha(m, &t, {0.3f, 0.2f}), 85.0f / 255.0f);
+    EXPECT_FLOAT_EQ(surface_alpha(m, &t, {0.6f, 0.2f}), 170.0f / 255.0f);
+    EXPECT_FLOAT_EQ(surface_alpha(m, &t, {0.6f, 0.7f}), 1.0f);        // row 1 (v >= 0.5)
+    EXPECT_FLOAT_EQ(surface_alpha(m, &t, {1.6f, -0.8f}), 170.0f / 255.0f);  // repeat: (0.6, 0.2)
+    EXPECT_FALSE(alpha_test(m, &t, {0.3f, 0.2f}));
+    EXPECT_TRUE(alpha_test(m, &t, {0.6f, 0.2f}));
+    m.alpha_cutoff = 0.3f;  // the cutoff is what decides
+    EXPECT_TRUE(alpha_test(m, &t, {0.3f, 0.2f}));
+    m.alpha = 0.5f;  // the factor multiplies the texel: 0.5 * 170 / 255 = 0.33
+    EXPECT_TRUE(alpha_test(m, &t, {0.6f, 0.2f}));
+    m.alpha_cutoff = 0.5f;
+    EXPECT_FALSE(alpha_test(m, &t, {0.6f, 0.2f}));
+    m.alpha_mode = AlphaMode::Blend;  // read as MASK at 0.5, whatever alpha_cutoff says
+    m.alpha = 1.0f;
+    EXPECT_FALSE(alpha_test(m, &t, {0.3f, 0.2f}));
+    EXPECT_TRUE(alpha_test(m, &t, {0.6f, 0.2f}));
+    m.alpha_mode = AlphaMode::Opaque;  // alpha ignored
+    EXPECT_TRUE(alpha_test(m, &t, {0.1f, 0.2f}));
+    EXPECT_FLOAT_EQ(surface_alpha(m, nullptr, {0.1f, 0.2f}), 1.0f);
+}
+
+TEST(Alpha, SubdivisionFollowsTexelsAndVoxels) {
+    const Texture t = alpha_ramp();
+    const glm::vec3 p[3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    const glm::vec2 uv[3] = {{0, 0}, {10, 0}, {0, 1}};  // 40 texels along the first edge
+    EXPECT_EQ(alpha_subdivision(p, uv, &t, 1.0), 40);
+    EXPECT_EQ(alpha_subdivision(p, uv, &t, 0.01), config::kAlphaMaxSubdivision);
+    EXPECT_EQ(alpha_subdivision(p, uv, nullptr, 0.1), 29);  // 2 * sqrt(2) / 0.1 = 28.3
+}
+
+// The built-in cut-out scene: the grille keeps about its opaque share of its area (bars on 7 of every 16
+// texels: 1 - (12/16)^2 = 0.4375), the BLEND panel of alpha 0.3 is dropped whole, the rest is untouched.
+TEST(Alpha, CutoutSceneVoxelSurfaces) {
+    Result<Scene> s = load_scene("builtin:cutout");
+    ASSERT_TRUE(s) << s.error().message;
+    const VoxelSurfaces v = voxel_surfaces(*s, 0.02);
+    ASSERT_EQ(v.soups.size(), s->meshes.size());
+    for (std::size_t i = 0; i < s->meshes.size(); ++i) {
+        const Mesh& m = s->meshes[i];
+        SCOPED_TRACE(m.name);
+        const VoxelSurfaces::Soup& soup = v.soups[i];
+        if (m.name == "ghost") {
+            EXPECT_TRUE(soup.indices.empty());
+        } else if (m.name.starts_with("grille")) {
+            Mesh cut;
+            cut.positions.assign(soup.positions.begin(), soup.positions.end());
+            cut.indices.assign(soup.indices.begin(), soup.indices.end());
+            const double share = test::mesh_area(cut) / test::mesh_area(m);
+            EXPECT_NEAR(share, 0.4375, 0.02);
+            // No kept sub-triangle lies wholly inside a hole: each centroid maps to a bar texel.
+            for (std::size_t k = 0; k < cut.indices.size(); k += 3) {
+                const glm::vec3 c = (cut.positions[cut.indices[k]] + cut.positions[cut.indices[k + 1]] +
+                                     cut.positions[cut.indices[k + 2]]) / 3.0f;
+                const int tx = int((c.x + 0.8f) / 1.6f * 16.0f), tz = int((c.z + 0.8f) / 1.6f * 16.0f);
+                ASSERT_TRUE(tx % 4 == 0 || tz % 4 == 0) << c.x << " " << c.z;
+            }
+        } else {
+            EXPECT_EQ(soup.positions.data(), m.positions.data());  // opaque meshes are passed as they are
+            EXPECT_EQ(soup.indices.size(), m.indices.size());
+        }
+    }
+    EXPECT_GT(v.cut_triangles, 0u);
+    // The same scene with the grille opaque keeps every triangle.
+    for (Material& m : s->materials) m.alpha_mode = AlphaMode::Opaque;
+    const VoxelSurfaces all = voxel_surfaces(*s, 0.02);
+    EXPECT_EQ(all.cut_triangles, 0u);
+    for (std::size_t i = 0; i < s->meshes.size(); ++i) EXPECT_EQ(all.soups[i].indices.size(), s->meshes[i].indices.size());
+}
+
+json masked_quad(const json& material) {
+    // A unit quad with uvs and a 2 x 1 PNG-less material (no texture): alpha comes from the factor.
+    return json{
+        {"asset", {{"version", "2.0"}}},
+        {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"material", 0}}}}}}},
+        {"nodes", {{{"mesh", 0}}}},
+        {"materials", {material}},
+        {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+                        {"min", {0, 0, 0}}, {"max", {1, 1, 0}}}}},
+        {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
+        // Three vertices (0,0,0), (1,0,0), (0,1,0) as little-endian floats.
+        {"buffers", {{{"byteLength", 36}, {"uri", "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}}}},
+    };
+}
+
+TEST(Alpha, GltfAlphaModeAndCutoff) {
+    const std::filesystem::path dir = test::fresh_dir();
+    struct Case {
+        json material;
+        AlphaMode mode;
+        float alpha, cutoff;
+    };
+    const Case cases[] = {
+        {{{"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.25}}}}}, AlphaMode::Opaque, 0.25f, 0.5f},
+        {{{"alphaMode", "MASK"}, {"alphaCutoff", 0.2}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.25}}}}},
+         AlphaMode::Mask, 0.25f, 0.2f},
+        {{{"alphaMode", "MASK"}}, AlphaMode::Mask, 1.0f, 0.5f},  // the default cutoff
+        {{{"alphaMode", "BLEND"}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.4}}}}}, AlphaMode::Blend, 0.4f, 0.5f},
+    };
+    int i = 0;
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.material.dump());
+        const auto file = test::write_text(dir / ("q" + std::to_string(i++) + ".gltf"), masked_quad(c.material).dump());
+        Result<Scene> s = load_scene(file.string());
+        ASSERT_TRUE(s) << s.error().message;
+        ASSERT_EQ(s->materials.size(), 1u);
+        const Material& m = s->materials[0];
+        EXPECT_EQ(m.alpha_mode, c.mode);
+        EXPECT_FLOAT_EQ(m.alpha, c.alpha);
+        EXPECT_FLOAT_EQ(m.alpha_cutoff, c.cutoff);
+    }
+    // MASK 0.2 keeps the quad of alpha 0.25; BLEND (0.5) drops the quad of alpha 0.4.
+    Result<Scene> kept = load_scene((dir / "q1.gltf").string());
+    Result<Scene> dropped = load_scene((dir / "q3.gltf").string());
+    ASSERT_TRUE(kept && dropped);
+    EXPECT_EQ(voxel_surfaces(*kept, 0.1).soups[0].indices.size(), 3u);
+    EXPECT_TRUE(voxel_surfaces(*dropped, 0.1).soups[0].indices.empty());
+}
+
+TEST(Alpha, GltfBadAlphaIsOneLineError) {
+    const std::filesystem::path dir = test::fresh_dir();
+    const json bad[] = {
+        {{"alphaMode", "CUTOUT"}},
+        {{"alphaMode", "MASK"}, {"alphaCutoff", -0.5}},
+        {{"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 1.5}}}}},
+    };
+    const char* expect[] = {"alphaMode \"CUTOUT\"", "alphaCutoff", "baseColorFactor alpha"};
+    for (int i = 0; i < 3; ++i) {
+        const auto file = test::write_text(dir / ("b" + std::to_string(i) + ".gltf"), masked_quad(bad[i]).dump());
+        Result<Scene> s = load_scene(file.string());
+        ASSERT_FALSE(s) << bad[i].dump();
+        EXPECT_NE(s.error().message.find(expect[i]), std::string::npos) << s.error().message;
+        EXPECT_EQ(s.error().message.find('\n'), std::string::npos);
+    }
+}
+
+}  // namespace
+}  // namespace skelgi
