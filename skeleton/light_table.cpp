@@ -162,6 +162,16 @@ Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid
             return make_error(who + ": lies in a void region that reaches no skeleton node (a sealed hollow interior)");
         placed = map.node_of(grid.index(v.x, v.y, v.z)) != kNoNode;
     }
+    if (!placed && !grid.inside(v) && light.kind != LightKind::Area) {
+        // Outside the grid (which covers the geometry, not the lights: a sun above an open roof) all is
+        // void. The light stays where it is; its paths enter the grid at the nearest void voxel with a node,
+        // whose node is the light node, and light_to_node is the straight distance from the light to it.
+        glm::ivec3 m;
+        if (!nearest_mapped_void(grid, map, light.position, m))
+            return make_error(who + ": is outside the voxel grid and no void voxel reaching a skeleton node exists");
+        v = m;
+        placed = true;
+    }
     if (!placed) {
         const char* where = grid.inside(v) ? "inside a solid voxel" : "outside the voxel grid";
         if (!options.move_out_of_solid && light.kind != LightKind::Area)

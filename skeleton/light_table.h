@@ -57,7 +57,8 @@ inline constexpr double kUnreachable = 1e300;  // distance of a node no path fro
 
 struct LightTable {
     std::uint32_t light_node = kNoNode;  // nearest node reachable through the void from the light
-    glm::dvec3 light_position{0.0};      // where the table places the light (moved out of solid if needed)
+    glm::dvec3 light_position{0.0};      // where the table places the light (moved out of solid if needed;
+                                         // a point or spot outside the grid stays where it is)
     double light_to_node = 0.0;          // Euclidean |light_position - position[light_node]|
     std::string warning;                 // non-empty when the light was moved (one line)
     // Per node. distance: light_to_node + the shortest path length along the skeleton from light_node,
@@ -73,8 +74,9 @@ struct LightTable {
 };
 
 struct LightTableOptions {
-    // A light in a solid voxel or outside the grid is moved to the nearest void voxel (with a warning);
-    // when false such a light is refused with an error instead.
+    // A light in a solid voxel is moved to the nearest void voxel (with a warning); when false such a light
+    // is refused with an error instead. A point or spot light outside the grid is never moved: its light
+    // node is that of the nearest void voxel with a node, light_position stays the light's own.
     bool move_out_of_solid = true;
 };
 

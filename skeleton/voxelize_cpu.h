@@ -12,7 +12,7 @@
 
 namespace skelgi {
 
-// Grid fitting. `scene_bounds` covers the geometry and the lights. The voxel size is
+// Grid fitting. `scene_bounds` covers the geometry (Scene::bounds: not the lights). The voxel size is
 //     voxel_size = L / (res - 3),  L = the longest side of scene_bounds,
 // and each axis gets dims = floor(extent / voxel_size) + 3 voxels (res along the longest one), centred on
 // the bounds. This leaves strictly more than one voxel of void margin on every side, so no triangle can

@@ -54,7 +54,10 @@ std::optional<VoxelGrid> lit_void(const Scene& scene, const VoxelGrid& g, int& i
                 for (int dx = -1; dx <= 1; ++dx) f(v + glm::ivec3(dx, dy, dz));
     };
     for (const auto& [p, area] : at) {
-        const glm::ivec3 v = g.voxel_of(p);
+        glm::ivec3 v = g.voxel_of(p);
+        // Outside the grid all is void: such a light or camera reaches the grid's border layer (always
+        // void: make_grid's margin) at the voxel nearest it.
+        if (!g.inside(v)) v = glm::clamp(v, glm::ivec3(0), g.dims - 1);
         const bool solid = g.inside(v) && g.solid(v.x, v.y, v.z);
         if (!solid) visit(v);
         else if (area) around(v, visit);

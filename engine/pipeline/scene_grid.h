@@ -13,7 +13,7 @@
 namespace skelgi {
 
 
-// make_grid around the scene's bounds (geometry and lights), then voxel_surfaces(scene, voxel_size) voxelized
+// make_grid around the scene's bounds (the geometry: lights outside it stay outside the grid), then voxel_surfaces(scene, voxel_size) voxelized
 // (engine/scene/alpha.h: cut-out parts left out, the same list voxelize_scene_gpu voxelizes).
 Result<VoxelGrid> voxelize_scene(const Scene& scene, int res, std::size_t memory_budget = config::kGridMemoryBudget);
 
@@ -31,7 +31,8 @@ struct ResolutionChoice {
 
 // --res auto: the coarsest resolution r in 16, 32, 64, ... whose lit void has the same components and
 // tunnels as at 2r and at 4r (where 4r <= max_res; a doorway that only 4r resolves is closed at r and 2r
-// alike). The lit void: the void components holding a light or a camera (sealed wall interiors, which
+// alike). The lit void: the void components holding a light or a camera, a light outside the grid
+// seeding the border voxel nearest it (the border layer is always void) (sealed wall interiors, which
 // appear as resolution grows, and rooms neither reaches do not count); the whole void when the scene has
 // no light or camera in it. A resolution whose walls swallow a point light, a spot light or a camera
 // (its voxel solid) is passed over. Cavities are not compared: they are punched. Falls back to max_res

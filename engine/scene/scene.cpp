@@ -24,8 +24,6 @@ Aabb Scene::bounds() const {
     };
     for (const Mesh& m : meshes)
         for (const glm::vec3& p : m.positions) grow(p);
-    for (const Light& l : lights)
-        if (l.type != LightType::Area) grow(l.position);
     return box;
 }
 

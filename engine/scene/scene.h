@@ -90,7 +90,9 @@ struct Scene {
     std::vector<std::string> warnings;
 
     std::size_t triangle_count() const;
-    Aabb bounds() const;  // geometry and point/spot light positions
+    // The geometry's (mesh vertices'), not the lights': the voxel grid is fitted around it, so a light
+    // outside the geometry (a sun above an open roof) neither grows the grid nor coarsens its voxels.
+    Aabb bounds() const;
 };
 
 struct LoadOptions {

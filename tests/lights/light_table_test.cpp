@@ -61,13 +61,25 @@ TEST(LightTable, LightInsideSolidIsMovedWithAWarningOrRefused) {
     EXPECT_NE(refused.error().message.find("light 'test'"), std::string::npos) << refused.error().message;
 }
 
-TEST(LightTable, LightOutsideTheGridIsMovedInside) {
+// The grid covers the geometry, not the lights: a light outside it stays where it is (no warning), enters
+// through the nearest void voxel with a node, and its distances include the way to that node; moving is
+// not what happens, so move_out_of_solid = false does not refuse it.
+TEST(LightTable, LightOutsideTheGridEntersAtTheNearestNode) {
     World w = corridor(20);
-    auto t = build_light_table(w.graph, w.grid, w.map, point_light({-100.0, 2.5, 2.5}));
-    ASSERT_TRUE(t) << t.error().message;
-    EXPECT_NE(t->warning.find("outside the voxel grid"), std::string::npos) << t->warning;
-    EXPECT_EQ(t->light_position, glm::dvec3(1.5, 2.5, 2.5));
-    EXPECT_EQ(t->light_node, 0u);
+    const glm::dvec3 far(-100.0, 2.5, 2.5);
+    for (bool move : {true, false}) {
+        LightTableOptions o;
+        o.move_out_of_solid = move;
+        auto t = build_light_table(w.graph, w.grid, w.map, point_light(far), o);
+        ASSERT_TRUE(t) << t.error().message;
+        EXPECT_TRUE(t->warning.empty()) << t->warning;
+        EXPECT_EQ(t->light_position, far);
+        EXPECT_EQ(t->light_node, 0u);
+        EXPECT_NEAR(t->light_to_node, glm::length(far - w.graph.position[0]), 1e-9);
+        EXPECT_GT(t->light_to_node, 100.0);
+        for (std::uint32_t n = 0; n < w.graph.node_count(); ++n)
+            EXPECT_NEAR(t->distance[n], t->light_to_node + std::abs(w.graph.position[n].x - w.graph.position[0].x), 1e-9);
+    }
 }
 
 TEST(LightTable, LightInAVoidThatReachesNoNodeIsRefused) {

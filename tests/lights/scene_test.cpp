@@ -8,6 +8,8 @@
 #include "engine/pipeline/estimate_points.h"
 #include "engine/pipeline/pipeline.h"
 #include "engine/pipeline/scene_lights.h"
+#include "engine/pipeline/scene_grid.h"
+#include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
@@ -131,6 +133,52 @@ TEST(SceneLights, EveryHeuristicIsFiniteOnEveryTestScene) {
                 }
                 EXPECT_GT(lit_nodes, 0u) << spec << " " << heuristic_name(h) << " " << light.name;
             }
+    }
+}
+
+// An open-topped 4 x 2 x 4 m box lit by a point light 20 m above it: the light grows neither the bounds nor
+// the grid, it is not moved (no warning), its table keeps it 20 m up, and the heuristic's floor value follows
+// the inverse-square law from there (moved onto the grid's margin it would read ~40 times too bright).
+TEST(SceneLights, LightOutsideTheGeometryStaysOutsideTheGrid) {
+    Scene s;
+    s.source = "test:open-box";
+    s.materials.push_back(Material{"white", glm::vec3(0.5f), -1, {}});
+    Mesh m;
+    m.name = "box";
+    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 0.0f, 2.1f});
+    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {-2.0f, 2.0f, 2.1f});
+    add_box_minmax(m, {2.0f, -0.1f, -2.1f}, {2.1f, 2.0f, 2.1f});
+    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 2.0f, -2.0f});
+    add_box_minmax(m, {-2.1f, -0.1f, 2.0f}, {2.1f, 2.0f, 2.1f});
+    s.meshes.push_back(m);
+    const Aabb geometry = s.bounds();
+    Light sun;
+    sun.name = "high";
+    sun.position = {0.0f, 20.0f, 0.0f};
+    sun.intensity = glm::vec3(400.0f);
+    s.lights.push_back(sun);
+    EXPECT_EQ(s.bounds().max, geometry.max);
+    EXPECT_EQ(s.bounds().min, geometry.min);
+    auto grid = voxelize_scene(s, 64);
+    ASSERT_TRUE(grid) << grid.error().message;
+    EXPECT_FALSE(grid->inside(grid->voxel_of(glm::dvec3(sun.position))));
+    EXPECT_NEAR(grid->voxel_size, 4.2 / 61.0, 1e-6);  // the longest side (4.2 m) over res - 3
+
+    auto built = build_scene_skeleton(s, 64, Heuristic::Backward);
+    ASSERT_TRUE(built) << built.error().message;
+    const SceneSkeleton& sk = **built;
+    EXPECT_TRUE(sk.lighting.warnings.empty()) << sk.lighting.warnings.front();
+    ASSERT_EQ(sk.lighting.lights.size(), 1u);
+    const LightTable& t = sk.lighting.lights[0].table;
+    EXPECT_EQ(t.light_position, glm::dvec3(sun.position));
+    EXPECT_GT(t.light_to_node, 17.0);
+    const std::vector<QueryPoint> pts = {point("floor", {0.0, 0.0, 0.0}, {0, 1, 0})};
+    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward}) {
+        auto r = estimate_points(s, sk.grid, sk.skeleton, pts, h);
+        ASSERT_TRUE(r) << r.error().message;
+        const double exact = 400.0 / (20.0 * 20.0);
+        EXPECT_GT((*r)[0].E.x, 0.25 * exact) << heuristic_name(h);
+        EXPECT_LT((*r)[0].E.x, 4.0 * exact) << heuristic_name(h);
     }
 }
 
