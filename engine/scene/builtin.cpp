@@ -1,6 +1,11 @@
 // Scenes authored in code. Every wall is a thin closed box that overlaps its neighbours, so the void
 // inside is sealed from the outside at any voxel resolution, and each wall's inner face points into the
 // room. Lengths in metres, point-light intensity in W/sr.
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
 #include <fmt/core.h>
 
 #include "engine/scene/geometry.h"
@@ -183,6 +188,116 @@ Scene cutout() {
     return s;
 }
 
+// A wall in the plane z in [z0, z1] from x0 to x1, one storey [y0, y1], with `bays` round-headed openings
+// (width w, springline `spring` above y0) between equal piers, and a parapet of height `sill` in each
+// opening (0: none). Each arch is stepped: three bands whose open half-width is that of a semicircle at the
+// band's top, so the opening is never wider than the arch. All boxes overlap the ones above and below.
+void add_arcade(Mesh& mesh, float x0, float x1, float z0, float z1, float y0, float y1, int bays, float w, float spring,
+                float sill) {
+    const float pier = (x1 - x0 - float(bays) * w) / float(bays + 1);
+    const float r = 0.5f * w;
+    // Bands of 0.35, 0.175 and 0.175 m for r = 0.7: no piece thinner than 0.1 m (0.6 voxel at res 128).
+    const float bands[4] = {0.0f, 0.5f * r, 0.75f * r, r};
+    for (int b = 0; b <= bays; ++b) {
+        const float px = x0 + float(b) * (pier + w);
+        add_box_minmax(mesh, {px, y0 - kWall, z0}, {px + pier, y1 + kWall, z1});  // pier, into both slabs
+    }
+    for (int b = 0; b < bays; ++b) {
+        const float a0 = x0 + pier + float(b) * (pier + w), c = a0 + r;
+        const float s = y0 + spring;
+        for (int k = 0; k < 3; ++k) {
+            const float h = bands[k + 1];
+            const float open = std::sqrt(std::max(0.0f, r * r - h * h));
+            const float lo = s + bands[k], hi = s + h + 0.01f;  // bands overlap by 1 cm
+            if (open <= 0.0f) {
+                add_box_minmax(mesh, {a0 - 0.01f, lo, z0}, {a0 + w + 0.01f, hi, z1});
+            } else {
+                add_box_minmax(mesh, {a0 - 0.01f, lo, z0}, {c - open, hi, z1});
+                add_box_minmax(mesh, {c + open, lo, z0}, {a0 + w + 0.01f, hi, z1});
+            }
+        }
+        add_box_minmax(mesh, {a0 - 0.01f, s + r, z0}, {a0 + w + 0.01f, y1 + kWall, z1});  // spandrel to the slab
+        if (sill > 0.0f) add_box_minmax(mesh, {a0 - 0.01f, y0 - kWall, z0}, {a0 + w + 0.01f, y0 + sill, z1});
+    }
+}
+
+// A Sponza-like courtyard, 20.3 x 8.3 x 11.3 m. The courtyard (x in [-6, 6], z in [-3, 3]) is open to the
+// sky; on its long sides two storeys of galleries (z in [3.1, 5.5] and mirrored; floors y = 0 and 4.15)
+// stand behind arcades of six round arches per storey (upper ones with a 1 m parapet); at each end a
+// one-storey side room (x in [6.1, 10] and mirrored) is reached through a doorway from the courtyard and
+// one from a gallery. Walls are thin on purpose: outer walls and slabs 0.15 m, the arcades 0.1 m, i.e.
+// 0.92 and 0.62 voxel at res 128 (voxel 20.3 / 125 = 0.162 m). A spot light 40 m away stands in for the
+// sun (elevation about 60 degrees), outside the voxel grid. Cameras: default (the courtyard), gallery (the
+// north ground-floor gallery), side_room (the +x room, looking at its doorways).
+Scene atrium() {
+    Scene s;
+    const auto stone = add_material(s, "stone", {0.55f, 0.5f, 0.42f});
+    const auto plaster = add_material(s, "plaster", {0.75f, 0.72f, 0.66f});
+    const auto sandstone = add_material(s, "sandstone", {0.7f, 0.58f, 0.45f});
+    const auto tiles = add_material(s, "tiles", {0.5f, 0.22f, 0.18f});
+    constexpr float T = 0.15f;  // outer walls and slabs
+    constexpr float A = 0.1f;   // arcades
+    // Floors: the courtyard and galleries in stone, the side rooms tiled.
+    add_box_minmax(add_mesh(s, "floor", stone), {-6.1f, -T, -5.5f - T}, {6.1f, 0.0f, 5.5f + T});
+    Mesh& room_floors = add_mesh(s, "room_floors", tiles);
+    add_box_minmax(room_floors, {6.0f, -T, -5.5f - T}, {10.0f + T, 0.0f, 5.5f + T});
+    add_box_minmax(room_floors, {-10.0f - T, -T, -5.5f - T}, {-6.0f, 0.0f, 5.5f + T});
+    // Slabs: gallery floors (upper storey), gallery roofs, side-room roofs.
+    Mesh& slabs = add_mesh(s, "slabs", plaster);
+    for (float side : {1.0f, -1.0f}) {
+        const float za = side > 0 ? 3.0f : -5.5f - T, zb = side > 0 ? 5.5f + T : -3.0f;
+        add_box_minmax(slabs, {-6.1f, 4.0f, za}, {6.1f, 4.0f + T, zb});
+        add_box_minmax(slabs, {-6.1f, 8.0f, za}, {6.1f, 8.0f + T, zb});
+    }
+    add_box_minmax(slabs, {6.0f, 4.0f, -5.5f - T}, {10.0f + T, 4.0f + T, 5.5f + T});
+    add_box_minmax(slabs, {-10.0f - T, 4.0f, -5.5f - T}, {-6.0f, 4.0f + T, 5.5f + T});
+    // Outer walls: the long sides (one storey at the side rooms, two along the galleries) and the ends.
+    Mesh& walls = add_mesh(s, "walls", plaster);
+    for (float side : {1.0f, -1.0f}) {
+        const float za = side > 0 ? 5.5f : -5.5f - T, zb = za + T;
+        add_box_minmax(walls, {-10.0f - T, -T, za}, {10.0f + T, 4.0f + T, zb});
+        add_box_minmax(walls, {-6.1f, 4.0f, za}, {6.1f, 8.0f + T, zb});
+        const float xa = side > 0 ? 10.0f : -10.0f - T;
+        add_box_minmax(walls, {xa, -T, -5.5f - T}, {xa + T, 4.0f + T, 5.5f + T});
+    }
+    // The walls between the courtyard (and galleries) and the side rooms, two storeys, with 1.2 x 2.4 m
+    // doorways: from the courtyard at z = 0 at both ends, from the north gallery at +x, the south at -x.
+    for (float side : {1.0f, -1.0f}) {
+        const float xa = side > 0 ? 6.0f : -6.0f - A, xb = xa + A;
+        const float door = side > 0 ? 4.3f : -4.3f;  // the gallery doorway's centre
+        std::vector<std::pair<float, float>> gaps = {{-0.6f, 0.6f}, {door - 0.6f, door + 0.6f}};
+        std::sort(gaps.begin(), gaps.end());
+        float z = -5.5f - T;
+        for (const auto& [g0, g1] : gaps) {
+            add_box_minmax(walls, {xa, -T, z}, {xb, 8.0f + T, g0});
+            add_box_minmax(walls, {xa, 2.4f, g0 - 0.01f}, {xb, 8.0f + T, g1 + 0.01f});  // above the doorway
+            z = g1;
+        }
+        add_box_minmax(walls, {xa, -T, z}, {xb, 8.0f + T, 5.5f + T});
+    }
+    // Arcades facing the courtyard: six arches per storey, the upper storey's behind a parapet.
+    Mesh& arcades = add_mesh(s, "arcades", sandstone);
+    for (float side : {1.0f, -1.0f}) {
+        const float za = side > 0 ? 3.0f : -3.0f - A, zb = za + A;
+        add_arcade(arcades, -6.0f, 6.0f, za, zb, 0.0f, 4.0f, 6, 1.4f, 2.3f, 0.0f);
+        add_arcade(arcades, -6.0f, 6.0f, za, zb, 4.0f + T, 8.0f, 6, 1.4f, 2.1f, 1.0f);
+    }
+    Light sun;
+    sun.name = "sun";
+    sun.type = LightType::Spot;
+    const glm::vec3 to_sun = glm::normalize(glm::vec3(-0.35f, 0.86f, 0.37f));
+    sun.position = 40.0f * to_sun;
+    sun.direction = -to_sun;
+    sun.intensity = glm::vec3(32000.0f, 30400.0f, 27200.0f);  // about 20 W/m^2 at the courtyard floor
+    sun.inner_cone = glm::radians(11.0f);
+    sun.outer_cone = glm::radians(15.0f);
+    s.lights.push_back(sun);
+    s.cameras.push_back(camera("default", {5.0f, 1.7f, 2.4f}, {-3.0f, 3.6f, -2.6f}, 60.0f));
+    s.cameras.push_back(camera("gallery", {-5.5f, 1.7f, 4.4f}, {5.0f, 1.3f, 3.6f}, 60.0f));
+    s.cameras.push_back(camera("side_room", {9.6f, 1.7f, -5.0f}, {6.0f, 1.1f, 0.6f}, 60.0f));
+    return s;
+}
+
 }  // namespace
 
 Result<Scene> load_builtin(const std::string& spec) {
@@ -191,9 +306,9 @@ Result<Scene> load_builtin(const std::string& spec) {
     const std::string name = body.substr(0, q);
     const std::string query = q == std::string::npos ? std::string() : body.substr(q + 1);
     Scene s;
-    if (name == "cornell" || name == "corridor" || name == "cutout") {
+    if (name == "cornell" || name == "corridor" || name == "cutout" || name == "atrium") {
         if (!query.empty()) return make_error(fmt::format("{}: builtin:{} takes no options", spec, name));
-        s = name == "cornell" ? cornell() : name == "cutout" ? cutout() : corridor();
+        s = name == "cornell" ? cornell() : name == "cutout" ? cutout() : name == "atrium" ? atrium() : corridor();
     } else if (name == "two-rooms") {
         bool closed = false;
         if (query == "door=closed") {
@@ -203,7 +318,7 @@ Result<Scene> load_builtin(const std::string& spec) {
         }
         s = two_rooms(closed);
     } else {
-        return make_error(fmt::format("{}: unknown built-in scene (expected cornell, two-rooms, corridor or cutout)", spec));
+        return make_error(fmt::format("{}: unknown built-in scene (expected cornell, two-rooms, corridor, cutout or atrium)", spec));
     }
     s.source = spec;
     return s;

@@ -1,9 +1,11 @@
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
 
 #include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
+#include "skeleton/voxelize_cpu.h"
 
 namespace skelgi {
 namespace {
@@ -55,6 +57,41 @@ TEST(Builtin, AllScenesLoadWithLightsAndCameras) {
         EXPECT_GT(b.max.y - b.min.y, 1.5);
         EXPECT_LT(b.max.x - b.min.x, 20.0);  // metres-like, rooms a few metres
     }
+}
+
+// builtin:atrium: three cameras in the bounds, the sun outside them (the grid does not grow for it), and
+// every wall box between 0.5 and 1 voxel thick at res 128.
+TEST(Builtin, AtriumHasThinWallsThreeCamerasAndASunOutside) {
+    Result<Scene> s = load_scene("builtin:atrium");
+    ASSERT_TRUE(s) << s.error().message;
+    ASSERT_EQ(s->cameras.size(), 3u);
+    EXPECT_EQ(s->cameras[0].name, "default");
+    EXPECT_NE(find_camera(*s, "gallery"), nullptr);
+    EXPECT_NE(find_camera(*s, "side_room"), nullptr);
+    const Aabb b = s->bounds();
+    for (const Camera& c : s->cameras) EXPECT_TRUE(inside_box(c.eye, b)) << c.name;
+    ASSERT_EQ(s->lights.size(), 1u);
+    EXPECT_EQ(s->lights[0].type, LightType::Spot);
+    EXPECT_FALSE(inside_box(s->lights[0].position, b));
+    Result<VoxelGrid> g = make_grid(b, 128, std::size_t(1) << 30);
+    ASSERT_TRUE(g) << g.error().message;
+    int boxes = 0;
+    for (const Mesh& m : s->meshes) {
+        ASSERT_EQ(m.indices.size() % 36, 0u) << m.name;  // closed boxes of 12 triangles
+        for (std::size_t k = 0; k < m.indices.size(); k += 36) {
+            glm::vec3 lo(1e30f), hi(-1e30f);
+            for (std::size_t i = k; i < k + 36; ++i) {
+                lo = glm::min(lo, m.positions[m.indices[i]]);
+                hi = glm::max(hi, m.positions[m.indices[i]]);
+            }
+            const glm::vec3 e = hi - lo;
+            const double thin = std::min({e.x, e.y, e.z}) / g->voxel_size;
+            EXPECT_GE(thin, 0.5) << m.name << " box " << k / 36;
+            EXPECT_LE(thin, 1.0) << m.name << " box " << k / 36;
+            ++boxes;
+        }
+    }
+    EXPECT_GT(boxes, 200);
 }
 
 TEST(Builtin, SecondCameraInTheDarkPart) {

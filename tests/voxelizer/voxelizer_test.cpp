@@ -8,6 +8,7 @@
 
 #include "engine/pipeline/scene_grid.h"
 #include "engine/scene/alpha.h"
+#include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
 #include "tests/voxelizer/vox_test.h"
 
@@ -91,6 +92,7 @@ const SceneCase kScenes[] = {
     {"builtin:two-rooms?door=closed", 128, false},
     {"builtin:corridor", 32, false},         {"builtin:corridor", 128, false},
     {"builtin:corridor", 256, false},
+    {"builtin:atrium", 128, false},
     {"builtin:cutout", 32, false},           {"builtin:cutout", 128, false},
     {"builtin:cutout", 256, false},
     {SKELGI_TEST_SCENES "/corridor.json", 32, true},   {SKELGI_TEST_SCENES "/corridor.json", 128, true},
@@ -352,6 +354,59 @@ TEST_F(VoxelizerTest, CutoutHolesAreVoidOnBoth) {
     const glm::ivec3 panel = g->voxel_of({0.0, 0.45, -0.425});
     EXPECT_TRUE(g->solid(hole.x, hole.y, hole.z));
     EXPECT_TRUE(g->solid(panel.x, panel.y, panel.z));
+}
+
+// builtin:atrium at res 128, walls of 0.6-0.9 voxel: on both voxelizers the void is one piece from the
+// courtyard to the galleries, the side rooms and the sky (the grid's top layer), and each camera's voxel is
+// void; with the courtyard doorways and the gallery arcades walled up (test boxes over them) the side rooms
+// and the galleries are cut off, so the doorways and arches are what connects them.
+TEST_F(VoxelizerTest, AtriumRoomsConnectThroughThinWallsOpenings) {
+    Result<Scene> scene = load_scene("builtin:atrium");
+    ASSERT_TRUE(scene) << scene.error().message;
+    const auto reached = [](const VoxelGrid& g, glm::dvec3 from) {
+        std::vector<bool> seen(g.voxel_count(), false);
+        std::vector<glm::ivec3> stack = {g.voxel_of(from)};
+        while (!stack.empty()) {
+            const glm::ivec3 v = stack.back();
+            stack.pop_back();
+            if (!g.inside(v) || g.solid(v.x, v.y, v.z) || seen[g.index(v.x, v.y, v.z)]) continue;
+            seen[g.index(v.x, v.y, v.z)] = true;
+            for (int a = 0; a < 3; ++a)
+                for (int d : {-1, 1}) {
+                    glm::ivec3 w = v;
+                    w[a] += d;
+                    stack.push_back(w);
+                }
+        }
+        return seen;
+    };
+    Result<VoxelGrid> cpu = voxelize_scene(*scene, 128);
+    Result<VoxelGrid> g = voxelize_scene_gpu(*gpu, *scene, 128, kBudget);
+    ASSERT_TRUE(cpu && g);
+    EXPECT_EQ(grid_difference(*g, *cpu), "");
+    const glm::dvec3 courtyard(scene->cameras[0].eye), gallery(find_camera(*scene, "gallery")->eye),
+        room(find_camera(*scene, "side_room")->eye);
+    const auto at = [&](const std::vector<bool>& seen, glm::dvec3 p) {
+        const glm::ivec3 v = g->voxel_of(p);
+        return bool(seen[g->index(v.x, v.y, v.z)]);
+    };
+    const std::vector<bool> open = reached(*g, courtyard);
+    EXPECT_TRUE(at(open, courtyard));
+    EXPECT_TRUE(at(open, gallery));
+    EXPECT_TRUE(at(open, room));
+    EXPECT_TRUE(at(open, {0.0, g->origin.y + (g->dims.y - 0.5) * g->voxel_size, 0.0}));  // the sky: the top layer
+    // Wall up the +x side room's doorways and the north arcade's arches.
+    Scene closed = *scene;
+    Mesh& plugs = closed.meshes.emplace_back();
+    plugs.name = "plugs";
+    add_box_minmax(plugs, {5.9f, -0.1f, -0.7f}, {6.2f, 2.5f, 0.7f});
+    add_box_minmax(plugs, {5.9f, -0.1f, 3.6f}, {6.2f, 2.5f, 5.0f});
+    add_box_minmax(plugs, {-6.0f, -0.1f, 2.95f}, {6.0f, 8.1f, 3.15f});
+    Result<VoxelGrid> gc = voxelize_scene_gpu(*gpu, closed, 128, kBudget);
+    ASSERT_TRUE(gc);
+    const std::vector<bool> cut = reached(*gc, courtyard);
+    EXPECT_FALSE(at(cut, gallery));
+    EXPECT_FALSE(at(cut, room));
 }
 
 TEST_F(VoxelizerTest, RejectsBadInput) {
