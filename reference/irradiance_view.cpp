@@ -13,6 +13,7 @@
 
 #include "util/atomic_file.h"
 #include "util/colour.h"
+#include "util/legend.h"
 
 namespace skelgi::reference {
 
@@ -106,7 +107,7 @@ std::vector<std::uint8_t> irradiance_view_rgba8(const Image& irradiance, FalseCo
     std::vector<std::uint8_t> out(w * h * 4, 255);
     const float span = range.log10_max - range.log10_min;
     // The renderer's strip: fragments whose centre y is below size - max(8, h / 16) (y down from the top).
-    const float strip = float(std::max<std::size_t>(8, h / 16));
+    const float strip = float(legend_strip_rows(std::uint32_t(h)));
     const float px_per_decade = float(w) / span;
     for (std::size_t y = 0; y < h; ++y) {
         const bool legend = float(y) + 0.5f > float(h) - strip;
@@ -127,6 +128,7 @@ std::vector<std::uint8_t> irradiance_view_rgba8(const Image& irradiance, FalseCo
             for (int k = 0; k < 3; ++k) px[k] = to_unorm8(srgb_encode(c[k]));
         }
     }
+    draw_legend_labels(out, std::uint32_t(w), std::uint32_t(h), {range.log10_min, range.log10_max});
     return out;
 }
 

@@ -14,6 +14,7 @@
 #include "engine/vk/check.h"
 #include "engine/vk/renderer_impl.h"
 #include "util/config.h"
+#include "util/legend.h"
 
 namespace skelgi::vk {
 
@@ -399,9 +400,9 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
                                (settings.smooth_indirect ? SKELGI_LIGHTING_SMOOTH : 0u) |
                                    (settings.irradiance_output ? SKELGI_LIGHTING_IRRADIANCE : 0u),
                                0u);
-        // The legend strip is 1/16 of the image height (at least 8 px) at the bottom of the irradiance view.
+        // The legend strip (util/legend.h: 1/16 of the image height, at least 8 px) at the bottom of the irradiance view.
         push.params = glm::vec4(settings.irradiance_log10_min, settings.irradiance_log10_max,
-                                float(std::max(8u, m.extent.height / 16u)), 0.0f);
+                                float(legend_strip_rows(m.extent.height)), 0.0f);
         vkCmdPushConstants(cb, m.lighting_pipeline_layout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
         vkCmdDraw(cb, 3, 1, 0, 0);
         vkCmdEndRendering(cb);
@@ -546,6 +547,17 @@ Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSetting
         if (!probe) return probe.error();
         settings.exposure_ev = auto_exposure_ev(*probe);
     }
+    if (settings.irradiance_auto_range && settings.view == View::Irradiance) {
+        RenderSettings probe_settings = settings;
+        probe_settings.view = View::Final;
+        probe_settings.irradiance_output = true;  // rgb: the irradiance the irradiance view colours
+        probe_settings.irradiance_auto_range = false;
+        Result<RenderedImage> probe = render(camera, probe_settings);
+        if (!probe) return probe.error();
+        const Log10Range r = percentile_range(probe->rgb, 3);
+        settings.irradiance_log10_min = r.min;
+        settings.irradiance_log10_max = r.max;
+    }
     if (Status s = prepare(settings); !s) return s.error();
     using Clock = std::chrono::steady_clock;
     const Clock::time_point start = Clock::now();
@@ -602,6 +614,11 @@ Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSetting
     out.frame_ms = std::chrono::duration<double, std::milli>(done - start).count();
     out.readback_ms = std::chrono::duration<double, std::milli>(Clock::now() - done).count();
     out.exposure_ev = settings.exposure_ev;
+    if (settings.view == View::Irradiance) {
+        out.irradiance_log10_min = settings.irradiance_log10_min;
+        out.irradiance_log10_max = settings.irradiance_log10_max;
+        draw_legend_labels(out.rgba8, out.width, out.height, {settings.irradiance_log10_min, settings.irradiance_log10_max});
+    }
     return out;
 }
 

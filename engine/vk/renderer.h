@@ -57,6 +57,10 @@ struct RenderSettings {
     // skeleton's node_for_surface_point picks, for comparisons with `skelgi estimate`).
     bool smooth_indirect = true;
     float irradiance_log10_min = -2.0f, irradiance_log10_max = 2.0f;  // irradiance view range, W/m^2
+    // render() only, irradiance view: the range is replaced by percentile_range (util/legend.h) of this
+    // frame's irradiance (the frame is drawn twice); RenderedImage::irradiance_range says what was used.
+    // render() draws the legend's numbers and unit into the strip (draw_legend_labels) either way.
+    bool irradiance_auto_range = false;
     // final, direct, indirect: RenderedImage::rgb holds the irradiance on the surface (W/m^2: direct +
     // indirect, direct, indirect) instead of the radiance it reflects, and SKELGI_NOT_SURFACE (-1) in all
     // three channels where a pixel shows background or an emitter (`skelgi compare --pixels`).
@@ -81,6 +85,7 @@ struct RenderedImage {
     double frame_ms = 0.0;     // host wall time from recording to the frame's fence
     double readback_ms = 0.0;  // host time copying the pixels out of the mapped readback buffers
     float exposure_ev = 0.0f;  // the exposure the tone map used
+    float irradiance_log10_min = 0.0f, irradiance_log10_max = 0.0f;  // irradiance view: the range used
 };
 
 // Views whose lighting-pass output is radiance (final, direct, indirect, skeleton, direction).

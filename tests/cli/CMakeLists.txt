@@ -20,6 +20,11 @@ if(TARGET skelgi)
     "expect_error 'exceeds the limit 150000002 (from max_triangles)' $S info $T/too_many_triangles.gltf")
   skelgi_cli_limit_test(cli.texture_cap
     "expect_error 'max_texture_size' $S info ${CMAKE_SOURCE_DIR}/tests/corpus/cases/obj_texture_2.obj")
+  # --range: MIN,MAX with 0 < MIN < MAX, for the irradiance and reference views only; the default range
+  # (percentiles) and a given one are echoed.
+  skelgi_cli_limit_test(cli.render_range
+    "mkdir -p $O && expect_error \"--range '5,1': expected MIN,MAX\" $S render builtin:cornell --view irradiance --range 5,1 --out $O/r.png --force && expect_error \"--range '0,1'\" $S render builtin:cornell --view irradiance --range 0,1 --out $O/r.png --force && expect_error \"--range 'a,b'\" $S render builtin:cornell --view irradiance --range a,b --out $O/r.png --force && expect_error 'applies to --view irradiance and reference only' $S render builtin:cornell --view final --range 1,5 --out $O/r.png --force && $S render builtin:cornell --view irradiance --width 64 --height 160 --range 0.5,20 --out $O/r.png --force | grep -q 'range 0.5..20 W/m^2 (--range)' && $S render builtin:cornell --view irradiance --width 64 --height 160 --out $O/r.png --force | grep -q 'W/m^2 (2nd-98th percentile)'")
+  skelgi_vulkan_tests(cli.render_range)
   # Output safety: an existing file outside the default folder is refused (before any work), --force replaces it.
   skelgi_cli_limit_test(cli.skeleton_out_exists
     "rm -rf $O/sk && mkdir -p $O/sk && echo old > $O/sk/skeleton.json && expect_error 'skeleton.json: exists; pass --force' $S skeleton builtin:cornell --res 16 --cpu-voxelizer --out $O/sk && test \"$(cat $O/sk/skeleton.json)\" = old && $S skeleton builtin:cornell --res 16 --cpu-voxelizer --out $O/sk --force > /dev/null && grep -q edges $O/sk/skeleton.json && ! ls $O/sk | grep -q tmp")

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/vk/renderer.h"
+#include "util/legend.h"
 #include "tests/engine/engine_test.h"
 
 namespace skelgi::vk::test {
@@ -379,6 +380,40 @@ TEST_F(Renderer_, CutoutSurfacesAreCutInGBufferAndShadows) {
     EXPECT_NEAR(hdr_at(direct, lit.x, lit.y).r, expect, 0.05f * expect);
     EXPECT_LT(hdr_at(direct, shaded.x, shaded.y).r, 0.02f * expect);
     EXPECT_LT(hdr_at(direct_opaque, lit.x, lit.y).r, 0.02f * expect);
+}
+
+// The irradiance view's default range in render(): the 2nd-98th percentiles of the frame's own irradiance
+// (the final view's irradiance output), and the legend's numbers drawn into its strip.
+TEST_F(Renderer_, IrradianceViewRangeFromPercentilesWithLabels) {
+    Result<Scene> s = load_scene("builtin:cornell");
+    ASSERT_TRUE(s) << s.error().message;
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *s);
+    ASSERT_TRUE(r) << r.error().message;
+    RenderSettings e{256, 256, View::Final, 0.0f};
+    e.irradiance_output = true;
+    Result<RenderedImage> irradiance = (*r)->render(s->cameras[0], e);
+    ASSERT_TRUE(irradiance) << irradiance.error().message;
+    const Log10Range want = percentile_range(irradiance->rgb, 3);
+    RenderSettings v{256, 256, View::Irradiance, 0.0f};
+    v.irradiance_auto_range = true;
+    Result<RenderedImage> autoscaled = (*r)->render(s->cameras[0], v);
+    ASSERT_TRUE(autoscaled) << autoscaled.error().message;
+    EXPECT_EQ(autoscaled->irradiance_log10_min, want.min);
+    EXPECT_EQ(autoscaled->irradiance_log10_max, want.max);
+    EXPECT_GT(want.min, -2.0f);  // the cornell box is brighter than the fixed range's bottom
+    v.irradiance_auto_range = false;  // the fixed -2..2
+    Result<RenderedImage> fixed = (*r)->render(s->cameras[0], v);
+    ASSERT_TRUE(fixed);
+    EXPECT_EQ(fixed->irradiance_log10_min, -2.0f);
+    EXPECT_NE(fixed->rgba8, autoscaled->rgba8);
+    // The strip (rows 240-255) holds the labels: far more black pixels than the ticks' 2 columns a decade.
+    int black = 0;
+    for (std::uint32_t y = 240; y < 256; ++y)
+        for (std::uint32_t x = 0; x < 256; ++x) {
+            const std::size_t i = (std::size_t(y) * 256 + x) * 4;
+            black += fixed->rgba8[i] == 0 && fixed->rgba8[i + 1] == 0 && fixed->rgba8[i + 2] == 0;
+        }
+    EXPECT_GT(black, 16 * 8 + 100);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "engine/scene/scene.h"
 #include "reference/irradiance_view.h"
+#include "util/legend.h"
 
 namespace skelgi::reference {
 namespace {
@@ -51,8 +52,67 @@ TEST(ReferenceView, ColourMapAndLegendStrip) {
     EXPECT_EQ(px(3, 150).z, 255) << "blue end";
     EXPECT_EQ(px(31, 155), glm::ivec4(0, 0, 0, 255)) << "tick at log10 E = 0";
     EXPECT_EQ(px(32, 155), glm::ivec4(0, 0, 0, 255)) << "tick at log10 E = 0";
-    EXPECT_NE(px(40, 155), glm::ivec4(0, 0, 0, 255));
+    EXPECT_NE(px(40, 150), glm::ivec4(0, 0, 0, 255));  // row 150 is above the labels (rows 151-157)
     EXPECT_GT(px(62, 159).x, 240);
+}
+
+// The strip's labels (util/legend.h): black 5 x 7 glyphs over the colours, each decade's just right of its
+// tick, the unit at the right end; none on strips under 9 rows; the default range from percentiles.
+TEST(ReferenceView, LegendNumbersAndUnit) {
+    EXPECT_EQ(legend_number(0.01), "0.01");
+    EXPECT_EQ(legend_number(1.0), "1");
+    EXPECT_EQ(legend_number(100.0), "100");
+    EXPECT_EQ(legend_number(1e-5), "1e-5");
+    EXPECT_EQ(legend_number(1e6), "1e6");
+    EXPECT_EQ(legend_number(0.5), "0.5");
+    EXPECT_EQ(legend_number(53.2), "53");
+
+    Image img;
+    img.width = 256;
+    img.height = 256;  // strip of 16 rows (240-255): glyphs at scale 2, rows 241-254
+    img.pixels.assign(256 * 256, glm::vec3(1.0f));
+    const auto labelled = irradiance_view_rgba8(img, {});
+    auto black_in = [&](const std::vector<std::uint8_t>& rgba, int x0, int x1) {
+        int n = 0;
+        for (int y = 240; y < 256; ++y)
+            for (int x = x0; x < x1; ++x) {
+                const std::size_t i = (std::size_t(y) * 256 + std::size_t(x)) * 4;
+                n += rgba[i] == 0 && rgba[i + 1] == 0 && rgba[i + 2] == 0;
+            }
+        return n;
+    };
+    // Decades -2..2 tick at x = 0, 64, 128, 192; "0.01" right of the first, "1" right of x = 128, the unit at
+    // the right end (x >= 256 - 4 * 12).
+    EXPECT_GT(black_in(labelled, 3, 50), 40);     // "0.01"
+    EXPECT_GT(black_in(labelled, 131, 140), 15);  // "1"
+    EXPECT_GT(black_in(labelled, 205, 254), 40);  // "W/m2"
+    EXPECT_EQ(black_in(labelled, 150, 185), 0);   // between "1" and "10" (which the unit leaves no room for)
+    // Without labels (a 128-row image: an 8-row strip) only the ticks are black.
+    Image small = img;
+    small.height = 128;
+    small.pixels.resize(256 * 128);
+    const auto plain = irradiance_view_rgba8(small, {});
+    int black = 0;
+    for (int y = 120; y < 128; ++y)
+        for (int x = 0; x < 256; ++x) {
+            const std::size_t i = (std::size_t(y) * 256 + std::size_t(x)) * 4;
+            black += plain[i] == 0 && plain[i + 1] == 0 && plain[i + 2] == 0;
+        }
+    EXPECT_LE(black, 8 * 8);  // ticks at x = 0, 63-64, 127-128, 191-192, 255: 8 columns
+
+    // Percentiles: 100 values 1..100 W/m^2 (one per pixel, grey) and background zeros.
+    std::vector<float> v;
+    for (int i = 1; i <= 100; ++i) v.insert(v.end(), {float(i), float(i), float(i)});
+    v.insert(v.end(), {0.0f, 0.0f, 0.0f, -1.0f, -1.0f, -1.0f});
+    const Log10Range r = percentile_range(v, 3);
+    EXPECT_NEAR(r.min, std::log10(3.0f), 1e-6);   // the 2nd percentile of 1..100 (nearest rank)
+    EXPECT_NEAR(r.max, std::log10(98.0f), 1e-6);
+    const Log10Range flat = percentile_range(std::vector<float>(30, 4.0f), 3);
+    EXPECT_NEAR(flat.min, std::log10(4.0f) - 0.5f, 1e-6);
+    EXPECT_NEAR(flat.max, std::log10(4.0f) + 0.5f, 1e-6);
+    const Log10Range none = percentile_range(std::vector<float>(30, 0.0f), 3);
+    EXPECT_EQ(none.min, -2.0f);
+    EXPECT_EQ(none.max, 2.0f);
 }
 
 TEST(ReferenceView, SecondCallReadsTheCache) {

@@ -15,6 +15,7 @@
 #include "tools/skelgi/commands.h"
 #include "tools/skelgi/scene_setup.h"
 #include "util/atomic_file.h"
+#include "util/legend.h"
 
 namespace skelgi::cli {
 
@@ -39,7 +40,33 @@ struct RenderArgs {
     bool spp_given = false;
     std::string cache_dir;     // --view reference: where traced images are cached
     bool no_cache = false;
+    std::string range;         // --view irradiance and reference: "MIN,MAX" in W/m^2; empty: percentiles
 };
+
+// "MIN,MAX" (W/m^2, 0 < MIN < MAX, finite) as log10 of both.
+Result<Log10Range> parse_range(const std::string& text) {
+    const std::string bad = fmt::format("--range '{}': expected MIN,MAX in W/m^2 with 0 < MIN < MAX", text);
+    const std::size_t comma = text.find(',');
+    if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) return make_error(bad);
+    double v[2];
+    const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
+    for (int i = 0; i < 2; ++i) {
+        std::size_t used = 0;
+        try {
+            v[i] = std::stod(parts[i], &used);
+        } catch (const std::exception&) {
+            return make_error(bad);
+        }
+        if (used != parts[i].size() || !std::isfinite(v[i]) || !(v[i] > 0.0)) return make_error(bad);
+    }
+    if (!(v[0] < v[1])) return make_error(bad);
+    return Log10Range{float(std::log10(v[0])), float(std::log10(v[1]))};
+}
+
+std::string range_note(Log10Range r, bool given) {
+    return fmt::format("range {}..{} W/m^2 ({})", legend_number(std::pow(10.0, double(r.min))),
+                       legend_number(std::pow(10.0, double(r.max))), given ? "--range" : "2nd-98th percentile");
+}
 
 // The path tracer's irradiance in the irradiance view's false colour (tools/reference/irradiance_view.h):
 // no Vulkan, cached on disk so the second call is instant.
@@ -47,16 +74,31 @@ int run_reference_view(const RenderArgs& a, const Scene& scene, const Camera& ca
     reference::ReferenceViewOptions o;
     o.cache_dir = a.cache_dir;
     o.use_cache = !a.no_cache;
+    Log10Range range;
+    if (!a.range.empty()) {
+        Result<Log10Range> r = parse_range(a.range);
+        if (!r) return fail(r.error());
+        range = *r;
+        o.range = {range.min, range.max};
+    }
     Result<reference::ReferenceView> view = reference::reference_irradiance_view(scene, camera, a.width, a.height, a.spp, o);
     if (!view) return fail(fmt::format("{}: {}", scene.source, view.error().message));
+    if (a.range.empty()) {  // the default: the traced image's own percentiles
+        std::vector<float> values;
+        values.reserve(view->irradiance.pixels.size() * 3);
+        for (const glm::vec3& e : view->irradiance.pixels) values.insert(values.end(), {e.r, e.g, e.b});
+        range = percentile_range(values, 3);
+        view->rgba8 = reference::irradiance_view_rgba8(view->irradiance, {range.min, range.max});
+    }
     Result<std::vector<unsigned char>> png = vk::encode_png(view->width, view->height, view->rgba8);
     if (!png) return fail(png.error());
     if (Status s = write_file_atomic(a.out, *png); !s) return fail(s.error());
     if (!a.pfm.empty())
         if (Status s = write_file_atomic(a.pfm, reference::encode_pfm(view->irradiance)); !s) return fail(s.error());
-    fmt::print("wrote {} ({}x{}, view reference, camera '{}', {} on the path tracer, {} spp, {} in {:.2f} s{})\n", a.out,
-               view->width, view->height, camera.name, scene.source, a.spp, view->from_cache ? "cache hit" : "traced",
-               view->seconds, view->cache_file.empty() ? ", not cached" : ", cache " + view->cache_file.string());
+    fmt::print("wrote {} ({}x{}, view reference, camera '{}', {} on the path tracer, {} spp, {}, {} in {:.2f} s{})\n",
+               a.out, view->width, view->height, camera.name, scene.source, a.spp, range_note(range, !a.range.empty()),
+               view->from_cache ? "cache hit" : "traced", view->seconds,
+               view->cache_file.empty() ? ", not cached" : ", cache " + view->cache_file.string());
     return 0;
 }
 
@@ -66,6 +108,14 @@ int run_render(const RenderArgs& a) {
     if (!view) return fail(view.error().message + "; or reference (the path tracer's irradiance)");
     if (!reference_view && (a.spp_given || !a.cache_dir.empty() || a.no_cache))
         return fail("--spp, --cache-dir and --no-cache apply to --view reference only");
+    if (!a.range.empty() && !reference_view && *view != vk::View::Irradiance)
+        return fail("--range applies to --view irradiance and reference only");
+    std::optional<Log10Range> range;
+    if (!a.range.empty()) {
+        Result<Log10Range> r = parse_range(a.range);
+        if (!r) return fail(r.error());
+        range = *r;
+    }
     const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
     if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
     if (Status s = check_writable(a.out, {a.force, {}}); !s) return fail(s.error());
@@ -99,8 +149,15 @@ int run_render(const RenderArgs& a) {
     }
     vk::RenderSettings settings{a.width, a.height, *view, a.exposure};
     settings.auto_exposure = !a.exposure_given;
+    settings.irradiance_auto_range = !range;
+    if (range) {
+        settings.irradiance_log10_min = range->min;
+        settings.irradiance_log10_max = range->max;
+    }
     Result<vk::RenderedImage> image = (*renderer)->render(camera, settings);
     if (!image) return fail(image.error());
+    if (*view == vk::View::Irradiance)
+        skeleton_note += ", " + range_note({image->irradiance_log10_min, image->irradiance_log10_max}, bool(range));
 
     Result<std::vector<unsigned char>> png = vk::encode_png(image->width, image->height, image->rgba8);
     if (!png) return fail(png.error());
@@ -151,6 +208,9 @@ Command add_render_command(CLI::App& app) {
     sub->add_option("--cache-dir", args->cache_dir,
                     "--view reference: cache folder (default $XDG_CACHE_HOME/skelgi/reference or ~/.cache/skelgi/reference)");
     sub->add_flag("--no-cache", args->no_cache, "--view reference: trace even when a cached image exists, store nothing");
+    sub->add_option("--range", args->range,
+                    "--view irradiance and reference: the colour scale MIN,MAX in W/m^2 (default: the image's 2nd and 98th "
+                    "percentiles); the legend strip labels its decades");
     sub->add_flag("--force", args->force, "overwrite existing files");
     return {sub, [args, spp, exposure] {
                 args->spp_given = spp->count() > 0;
