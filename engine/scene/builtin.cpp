@@ -298,6 +298,33 @@ Scene atrium() {
     return s;
 }
 
+// Each triangle as n x n sub-triangles on its lattice (same surface, n^2 times the triangles), for scale
+// tests: builtin:atrium?detail=7 has 122 892 triangles. Flat meshes only (each sub-triangle takes its
+// triangle's first vertex normal); uvs are dropped (the built-ins have none).
+void tessellate(Mesh& mesh, int n) {
+    Mesh out;
+    out.name = mesh.name;
+    out.material = mesh.material;
+    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const glm::dvec3 a(mesh.positions[mesh.indices[t]]), b(mesh.positions[mesh.indices[t + 1]]),
+            c(mesh.positions[mesh.indices[t + 2]]);
+        const glm::vec3 normal = mesh.normals[mesh.indices[t]];
+        const auto base = std::uint32_t(out.positions.size());
+        const auto index = [&](int i, int j) { return base + std::uint32_t(j * (n + 1) - j * (j - 1) / 2 + i); };
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i + j <= n; ++i) {
+                out.positions.push_back(glm::vec3(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n)));
+                out.normals.push_back(normal);
+            }
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i + j < n; ++i) {
+                out.indices.insert(out.indices.end(), {index(i, j), index(i + 1, j), index(i, j + 1)});
+                if (i + j + 1 < n) out.indices.insert(out.indices.end(), {index(i + 1, j), index(i + 1, j + 1), index(i, j + 1)});
+            }
+    }
+    mesh = std::move(out);
+}
+
 }  // namespace
 
 Result<Scene> load_builtin(const std::string& spec) {
@@ -306,7 +333,16 @@ Result<Scene> load_builtin(const std::string& spec) {
     const std::string name = body.substr(0, q);
     const std::string query = q == std::string::npos ? std::string() : body.substr(q + 1);
     Scene s;
-    if (name == "cornell" || name == "corridor" || name == "cutout" || name == "atrium") {
+    if (name == "atrium" && query.starts_with("detail=")) {
+        const std::string v = query.substr(7);
+        const bool digits = !v.empty() && v.size() <= 2 && std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; });
+        const int n = digits ? std::stoi(v) : 0;
+        if (n < 1 || n > 16) return make_error(fmt::format("{}: detail '{}': expected 1..16 (sub-triangles per edge)", spec, v));
+        s = atrium();
+        for (Mesh& m : s.meshes) tessellate(m, n);
+    } else if (name == "cornell" || name == "corridor" || name == "cutout" || name == "atrium") {
+        if (!query.empty() && name == "atrium")
+            return make_error(fmt::format("{}: unknown option '{}' (expected detail=N)", spec, query));
         if (!query.empty()) return make_error(fmt::format("{}: builtin:{} takes no options", spec, name));
         s = name == "cornell" ? cornell() : name == "cutout" ? cutout() : name == "atrium" ? atrium() : corridor();
     } else if (name == "two-rooms") {

@@ -5,6 +5,7 @@
 
 #include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
+#include "tests/scene/test_util.h"
 #include "skeleton/voxelize_cpu.h"
 
 namespace skelgi {
@@ -92,6 +93,21 @@ TEST(Builtin, AtriumHasThinWallsThreeCamerasAndASunOutside) {
         }
     }
     EXPECT_GT(boxes, 200);
+}
+
+// builtin:atrium?detail=N: the same surface in N^2 times the triangles (a scale test); bad N refused.
+TEST(Builtin, AtriumDetailTessellatesTheSameSurface) {
+    Result<Scene> one = load_scene("builtin:atrium");
+    Result<Scene> seven = load_scene("builtin:atrium?detail=7");
+    ASSERT_TRUE(one && seven) << (one ? seven.error().message : one.error().message);
+    EXPECT_EQ(seven->triangle_count(), 49 * one->triangle_count());
+    EXPECT_GT(seven->triangle_count(), 100000u);
+    EXPECT_NEAR(test::scene_area(*seven), test::scene_area(*one), 1e-4 * test::scene_area(*one));
+    EXPECT_EQ(seven->bounds().min, one->bounds().min);
+    EXPECT_EQ(seven->bounds().max, one->bounds().max);
+    for (const char* bad : {"builtin:atrium?detail=0", "builtin:atrium?detail=17", "builtin:atrium?detail=x",
+                            "builtin:atrium?size=2"})
+        EXPECT_FALSE(load_scene(bad)) << bad;
 }
 
 TEST(Builtin, SecondCameraInTheDarkPart) {
