@@ -170,6 +170,8 @@ void transform_mesh(Mesh& m, const glm::dmat4& xf) {
 struct MaterialOverride {
     std::optional<glm::vec3> albedo, emission;
     std::optional<std::string> texture;  // a path as written (resolved like mesh paths)
+    std::optional<AlphaMode> alpha_mode;
+    std::optional<float> alpha, alpha_cutoff;
 };
 
 }  // namespace
@@ -210,7 +212,8 @@ Result<Scene> load_json_scene(const fs::path& file, const LoadOptions& options) 
         if (!mats.is_object()) return make_error(subject + ": materials: expected an object of name -> material");
         for (const auto& item : mats.items()) {
             const std::string where = "materials." + item.key();
-            if (!r.keys(item.value(), where, {"albedo", "emission", "albedo_texture"})) return failed();
+            if (!r.keys(item.value(), where, {"albedo", "emission", "albedo_texture", "alpha", "alpha_mode", "alpha_cutoff"}))
+                return failed();
             MaterialOverride o;
             glm::vec3 c;
             if (item.value().contains("albedo")) {
@@ -226,6 +229,21 @@ Result<Scene> load_json_scene(const fs::path& file, const LoadOptions& options) 
             std::string tex;
             if (!r.string(item.value(), "albedo_texture", where, tex)) return failed();
             if (!tex.empty()) o.texture = tex;
+            // Cut-out surfaces (engine/scene/alpha.h), as glTF's alphaMode / alphaCutoff / factor alpha.
+            std::string mode;
+            if (!r.string(item.value(), "alpha_mode", where, mode)) return failed();
+            if (mode == "opaque") o.alpha_mode = AlphaMode::Opaque;
+            else if (mode == "mask") o.alpha_mode = AlphaMode::Mask;
+            else if (mode == "blend") o.alpha_mode = AlphaMode::Blend;
+            else if (item.value().contains("alpha_mode"))
+                return make_error(fmt::format("{}: {}.alpha_mode: '{}' (expected opaque, mask or blend)", subject, where, mode));
+            for (const char* key : {"alpha", "alpha_cutoff"}) {
+                if (!item.value().contains(key)) continue;
+                float v = 0.0f;
+                if (!r.number(item.value(), key, where, v)) return failed();
+                if (v < 0.0f || v > 1.0f) return make_error(fmt::format("{}: {}.{}: expected 0..1", subject, where, key));
+                (std::string(key) == "alpha" ? o.alpha : o.alpha_cutoff) = v;
+            }
             overrides[item.key()] = o;
         }
     }
@@ -372,6 +390,9 @@ Result<Scene> load_json_scene(const fs::path& file, const LoadOptions& options) 
         used_overrides.insert(m.name);
         if (it->second.albedo) m.albedo = *it->second.albedo;
         if (it->second.emission) m.emission = *it->second.emission;
+        if (it->second.alpha_mode) m.alpha_mode = *it->second.alpha_mode;
+        if (it->second.alpha) m.alpha = *it->second.alpha;
+        if (it->second.alpha_cutoff) m.alpha_cutoff = *it->second.alpha_cutoff;
         if (it->second.texture) {
             Result<fs::path> p = resolve(*it->second.texture, "materials." + m.name + ".albedo_texture");
             if (!p) return p.error();

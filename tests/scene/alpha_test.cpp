@@ -163,5 +163,28 @@ TEST(Alpha, GltfBadAlphaIsOneLineError) {
     }
 }
 
+// A skelgi JSON scene makes an OBJ material a cut-out one (alpha_mode, alpha_cutoff, alpha); bad values
+// are one-line errors.
+TEST(Alpha, JsonMaterialOverride) {
+    const std::filesystem::path dir = test::fresh_dir();
+    test::write_text(dir / "tri.obj", "usemtl leaf\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    test::write_text(dir / "s.json", R"({"meshes": [{"path": "tri.obj"}],
+        "materials": {"leaf": {"albedo": 0.5, "alpha_mode": "mask", "alpha_cutoff": 0.3, "alpha": 0.25}}})");
+    Result<Scene> s = load_scene((dir / "s.json").string());
+    ASSERT_TRUE(s) << s.error().message;
+    const Material& m = s->materials[s->meshes[0].material];
+    EXPECT_EQ(m.alpha_mode, AlphaMode::Mask);
+    EXPECT_FLOAT_EQ(m.alpha_cutoff, 0.3f);
+    EXPECT_FLOAT_EQ(m.alpha, 0.25f);
+    EXPECT_TRUE(voxel_surfaces(*s, 0.1).soups[0].indices.empty());  // 0.25 < 0.3: cut out whole
+    for (const char* bad : {R"("alpha_mode": "cutout")", R"("alpha": 1.5)", R"("alpha_cutoff": -1)", R"("alpha_mode": 3)"}) {
+        test::write_text(dir / "b.json", std::string(R"({"meshes": [{"path": "tri.obj"}], "materials": {"leaf": {)") + bad + "}}}");
+        Result<Scene> b = load_scene((dir / "b.json").string());
+        ASSERT_FALSE(b) << bad;
+        EXPECT_NE(b.error().message.find("materials.leaf"), std::string::npos) << b.error().message;
+        EXPECT_EQ(b.error().message.find('\n'), std::string::npos);
+    }
+}
+
 }  // namespace
 }  // namespace skelgi
