@@ -40,6 +40,9 @@ inline constexpr int kLookupMaxWalk = 4;
 // Cut-out (alpha-masked) triangles are voxelized as n x n sub-triangles (engine/scene/alpha.h); n is capped
 // here so that one huge masked triangle costs at most 65536 sub-triangles, at the price of a coarser cut.
 inline constexpr int kAlphaMaxSubdivision = 256;
+// And a cut-out mesh yields at most about this many sub-triangles (all its n scaled down alike beyond it):
+// 4M of them take about 80 MB while voxelized, whatever foliage a scene brings.
+inline constexpr double kAlphaMaxSubtriangles = 4.0 * 1024 * 1024;
 // A skeleton component whose widest maximal ball is under this many voxels is left out of the lookup: the
 // one-voxel margin of void around the scene (at most sqrt(3) voxels) and slits the grid cannot resolve.
 inline constexpr double kLookupThinVoxels = 2.0;

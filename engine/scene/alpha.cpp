@@ -40,7 +40,10 @@ int alpha_subdivision(std::span<const glm::vec3, 3> p, std::span<const glm::vec2
             texels = std::max({texels, d.x * texture->width, d.y * texture->height});
         }
     }
-    const double want = std::max(texels, voxel_size > 0.0 ? 2.0 * length / voxel_size : 1.0);
+    // At least 2 steps per voxel along the longest edge; more where the texels are finer, up to 4 per voxel
+    // (finer than a quarter voxel the cut would not change which voxels it meets by much, at n^2 cost).
+    const double per_voxel = voxel_size > 0.0 ? length / voxel_size : 1.0;
+    const double want = std::max(2.0 * per_voxel, std::min(texels, 4.0 * per_voxel));
     if (!(want < double(config::kAlphaMaxSubdivision))) return config::kAlphaMaxSubdivision;  // also NaN
     return std::max(1, int(std::ceil(want)));
 }
@@ -65,12 +68,28 @@ VoxelSurfaces voxel_surfaces(const Scene& scene, double voxel_size) {
         std::vector<glm::vec3> pos;
         std::vector<std::uint32_t> idx;
         std::vector<std::uint32_t> lattice;  // index of lattice point (i, j) in pos, or ~0 when not made yet
-        for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        const auto valid = [&](std::size_t t) {
+            return mesh.indices[3 * t] < mesh.positions.size() && mesh.indices[3 * t + 1] < mesh.positions.size() &&
+                   mesh.indices[3 * t + 2] < mesh.positions.size();
+        };
+        const auto steps = [&](std::size_t t) {
             const std::uint32_t ia = mesh.indices[3 * t], ib = mesh.indices[3 * t + 1], ic = mesh.indices[3 * t + 2];
-            if (ia >= mesh.positions.size() || ib >= mesh.positions.size() || ic >= mesh.positions.size()) continue;
             const glm::vec3 p[3] = {mesh.positions[ia], mesh.positions[ib], mesh.positions[ic]};
             const glm::vec2 uv[3] = {mesh.uvs[ia], mesh.uvs[ib], mesh.uvs[ic]};
-            const int n = alpha_subdivision(p, uv, tex, voxel_size);
+            return alpha_subdivision(p, uv, tex, voxel_size);
+        };
+        // The mesh's budget: over config::kAlphaMaxSubtriangles sub-triangles, every n is scaled down alike.
+        double total = 0.0;
+        for (std::size_t t = 0; t < mesh.triangle_count(); ++t)
+            if (valid(t)) total += double(steps(t)) * double(steps(t));
+        const double shrink = total > double(config::kAlphaMaxSubtriangles)
+                                  ? std::sqrt(double(config::kAlphaMaxSubtriangles) / total) : 1.0;
+        for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+            if (!valid(t)) continue;
+            const std::uint32_t ia = mesh.indices[3 * t], ib = mesh.indices[3 * t + 1], ic = mesh.indices[3 * t + 2];
+            const glm::vec3 p[3] = {mesh.positions[ia], mesh.positions[ib], mesh.positions[ic]};
+            const glm::vec2 uv[3] = {mesh.uvs[ia], mesh.uvs[ib], mesh.uvs[ic]};
+            const int n = std::max(1, int(double(steps(t)) * shrink));
             const glm::dvec3 a(p[0]), ab = glm::dvec3(p[1]) - a, ac = glm::dvec3(p[2]) - a;
             const glm::dvec2 ua(uv[0]), uab = glm::dvec2(uv[1]) - ua, uac = glm::dvec2(uv[2]) - ua;
             const auto uv_at = [&](double s, double r) { return glm::vec2(ua + uab * (s / n) + uac * (r / n)); };

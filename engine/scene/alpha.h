@@ -26,9 +26,11 @@ const Texture* alpha_texture(const Scene& scene, const Mesh& mesh);
 bool alpha_test(const Material& m, const Texture* texture, glm::vec2 uv);
 
 // How finely a cut-out triangle is sampled for voxelization: n steps along each edge, n^2 sub-triangles.
-//     n = clamp(ceil(max(T, 2 L / voxel_size)), 1, config::kAlphaMaxSubdivision)
+//     n = clamp(ceil(max(2 V, min(T, 4 V))), 1, config::kAlphaMaxSubdivision),  V = L / voxel_size
 // T: the longest edge in texels (max(|du| w, |dv| h) over the three edges), L: the longest edge in scene
-// units; so a sub-triangle spans at most about one texel and half a voxel.
+// units; so a sub-triangle spans at most half a voxel, and about one texel down to a quarter voxel.
+// voxel_surfaces scales every n of a mesh by sqrt(budget / sum of n^2) (floor, at least 1) when the sum
+// exceeds config::kAlphaMaxSubtriangles.
 int alpha_subdivision(std::span<const glm::vec3, 3> p, std::span<const glm::vec2, 3> uv, const Texture* texture,
                       double voxel_size);
 

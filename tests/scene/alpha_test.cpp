@@ -53,9 +53,11 @@ TEST(Alpha, SubdivisionFollowsTexelsAndVoxels) {
     const Texture t = alpha_ramp();
     const glm::vec3 p[3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
     const glm::vec2 uv[3] = {{0, 0}, {10, 0}, {0, 1}};  // 40 texels along the first edge
-    EXPECT_EQ(alpha_subdivision(p, uv, &t, 1.0), 40);
-    EXPECT_EQ(alpha_subdivision(p, uv, &t, 0.01), config::kAlphaMaxSubdivision);
-    EXPECT_EQ(alpha_subdivision(p, uv, nullptr, 0.1), 29);  // 2 * sqrt(2) / 0.1 = 28.3
+    // L = sqrt(2): V = L / voxel_size; n = ceil(max(2 V, min(T = 40, 4 V))).
+    EXPECT_EQ(alpha_subdivision(p, uv, &t, 1.0), 6);     // 4 V = 5.66 caps the texels
+    EXPECT_EQ(alpha_subdivision(p, uv, &t, 0.1), 40);    // the texels, between 2 V = 28.3 and 4 V = 56.6
+    EXPECT_EQ(alpha_subdivision(p, uv, &t, 0.01), config::kAlphaMaxSubdivision);  // 2 V = 283 > 256
+    EXPECT_EQ(alpha_subdivision(p, uv, nullptr, 0.1), 29);  // no texture: 2 V
 }
 
 // The built-in cut-out scene: the grille keeps about its opaque share of its area (bars on 7 of every 16
@@ -165,6 +167,31 @@ TEST(Alpha, GltfBadAlphaIsOneLineError) {
 
 // A skelgi JSON scene makes an OBJ material a cut-out one (alpha_mode, alpha_cutoff, alpha); bad values
 // are one-line errors.
+// A cut-out mesh asking for more than config::kAlphaMaxSubtriangles sub-triangles gets all its n scaled
+// down alike: 200 big textured triangles at a tiny voxel size stay within the budget.
+TEST(Alpha, SubTrianglesStayWithinTheBudget) {
+    Scene s;
+    s.textures.push_back(alpha_ramp());
+    Material m;
+    m.albedo_texture = 0;
+    m.alpha_mode = AlphaMode::Mask;
+    s.materials.push_back(m);
+    Mesh mesh;
+    for (int k = 0; k < 200; ++k) {
+        const auto b = std::uint32_t(mesh.positions.size());
+        mesh.positions.insert(mesh.positions.end(), {{0, 0, float(k)}, {1, 0, float(k)}, {0, 1, float(k)}});
+        mesh.uvs.insert(mesh.uvs.end(), {{0, 0}, {1, 0}, {0, 1}});
+        mesh.indices.insert(mesh.indices.end(), {b, b + 1, b + 2});
+    }
+    s.meshes.push_back(mesh);
+    // n = 256 each: 200 * 65536 = 13M sub-triangles wanted, 4M allowed: n = floor(256 * 0.566) = 144.
+    const VoxelSurfaces v = voxel_surfaces(s, 0.001);
+    const double full = 200.0 * 144.0 * 144.0;  // every sub-triangle of n = 144
+    EXPECT_LE(double(v.kept_subtriangles), config::kAlphaMaxSubtriangles);
+    // The ramp keeps alpha >= 0.5 (texels 2 and 3 of row 0, all of row 1): half of each triangle.
+    EXPECT_NEAR(double(v.kept_subtriangles), 0.5 * full, 0.02 * full);
+}
+
 TEST(Alpha, JsonMaterialOverride) {
     const std::filesystem::path dir = test::fresh_dir();
     test::write_text(dir / "tri.obj", "usemtl leaf\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
