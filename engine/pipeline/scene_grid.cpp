@@ -4,6 +4,7 @@
 
 #include <fmt/core.h>
 
+#include "engine/scene/alpha.h"
 #include "skeleton/voxelize_cpu.h"
 
 namespace skelgi {
@@ -12,7 +13,9 @@ Result<VoxelGrid> voxelize_scene(const Scene& scene, int res, std::size_t memory
     if (scene.triangle_count() == 0) return make_error(scene.source + ": the scene has no triangles to voxelize");
     Result<VoxelGrid> grid = make_grid(scene.bounds(), res, memory_budget);
     if (!grid) return make_error(scene.source + ": " + grid.error().message);
-    for (const Mesh& m : scene.meshes) voxelize_triangles(*grid, m.positions, m.indices);
+    // Cut-out (alpha-masked) surfaces are voxelized where they exist only (engine/scene/alpha.h).
+    const VoxelSurfaces surfaces = voxel_surfaces(scene, grid->voxel_size);
+    for (const VoxelSurfaces::Soup& s : surfaces.soups) voxelize_triangles(*grid, s.positions, s.indices);
     return grid;
 }
 
@@ -51,7 +54,10 @@ std::optional<VoxelGrid> lit_void(const Scene& scene, const VoxelGrid& g, int& i
                 for (int dx = -1; dx <= 1; ++dx) f(v + glm::ivec3(dx, dy, dz));
     };
     for (const auto& [p, area] : at) {
-        const glm::ivec3 v = g.voxel_of(p);
+        glm::ivec3 v = g.voxel_of(p);
+        // Outside the grid all is void: such a light or camera reaches the grid's border layer (always
+        // void: make_grid's margin) at the voxel nearest it.
+        if (!g.inside(v)) v = glm::clamp(v, glm::ivec3(0), g.dims - 1);
         const bool solid = g.inside(v) && g.solid(v.x, v.y, v.z);
         if (!solid) visit(v);
         else if (area) around(v, visit);

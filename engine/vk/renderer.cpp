@@ -14,11 +14,12 @@
 #include "engine/vk/check.h"
 #include "engine/vk/renderer_impl.h"
 #include "util/config.h"
+#include "util/legend.h"
 
 namespace skelgi::vk {
 
 static_assert(sizeof(gpu::ShadowCaster) == 64, "ShadowCaster must match its std430 layout");
-static_assert(sizeof(gpu::GBufferPush) == 96 && sizeof(gpu::ShadowPush) == 80, "push constants must match GLSL");
+static_assert(sizeof(gpu::GBufferPush) == 112 && sizeof(gpu::ShadowPush) == 96, "push constants must match GLSL");
 static_assert(sizeof(gpu::SkeletonHeader) == 48 && sizeof(gpu::NodeTerm) == 64 && sizeof(gpu::LookupCell) == 8,
               "skeleton layouts must match std430");
 static_assert(sizeof(gpu::LightingPush) == 112 && sizeof(gpu::TonemapPush) == 16, "push constants must match GLSL");
@@ -142,8 +143,12 @@ Status Renderer::Impl::upload_scene(const Scene& scene) {
         for (std::uint32_t i : mesh.indices)
             if (i >= mesh.positions.size()) return make_error("mesh " + mesh.name + ": index out of range");
         if (mesh.indices.empty()) continue;
+        const Material& mat = scene.materials[mesh.material];
+        const bool texture_alpha = mat.albedo_texture >= 0 && std::size_t(mat.albedo_texture) < scene.textures.size() &&
+                                   !mesh.uvs.empty();
         draws.push_back({std::uint32_t(index_data.size()), std::uint32_t(mesh.indices.size()),
-                         std::int32_t(vertex_data.size()), mesh.material});
+                         std::int32_t(vertex_data.size()), mesh.material,
+                         glm::vec4(mat.cutoff(), mat.alpha, texture_alpha ? 1.0f : 0.0f, 0.0f)});
         for (std::size_t v = 0; v < mesh.positions.size(); ++v)
             vertex_data.push_back({mesh.positions[v], mesh.normals[v], mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[v]});
         index_data.insert(index_data.end(), mesh.indices.begin(), mesh.indices.end());
@@ -362,6 +367,7 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         for (const Draw& d : m.draws) {
             gpu::GBufferPush push = m.materials[d.material];
             push.view_proj = cam->view_proj;
+            push.alpha = d.alpha;
             vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.gbuffer_layout, 0, 1, &m.material_sets[d.material], 0, nullptr);
             vkCmdPushConstants(cb, m.gbuffer_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
             vkCmdDrawIndexed(cb, d.index_count, 1, d.first_index, d.vertex_offset, 0);
@@ -394,9 +400,9 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
                                (settings.smooth_indirect ? SKELGI_LIGHTING_SMOOTH : 0u) |
                                    (settings.irradiance_output ? SKELGI_LIGHTING_IRRADIANCE : 0u),
                                0u);
-        // The legend strip is 1/16 of the image height (at least 8 px) at the bottom of the irradiance view.
+        // The legend strip (util/legend.h: 1/16 of the image height, at least 8 px) at the bottom of the irradiance view.
         push.params = glm::vec4(settings.irradiance_log10_min, settings.irradiance_log10_max,
-                                float(std::max(8u, m.extent.height / 16u)), 0.0f);
+                                float(legend_strip_rows(m.extent.height)), 0.0f);
         vkCmdPushConstants(cb, m.lighting_pipeline_layout, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push), &push);
         vkCmdDraw(cb, 3, 1, 0, 0);
         vkCmdEndRendering(cb);
@@ -541,6 +547,17 @@ Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSetting
         if (!probe) return probe.error();
         settings.exposure_ev = auto_exposure_ev(*probe);
     }
+    if (settings.irradiance_auto_range && settings.view == View::Irradiance) {
+        RenderSettings probe_settings = settings;
+        probe_settings.view = View::Final;
+        probe_settings.irradiance_output = true;  // rgb: the irradiance the irradiance view colours
+        probe_settings.irradiance_auto_range = false;
+        Result<RenderedImage> probe = render(camera, probe_settings);
+        if (!probe) return probe.error();
+        const Log10Range r = percentile_range(probe->rgb, 3);
+        settings.irradiance_log10_min = r.min;
+        settings.irradiance_log10_max = r.max;
+    }
     if (Status s = prepare(settings); !s) return s.error();
     using Clock = std::chrono::steady_clock;
     const Clock::time_point start = Clock::now();
@@ -597,6 +614,11 @@ Result<RenderedImage> Renderer::render(const Camera& camera, const RenderSetting
     out.frame_ms = std::chrono::duration<double, std::milli>(done - start).count();
     out.readback_ms = std::chrono::duration<double, std::milli>(Clock::now() - done).count();
     out.exposure_ev = settings.exposure_ev;
+    if (settings.view == View::Irradiance) {
+        out.irradiance_log10_min = settings.irradiance_log10_min;
+        out.irradiance_log10_max = settings.irradiance_log10_max;
+        draw_legend_labels(out.rgba8, out.width, out.height, {settings.irradiance_log10_min, settings.irradiance_log10_max});
+    }
     return out;
 }
 
