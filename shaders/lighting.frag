@@ -20,6 +20,9 @@ layout(std430, set = 0, binding = 6) readonly buffer Skeleton {
 layout(std430, set = 0, binding = 7) readonly buffer Lookup { LookupCell cells[]; };
 
 layout(push_constant) uniform Push { LightingPush pc; };
+// The view (SKELGI_VIEW_*), fixed per pipeline (Renderer::Impl::lighting_pipeline): the compiler keeps only
+// that view's code. pc.info.x carries the same value.
+layout(constant_id = 0) const uint kView = SKELGI_VIEW_FINAL;
 
 layout(location = 0) out vec4 out_hdr;
 
@@ -174,7 +177,7 @@ vec3 false_colour(float t) {
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     vec2 size = vec2(textureSize(gbuffer_depth, 0));
-    if (pc.info.x == SKELGI_VIEW_IRRADIANCE && gl_FragCoord.y > size.y - pc.params.z) {
+    if (kView == SKELGI_VIEW_IRRADIANCE && gl_FragCoord.y > size.y - pc.params.z) {
         // Legend strip: left to right log10 E from params.x to params.y, a dark tick at every whole decade.
         float t = gl_FragCoord.x / size.x;
         float decade = mix(pc.params.x, pc.params.y, t);
@@ -185,8 +188,8 @@ void main() {
     }
     float depth = texelFetch(gbuffer_depth, pixel, 0).r;
     bool irradiance_out = (pc.info.z & SKELGI_LIGHTING_IRRADIANCE) != 0u &&
-                          (pc.info.x == SKELGI_VIEW_FINAL || pc.info.x == SKELGI_VIEW_DIRECT ||
-                           pc.info.x == SKELGI_VIEW_INDIRECT);
+                          (kView == SKELGI_VIEW_FINAL || kView == SKELGI_VIEW_DIRECT ||
+                           kView == SKELGI_VIEW_INDIRECT);
     if (depth >= 1.0) {  // nothing drawn: background
         out_hdr = irradiance_out ? vec4(vec3(SKELGI_NOT_SURFACE), 1.0) : vec4(0.0, 0.0, 0.0, 1.0);
         return;
@@ -198,7 +201,7 @@ void main() {
     // Surfaces are shaded on the side the camera sees.
     if (dot(n, pc.eye.xyz - p) < 0.0) n = -n;
     vec3 albedo = texelFetch(gbuffer_albedo, pixel, 0).rgb;
-    uint view = pc.info.x;
+    uint view = kView;
     if (irradiance_out) {
         vec3 emission = texelFetch(gbuffer_emission, pixel, 0).rgb;
         if (max(emission.r, max(emission.g, emission.b)) > 0.0) {

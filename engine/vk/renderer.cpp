@@ -120,8 +120,9 @@ Renderer::Impl::~Impl() {
     // Descriptor sets and the frame data before the pool and the device objects they name.
     for (DescriptorSlot& slot : slots) slot.data.reset();
     data.reset();
-    for (VkPipeline p : {gbuffer_pipeline, shadow_pipeline, lighting_pipeline, tonemap_pipeline, line_pipeline})
-        vkDestroyPipeline(d, p, nullptr);
+    for (VkPipeline p : {gbuffer_pipeline, shadow_pipeline, tonemap_pipeline, line_pipeline}) vkDestroyPipeline(d, p, nullptr);
+    for (VkPipeline p : lighting_pipelines) vkDestroyPipeline(d, p, nullptr);
+    for (VkShaderModule m : {fullscreen_vert, lighting_frag}) vkDestroyShaderModule(d, m, nullptr);
     for (VkPipelineLayout l : {gbuffer_layout, shadow_layout, lighting_pipeline_layout, tonemap_pipeline_layout, line_layout})
         vkDestroyPipelineLayout(d, l, nullptr);
     vkDestroyDescriptorPool(d, pool, nullptr);
@@ -391,7 +392,7 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         const VkRenderingInfo ri = rendering_info(m.extent, std::span(&color, 1), nullptr);
         vkCmdBeginRendering(cb, &ri);
         set_viewport(cb, m.extent);
-        vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.lighting_pipeline);
+        vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.lighting_pipeline(settings.view));
         vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.lighting_pipeline_layout, 0, 1, &lighting_set, 0, nullptr);
         gpu::LightingPush push{};
         push.inverse_view_proj = glm::inverse(cam->view_proj);

@@ -144,8 +144,14 @@ struct Renderer::Impl {
     VkDescriptorSet tonemap_set = VK_NULL_HANDLE;
     VkPipelineLayout gbuffer_layout = VK_NULL_HANDLE, shadow_layout = VK_NULL_HANDLE,
                      lighting_pipeline_layout = VK_NULL_HANDLE, tonemap_pipeline_layout = VK_NULL_HANDLE;
-    VkPipeline gbuffer_pipeline = VK_NULL_HANDLE, shadow_pipeline = VK_NULL_HANDLE, lighting_pipeline = VK_NULL_HANDLE,
-               tonemap_pipeline = VK_NULL_HANDLE, line_pipeline = VK_NULL_HANDLE;
+    VkPipeline gbuffer_pipeline = VK_NULL_HANDLE, shadow_pipeline = VK_NULL_HANDLE, tonemap_pipeline = VK_NULL_HANDLE,
+               line_pipeline = VK_NULL_HANDLE;
+    // The lighting pass, one pipeline per view (the view is a specialization constant of lighting.frag, so
+    // each pipeline holds only its view's code: on lavapipe the one shader for every view made the direct
+    // view about 3x and the final view about 1.5x slower), made on the view's first frame from the two
+    // modules kept for it.
+    std::array<VkPipeline, std::size(kAllViews)> lighting_pipelines{};
+    VkShaderModule fullscreen_vert = VK_NULL_HANDLE, lighting_frag = VK_NULL_HANDLE;
     VkPipelineLayout line_layout = VK_NULL_HANDLE;
 
     VkCommandPool command_pool = VK_NULL_HANDLE;
@@ -157,6 +163,7 @@ struct Renderer::Impl {
     ~Impl();
     Status upload_scene(const Scene& scene);
     Status create_pipelines();
+    VkPipeline lighting_pipeline(View view);
     void make_targets(VkExtent2D size);
     // Publishes casters: a new caster buffer, the shadow maps reused when the caster count is unchanged.
     Status publish_casters(std::vector<gpu::ShadowCaster> casters);

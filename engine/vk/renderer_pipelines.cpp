@@ -18,12 +18,14 @@ struct PipelineDesc {
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkPrimitiveTopology topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
     bool depth_write = true;  // with a depth format: test and write (false: test only)
+    const VkSpecializationInfo* frag_constants = nullptr;
 };
 
 VkPipeline make_pipeline(const Context& ctx, const PipelineDesc& d) {
     const VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, d.vert, "main", nullptr},
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, d.frag, "main", nullptr}};
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, d.frag, "main",
+         d.frag_constants}};
     const VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
     const VkVertexInputAttributeDescription attributes[3] = {
         {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
@@ -200,12 +202,14 @@ Status Renderer::Impl::create_pipelines() {
             release();
             return r->error();
         }
+    // Kept for the lighting pipelines, made per view on first use.
+    fullscreen_vert = *fv;
+    lighting_frag = *lf;
+    std::erase_if(modules, [&](VkShaderModule m) { return m == fullscreen_vert || m == lighting_frag; });
     using V = PipelineDesc::Vertices;
     gbuffer_pipeline = make_pipeline(*ctx, {*gv, *gf, V::Full, {kNormalFormat, kAlbedoFormat, kEmissionFormat},
                                             kDepthFormat, VK_CULL_MODE_NONE, gbuffer_layout});
     shadow_pipeline = make_pipeline(*ctx, {*sv, *sf, V::PositionUv, {}, kShadowFormat, VK_CULL_MODE_NONE, shadow_layout});
-    lighting_pipeline = make_pipeline(*ctx, {*fv, *lf, V::None, {kHdrFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE,
-                                             lighting_pipeline_layout});
     tonemap_pipeline = make_pipeline(*ctx, {*fv, *tf, V::None, {kLdrFormat}, VK_FORMAT_UNDEFINED, VK_CULL_MODE_NONE,
                                             tonemap_pipeline_layout});
     line_layout = make_pipeline_layout(*ctx, VK_NULL_HANDLE, sizeof(gpu::LinePush), VK_SHADER_STAGE_VERTEX_BIT);
@@ -217,6 +221,19 @@ Status Renderer::Impl::create_pipelines() {
     publish_skeleton_terms();
     publish_skeleton_field();
     return Ok{};
+}
+
+VkPipeline Renderer::Impl::lighting_pipeline(View view) {
+    const std::size_t i = std::size_t(view);
+    if (lighting_pipelines[i] != VK_NULL_HANDLE) return lighting_pipelines[i];
+    const std::uint32_t id = std::uint32_t(view);  // SKELGI_VIEW_* in gpu_types.h
+    const VkSpecializationMapEntry entry{0, 0, sizeof(id)};
+    const VkSpecializationInfo constants{1, &entry, sizeof(id), &id};
+    PipelineDesc d{fullscreen_vert, lighting_frag, PipelineDesc::Vertices::None, {kHdrFormat}, VK_FORMAT_UNDEFINED,
+                   VK_CULL_MODE_NONE, lighting_pipeline_layout};
+    d.frag_constants = &constants;
+    lighting_pipelines[i] = make_pipeline(*ctx, d);
+    return lighting_pipelines[i];
 }
 
 VkDescriptorSet Renderer::Impl::lighting_set_for_frame() {

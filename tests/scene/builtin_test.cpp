@@ -52,7 +52,9 @@ TEST(Builtin, AllScenesLoadWithLightsAndCameras) {
         // Every closed wall box is a positive volume, and the light and cameras sit inside the shell.
         // (the cut-out scene's grille is a pair of open quads)
         for (const Mesh& m : s->meshes)
-            if (!s->materials[m.material].cut_out() || m.name == "ghost") EXPECT_GT(signed_volume(m), 0.0) << m.name;
+            if (!s->materials[m.material].cut_out() || m.name == "ghost") {
+                EXPECT_GT(signed_volume(m), 0.0) << m.name;
+            }
         EXPECT_TRUE(inside_box(s->lights[0].position, b));
         for (const Camera& c : s->cameras) EXPECT_TRUE(inside_box(c.eye, b)) << c.name;
         EXPECT_GT(b.max.y - b.min.y, 1.5);

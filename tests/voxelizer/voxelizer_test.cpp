@@ -73,7 +73,9 @@ TEST_P(SceneMatch, GpuEqualsCpu) {
     }
     const VoxelizeGpuStats stats = expect_same(*gpu, *empty, soups);
     EXPECT_EQ(stats.triangles, triangles);
-    if (surfaces.cut_triangles == 0) EXPECT_EQ(triangles, scene->triangle_count());
+    if (surfaces.cut_triangles == 0) {
+        EXPECT_EQ(triangles, scene->triangle_count());
+    }
     // The discrete-GPU path (staging copies) too; on lavapipe the default is the unified-memory one.
     GpuVoxelizeOptions staging;
     staging.force_staging = true;
