@@ -61,6 +61,35 @@ std::vector<LightSource> light_sources(const Scene& scene) {
     return out;
 }
 
+AddedLightPower added_light_power(const Scene& scene, const std::vector<LightSource>& sources) {
+    AddedLightPower out;
+    for (const LightSource& l : sources)
+        if (l.kind == LightKind::Point || l.kind == LightKind::Spot) {
+            out.intensity = glm::vec3(l.intensity);
+            out.rule = "as " + l.name;
+            return out;
+        }
+    const LightSource* brightest = nullptr;
+    double most = 0.0;
+    for (const LightSource& l : sources) {
+        const glm::dvec3 f = emitted_flux(l);
+        if (f.x + f.y + f.z > most) {
+            most = f.x + f.y + f.z;
+            brightest = &l;
+        }
+    }
+    if (brightest) {
+        out.intensity = glm::vec3(mean_intensity(*brightest));
+        out.rule = "the flux of " + brightest->name;
+        return out;
+    }
+    const Aabb b = scene.bounds();
+    const double half = b.empty() ? 1.0 : std::max(0.5 * glm::length(glm::dvec3(b.max) - glm::dvec3(b.min)), 1e-3);
+    out.intensity = glm::vec3(float(config::kDefaultLightIrradiance * half * half));
+    out.rule = "the scene's size";
+    return out;
+}
+
 NodeReflectivity scene_reflectivity(const Scene& scene, const VoxelGrid& grid, const VoxelNodeMap& map,
                                     std::uint32_t node_count, double samples_per_voxel_area) {
     NodeReflectivity r = make_node_reflectivity(node_count);

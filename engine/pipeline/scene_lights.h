@@ -1,6 +1,7 @@
 // From a loaded Scene to what the skeleton side needs: its lights as LightSources and, for the
 // reflective heuristic, surface samples mapped to nodes.
 #pragma once
+#include <string>
 #include <vector>
 
 #include "engine/scene/scene.h"
@@ -14,6 +15,16 @@ namespace skelgi {
 // One LightSource per Scene light, in scene order. Area lights: centre = area-weighted centroid of the
 // emitter mesh, normal = its area-weighted mean normal, radiance = its material's emission.
 std::vector<LightSource> light_sources(const Scene& scene);
+
+// The intensity (W/sr, RGB) of a point light a user adds to a scene, and where it came from: the first
+// point or spot light's intensity; else, with only area lights, the isotropic intensity of the brightest
+// one's flux (mean_intensity: the new lamp sends out as much light as that emitter); else the intensity that
+// gives config::kDefaultLightIrradiance at half the bounds' diagonal (default_light's rule at the scene's size).
+struct AddedLightPower {
+    glm::vec3 intensity{0.0f};
+    std::string rule;  // which of the three, for the message: "as <name>", "the flux of <name>", "the scene's size"
+};
+AddedLightPower added_light_power(const Scene& scene, const std::vector<LightSource>& sources);
 
 // Average oriented reflectivity per node: every triangle is sampled (about `samples_per_voxel_area`
 // points per voxel face of area, at least one), each sample mapped to a node with node_for_surface_point

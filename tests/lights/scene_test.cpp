@@ -12,6 +12,7 @@
 #include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
 #include "skeleton/heuristics_lights.h"
+#include "util/config.h"
 #include "skeleton/skeleton.h"
 #include "skeleton/voxelize_cpu.h"
 
@@ -180,6 +181,35 @@ TEST(SceneLights, LightOutsideTheGeometryStaysOutsideTheGrid) {
         EXPECT_GT((*r)[0].E.x, 0.25 * exact) << heuristic_name(h);
         EXPECT_LT((*r)[0].E.x, 4.0 * exact) << heuristic_name(h);
     }
+}
+
+// A light the user adds gets its power from the scene: as the first point light, else as much flux as the
+// brightest area light, else what the scene's size asks for.
+TEST(AddedLight, PowerComesFromTheScene) {
+    auto two_rooms = load_scene("builtin:two-rooms");
+    ASSERT_TRUE(two_rooms) << two_rooms.error().message;
+    const AddedLightPower copied = added_light_power(*two_rooms, light_sources(*two_rooms));
+    EXPECT_EQ(copied.intensity, two_rooms->lights[0].intensity);
+    EXPECT_EQ(copied.rule, "as lamp");
+
+    LightSource panel;
+    panel.name = "panel";
+    panel.kind = LightKind::Area;
+    panel.area = 4.0;
+    panel.radiance = glm::dvec3(10.0, 10.0, 10.0);
+    LightSource dim = panel;
+    dim.name = "dim";
+    dim.radiance = glm::dvec3(1.0);
+    const AddedLightPower flux = added_light_power(*two_rooms, {dim, panel});
+    // pi L A of flux, sent evenly: L A / 4 W/sr.
+    EXPECT_NEAR(flux.intensity.x, 10.0 * 4.0 / 4.0, 1e-4);
+    EXPECT_EQ(flux.rule, "the flux of panel");
+
+    const AddedLightPower sized = added_light_power(*two_rooms, {});
+    const Aabb b = two_rooms->bounds();
+    const double half = 0.5 * glm::length(glm::dvec3(b.max) - glm::dvec3(b.min));
+    EXPECT_NEAR(sized.intensity.y, config::kDefaultLightIrradiance * half * half, 1e-3 * half * half);
+    EXPECT_EQ(sized.rule, "the scene's size");
 }
 
 }  // namespace

@@ -238,8 +238,8 @@ Status Walkthrough::set_intensity(int index, glm::vec3 intensity) {
     return Ok{};
 }
 
-// A point light 15 % of the scene's diagonal in front of the camera, as bright as the first point light
-// (10 W/sr white when there is none).
+// A point light 15 % of the scene's diagonal in front of the camera, its power from the scene
+// (added_light_power: as the first point light, else the flux of the brightest area light, else the scene's size).
 void Walkthrough::add_light() {
     const Aabb b = options_.scene->bounds();
     const float reach = b.empty() ? 1.0f : float(0.15 * glm::length(glm::dvec3(b.max - b.min)));
@@ -247,19 +247,18 @@ void Walkthrough::add_light() {
     l.name = fmt::format("added_{}", lights_.size());
     l.type = LightType::Point;
     l.position = fly_.position + fly_.forward() * reach;
-    l.intensity = glm::vec3(10.0f);
-    for (const WalkLight& w : lights_)
-        if (w.light.type == LightType::Point) {
-            l.intensity = w.light.intensity;
-            break;
-        }
+    std::vector<LightSource> sources;
+    for (const WalkLight& w : lights_) sources.push_back(w.source);
+    const AddedLightPower power = added_light_power(*options_.scene, sources);
+    l.intensity = power.intensity;
     const LightSource src = source_of(l);
     const SkeletonJob::Added a = job_->add_light(src);
     last_ticket_ = a.ticket;
     lights_.push_back({l, src, a.id});
     selected_ = int(lights_.size()) - 1;
     lights_dirty_ = true;
-    say(fmt::format("added light {} at {:.2f} {:.2f} {:.2f}", selected_, l.position.x, l.position.y, l.position.z));
+    say(fmt::format("added light {} at {:.2f} {:.2f} {:.2f}, {:.3g} W/sr ({})", selected_, l.position.x, l.position.y,
+                    l.position.z, l.intensity.x, power.rule));
 }
 
 void Walkthrough::remove_light(int index) {
