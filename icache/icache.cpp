@@ -508,4 +508,25 @@ std::vector<std::uint8_t> record_overlay(const reference::Image& image, double e
     return rgba;
 }
 
+std::vector<std::uint8_t> error_map(const ViewSurfaces& view, const reference::Image& image, const reference::Image& ref,
+                                    std::span<const Record> records) {
+    const std::size_t n = view.pixels.size();
+    std::vector<std::uint8_t> rgba(4 * n, 0);
+    for (std::size_t i = 0; i < n; ++i) rgba[4 * i + 3] = 255;
+    if (image.pixels.size() != n || ref.pixels.size() != n) return rgba;
+    auto put = [&](std::size_t i, glm::vec3 c) {
+        for (int k = 0; k < 3; ++k) rgba[4 * i + std::size_t(k)] = to_unorm8(srgb_encode(c[k]));
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!view.pixels[i].hit) continue;
+        const double e = reference::luminance(glm::dvec3(image.pixels[i])), r = reference::luminance(glm::dvec3(ref.pixels[i]));
+        if (!(r > 0.0)) put(i, glm::vec3(0.5f));
+        else if (!(e > 0.0)) put(i, glm::vec3(1.0f, 0.0f, 1.0f));
+        else put(i, error_colour(std::log2(e / r)));
+    }
+    for (const Record& rec : records)
+        if (rec.pixel < n) put(rec.pixel, glm::vec3(0.0f));
+    return rgba;
+}
+
 }  // namespace skelgi::icache

@@ -155,5 +155,11 @@ std::vector<std::uint8_t> tone_map(const reference::Image& image, double exposur
 double auto_exposure(const ViewSurfaces& view, const reference::Image& image);
 // The tone-mapped image darkened, with each record's pixel marked (a bright dot).
 std::vector<std::uint8_t> record_overlay(const reference::Image& image, double exposure, std::span<const Record> records);
+// Where the cache is wrong, RGBA8 sRGB: per hit pixel log2 of the cached over the reference luminance in
+// error_colour (util/colour.h: white exact, blue too dark, red too bright, +-3 stops), magenta where the cache
+// is 0 under light, grey where the reference is 0, black for misses; each record's pixel a black dot, so the
+// placement can be read against the error. Images of other sizes than the view give an all-black map.
+std::vector<std::uint8_t> error_map(const ViewSurfaces& view, const reference::Image& image, const reference::Image& ref,
+                                    std::span<const Record> records);
 
 }  // namespace skelgi::icache

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include <glm/glm.hpp>
+
 namespace skelgi {
 
 // Linear [0, 1] to the sRGB transfer curve (IEC 61966-2-1), clamped; float or double, computed in that type.
@@ -17,6 +19,14 @@ T srgb_encode(T c) {
 template <class T>
 std::uint8_t to_unorm8(T v) {
     return std::uint8_t(std::lround(std::clamp(v, T(0), T(1)) * T(255)));
+}
+
+// Linear RGB of an error of log2(estimate / reference) stops in the error maps (compare --pixels, icache):
+// white at 0, to blue at -3 stops (too dark) and to red at +3 (too bright), clamped beyond.
+inline glm::vec3 error_colour(double log2_error) {
+    const float t = float(std::clamp(log2_error / 3.0, -1.0, 1.0));
+    const glm::vec3 white(1.0f), blue(0.1f, 0.3f, 1.0f), red(1.0f, 0.15f, 0.0f);
+    return t < 0.0f ? glm::mix(white, blue, -t) : glm::mix(white, red, t);
 }
 
 }  // namespace skelgi

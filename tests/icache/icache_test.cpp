@@ -1,6 +1,7 @@
 // The irradiance cache: placements spend exactly their budget on distinct pixels, Ward's error behaves as
 // the 1988 paper defines it, the skeleton density rises where the estimate changes, and the cached image
 // converges to the reference as the number of records grows.
+#include <array>
 #include <cmath>
 #include <set>
 #include <vector>
@@ -189,6 +190,37 @@ TEST(IcacheImage, ErrorOfTheReferenceItselfIsZero) {
     reference::Image wrong = c.ref;
     wrong.width = 3;
     EXPECT_FALSE(image_error(c.view, wrong, c.ref).ok());
+}
+
+TEST(IcacheImage, ErrorMapShowsTheErrorAndTheRecords) {
+    CornellView& c = cornell();
+    std::size_t hit = 0, lit = 0;
+    while (hit < c.view.pixels.size() && !c.view.pixels[hit].hit) ++hit;
+    ASSERT_LT(hit, c.view.pixels.size());
+    for (lit = hit + 1; lit < c.view.pixels.size(); ++lit)
+        if (c.view.pixels[lit].hit && reference::luminance(glm::dvec3(c.ref.pixels[lit])) > 0.0) break;
+    ASSERT_LT(lit, c.view.pixels.size());
+    auto at = [](const std::vector<std::uint8_t>& m, std::size_t i) {
+        return std::array<int, 3>{m[4 * i], m[4 * i + 1], m[4 * i + 2]};
+    };
+    // The reference against itself: white wherever it is lit; a record's pixel black.
+    const Record record{std::uint32_t(hit), {}, {}, {}, 0.0};
+    const std::vector<std::uint8_t> exact = error_map(c.view, c.ref, c.ref, std::span(&record, 1));
+    ASSERT_EQ(exact.size(), 4 * c.view.pixels.size());
+    EXPECT_EQ(at(exact, lit), (std::array<int, 3>{255, 255, 255}));
+    EXPECT_EQ(at(exact, hit), (std::array<int, 3>{0, 0, 0}));
+    // Twice too bright is red-leaning, half as bright blue-leaning, zero under light magenta.
+    reference::Image brighter = c.ref, darker = c.ref, zero = c.ref;
+    for (std::size_t i = 0; i < c.ref.pixels.size(); ++i) {
+        brighter.pixels[i] *= 2.0f;
+        darker.pixels[i] *= 0.5f;
+        zero.pixels[i] = glm::vec3(0.0f);
+    }
+    const auto red = at(error_map(c.view, brighter, c.ref, {}), lit);
+    const auto blue = at(error_map(c.view, darker, c.ref, {}), lit);
+    EXPECT_GT(red[0], red[2]);
+    EXPECT_GT(blue[2], blue[0]);
+    EXPECT_EQ(at(error_map(c.view, zero, c.ref, {}), lit), (std::array<int, 3>{255, 0, 255}));
 }
 
 }  // namespace

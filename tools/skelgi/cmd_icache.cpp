@@ -218,8 +218,12 @@ int run_icache(const IcacheArgs& a) {
 
     if (ref) {
         const std::filesystem::path ref_png = out.parent_path() / (out.stem().string() + "-reference.png");
-        if (auto ok = check_writable(ref_png, policy); !ok) return fail(ok.error());
+        const std::filesystem::path error_png = out.parent_path() / (out.stem().string() + "-error.png");
+        for (const auto& p : {ref_png, error_png})
+            if (auto ok = check_writable(p, policy); !ok) return fail(ok.error());
         if (auto ok = write_png(ref_png, a.width, a.height, icache::tone_map(*ref, exposure)); !ok) return fail(ok.error());
+        if (auto ok = write_png(error_png, a.width, a.height, icache::error_map(*view, image, *ref, records)); !ok)
+            return fail(ok.error());
     }
     if (!a.json) {
         fmt::print("wrote {} (irradiance from {} {} records) and {} in {:.0f} ms\n", out.string(), records.size(),
@@ -272,7 +276,8 @@ Command add_icache_command(CLI::App& app) {
     sub->add_option("--height", args->height, "image height")->check(CLI::Range(1, 4096));
     sub->add_option("--out", args->out, "PNG of the cached irradiance; <stem>-records.png gets the overlay")->required();
     sub->add_flag("--json", args->json,
-                  "print the error against the reference and the timings as JSON (and write <stem>-reference.png)");
+                  "print the error against the reference and the timings as JSON (and write <stem>-reference.png and "
+                  "<stem>-error.png: log2 cached / reference, records as black dots)");
     sub->add_option("--record-spp", args->record_spp, "reference paths per record (its hemisphere gather)")
         ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 24));
     sub->add_option("--reference-spp", args->reference_spp, "paths per pixel of the reference (--json)")

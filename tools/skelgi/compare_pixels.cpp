@@ -242,12 +242,6 @@ std::size_t count_seams(const Seams& seams, const std::vector<double>& estimate,
 
 // --- side-by-side image ---------------------------------------------------------------------------------
 
-glm::vec3 diverging(double log2_error) {
-    const double t = std::clamp(log2_error / 3.0, -1.0, 1.0);  // +-3 stops
-    const glm::vec3 white(1.0f), blue(0.1f, 0.3f, 1.0f), red(1.0f, 0.15f, 0.0f);
-    return t < 0.0 ? glm::mix(white, blue, float(-t)) : glm::mix(white, red, float(t));
-}
-
 struct Panels {
     std::uint32_t w, h;
     std::vector<std::uint8_t> rgba;
@@ -285,7 +279,7 @@ Status write_side_by_side(const std::filesystem::path& file, std::uint32_t w, st
         if (r.dark[std::size_t(k)]) err = e > 0.0 ? glm::vec3(0.0f, 1.0f, 0.0f) : glm::vec3(0.5f);
         else if (!(ref > 0.0)) err = glm::vec3(0.5f);
         else if (e <= 0.0) err = glm::vec3(1.0f, 0.0f, 1.0f);
-        else err = diverging(std::log2(e / ref));
+        else err = error_colour(std::log2(e / ref));
         if (!seam_marks.empty() && seam_marks[i]) err = glm::vec3(1.0f, 0.9f, 0.0f);
         p.put(2, i, err);
     }
