@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <numeric>
+#include <type_traits>
 #include <utility>
 
 #include "skeleton/collapse_store.h"
@@ -309,15 +310,22 @@ private:
     }
     // A face whose coface set just shrank: free -> queue it; an edge with no square left -> a curve is born.
     void check(std::size_t p, int t, std::uint32_t now) {
+        // A cube (t = 7) has no coface.
+        by_face_type(t, [&](auto type) { check_t<decltype(type)::value>(p, now); });
+    }
+    // Calls f(std::integral_constant<int, t>) for a face type t of 0..6 (faces with cofaces, the ones
+    // checked and removed), so each gets code compiled for its type; nothing for a cube.
+    template <class F>
+    static void by_face_type(int t, F&& f) {
         switch (t) {
-            case 0: check_t<0>(p, now); break;
-            case 1: check_t<1>(p, now); break;
-            case 2: check_t<2>(p, now); break;
-            case 3: check_t<3>(p, now); break;
-            case 4: check_t<4>(p, now); break;
-            case 5: check_t<5>(p, now); break;
-            case 6: check_t<6>(p, now); break;
-            default: break;  // a cube has no coface
+            case 0: f(std::integral_constant<int, 0>{}); break;
+            case 1: f(std::integral_constant<int, 1>{}); break;
+            case 2: f(std::integral_constant<int, 2>{}); break;
+            case 3: f(std::integral_constant<int, 3>{}); break;
+            case 4: f(std::integral_constant<int, 4>{}); break;
+            case 5: f(std::integral_constant<int, 5>{}); break;
+            case 6: f(std::integral_constant<int, 6>{}); break;
+            default: break;
         }
     }
     static constexpr int dim_of(int t) { return t == 0 ? 0 : t <= 3 ? 1 : t <= 6 ? 2 : 3; }
@@ -368,16 +376,8 @@ private:
             return;
         }
         const std::size_t p = id >> 3;
-        switch (id & 7) {
-            case 0: step_t<0>(p, now); break;
-            case 1: step_t<1>(p, now); break;
-            case 2: step_t<2>(p, now); break;
-            case 3: step_t<3>(p, now); break;
-            case 4: step_t<4>(p, now); break;
-            case 5: step_t<5>(p, now); break;
-            case 6: step_t<6>(p, now); break;
-            default: break;  // a cube is never free
-        }
+        // A cube is never free.
+        by_face_type(int(id & 7), [&](auto type) { step_t<decltype(type)::value>(p, now); });
     }
     // Removes the free face (p, T) with its only coface g, then checks the faces whose cofaces shrank:
     // g's other facets, then p's facets (this order fixes the queue's push order, hence the skeleton).

@@ -63,6 +63,18 @@ void add_room_shell(Scene& s, glm::vec3 lo, glm::vec3 hi, std::uint32_t floor_ma
     add_box_minmax(walls, {hi.x, lo.y - t, lo.z - t}, {hi.x + t, hi.y + t, hi.z + t});  // +x
 }
 
+// The Cornell box's closed shell around [-1, 1] x [0, 2] x [-1, 1]: one mesh per wall, white but for the
+// left and right walls.
+void add_cornell_shell(Scene& s, std::uint32_t white, std::uint32_t left, std::uint32_t right) {
+    const float t = kWall;
+    add_box_minmax(add_mesh(s, "floor", white), {-1 - t, -t, -1 - t}, {1 + t, 0, 1 + t});
+    add_box_minmax(add_mesh(s, "ceiling", white), {-1 - t, 2, -1 - t}, {1 + t, 2 + t, 1 + t});
+    add_box_minmax(add_mesh(s, "back_wall", white), {-1 - t, -t, -1 - t}, {1 + t, 2 + t, -1});
+    add_box_minmax(add_mesh(s, "front_wall", white), {-1 - t, -t, 1}, {1 + t, 2 + t, 1 + t});
+    add_box_minmax(add_mesh(s, "left_wall", left), {-1 - t, -t, -1 - t}, {-1, 2 + t, 1 + t});
+    add_box_minmax(add_mesh(s, "right_wall", right), {1, -t, -1 - t}, {1 + t, 2 + t, 1 + t});
+}
+
 // Classic Cornell box (reflectances from the Cornell data), closed on the camera side too so that the
 // void is sealed: interior [-1, 1] x [0, 2] x [-1, 1].
 Scene cornell() {
@@ -70,13 +82,7 @@ Scene cornell() {
     const auto white = add_material(s, "white", {0.73f, 0.73f, 0.73f});
     const auto red = add_material(s, "red", {0.63f, 0.065f, 0.05f});
     const auto green = add_material(s, "green", {0.14f, 0.45f, 0.091f});
-    const float t = kWall;
-    add_box_minmax(add_mesh(s, "floor", white), {-1 - t, -t, -1 - t}, {1 + t, 0, 1 + t});
-    add_box_minmax(add_mesh(s, "ceiling", white), {-1 - t, 2, -1 - t}, {1 + t, 2 + t, 1 + t});
-    add_box_minmax(add_mesh(s, "back_wall", white), {-1 - t, -t, -1 - t}, {1 + t, 2 + t, -1});
-    add_box_minmax(add_mesh(s, "front_wall", white), {-1 - t, -t, 1}, {1 + t, 2 + t, 1 + t});
-    add_box_minmax(add_mesh(s, "left_wall", red), {-1 - t, -t, -1 - t}, {-1, 2 + t, 1 + t});
-    add_box_minmax(add_mesh(s, "right_wall", green), {1, -t, -1 - t}, {1 + t, 2 + t, 1 + t});
+    add_cornell_shell(s, white, red, green);
     // The two blocks stand on the floor, sunk slightly into it so they touch without a sliver of void.
     add_box(add_mesh(s, "short_block", white), {0.33f, 0.29f, 0.3f}, {0.3f, 0.3f, 0.3f}, -17.0f);
     add_box(add_mesh(s, "tall_block", white), {-0.34f, 0.59f, -0.3f}, {0.3f, 0.6f, 0.3f}, 18.0f);
@@ -171,13 +177,7 @@ Scene cutout() {
     s.materials.push_back(ghost);
     const auto ghost_mat = std::uint32_t(s.materials.size() - 1);
 
-    const float t = kWall;
-    add_box_minmax(add_mesh(s, "floor", white), {-1 - t, -t, -1 - t}, {1 + t, 0, 1 + t});
-    add_box_minmax(add_mesh(s, "ceiling", white), {-1 - t, 2, -1 - t}, {1 + t, 2 + t, 1 + t});
-    add_box_minmax(add_mesh(s, "back_wall", white), {-1 - t, -t, -1 - t}, {1 + t, 2 + t, -1});
-    add_box_minmax(add_mesh(s, "front_wall", white), {-1 - t, -t, 1}, {1 + t, 2 + t, 1 + t});
-    add_box_minmax(add_mesh(s, "left_wall", red), {-1 - t, -t, -1 - t}, {-1, 2 + t, 1 + t});
-    add_box_minmax(add_mesh(s, "right_wall", white), {1, -t, -1 - t}, {1 + t, 2 + t, 1 + t});
+    add_cornell_shell(s, white, red, white);
     add_horizontal_quad(add_mesh(s, "grille_top", grille_mat), 1.21f, -0.8f, 0.8f, -0.8f, 0.8f, true);
     add_horizontal_quad(add_mesh(s, "grille_bottom", grille_mat), 1.2f, -0.8f, 0.8f, -0.8f, 0.8f, false);
     add_box_minmax(add_mesh(s, "ghost", ghost_mat), {-0.5f, 0.0f, -0.45f}, {0.5f, 0.9f, -0.4f});

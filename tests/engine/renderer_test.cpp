@@ -44,10 +44,11 @@ glm::vec3 hdr_at(const RenderedImage& img, std::uint32_t x, std::uint32_t y) {
     return {img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]};
 }
 
-Camera looking_down() {
+// Straight down from (0, height, 0) at the origin, 90 degrees.
+Camera looking_down(float height = 3.0f) {
     Camera c;
     c.name = "down";
-    c.eye = {0.0f, 3.0f, 0.0f};
+    c.eye = {0.0f, height, 0.0f};
     c.target = {0.0f, 0.0f, 0.0f};
     c.up = {0.0f, 0.0f, -1.0f};
     c.fov_y_deg = 90.0f;
@@ -363,12 +364,7 @@ TEST_F(Renderer_, CutoutSurfacesAreCutInGBufferAndShadows) {
 
     // Shadows: under the grille, looking down at the floor. The lamp at (0, 1.8, 0) shines through the hole
     // around (-0.15, 1.2, -0.15) onto (-0.45, 0, -0.45); the bars crossing at (0.05, 1.2, 0.05) shade (0.15, 0, 0.15).
-    Camera down;
-    down.name = "down";
-    down.eye = {0.0f, 1.0f, 0.0f};
-    down.target = {0.0f, 0.0f, 0.0f};
-    down.up = {0.0f, 0.0f, -1.0f};
-    down.fov_y_deg = 90.0f;
+    const Camera down = looking_down(1.0f);
     const Hit lit = pixel_near(*cut, down, {-0.45f, 0.0f, -0.45f});
     const Hit shaded = pixel_near(*cut, down, {0.15f, 0.0f, 0.15f});
     ASSERT_LT(glm::length(lit.point - glm::vec3(-0.45f, 0.0f, -0.45f)), 0.03f);

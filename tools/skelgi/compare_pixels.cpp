@@ -406,6 +406,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
         PixelMethodStats s = summarize(name, cmp, refs[c]);
         s.ms = ms;
         std::vector<std::uint8_t> marks;
+        s.regions = regions;
         if (regions) {
             marks.assign(total.size(), 0);
             s.region_borders = borders[c].pairs;
@@ -552,7 +553,7 @@ std::string pixel_report_text(const Scene& scene, const PixelCompareOptions& o,
             out += fmt::format("| {} | {} | {} | {:.0f} % | {:.1f} % | {} / {} | {} | {} | {:.0f} |\n", m.name,
                                num(m.median_factor), num(m.p90_factor), 100.0 * m.within_2x, 100.0 * m.zero_fraction,
                                num(m.indirect_median_factor), num(m.indirect_p90_factor), m.lit_in_dark,
-                               m.name == "probes" ? std::string("-") : fmt::format("{} / {}", m.seams, m.region_borders),
+                               m.regions ? fmt::format("{} / {}", m.seams, m.region_borders) : std::string("-"),
                                m.ms);
         for (const PixelMethodStats& m : r.methods)
             if (!m.image.empty()) out += fmt::format("wrote {}\n", m.image);

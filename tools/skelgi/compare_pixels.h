@@ -45,6 +45,7 @@ struct PixelMethodStats {
     // Region borders (see Seams in compare_pixels.cpp): node pairs whose regions meet on one surface in the
     // image, and those of them where the method's irradiance jumps by more than 1.5x across the border while
     // the reference changes by under 1.1x. Skeleton methods only (the probe grid has no regions).
+    bool regions = false;
     std::size_t region_borders = 0, seams = 0;
     double ms = 0.0;             // what the method cost: skeleton build + its tables and heuristic, or the probe grid
     std::string image;           // the side-by-side PNG, when written
