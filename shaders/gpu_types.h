@@ -55,7 +55,7 @@ struct ShadowCaster {
 };
 
 // Header of the skeleton storage buffer (binding 6), followed by one NodeTerm per node. Binding 7 holds
-// one LookupCell per voxel (x + dims.x * (y + dims.y * z)); engine/vk/indirect_lookup.h defines both.
+// one LookupCell per voxel (x + dims.x * (y + dims.y * z)); engine/pipeline/indirect_lookup.h defines both.
 struct SkeletonHeader {
     vec4 origin_voxel;  // xyz: grid origin (world); w: voxel size
     uvec4 dims;         // xyz: voxels per axis; w: node count

@@ -70,14 +70,14 @@ uint node_at(ivec3 v) { return inside_grid(v) ? cells[cell_index(v)].node : SKEL
 
 ivec3 voxel_of(vec3 q) { return ivec3(floor((q - skel.origin_voxel.xyz) / skel.origin_voxel.w)); }
 
-// A node's indirect irradiance at normal n, all lights summed: A + B n (engine/vk/indirect_lookup.h; the
+// A node's indirect irradiance at normal n, all lights summed: A + B n (engine/pipeline/indirect_lookup.h; the
 // indirect shares are isotropic, B = 0).
 vec3 node_indirect(uint node, vec3 n) {
     NodeTerm t = node_terms[node];
     return t.a.rgb + t.bx.rgb * n.x + t.by.rgb * n.y + t.bz.rgb * n.z;
 }
 
-// The node a surface point (p, n) reads, by the precomputed walks of its voxel (engine/vk/indirect_lookup.h):
+// The node a surface point (p, n) reads, by the precomputed walks of its voxel (engine/pipeline/indirect_lookup.h):
 // along the axes in order of decreasing |n| (those with |n_axis| >= SKELGI_LOOKUP_AXIS_MIN), in the
 // normal's sign, the first voxel with a node within 4 steps (never past the void it entered); else the
 // nearest voxel with a node in front of the surface.

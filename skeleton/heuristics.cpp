@@ -72,12 +72,13 @@ std::string_view heuristic_name(Heuristic h) {
         case Heuristic::Backward: return "backward";
         case Heuristic::Forward: return "forward";
         case Heuristic::Reflective: return "reflective";
+        case Heuristic::Transport: return "transport";
     }
     return "?";
 }
 
 std::optional<Heuristic> parse_heuristic(std::string_view name) {
-    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective})
+    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective, Heuristic::Transport})
         if (heuristic_name(h) == name) return h;
     return std::nullopt;
 }

@@ -1,6 +1,7 @@
 // Irradiance heuristics on the skeleton (docs/method.md step 8), per light and per node. Formulas, their
 // physical reasons and how area and spot lights enter: docs/heuristics.md.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -15,9 +16,12 @@
 
 namespace skelgi {
 
-enum class Heuristic { Backward, Forward, Reflective };
+// The poster's three heuristics, and the region transport (engine/pipeline/transport.h: radiosity between the
+// skeleton's node regions, traced on the scene's triangles; its per-light step comes from the pipeline
+// through HeuristicSettings::transport).
+enum class Heuristic { Backward, Forward, Reflective, Transport };
 
-std::string_view heuristic_name(Heuristic h);  // "backward", "forward", "reflective"
+std::string_view heuristic_name(Heuristic h);  // "backward", "forward", "reflective", "transport"
 std::optional<Heuristic> parse_heuristic(std::string_view name);
 
 // The falloff distance the heuristics use for node c: max(d, maxball(c)) as before, and, where c has
@@ -33,6 +37,9 @@ struct NodeIrradiance {
     // Unit direction light arrives from (pointing toward where it comes from). The zero vector where no
     // light arrives or the direction is undefined (the light exactly on the node).
     std::vector<glm::vec3> direction;
+    // Optional linear part (the region transport's indirect term): at unit normal n the irradiance is
+    // irradiance + linear[0] n.x + linear[1] n.y + linear[2] n.z (RGB each). Empty: the same in every direction.
+    std::vector<std::array<glm::vec3, 3>> linear;
 };
 
 // The light itself as the last vertex of every path: BackwardChain::farthest_visible holds it when the

@@ -15,6 +15,9 @@ Result<NodeIrradiance> node_values(const SkeletonGraph& graph, const VoxelGrid& 
         case Heuristic::Reflective:
             if (settings.reflectivity == nullptr) return make_error("reflective heuristic: no per-node reflectivity given");
             return reflective_irradiance(graph, table, source, backward_chain(graph, grid, table), *settings.reflectivity);
+        case Heuristic::Transport:
+            if (!settings.transport) return make_error("transport: no region transfers built for this geometry");
+            return settings.transport(table, source);
     }
     return make_error("unknown heuristic");
 }
@@ -32,7 +35,10 @@ Result<LitLight> light_with(Result<LightTable> table, double table_ms, const Ske
     Result<NodeIrradiance> values = node_values(graph, grid, lit.table, source, settings);
     if (!values) return values.error();
     lit.irradiance = std::move(*values);
-    if (settings.bounce) lit.indirect = indirect_share(*settings.bounce, graph, grid, lit.table, lit.irradiance);
+    if (settings.heuristic == Heuristic::Transport)
+        lit.indirect = lit.irradiance;  // the transport's term is the indirect light itself
+    else if (settings.bounce)
+        lit.indirect = indirect_share(*settings.bounce, graph, grid, lit.table, lit.irradiance);
     lit.heuristic_ms = ms_since(t0);
     return lit;
 }
@@ -43,6 +49,8 @@ Result<LitLight> light_skeleton(const Skeleton& skeleton, const VoxelGrid& grid,
                                 const HeuristicSettings& settings) {
     if (settings.heuristic == Heuristic::Reflective && settings.reflectivity == nullptr)
         return make_error("reflective heuristic: no per-node reflectivity given");
+    if (settings.heuristic == Heuristic::Transport && !settings.transport)
+        return make_error("transport: no region transfers built for this geometry");
     const auto t0 = std::chrono::steady_clock::now();
     Result<LightTable> table = build_light_table(skeleton, grid, source, settings.placement);
     return light_with(std::move(table), ms_since(t0), skeleton.graph, grid, source, settings);

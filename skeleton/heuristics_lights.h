@@ -3,6 +3,7 @@
 // adding or removing a light costs only that light. node_values() is the one place that maps a Heuristic to
 // its function: the pipeline and the job go through it.
 #pragma once
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -17,6 +18,10 @@
 
 namespace skelgi {
 
+// Heuristic::Transport's per-light step, supplied by the layer that holds the scene's triangles and the
+// region transfers (engine/pipeline/transport.h): the light's indirect term per node.
+using TransportFn = std::function<Result<NodeIrradiance>(const LightTable& table, const LightSource& source)>;
+
 struct HeuristicSettings {
     Heuristic heuristic = Heuristic::Backward;
     ForwardOptions forward;
@@ -25,10 +30,12 @@ struct HeuristicSettings {
     // When given, each light also gets its indirect share (skeleton/bounce.h), what the renderer and the
     // point estimates' direct + indirect terms add to exact direct light.
     const BounceGather* bounce = nullptr;
+    // Required by Heuristic::Transport; its result is the light's indirect term (no share is applied).
+    TransportFn transport;
 };
 
 // The node values of settings.heuristic for one light whose table is built. Errors: Reflective without
-// reflectivity.
+// reflectivity, Transport without its function, and that function's.
 Result<NodeIrradiance> node_values(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
                                    const LightSource& source, const HeuristicSettings& settings);
 

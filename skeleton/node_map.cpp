@@ -65,19 +65,17 @@ std::vector<std::uint32_t> nearest_node_labels(const VoxelGrid& grid, const std:
 
 }  // namespace
 
-NodeMapBuild build_node_map(const VoxelGrid& grid, const std::vector<glm::ivec3>& lattice_coord,
-                            const std::vector<std::uint32_t>& lattice_node,
-                            const std::vector<std::uint32_t>& merged_id) {
+VoxelNodeMap palette_map(const VoxelGrid& grid, const std::vector<std::uint32_t>& label,
+                         std::size_t* unmapped_void_voxels) {
     const glm::ivec3 dims = grid.dims;
     const std::size_t n = grid.voxel_count();
-    const std::vector<std::uint32_t> label = nearest_node_labels(grid, lattice_coord, lattice_node, merged_id);
-    NodeMapBuild out;
-    VoxelNodeMap& map = out.map;
+    VoxelNodeMap map;
     map.dims = dims;
     map.block_dims = (dims + VoxelNodeMap::kBlock - 1) / VoxelNodeMap::kBlock;
     map.palette_index.assign(n, VoxelNodeMap::kNoPaletteEntry);
     const std::size_t blocks = std::size_t(map.block_dims.x) * std::size_t(map.block_dims.y) * std::size_t(map.block_dims.z);
     map.palette_offset.assign(blocks + 1, 0);
+    std::size_t unmapped = 0;
     std::vector<std::uint32_t> local;
     std::size_t b = 0;
     for (int bz = 0; bz < map.block_dims.z; ++bz)
@@ -91,7 +89,7 @@ NodeMapBuild build_node_map(const VoxelGrid& grid, const std::vector<glm::ivec3>
                             const std::size_t i = grid.index(x, y, z);
                             const std::uint32_t node = label[i];
                             if (node == kNoNode) {
-                                if (!grid.solid(i)) ++out.unmapped_void_voxels;
+                                if (!grid.solid(i)) ++unmapped;
                                 continue;
                             }
                             auto it = std::find(local.begin(), local.end(), node);
@@ -104,6 +102,15 @@ NodeMapBuild build_node_map(const VoxelGrid& grid, const std::vector<glm::ivec3>
                 map.palette.insert(map.palette.end(), local.begin(), local.end());
             }
     map.palette_offset[blocks] = std::uint32_t(map.palette.size());
+    if (unmapped_void_voxels) *unmapped_void_voxels = unmapped;
+    return map;
+}
+
+NodeMapBuild build_node_map(const VoxelGrid& grid, const std::vector<glm::ivec3>& lattice_coord,
+                            const std::vector<std::uint32_t>& lattice_node,
+                            const std::vector<std::uint32_t>& merged_id) {
+    NodeMapBuild out;
+    out.map = palette_map(grid, nearest_node_labels(grid, lattice_coord, lattice_node, merged_id), &out.unmapped_void_voxels);
     return out;
 }
 

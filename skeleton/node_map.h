@@ -24,6 +24,10 @@ NodeMapBuild build_node_map(const VoxelGrid& grid, const std::vector<glm::ivec3>
                             const std::vector<std::uint32_t>& lattice_node,
                             const std::vector<std::uint32_t>& merged_id);
 
+// The palette storage of a plain label per voxel (kNoNode: none); counts the void voxels left without one.
+VoxelNodeMap palette_map(const VoxelGrid& grid, const std::vector<std::uint32_t>& label,
+                         std::size_t* unmapped_void_voxels = nullptr);
+
 // The node for a surface point: the first void voxel with a node met stepping from p along the unit
 // normal n (quarter-voxel steps, up to 4 voxels), else the nearest such voxel around p on the normal's
 // side; kNoNode when there is none (point outside the grid, sealed void).

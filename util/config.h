@@ -6,7 +6,7 @@
 #define SKELGI_CONFIG_H
 
 // --- Shared with GLSL --------------------------------------------------------------------------------------
-// Indirect lookup (engine/vk/indirect_lookup.h, shaders/lighting.frag): a surface pixel walks from its voxel
+// Indirect lookup (engine/pipeline/indirect_lookup.h, shaders/lighting.frag): a surface pixel walks from its voxel
 // along the axes its normal leans on by at least this much; flatter axes point along the surface, where a
 // walk would leave the pixel's own side of the wall.
 #define SKELGI_LOOKUP_AXIS_MIN 0.3

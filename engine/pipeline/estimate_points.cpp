@@ -6,6 +6,7 @@
 
 #include <fmt/core.h>
 
+#include "engine/pipeline/indirect_lookup.h"
 #include "engine/pipeline/pipeline.h"
 #include "skeleton/heuristics_lights.h"
 #include "skeleton/skeleton.h"
@@ -84,6 +85,14 @@ glm::dvec3 direct_irradiance(const VoxelGrid& grid, const LightSource& source, c
 
 double weight(glm::dvec3 e) { return e.x + e.y + e.z; }
 
+// A node's (or region's) value at normal n: irradiance + linear n where the values carry a linear part.
+glm::dvec3 term_at(const NodeIrradiance& v, std::uint32_t k, glm::dvec3 n) {
+    glm::dvec3 e(v.irradiance[k]);
+    if (k < v.linear.size())
+        e += glm::dvec3(v.linear[k][0]) * n.x + glm::dvec3(v.linear[k][1]) * n.y + glm::dvec3(v.linear[k][2]) * n.z;
+    return e;
+}
+
 }  // namespace
 
 Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton,
@@ -97,6 +106,17 @@ Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const Vox
     HeuristicSettings settings;
     settings.heuristic = heuristic;
     settings.forward = options.forward;
+    SceneTransport transport;
+    if (heuristic == Heuristic::Transport) {
+        if (options.transport == nullptr) return make_error("transport: no ray tracer given to build the region transfers with");
+        const auto t0 = Clock::now();
+        Result<SceneTransport> t = build_scene_transport(scene, grid, skeleton, *options.transport);
+        if (!t) return t.error();
+        transport = std::move(*t);
+        settings.transport = transport.step();
+        tm.transport_ms = ms_since(t0);
+    }
+    const RegionTransport* regions = transport.transport.get();
     Result<SceneLighting> lighting = light_scene(scene, grid, skeleton, settings);
     if (!lighting) return lighting.error();
     const std::vector<LitLight>& lit = lighting->lights;
@@ -118,7 +138,10 @@ Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const Vox
         e.name = q.name;
         e.p = q.p;
         e.n = q.n;
-        e.node = node_for_surface_point(grid, skeleton.map, q.p, q.n);
+        // The transport's terms are per region, found as the renderer finds them.
+        e.node = regions ? lookup_node(regions->dims, regions->origin, regions->voxel, regions->field, glm::vec3(q.p),
+                                       glm::vec3(q.n)).node
+                         : node_for_surface_point(grid, skeleton.map, q.p, q.n);
         if (e.node == kNoNode && ++unmapped <= 3)
             tm.warnings.push_back("point '" + q.name + "' reaches no skeleton node: its skeleton estimate is 0");
         glm::dvec3 dir(0.0);
@@ -126,14 +149,13 @@ Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const Vox
         for (std::size_t l = 0; l < lit.size(); ++l) {
             glm::dvec3 node_E(0.0), node_dir(0.0);
             if (e.node != kNoNode) {
-                node_E = glm::dvec3(lit[l].irradiance.irradiance[e.node]);
+                node_E = term_at(lit[l].irradiance, e.node, q.n);
                 node_dir = glm::dvec3(lit[l].irradiance.direction[e.node]);
             }
             glm::dvec3 E = node_E;
             if (exact_direct) {
                 // The node's indirect share (skeleton/bounce.h), as the renderer adds it to exact direct light.
-                const glm::dvec3 indirect =
-                    e.node != kNoNode ? glm::dvec3(lit[l].indirect.irradiance[e.node]) : glm::dvec3(0.0);
+                const glm::dvec3 indirect = e.node != kNoNode ? term_at(lit[l].indirect, e.node, q.n) : glm::dvec3(0.0);
                 const glm::dvec3 direct = direct_irradiance(grid, lit[l].source, lit[l].table, samples[l], q.p, q.n);
                 E = direct + indirect;
                 const glm::dvec3 to_light = lit[l].table.light_position - q.p;

@@ -9,6 +9,7 @@
 
 #include <glm/glm.hpp>
 
+#include "engine/pipeline/transport.h"
 #include "engine/scene/query_points.h"
 #include "engine/scene/scene.h"
 #include "skeleton/graph.h"
@@ -41,6 +42,10 @@ enum class EstimateTerms {
 struct EstimateOptions {
     EstimateTerms terms = EstimateTerms::HeuristicOnly;
     ForwardOptions forward;
+    // Heuristic::Transport (required by it): its rays and options. The transport is indirect light only:
+    // a point reads its region's term at its normal (through the renderer's lookup rule), alone with
+    // HeuristicOnly, beside the exact direct light with ExactDirectPlusIndirect.
+    const TransportSetup* transport = nullptr;
 };
 
 // Milliseconds spent per stage (all lights together), for `compare`'s and `bench`'s timings.
@@ -48,6 +53,7 @@ struct EstimateTimings {
     double light_tables_ms = 0.0;
     double heuristic_ms = 0.0;     // backward chain + heuristic, or forward
     double reflectivity_ms = 0.0;  // scene sampling for the reflective heuristic / indirect share
+    double transport_ms = 0.0;     // the region transport's build (Embree scene + transfers)
     double query_ms = 0.0;         // point -> node lookups and sums
     double total_ms = 0.0;
     std::vector<std::string> warnings;  // lights moved out of solid, points that reach no node

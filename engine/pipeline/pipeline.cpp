@@ -70,26 +70,36 @@ Result<SceneLighting> light_scene(const Scene& scene, const VoxelGrid& grid, con
 }
 
 Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, const GeometryOptions& geometry,
-                                                            const HeuristicSettings& settings) {
+                                                            const HeuristicSettings& settings,
+                                                            const TransportSetup* transport) {
     const auto t0 = std::chrono::steady_clock::now();
     Result<SceneGeometry> g = build_geometry(scene, geometry);
     if (!g) return g.error();
     auto out = std::make_unique<SceneSkeleton>();
     out->grid = std::move(g->grid);
     out->skeleton = std::move(g->skeleton);
-    Result<SceneLighting> lighting = light_scene(scene, out->grid, out->skeleton, settings);
+    HeuristicSettings s = settings;
+    if (s.heuristic == Heuristic::Transport && !s.transport) {
+        if (transport == nullptr) return make_error("transport: no ray tracer given to build the region transfers with");
+        Result<SceneTransport> t = build_scene_transport(scene, out->grid, out->skeleton, *transport);
+        if (!t) return t.error();
+        out->transport = std::move(*t);
+        s.transport = out->transport.step();
+    }
+    Result<SceneLighting> lighting = light_scene(scene, out->grid, out->skeleton, s);
     if (!lighting) return lighting.error();
     out->lighting = std::move(*lighting);
     out->build_ms = ms_since(t0);
     return out;
 }
 
-Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, int res, Heuristic heuristic) {
+Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, int res, Heuristic heuristic,
+                                                            const TransportSetup* transport) {
     GeometryOptions geometry;
     geometry.res = res;
     HeuristicSettings settings;
     settings.heuristic = heuristic;
-    return build_scene_skeleton(scene, geometry, settings);
+    return build_scene_skeleton(scene, geometry, settings, transport);
 }
 
 }  // namespace skelgi

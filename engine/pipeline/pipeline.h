@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/pipeline/transport.h"
 #include "engine/scene/scene.h"
 #include "skeleton/bounce.h"
 #include "skeleton/grid.h"
@@ -69,13 +70,24 @@ struct SceneSkeleton {
     VoxelGrid grid;
     Skeleton skeleton;
     SceneLighting lighting;
-    double build_ms = 0.0;  // wall: voxelize + skeleton + tables + heuristic
+    SceneTransport transport;  // Heuristic::Transport only
+    double build_ms = 0.0;  // wall: voxelize + skeleton + (transport) + tables + heuristic
 
     std::vector<const NodeIrradiance*> indirect() const { return lighting.indirect(); }
+    // What the renderer looks the indirect terms up with: the transport's regions when it ran (its terms
+    // are per region), else the skeleton's nodes.
+    const VoxelNodeMap& lookup_map() const { return transport.transport ? transport.transport->partition->map : skeleton.map; }
+    const SkeletonGraph& lookup_graph() const {
+        return transport.transport ? transport.transport->partition->graph : skeleton.graph;
+    }
 };
 
+// Heuristic::Transport without settings.transport needs `transport` (its rays and options): the region
+// transfers are built on the new geometry before the lights.
 Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, const GeometryOptions& geometry,
-                                                            const HeuristicSettings& settings);
-Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, int res, Heuristic heuristic);
+                                                            const HeuristicSettings& settings,
+                                                            const TransportSetup* transport = nullptr);
+Result<std::unique_ptr<SceneSkeleton>> build_scene_skeleton(const Scene& scene, int res, Heuristic heuristic,
+                                                            const TransportSetup* transport = nullptr);
 
 }  // namespace skelgi

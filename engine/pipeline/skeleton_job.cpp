@@ -57,7 +57,8 @@ const SnapshotLight* SkeletonSnapshot::light(LightId id) const {
 
 SnapshotChanges changes_between(const SkeletonSnapshot* uploaded, const SkeletonSnapshot& next) {
     SnapshotChanges c;
-    c.geometry = uploaded == nullptr || uploaded->geometry_generation != next.geometry_generation;
+    c.geometry = uploaded == nullptr || uploaded->geometry_generation != next.geometry_generation ||
+                 uploaded->regions != next.regions;
     for (const SnapshotLight& l : next.lights) {
         const SnapshotLight* before = c.geometry ? nullptr : uploaded->light(l.id);
         if (before == nullptr || before->revision != l.revision) c.changed.push_back(l.id);
@@ -227,6 +228,8 @@ void SkeletonJob::process(Pending batch) {
     snap->scene = geometry_.scene;
     snap->grid = geometry_.grid;
     snap->skeleton = geometry_.skeleton;
+    if (heuristic_.heuristic == Heuristic::Transport && geometry_.transport.transport)
+        snap->regions = geometry_.transport.transport->partition;
     snap->heuristic = heuristic_;
     snap->lights.reserve(lights_.size());
     for (const auto& [id, w] : lights_) snap->lights.push_back(w.snap);
@@ -269,7 +272,10 @@ bool SkeletonJob::rebuild(const GeometryEdit& edit, SnapshotTimings& timings, st
         error = "geometry edit: " + skeleton.error().message;
         return false;
     }
-    geometry_ = Geometry{edit.scene, std::move(grid), std::make_shared<const Skeleton>(std::move(*skeleton)), nullptr, 0};
+    geometry_ = Geometry{};
+    geometry_.scene = edit.scene;
+    geometry_.grid = std::move(grid);
+    geometry_.skeleton = std::make_shared<const Skeleton>(std::move(*skeleton));
     for (auto& [id, w] : lights_) w.table_dirty = w.heuristic_dirty = true;
     return true;
 }
@@ -318,6 +324,20 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
         geometry_.bounce = std::make_shared<const BounceGather>(bounce_gather(g.skeleton->graph, *g.grid, *g.reflectivity));
         timings.reflectivity = ms_since(t);
     }
+    const bool transport = heuristic_.heuristic == Heuristic::Transport;
+    if (transport && !g.transport.transport && g.transport_error.empty()) {  // once per geometry
+        const auto t = Clock::now();
+        TransportSetup setup;
+        setup.rays = options_.surface_rays;
+        setup.options = options_.transport;
+        setup.options.threads = std::max(1, options_.light_threads);
+        Result<SceneTransport> built = build_scene_transport(*g.scene, *g.grid, *g.skeleton, setup);
+        if (built)
+            geometry_.transport = std::move(*built);
+        else
+            geometry_.transport_error = built.error().message;
+        timings.transport = ms_since(t);
+    }
     const auto t0 = Clock::now();
 
     std::vector<LightWork> work(dirty.size());
@@ -332,6 +352,7 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
     settings.forward = heuristic_.forward;
     settings.placement = options_.placement;
     settings.reflectivity = g.reflectivity.get();
+    if (transport && g.transport.transport) settings.transport = g.transport.step();
     const BounceGather* bounce = g.bounce.get();
     auto compute = [&](LightWork& w) {
         const LightSource& src = *w.source;
@@ -354,15 +375,24 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
             w.table_ms = ms_since(t_table);
         }
         const Clock::time_point t_heuristic = Clock::now();
-        Result<NodeIrradiance> e = node_values(graph, grid, *w.table, src, settings);
+        Result<NodeIrradiance> e = transport && !settings.transport
+                                       ? Result<NodeIrradiance>(make_error(g.transport_error.empty()
+                                                                               ? "transport: no region transfers"
+                                                                               : g.transport_error))
+                                       : node_values(graph, grid, *w.table, src, settings);
         if (!e) {
             w.error = e.error().message;
             w.table.reset();
             w.done = true;
             return;
         }
-        w.indirect = std::make_shared<const NodeIrradiance>(indirect_share(*bounce, graph, grid, *w.table, *e));
-        w.irradiance = std::make_shared<const NodeIrradiance>(std::move(*e));
+        if (transport) {  // the transport's term is the indirect light itself
+            w.irradiance = std::make_shared<const NodeIrradiance>(std::move(*e));
+            w.indirect = w.irradiance;
+        } else {
+            w.indirect = std::make_shared<const NodeIrradiance>(indirect_share(*bounce, graph, grid, *w.table, *e));
+            w.irradiance = std::make_shared<const NodeIrradiance>(std::move(*e));
+        }
         w.heuristic_ms = ms_since(t_heuristic);
         w.done = true;
     };

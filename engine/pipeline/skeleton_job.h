@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "engine/pipeline/pipeline.h"
+#include "engine/pipeline/transport.h"
 #include "engine/scene/scene.h"
 #include "skeleton/grid.h"
 #include "skeleton/heuristics.h"
@@ -67,6 +68,11 @@ struct JobOptions {
     // renderer's threads (lavapipe's included) keep the CPU during rebuilds; 0 keeps the caller's priority.
     // docs/skeleton_job.md says why nice rather than SCHED_IDLE.
     int worker_nice = 19;
+    // Heuristic::Transport: the ray queries its region transfers are traced with (reference::make_surface_rays),
+    // made on the worker once per geometry when the transport is first chosen for it; empty: lights report
+    // that the transport cannot run. `transport` tunes the build (its threads are light_threads).
+    SurfaceRaysFn surface_rays;
+    TransportOptions transport;
 };
 
 // One light in a snapshot. `table` and `irradiance` are shared with the snapshots before it as long as they
@@ -86,7 +92,7 @@ struct SnapshotLight {
 };
 
 struct SnapshotTimings {  // milliseconds, wall, of the work that made this snapshot (0 for a skipped step)
-    double voxelize = 0, skeleton = 0, reflectivity = 0, lights = 0, total = 0;
+    double voxelize = 0, skeleton = 0, reflectivity = 0, transport = 0, lights = 0, total = 0;
     std::uint32_t tables_built = 0, heuristics_run = 0;
 };
 
@@ -98,6 +104,8 @@ struct SkeletonSnapshot {
     std::shared_ptr<const Scene> scene;
     std::shared_ptr<const VoxelGrid> grid;     // dims, origin, voxel_size, solid bits
     std::shared_ptr<const Skeleton> skeleton;  // graph, voxel->node map, stats, build timings
+    // Heuristic::Transport: its regions, which the lights' indirect terms are indexed by; null otherwise.
+    std::shared_ptr<const RegionPartition> regions;
     HeuristicChoice heuristic;
     std::vector<SnapshotLight> lights;      // ascending id
     std::string error;  // a geometry edit that failed since the previous snapshot (the old geometry stays)
@@ -106,11 +114,14 @@ struct SkeletonSnapshot {
     std::chrono::steady_clock::time_point published_at;
 
     const SnapshotLight* light(LightId id) const;
+    // What the renderer looks the lights' indirect terms up with: the transport's regions, else the nodes.
+    const VoxelNodeMap& lookup_map() const { return regions ? regions->map : skeleton->map; }
+    const SkeletonGraph& lookup_graph() const { return regions ? regions->graph : skeleton->graph; }
 };
 
 // What a renderer holding `uploaded` (null: nothing uploaded yet) must re-upload to show `next`.
 struct SnapshotChanges {
-    bool geometry = false;            // grid, graph or map changed: every buffer is stale
+    bool geometry = false;            // grid, graph or map (or the lookup's regions) changed: every buffer is stale
     std::vector<LightId> changed;     // added or recomputed lights (ascending id)
     std::vector<LightId> removed;     // lights in `uploaded` that `next` no longer has
 };
@@ -180,6 +191,8 @@ private:
         std::shared_ptr<const Skeleton> skeleton;
         std::shared_ptr<const NodeReflectivity> reflectivity;  // built with the first lights of a geometry
         std::shared_ptr<const BounceGather> bounce;            // the indirect share's enclosures, likewise
+        SceneTransport transport;  // the region transfers, built when Heuristic::Transport first needs them
+        std::string transport_error;
         std::uint64_t generation = 0;
     };
     struct WorkerLight {

@@ -3,7 +3,7 @@ find_package(Vulkan REQUIRED)
 find_package(glfw3 REQUIRED)
 file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(skelgi_engine STATIC ${ENGINE_SOURCES})
-target_link_libraries(skelgi_engine PUBLIC skelgi_scene Vulkan::Vulkan glfw PRIVATE stb skelgi_warnings)
+target_link_libraries(skelgi_engine PUBLIC skelgi_scene skelgi_pipeline Vulkan::Vulkan glfw PRIVATE stb skelgi_warnings)
 # The engine loads its SPIR-V at run time: whoever links it needs the shaders built.
 add_dependencies(skelgi_engine skelgi_shaders)
 # Vulkan structs are written `VkFooInfo info{VK_STRUCTURE_TYPE_FOO_INFO};`: the language zero-initialises the

@@ -161,7 +161,7 @@ public:
     Status set_lights(std::span<const Light> lights);
 
     // The skeleton's indirect light: the voxel->node map (turned into the lookup field of
-    // vk/indirect_lookup.h) and per light its node irradiance and direction (the heuristic's values, used as
+    // engine/pipeline/indirect_lookup.h) and per light its node irradiance and direction (the heuristic's values, used as
     // the indirect share like `skelgi estimate --terms direct+indirect`, summed into A + B n per node), and
     // the graph's edges and nodes for the skeleton view. New buffers for the next recorded frame; the frame in flight keeps its own.
     Status set_skeleton(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,

@@ -1,5 +1,5 @@
 // The skeleton's indirect light on the GPU: the lookup field and the per-node light terms (docs/rendering.md,
-// "Indirect light"; engine/vk/indirect_lookup.h), and the skeleton and direction views' lines. Each upload
+// "Indirect light"; engine/pipeline/indirect_lookup.h), and the skeleton and direction views' lines. Each upload
 // makes new buffers and publishes them for the next recorded frame; the frame in flight keeps its own
 // (renderer_impl.h, FrameData). Only what changed is rebuilt: set_skeleton_lights keeps the field unless the
 // set of lit nodes changed.
@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "engine/pipeline/indirect_lookup.h"
 #include "engine/vk/check.h"
-#include "engine/vk/indirect_lookup.h"
 #include "engine/vk/renderer_impl.h"
 
 namespace skelgi::vk {

@@ -2,7 +2,8 @@
 """`skelgi bench --json` prints each block once: no key twice in one object, the top level holds exactly
 the run's facts and one key per section, and no object of two or more keys appears under two top-level keys
 (a section copied to the top level would; within one section equal values can be a coincidence: with one
-light, per_light_ms equals total_ms). Usage: bench_json_test.py SKELGI. Standard library only.
+light, per_light_ms equals total_ms), and the light section carries the region transport's per-light time,
+build time and resident bytes. Usage: bench_json_test.py SKELGI. Standard library only.
 """
 import json
 import subprocess
@@ -39,6 +40,13 @@ def main():
     doc = json.loads(p.stdout, object_pairs_hook=no_duplicate_keys)
     if set(doc) != TOP_LEVEL:
         sys.exit(f"top-level keys {sorted(doc)}, expected {sorted(TOP_LEVEL)}")
+    # The region transport's figures sit in the light section.
+    lights = doc["lights"]
+    for key in ("transport", "transport_total"):
+        if not lights["per_light_ms"].get(key, 0) > 0:
+            sys.exit(f"lights.per_light_ms.{key} missing or not positive: {lights['per_light_ms']}")
+    if not (lights.get("transport_build_ms", 0) > 0 and lights.get("transport_bytes", 0) > 0):
+        sys.exit(f"lights.transport_build_ms / transport_bytes missing: {lights.get('transport_error')}")
     seen = {}
     blocks(doc, "$", seen)
     top = lambda path: path.split(".")[1].split("[")[0] if "." in path else "$"

@@ -8,7 +8,7 @@ file(GLOB ENGINE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 # and compare with the CLI's point estimates (estimate_points.cpp);
 # skelgi_job carries the scene -> grid and scene -> lights glue it calls.
 add_executable(skelgi_engine_tests ${ENGINE_TEST_SOURCES})
-target_link_libraries(skelgi_engine_tests PRIVATE skelgi_engine skelgi_pipeline skelgi_test_sanitizer_options stb nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main skelgi_warnings)
+target_link_libraries(skelgi_engine_tests PRIVATE skelgi_engine skelgi_pipeline skelgi_reference skelgi_test_sanitizer_options stb nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main skelgi_warnings)
 target_compile_definitions(skelgi_engine_tests PRIVATE
   SKELGI_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/assets/golden"
   SKELGI_GOLDEN_JSON="${CMAKE_CURRENT_SOURCE_DIR}/golden.json"

@@ -1,5 +1,5 @@
 // The skeleton's indirect light in the lighting pass: it equals the CPU implementation of the renderer's
-// lookup rule (vk/indirect_lookup.h) at the same surface points, and, where that rule picks the node
+// lookup rule (engine/pipeline/indirect_lookup.h) at the same surface points, and, where that rule picks the node
 // skeleton's node_for_surface_point picks, the node's indirect share (skeleton/bounce.h) that the point
 // estimates add to exact direct light; it is exactly zero without a skeleton, and final = direct + indirect.
 #include <algorithm>
@@ -12,9 +12,10 @@
 #include <gtest/gtest.h>
 
 #include "engine/pipeline/estimate_points.h"
+#include "engine/pipeline/indirect_lookup.h"
 #include "engine/pipeline/pipeline.h"
-#include "engine/vk/indirect_lookup.h"
 #include "engine/vk/renderer.h"
+#include "reference/surface_rays.h"
 #include "tests/engine/engine_test.h"
 
 namespace skelgi::vk::test {
@@ -325,8 +326,9 @@ TEST_F(Indirect, SmoothedIndirectBlendsNodesAndFinalIsDirectPlusIndirect) {
 }
 
 // A sealed room gets no light: builtin:two-rooms with its door closed, seen from the camera in the room the
-// lamp is not in, reads exactly 0 indirect irradiance at every surface pixel, for every heuristic, smoothed
-// and not, at resolutions where the 0.1 m divider is 0.4 (res 32), 0.8 (64) and 1.6 (128) voxels thick.
+// lamp is not in, reads exactly 0 indirect irradiance at every surface pixel, for every heuristic and the
+// region transport (traced on the triangles, looked up through its own regions), smoothed and not, at
+// resolutions where the 0.1 m divider is 0.4 (res 32), 0.8 (64) and 1.6 (128) voxels thick.
 TEST_F(Indirect, ASealedRoomGetsNoIndirectLight) {
     Result<Scene> scene = load_scene("builtin:two-rooms?door=closed");
     ASSERT_TRUE(scene) << scene.error().message;
@@ -335,10 +337,12 @@ TEST_F(Indirect, ASealedRoomGetsNoIndirectLight) {
     Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
     ASSERT_TRUE(r) << r.error().message;
     for (int res : {32, 64, 128}) {
-        for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
-            Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, res, h);
+        for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective, Heuristic::Transport}) {
+            TransportSetup transport;
+            transport.rays = reference::make_surface_rays;
+            Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, res, h, &transport);
             ASSERT_TRUE(sk) << sk.error().message;
-            ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, (*sk)->indirect()));
+            ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->lookup_map(), (*sk)->lookup_graph(), (*sk)->indirect()));
             for (bool smooth : {false, true}) {
                 RenderSettings s{kW, kH, View::Indirect, 0.0f};
                 s.smooth_indirect = smooth;

@@ -97,7 +97,7 @@ TEST(ReplayParse, MistakesNameTheLine) {
     expect_error("frame 1 light 0 move 1 2\n", "bad.replay:1: light: expected dx dy dz");
     expect_error("frame 1 light 0 intensity 1 -2 3\n", "bad.replay:1: light: intensity must not be negative");
     expect_error("frame 1 door ajar\n", "bad.replay:1: door: expected open or closed, got 'ajar'");
-    expect_error("frame 1 heuristic sideways\n", "bad.replay:1: heuristic: expected backward, forward or reflective, got 'sideways'");
+    expect_error("frame 1 heuristic sideways\n", "bad.replay:1: heuristic: expected backward, forward, reflective or transport, got 'sideways'");
     expect_error("frame 1 screenshot /tmp/x.png\n", "bad.replay:1: screenshot: expected a relative .png name inside --out, got '/tmp/x.png'");
     expect_error("frame 1 screenshot ../x.png\n", "bad.replay:1: screenshot: expected a relative .png name inside --out, got '../x.png'");
     expect_error("frame 1 screenshot x.jpg\n", "bad.replay:1: screenshot: expected a relative .png name inside --out, got 'x.jpg'");

@@ -31,7 +31,7 @@ Status upload(vk::Renderer& r, const SkeletonSnapshot* uploaded, const SkeletonS
     std::vector<const NodeIrradiance*> lights;
     for (const SnapshotLight& l : s.lights)
         if (l.indirect) lights.push_back(l.indirect.get());
-    if (changes_between(uploaded, s).geometry) return r.set_skeleton(*s.grid, s.skeleton->map, s.skeleton->graph, lights);
+    if (changes_between(uploaded, s).geometry) return r.set_skeleton(*s.grid, s.lookup_map(), s.lookup_graph(), lights);
     return r.set_skeleton_lights(lights);
 }
 
@@ -114,7 +114,7 @@ nlohmann::json bench_frames(BenchContext& ctx) {
                 std::vector<const NodeIrradiance*> lights;
                 for (const SnapshotLight& l : s->lights)
                     if (l.indirect) lights.push_back(l.indirect.get());
-                return vk::Renderer::prepare_skeleton(*s->grid, s->skeleton->map, s->skeleton->graph, lights);
+                return vk::Renderer::prepare_skeleton(*s->grid, s->lookup_map(), s->lookup_graph(), lights);
             });
         }
         if (preparing.valid() && preparing.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "engine/pipeline/scene_lights.h"
+#include "engine/pipeline/transport.h"
 #include "skeleton/bounce.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/light_table.h"
@@ -69,10 +70,41 @@ nlohmann::json times_json(double table, double backward, double forward, double 
             {"total", table + std::max({backward, forward, reflective}) + share}};
 }
 
+// The region transport: its build (one thread, as the job runs it) and, per light move, the step that
+// recomputes a light's terms (light rays, bounces, fit), beside the light table the move also needs.
+void bench_transport(nlohmann::json& j, const Skeleton& skeleton, const VoxelGrid& grid, const LightSource& light,
+                     const SceneTransport& setup, int runs) {
+    const RegionTransport& tr = *setup.transport;
+    auto table = build_light_table(skeleton, grid, light);
+    if (!table) return;
+    std::vector<double> step;
+    TransportLightStats stats;
+    for (int i = 0; i < std::max(1, runs); ++i) {
+        const NodeIrradiance e = transport_irradiance(tr, *setup.rays, *table, light, &stats);
+        step.push_back(stats.ms);
+        if (e.irradiance.empty()) return;
+    }
+    j["per_light_ms"]["transport"] = median(step);
+    j["per_light_ms"]["transport_total"] = j["per_light_ms"]["table"].get<double>() + median(step);
+    j["transport_build_ms"] = tr.build_ms + setup.rays_ms;
+    j["transport_bytes"] = tr.bytes();
+    j["transport"] = {{"regions", tr.region_count},
+                      {"regions_with_receivers", tr.regions},
+                      {"patches", tr.patch_count},
+                      {"receivers", tr.receivers},
+                      {"transfer_entries", tr.transfer_entries()},
+                      {"build_rays", tr.build_rays},
+                      {"embree_scene_ms", setup.rays_ms},
+                      {"light_rays", stats.light_rays},
+                      {"sweeps", stats.iterations},
+                      {"step_ms", {{"light_rays", stats.rays_ms}, {"bounces", stats.solve_ms}, {"terms", stats.fit_ms}}},
+                      {"lost_gather_fraction", tr.lost_gather_fraction}};
+}
+
 }  // namespace
 
 nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton, int runs,
-                                 std::span<const int> light_counts) {
+                                 std::span<const int> light_counts, const SceneTransport* transport) {
     nlohmann::json j;
     const std::vector<LightSource> sources = light_sources(scene);
     j["graph_nodes"] = skeleton.graph.node_count();
@@ -150,6 +182,7 @@ nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, cons
                                                       median(ts) / n)}});
     }
     j["lights"] = counts;
+    if (transport) bench_transport(j, skeleton, grid, sources.front(), *transport, runs);
     return j;
 }
 

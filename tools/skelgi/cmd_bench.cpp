@@ -169,7 +169,10 @@ int run_bench(const BenchArgs& a) {
         {"lights",
          [](BenchContext& c) {
              const int counts[] = {1, 8, 64};
-             return bench_lights_case(*c.scene, c.grid, *c.skeleton, c.runs, counts);
+             Result<SceneTransport> t = build_scene_transport(*c.scene, c.grid, *c.skeleton, embree_transport());
+             nlohmann::json j = bench_lights_case(*c.scene, c.grid, *c.skeleton, c.runs, counts, t ? &*t : nullptr);
+             if (!t) j["transport_error"] = t.error().message;
+             return j;
          }},
         {"voxelize", bench_voxelize},
         {"frame_ms", bench_frames},

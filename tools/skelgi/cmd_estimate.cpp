@@ -39,11 +39,11 @@ int run_estimate(const EstimateArgs& a) {
     if (auto ok = check_node_spacing(a.node_spacing); !ok) return fail(ok.error());
     std::vector<Heuristic> heuristics;
     if (a.heuristic == "all") {
-        heuristics = {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective};
+        heuristics = {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective, Heuristic::Transport};
     } else if (auto h = parse_heuristic(a.heuristic)) {
         heuristics = {*h};
     } else {
-        return fail(fmt::format("--heuristic {}: expected backward, forward, reflective or all", a.heuristic));
+        return fail(fmt::format("--heuristic {}: expected backward, forward, reflective, transport or all", a.heuristic));
     }
     EstimateOptions options;
     if (a.terms == "heuristic") {
@@ -54,6 +54,7 @@ int run_estimate(const EstimateArgs& a) {
         return fail(fmt::format("--terms {}: expected heuristic or direct+indirect", a.terms));
     }
     options.forward.split_at_branches = a.split;
+    options.transport = &embree_transport();
 
     auto points = load_points_csv(a.points);
     if (!points) return fail(points.error());
@@ -104,7 +105,8 @@ int run_estimate(const EstimateArgs& a) {
         if (!r) return fail(r.error());
         results.push_back(std::move(*r));
         timings[std::string(heuristic_name(h))] = {{"light_tables", t.light_tables_ms}, {"heuristic", t.heuristic_ms},
-                                                   {"reflectivity", t.reflectivity_ms}, {"query", t.query_ms},
+                                                   {"reflectivity", t.reflectivity_ms}, {"transport", t.transport_ms},
+                                                   {"query", t.query_ms},
                                                    {"total", t.total_ms}};
         for (const std::string& w : t.warnings)
             if (std::find(warnings.begin(), warnings.end(), w) == warnings.end()) warnings.push_back(w);
@@ -161,7 +163,7 @@ Command add_estimate_command(CLI::App& app) {
     CLI::App* sub = app.add_subcommand("estimate", "Skeleton irradiance estimates at surface points (CSV x,y,z,nx,ny,nz[,name])");
     sub->add_option("scene", args->scene, "builtin:<name> or a scene file")->required();
     sub->add_option("--points", args->points, "query points CSV")->required();
-    sub->add_option("--heuristic", args->heuristic, "backward, forward, reflective or all")->capture_default_str();
+    sub->add_option("--heuristic", args->heuristic, "backward, forward, reflective, transport or all")->capture_default_str();
     sub->add_option("--res", args->res, fmt::format("voxels along the scene's longest side, or auto (default {}, as skeleton, "
                                                     "compare and bench; render, view and icache draw at {}: util/config.h)",
                                                     config::kDefaultSkeletonRes, config::kDefaultDrawSkeletonRes));

@@ -117,7 +117,7 @@ int run_render(const RenderArgs& a) {
         range = *r;
     }
     const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
-    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
+    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward, reflective or transport", a.heuristic));
     if (Status s = check_writable(a.out, {a.force, {}}); !s) return fail(s.error());
     if (!a.pfm.empty())
         if (Status s = check_writable(a.pfm, {a.force, {}}); !s) return fail(s.error());
@@ -138,11 +138,11 @@ int run_render(const RenderArgs& a) {
     // Views that read the skeleton get one built here, synchronously, the way `skelgi estimate` builds it.
     std::string skeleton_note = "no skeleton";
     if (vk::view_uses_skeleton(*view)) {
-        Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, a.res, *heuristic);
+        Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, a.res, *heuristic, &embree_transport());
         if (!sk) return fail(fmt::format("{}: {}", scene->source, sk.error().message));
         for (const std::string& w : (*sk)->lighting.warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
         const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
-        if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights); !s)
+        if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->lookup_map(), (*sk)->lookup_graph(), lights); !s)
             return fail(s.error());
         skeleton_note = fmt::format("{} skeleton res {}, {} nodes, {:.0f} ms", a.heuristic, a.res,
                                     (*sk)->skeleton.graph.node_count(), (*sk)->build_ms);
@@ -192,7 +192,7 @@ Command add_render_command(CLI::App& app) {
     sub->add_option("--fov", args->fov, "vertical field of view in degrees (with --eye)")->needs(eye)->check(CLI::Range(1.0f, 179.0f));
     sub->add_option("--view", args->view, "final, direct, indirect, irradiance, nodes, skeleton, direction, albedo, normal, depth, or reference (the path "
                     "tracer's irradiance in the irradiance view's colours)");
-    sub->add_option("--heuristic", args->heuristic, "skeleton heuristic for the indirect light: backward, forward or reflective");
+    sub->add_option("--heuristic", args->heuristic, "skeleton method for the indirect light: backward, forward, reflective or transport");
     sub->add_option("--res", args->res, fmt::format("skeleton voxels along the scene's longest side (default {}, as view and icache; "
                                                     "skeleton, estimate, compare and bench use {}: util/config.h)",
                                                     config::kDefaultDrawSkeletonRes, config::kDefaultSkeletonRes))

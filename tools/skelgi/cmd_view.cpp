@@ -79,13 +79,13 @@ int run_headless(const ViewArgs& a, const Scene& scene, double load_ms) {
     if (!renderer) return fail(fmt::format("{}: {}", scene.source, renderer.error().message));
     const double upload_ms = ms_since(t);
     const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
-    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
-    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(scene, a.res, *heuristic);
+    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward, reflective or transport", a.heuristic));
+    Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(scene, a.res, *heuristic, &embree_transport());
     if (!sk) return fail(fmt::format("{}: {}", scene.source, sk.error().message));
     for (const std::string& w : (*sk)->lighting.warnings) fmt::print(stderr, "skelgi: warning: {}\n", w);
     t = Clock::now();
     const std::vector<const NodeIrradiance*> lights = (*sk)->indirect();
-    if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->skeleton.map, (*sk)->skeleton.graph, lights); !s)
+    if (Status s = (*renderer)->set_skeleton((*sk)->grid, (*sk)->lookup_map(), (*sk)->lookup_graph(), lights); !s)
         return fail(s.error());
     const double skeleton_upload_ms = ms_since(t);
 
@@ -147,7 +147,7 @@ int run_view(const ViewArgs& a) {
     }
     light_dark_scene(*scene, scene->cameras.front(), a.no_default_light);
     const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
-    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward or reflective", a.heuristic));
+    if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward, reflective or transport", a.heuristic));
     WalkthroughOptions wo;
     if (!a.script.empty()) {
         Result<std::vector<ReplayEvent>> events = load_replay(a.script);
@@ -195,7 +195,7 @@ Command add_view_command(CLI::App& app) {
     sub->add_option("--height", args->height, "image or window height")->check(CLI::Range(1u, 16384u));
     sub->add_option("--frames", args->frames, "window: quit after this many frames (for scripted runs)")->check(CLI::NonNegativeNumber);
     sub->add_flag("--force", args->force, "overwrite existing images outside the default folder");
-    sub->add_option("--heuristic", args->heuristic, "skeleton heuristic (backward, forward, reflective)");
+    sub->add_option("--heuristic", args->heuristic, "skeleton heuristic (backward, forward, reflective) or transport");
     sub->add_option("--res", args->res, fmt::format("skeleton voxels along the scene's longest side (default {}, as render and "
                                                     "icache; skeleton, estimate, compare and bench use {}: util/config.h)",
                                                     config::kDefaultDrawSkeletonRes, config::kDefaultSkeletonRes))->check(CLI::Range(8, 512));

@@ -18,6 +18,7 @@
 #include "reference/accuracy.h"
 #include "reference/irradiance_view.h"
 #include "reference/probe_grid.h"
+#include "reference/surface_rays.h"
 #include "reference/tracer.h"
 #include "tools/skelgi/compare_run.h"
 #include "util/atomic_file.h"
@@ -101,7 +102,7 @@ struct Reference {
 PixelMethodStats summarize(const std::string& name, const Comparison& c, const Reference& r) {
     PixelMethodStats s;
     s.name = name;
-    std::vector<double> f, fi;
+    std::vector<double> f, fi, ratio;
     std::size_t zeros = 0, within = 0;
     for (std::size_t k = 0; k < r.total.size(); ++k) {
         if (r.dark[k]) {
@@ -111,6 +112,7 @@ PixelMethodStats summarize(const std::string& name, const Comparison& c, const R
         if (!(r.total[k] > 0.0)) continue;
         const double v = factor(c.total[k], r.total[k]);
         f.push_back(v);
+        ratio.push_back(c.total[k] / r.total[k]);
         if (c.total[k] <= 0.0) ++zeros;
         if (v <= 2.0) ++within;
         if (r.indirect[k] > 0.0) fi.push_back(factor(c.indirect[k], r.indirect[k]));
@@ -118,6 +120,7 @@ PixelMethodStats summarize(const std::string& name, const Comparison& c, const R
     s.units = f.size();
     if (!f.empty()) {
         s.median_factor = reference::quantile(f, 0.5);
+        s.median_ratio = reference::quantile(ratio, 0.5);
         s.p90_factor = reference::quantile(f, 0.9);
         s.within_2x = double(within) / double(f.size());
         s.zero_fraction = double(zeros) / double(f.size());
@@ -433,19 +436,38 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
     const BounceGather bounce = bounce_gather(g->skeleton.graph, g->grid, reflectivity);
     const double geometry_ms = g->voxelize_ms + g->skeleton_ms + ms_since(t_surfaces);
     double backward_ms = 0.0;
-    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
+    for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective, Heuristic::Transport}) {
         HeuristicSettings hs;
         hs.heuristic = h;
         hs.reflectivity = &reflectivity;
         hs.bounce = &bounce;
+        double transport_ms = 0.0;
+        std::shared_ptr<const RegionPartition> regions;  // the transport's: its terms are per region
+        if (h == Heuristic::Transport) {  // its transfers, built on the same geometry and counted in its time
+            TransportSetup setup;
+            setup.rays = reference::make_surface_rays;
+            setup.options.threads = o.threads;
+            Result<SceneTransport> t = build_scene_transport(scene, g->grid, g->skeleton, setup);
+            if (!t) return t.error();
+            transport_ms = t->rays_ms + t->transport->build_ms;
+            hs.transport = t->step();
+            regions = t->transport->partition;
+            const RegionTransport& tr = *t->transport;
+            fmt::print(stderr, "transport: {} regions ({} with receivers), {} receivers, {} transfer entries, {:.1f} MiB, "
+                               "built in {:.0f} ms (+{:.0f} ms rays), {:.1f} % of gather rays lost\n",
+                       tr.region_count, tr.regions, tr.receivers, tr.transfer_entries(), double(tr.bytes()) / 1048576.0,
+                       tr.build_ms, t->rays_ms, 100.0 * tr.lost_gather_fraction);
+        }
         Result<SceneLighting> lighting = light_scene(scene, g->grid, g->skeleton, hs);
         if (!lighting) return lighting.error();
-        const double ms = geometry_ms + lighting->tables_ms + lighting->heuristic_ms;
+        const double ms = geometry_ms + transport_ms + lighting->tables_ms + lighting->heuristic_ms;
         if (h == Heuristic::Backward) backward_ms = ms;
-        if (Status s = (*renderer)->set_skeleton(g->grid, g->skeleton.map, g->skeleton.graph, lighting->indirect()); !s)
-            return s.error();
+        const Status set = regions ? (*renderer)->set_skeleton(g->grid, regions->map, regions->graph, lighting->indirect())
+                                   : (*renderer)->set_skeleton(g->grid, g->skeleton.map, g->skeleton.graph, lighting->indirect());
+        if (!set) return set.error();
         for (std::size_t c = 0; c < cameras.size(); ++c) {
-            if (h == Heuristic::Backward) {  // the regions are the same for every heuristic
+            // The regions are the same for the three heuristics (the nodes'); the transport has its own.
+            if (h == Heuristic::Backward || h == Heuristic::Transport) {
                 vk::RenderedImage views[3];
                 const vk::View kinds[3] = {vk::View::Nodes, vk::View::Normal, vk::View::Depth};
                 for (int v = 0; v < 3; ++v) {
@@ -516,6 +538,7 @@ nlohmann::json pixel_report_json(const Scene& scene, const PixelCompareOptions& 
                            {"seconds", r.reference_seconds}};
         for (const PixelMethodStats& m : r.methods)
             px[m.name] = {{"median_factor", finite_or_inf(m.median_factor)},
+                          {"median_ratio", m.median_ratio},
                           {"p90_factor", finite_or_inf(m.p90_factor)},
                           {"within_2x", m.within_2x},
                           {"zero_fraction", m.zero_fraction},

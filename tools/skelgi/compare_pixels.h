@@ -37,6 +37,7 @@ struct PixelCompareOptions {
 struct PixelMethodStats {
     std::string name;
     double median_factor = 0.0, p90_factor = 0.0;  // max(e/r, r/e) of luminance; e = 0 counts as infinite
+    double median_ratio = 0.0;   // median of e/r: above 1 too bright, below 1 too dark (the bias the factors hide)
     double within_2x = 0.0;      // fraction of units within a factor 2
     double zero_fraction = 0.0;  // fraction of units whose estimate is exactly 0
     double indirect_median_factor = 0.0, indirect_p90_factor = 0.0;  // indirect alone, where the reference's is > 0

@@ -15,6 +15,7 @@
 #include "reference/rng.h"
 #include "skeleton/heuristics.h"
 #include "skeleton/skeleton.h"
+#include "tools/skelgi/scene_setup.h"
 #include "util/timing.h"
 
 namespace skelgi::cli {
@@ -142,9 +143,12 @@ Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, st
     s.skeleton_ms = skeleton_ms;
     std::vector<MethodResult> out;
     for (EstimateTerms terms : {EstimateTerms::HeuristicOnly, EstimateTerms::ExactDirectPlusIndirect}) {
-        for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
+        for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective, Heuristic::Transport}) {
+            // The transport is indirect light only: it is compared beside exact direct light, not alone.
+            if (h == Heuristic::Transport && terms == EstimateTerms::HeuristicOnly) continue;
             EstimateOptions options;
             options.terms = terms;
+            options.transport = &embree_transport();
             EstimateTimings timings;
             const auto t0 = Clock::now();
             auto estimates = estimate_points(scene, *grid, *skeleton, points, h, options, &timings);

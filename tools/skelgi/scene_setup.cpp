@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "engine/scene/defaults.h"
+#include "reference/surface_rays.h"
 #include "tools/skelgi/commands.h"
 
 namespace skelgi::cli {
@@ -83,6 +84,15 @@ void light_dark_scene(Scene& scene, const Camera& camera, bool no_default_light)
                                       "(docs/scenes.md); --no-default-light renders it unlit",
                                       l.position.x, l.position.y, l.position.z, l.intensity.x));
     scene.lights.push_back(l);
+}
+
+const TransportSetup& embree_transport() {
+    static const TransportSetup setup = [] {
+        TransportSetup s;
+        s.rays = reference::make_surface_rays;
+        return s;
+    }();
+    return setup;
 }
 
 }  // namespace skelgi::cli

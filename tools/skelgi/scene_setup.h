@@ -4,6 +4,7 @@
 #include <string>
 #include <string_view>
 
+#include "engine/pipeline/transport.h"
 #include "engine/scene/scene.h"
 #include "util/result.h"
 
@@ -26,5 +27,8 @@ Result<Camera> choose_camera(const Scene& scene, const std::string& name, const 
 // For render and view: a scene without lights gets default_light at `camera` unless `no_default_light`;
 // either way one warning line says what was done.
 void light_dark_scene(Scene& scene, const Camera& camera, bool no_default_light);
+
+// The region transport's set-up for every command: traced with the reference's Embree scene.
+const TransportSetup& embree_transport();
 
 }  // namespace skelgi::cli

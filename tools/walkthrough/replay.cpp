@@ -210,7 +210,7 @@ Status parse_command(LineParser& p, ReplayEvent& e) {
         if (e.command == ReplayCommand::View && e.text != "reference" && !vk::parse_view(e.text))
             return p.error(fmt::format("view: expected {}, got '{}'", view_names(), *w));
         if (e.command == ReplayCommand::Heuristic && e.text != "backward" && e.text != "forward" && e.text != "reflective")
-            return p.error(fmt::format("heuristic: expected backward, forward or reflective, got '{}'", *w));
+            return p.error(fmt::format("heuristic: expected backward, forward, reflective or transport, got '{}'", *w));
         if (file) {
             const std::filesystem::path f(e.text);
             if (f.is_absolute() || e.text.find("..") != std::string::npos || f.extension() != ".png")

@@ -30,7 +30,7 @@ enum class ReplayCommand {
     LightRemove,     // light I remove
     Select,          // select I
     View,            // view NAME   (final, direct, ..., reference)
-    Heuristic,       // heuristic backward|forward|reflective
+    Heuristic,       // heuristic backward|forward|reflective|transport
     Door,            // door open|closed              (builtin:two-rooms)
     WaitJob,         // wait-job: block until the skeleton job has published every request made so far
     WaitReference,   // wait-reference: block until the reference image for this camera is done

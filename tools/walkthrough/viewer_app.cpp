@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "engine/pipeline/scene_lights.h"
+#include "reference/surface_rays.h"
 #include "engine/vk/image_io.h"
 #include "util/atomic_file.h"
 #include "util/timing.h"
@@ -68,6 +69,7 @@ Status Walkthrough::start(vk::Context& ctx) {
     JobOptions jo;
     jo.res = options_.res;
     jo.heuristic.heuristic = heuristic_;
+    jo.surface_rays = reference::make_surface_rays;  // for the transport mode
     job_ = std::make_unique<SkeletonJob>(jo);
     job_scene_ = options_.scene;
     geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});
@@ -110,10 +112,10 @@ Status Walkthrough::sync_snapshot() {
     std::vector<const NodeIrradiance*> values;
     for (const SnapshotLight& l : next->lights)
         if (l.indirect) values.push_back(l.indirect.get());
-    // Same geometry as the uploaded snapshot (a light or heuristic change): only the node values.
-    const bool lights_only = snapshot_ && snapshot_->geometry_generation == next->geometry_generation;
+    // Same geometry and lookup as the uploaded snapshot (a light or heuristic change): only the node values.
+    const bool lights_only = snapshot_ && !changes_between(snapshot_.get(), *next).geometry;
     if (Status s = lights_only ? renderer_->set_skeleton_lights(values)
-                               : renderer_->set_skeleton(*next->grid, next->skeleton->map, next->skeleton->graph, values);
+                               : renderer_->set_skeleton(*next->grid, next->lookup_map(), next->lookup_graph(), values);
         !s)
         return s;
     last_swap_ms_ = ms_since(t0);
@@ -168,10 +170,11 @@ void Walkthrough::key_event(int key, int action, int mods) {
             if (Status s = set_door(!door_closed_); !s) say(s.error().message);
             break;
         case GLFW_KEY_H: {
-            const Heuristic order[] = {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective};
+            const Heuristic order[] = {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective,
+                                       Heuristic::Transport};
             int i = 0;
             while (order[i] != heuristic_) ++i;
-            set_heuristic(order[(i + 1) % 3]);
+            set_heuristic(order[(i + 1) % 4]);
             break;
         }
         case GLFW_KEY_V: cycle_view(shift ? -1 : 1); break;

@@ -140,7 +140,8 @@ void Walkthrough::ui(const vk::FrameInput& in) {
             const SkeletonTimings& b = snapshot_->skeleton->timings;
             ImGui::Text("skeleton build ms: %.1f (distance %.1f, opening %.1f,", b.total, b.distance, b.opening);
             ImGui::Text("  collapse %.1f, graph %.1f, mapping %.1f)", b.collapse, b.graph, b.mapping);
-            ImGui::Text("last batch ms: voxelize %.1f skeleton %.1f reflectivity %.1f", t.voxelize, t.skeleton, t.reflectivity);
+            ImGui::Text("last batch ms: voxelize %.1f skeleton %.1f reflectivity %.1f transport %.1f", t.voxelize,
+                        t.skeleton, t.reflectivity, t.transport);
             ImGui::Text("  lights %.2f (%u tables, %u heuristic runs), total %.1f", t.lights, t.tables_built,
                         t.heuristics_run, t.total);
             if (!snapshot_->error.empty()) ImGui::TextWrapped("error: %s", snapshot_->error.c_str());

@@ -1,11 +1,11 @@
-#include "engine/vk/indirect_lookup.h"
+#include "engine/pipeline/indirect_lookup.h"
 #include "util/config.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 
-namespace skelgi::vk {
+namespace skelgi {
 namespace {
 
 constexpr glm::ivec3 kAxisStep[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -21,9 +21,16 @@ std::size_t index(glm::ivec3 dims, glm::ivec3 v) {
 
 std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights) {
     std::vector<gpu::NodeTerm> terms(node_count, gpu::NodeTerm{});
-    for (const NodeIrradiance* l : lights)
-        for (std::uint32_t k = 0; k < node_count; ++k)
-            terms[k].a += glm::vec4(l->irradiance[k], 0.0f);  // the indirect share is isotropic: A only
+    for (const NodeIrradiance* l : lights) {
+        const bool linear = l->linear.size() >= node_count;  // the transport's term; the shares have none
+        for (std::uint32_t k = 0; k < node_count; ++k) {
+            terms[k].a += glm::vec4(l->irradiance[k], 0.0f);
+            if (!linear) continue;
+            terms[k].bx += glm::vec4(l->linear[k][0], 0.0f);
+            terms[k].by += glm::vec4(l->linear[k][1], 0.0f);
+            terms[k].bz += glm::vec4(l->linear[k][2], 0.0f);
+        }
+    }
     return terms;
 }
 
@@ -194,4 +201,4 @@ glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n) {
     return glm::vec3(t.a) + glm::vec3(t.bx) * n.x + glm::vec3(t.by) * n.y + glm::vec3(t.bz) * n.z;
 }
 
-}  // namespace skelgi::vk
+}  // namespace skelgi

@@ -2,9 +2,10 @@
 // rule evaluated on the CPU for tests (docs/rendering.md, "Indirect light"). No Vulkan here.
 //
 // Node terms: the shader reads a node's indirect irradiance at normal n as A + B n, summed over lights. The
-// values it is given are indirect shares (skeleton/bounce.h), the same in every direction: A = sum_l E_l and
-// B = 0. Their directions (the heuristic's, toward the light) are drawn by the direction view only. The
-// linear form is kept for a directional share.
+// heuristics' values are indirect shares (skeleton/bounce.h), the same in every direction: A = sum_l E_l and
+// B = 0; their directions (the heuristic's, toward the light) are drawn by the direction view only. The
+// region transport's terms (engine/pipeline/transport.h) carry B (NodeIrradiance::linear), with |B| <= A per
+// channel so that no normal reads a negative value.
 //
 // Lookup field, one cell per voxel:
 //   node   the voxel's node when the voxel is void and mapped, lit or not, else SKELGI_NO_NODE. A node no
@@ -35,7 +36,7 @@
 #include "skeleton/grid.h"
 #include "skeleton/heuristics.h"
 
-namespace skelgi::vk {
+namespace skelgi {
 
 // Axes whose normal component is below this are not walked along (they run nearly along the surface).
 inline constexpr float kLookupAxisMin = float(SKELGI_LOOKUP_AXIS_MIN);
@@ -68,4 +69,4 @@ LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<
 // The node term at normal n: A + B n.
 glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n);
 
-}  // namespace skelgi::vk
+}  // namespace skelgi

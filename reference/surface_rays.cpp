@@ -1,0 +1,37 @@
+#include "reference/surface_rays.h"
+
+namespace skelgi::reference {
+namespace {
+
+class TracerRays final : public SurfaceRays {
+public:
+    explicit TracerRays(std::shared_ptr<const Tracer> tracer) : tracer_(std::move(tracer)) {}
+    Hit closest(glm::dvec3 origin, glm::dvec3 dir) const override {
+        const Tracer::SurfaceHit s = tracer_->surface_hit(origin, dir);
+        Hit h;
+        h.hit = s.hit;
+        h.distance = s.distance;
+        h.position = s.position;
+        h.normal = s.normal;
+        h.albedo = s.albedo;
+        return h;
+    }
+    bool visible(glm::dvec3 p, glm::dvec3 q) const override { return tracer_->visible(p, q); }
+
+private:
+    std::shared_ptr<const Tracer> tracer_;
+};
+
+}  // namespace
+
+std::shared_ptr<const SurfaceRays> tracer_surface_rays(std::shared_ptr<const Tracer> tracer) {
+    return std::make_shared<TracerRays>(std::move(tracer));
+}
+
+Result<std::shared_ptr<const SurfaceRays>> make_surface_rays(const Scene& scene) {
+    Result<Tracer> tracer = Tracer::create(scene);
+    if (!tracer) return tracer.error();
+    return tracer_surface_rays(std::make_shared<const Tracer>(std::move(*tracer)));
+}
+
+}  // namespace skelgi::reference

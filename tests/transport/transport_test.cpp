@@ -1,0 +1,174 @@
+// The region transport against what must hold whatever its discretisation: energy balance in a closed
+// box of one albedo, exact darkness where no light can go, and the same terms through the job as through
+// the pipeline.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "engine/pipeline/pipeline.h"
+#include "engine/pipeline/scene_lights.h"
+#include "engine/pipeline/skeleton_job.h"
+#include "engine/pipeline/transport.h"
+#include "engine/scene/scene.h"
+#include "reference/surface_rays.h"
+
+namespace skelgi::test {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Built {
+    Scene scene;
+    SceneGeometry geometry;
+    SceneTransport transport;
+};
+
+Built build(const std::string& spec, int res, double albedo = -1.0) {
+    Built b;
+    Result<Scene> s = load_scene(spec);
+    EXPECT_TRUE(s) << s.error().message;
+    b.scene = std::move(*s);
+    if (albedo >= 0.0)
+        for (Material& m : b.scene.materials) m.albedo = glm::vec3(float(albedo));
+    GeometryOptions g;
+    g.res = res;
+    Result<SceneGeometry> geo = build_geometry(b.scene, g);
+    EXPECT_TRUE(geo) << geo.error().message;
+    b.geometry = std::move(*geo);
+    TransportSetup setup;
+    setup.rays = reference::make_surface_rays;
+    Result<SceneTransport> t = build_scene_transport(b.scene, b.geometry.grid, b.geometry.skeleton, setup);
+    EXPECT_TRUE(t) << t.error().message;
+    b.transport = std::move(*t);
+    return b;
+}
+
+// In a closed enclosure of one albedo rho, all of a light's flux Phi lands on the walls, and what they
+// reflect lands on them again: the area-weighted mean indirect irradiance is rho / (1 - rho) Phi / A_total,
+// whatever the shape (energy balance of the infinite bounce series). The Cornell box is closed on every side.
+TEST(Transport, ClosedBoxKeepsEnergy) {
+    const double rho = 0.5;
+    Built b = build("builtin:cornell", 48, rho);
+    const RegionTransport& tr = *b.transport.transport;
+    ASSERT_GT(tr.receivers, 1000u);
+    const std::vector<LightSource> lights = light_sources(b.scene);
+    ASSERT_EQ(lights.size(), 1u);
+    Result<LightTable> table = build_light_table(b.geometry.skeleton, b.geometry.grid, lights[0]);
+    ASSERT_TRUE(table) << table.error().message;
+    TransportLightStats stats;
+    const NodeIrradiance e = transport_irradiance(tr, *b.transport.rays, *table, lights[0], &stats);
+    double area = 0.0, sum = 0.0;
+    for (std::uint32_t k = 0; k < tr.region_count; ++k) {
+        // The room only: the blocks' closed insides are void too (the voxelizer marks surfaces), and get
+        // receivers of their own that no light reaches.
+        if (table->distance[tr.partition->node[k]] >= kUnreachable) continue;
+        const glm::vec3 n = tr.region_normal[k];
+        const double mean = double(e.irradiance[k].x) + double(e.linear[k][0].x) * n.x +
+                            double(e.linear[k][1].x) * n.y + double(e.linear[k][2].x) * n.z;
+        area += tr.region_area[k];
+        sum += double(tr.region_area[k]) * mean;
+    }
+    const double flux = 4.0 * kPi * lights[0].intensity.x;
+    const double expected = rho / (1.0 - rho) * flux / area;
+    std::printf("closed box: mean indirect %.3f W/m^2, energy balance %.3f, %zu receivers, %u regions, %d sweeps\n",
+                sum / area, expected, tr.receivers, tr.region_count, stats.iterations);
+    EXPECT_NEAR(sum / area, expected, 0.05 * expected) << "receiver area " << area << " m^2, " << stats.iterations
+                                                        << " sweeps";
+    // What the receivers cover: the box's 6 walls of 2 x 2 m and the blocks' faces in the room (1.8 and
+    // 3.24 m^2, less their 2 x 0.36 m^2 footprints on the floor): 28.3 m^2.
+    EXPECT_NEAR(area, 28.3, 0.6);
+    EXPECT_GT(stats.iterations, 1);
+    // Every region of the lit box gets light, the ceiling's too (it faces away from nothing but the lamp).
+    for (std::uint32_t k = 0; k < tr.region_count; ++k)
+        if (tr.region_area[k] > 0.0f && table->distance[tr.partition->node[k]] < kUnreachable) {
+            EXPECT_GT(e.irradiance[k].x, 0.0f) << "region " << k;
+        }
+}
+
+// Behind a closed door no light arrives: every node there reads exactly 0, while the lamp's room is lit.
+TEST(Transport, SealedRoomIsExactlyZero) {
+    Built b = build("builtin:two-rooms?door=closed", 48);
+    const RegionTransport& tr = *b.transport.transport;
+    const std::vector<LightSource> lights = light_sources(b.scene);
+    ASSERT_FALSE(lights.empty());
+    Result<LightTable> table = build_light_table(b.geometry.skeleton, b.geometry.grid, lights[0]);
+    ASSERT_TRUE(table) << table.error().message;
+    const NodeIrradiance e = transport_irradiance(tr, *b.transport.rays, *table, lights[0]);
+    std::size_t dark = 0, lit = 0;
+    for (std::uint32_t k = 0; k < tr.region_count; ++k) {
+        const bool unreachable = table->distance[tr.partition->node[k]] >= kUnreachable;
+        if (unreachable) {
+            ++dark;
+            EXPECT_EQ(e.irradiance[k], glm::vec3(0.0f)) << "region " << k;
+            for (const glm::vec3& b3 : e.linear[k]) EXPECT_EQ(b3, glm::vec3(0.0f)) << "region " << k;
+        } else if (e.irradiance[k].x > 0.0f) {
+            ++lit;
+        }
+    }
+    EXPECT_GT(dark, 0u);
+    EXPECT_GT(lit, 0u);
+}
+
+// The job's transport mode publishes the terms the pipeline computes (same build, same light).
+TEST(Transport, JobMatchesPipeline) {
+    Result<Scene> s = load_scene("builtin:cornell");
+    ASSERT_TRUE(s);
+    auto scene = std::make_shared<const Scene>(std::move(*s));
+    JobOptions o;
+    o.res = 32;
+    o.heuristic.heuristic = Heuristic::Transport;
+    o.surface_rays = reference::make_surface_rays;
+    o.worker_nice = 0;
+    SkeletonJob job(o);
+    job.set_geometry({scene, nullptr});
+    const std::vector<LightSource> lights = light_sources(*scene);
+    const SkeletonJob::Added a = job.add_light(lights[0]);
+    ASSERT_TRUE(job.wait(a.ticket, std::chrono::minutes(5)));
+    std::shared_ptr<const SkeletonSnapshot> snap = job.latest();
+    ASSERT_TRUE(snap);
+    const SnapshotLight* l = snap->light(a.id);
+    ASSERT_NE(l, nullptr);
+    ASSERT_TRUE(l->error.empty()) << l->error;
+    ASSERT_TRUE(l->indirect);
+    EXPECT_GT(snap->timings.transport, 0.0);
+
+    GeometryOptions g;
+    g.res = 32;
+    HeuristicSettings hs;
+    hs.heuristic = Heuristic::Transport;
+    TransportSetup setup;
+    setup.rays = reference::make_surface_rays;
+    Result<std::unique_ptr<SceneSkeleton>> direct = build_scene_skeleton(*scene, g, hs, &setup);
+    ASSERT_TRUE(direct) << direct.error().message;
+    const NodeIrradiance& want = (*direct)->lighting.lights[0].indirect;
+    ASSERT_EQ(l->indirect->irradiance.size(), want.irradiance.size());
+    ASSERT_EQ(l->indirect->linear.size(), want.linear.size());
+    for (std::size_t k = 0; k < want.irradiance.size(); ++k) {
+        EXPECT_EQ(l->indirect->irradiance[k], want.irradiance[k]) << "region " << k;
+        EXPECT_EQ(l->indirect->linear[k], want.linear[k]) << "region " << k;
+    }
+}
+
+// Without a ray tracer the mode cannot run: the light says so, the job keeps going.
+TEST(Transport, JobWithoutRaysReportsIt) {
+    Result<Scene> s = load_scene("builtin:cornell");
+    ASSERT_TRUE(s);
+    auto scene = std::make_shared<const Scene>(std::move(*s));
+    JobOptions o;
+    o.res = 32;
+    o.heuristic.heuristic = Heuristic::Transport;
+    o.worker_nice = 0;
+    SkeletonJob job(o);
+    job.set_geometry({scene, nullptr});
+    const SkeletonJob::Added a = job.add_light(light_sources(*scene)[0]);
+    ASSERT_TRUE(job.wait(a.ticket, std::chrono::minutes(5)));
+    const SnapshotLight* l = job.latest()->light(a.id);
+    ASSERT_NE(l, nullptr);
+    EXPECT_NE(l->error.find("no ray tracer"), std::string::npos) << l->error;
+    EXPECT_FALSE(l->indirect);
+}
+
+}  // namespace
+}  // namespace skelgi::test
