@@ -61,12 +61,11 @@ struct SkeletonHeader {
     uvec4 dims;         // xyz: voxels per axis; w: node count
     uvec4 counts;       // x: light count
 };
-// A node's indirect irradiance on a surface with unit normal n, all lights summed: a + (bx, by, bz) n (rgb).
+// A node's indirect irradiance on a surface with unit normal n, all lights summed, as an ambient cube: one
+// value per axis direction (+x, -x, +y, -y, +z, -z; rgb), E(n) = sum over axes of n_i^2 times the face n
+// points to on that axis. A value the same in every direction has six equal faces.
 struct NodeTerm {
-    vec4 a;
-    vec4 bx;
-    vec4 by;
-    vec4 bz;
+    vec4 face[6];
 };
 // Bits of LookupCell.walk: 3 per axis direction (+x, -x, +y, -y, +z, -z), then the nearest-node offset.
 #define SKELGI_WALK_NONE 7u           // no voxel with a node within 4 steps

@@ -70,11 +70,12 @@ uint node_at(ivec3 v) { return inside_grid(v) ? cells[cell_index(v)].node : SKEL
 
 ivec3 voxel_of(vec3 q) { return ivec3(floor((q - skel.origin_voxel.xyz) / skel.origin_voxel.w)); }
 
-// A node's indirect irradiance at normal n, all lights summed: A + B n (engine/pipeline/indirect_lookup.h; the
-// indirect shares are isotropic, B = 0).
+// A node's indirect irradiance at normal n, all lights summed: its ambient cube (shaders/gpu_types.h,
+// engine/pipeline/indirect_lookup.h) read at n.
 vec3 node_indirect(uint node, vec3 n) {
-    NodeTerm t = node_terms[node];
-    return t.a.rgb + t.bx.rgb * n.x + t.by.rgb * n.y + t.bz.rgb * n.z;
+    vec3 w = n * n;
+    return w.x * node_terms[node].face[n.x < 0.0 ? 1 : 0].rgb + w.y * node_terms[node].face[n.y < 0.0 ? 3 : 2].rgb +
+           w.z * node_terms[node].face[n.z < 0.0 ? 5 : 4].rgb;
 }
 
 // The node a surface point (p, n) reads, by the precomputed walks of its voxel (engine/pipeline/indirect_lookup.h):

@@ -37,9 +37,10 @@ struct NodeIrradiance {
     // Unit direction light arrives from (pointing toward where it comes from). The zero vector where no
     // light arrives or the direction is undefined (the light exactly on the node).
     std::vector<glm::vec3> direction;
-    // Optional linear part (the region transport's indirect term): at unit normal n the irradiance is
-    // irradiance + linear[0] n.x + linear[1] n.y + linear[2] n.z (RGB each). Empty: the same in every direction.
-    std::vector<std::array<glm::vec3, 3>> linear;
+    // Optional, per node an ambient cube (the region transport's indirect term): the irradiance on a surface
+    // facing +x, -x, +y, -y, +z, -z; at unit normal n it is sum_i n_i^2 times the face n points to on axis i,
+    // and `irradiance` is the faces' mean. Empty: `irradiance` in every direction.
+    std::vector<std::array<glm::vec3, 6>> faces;
 };
 
 // The light itself as the last vertex of every path: BackwardChain::farthest_visible holds it when the

@@ -85,12 +85,13 @@ glm::dvec3 direct_irradiance(const VoxelGrid& grid, const LightSource& source, c
 
 double weight(glm::dvec3 e) { return e.x + e.y + e.z; }
 
-// A node's (or region's) value at normal n: irradiance + linear n where the values carry a linear part.
+// A node's (or region's) value at unit normal n: its ambient cube where it has one (as the renderer reads it).
 glm::dvec3 term_at(const NodeIrradiance& v, std::uint32_t k, glm::dvec3 n) {
-    glm::dvec3 e(v.irradiance[k]);
-    if (k < v.linear.size())
-        e += glm::dvec3(v.linear[k][0]) * n.x + glm::dvec3(v.linear[k][1]) * n.y + glm::dvec3(v.linear[k][2]) * n.z;
-    return e;
+    if (k >= v.faces.size()) return glm::dvec3(v.irradiance[k]);
+    const glm::dvec3 w = n * n;
+    const auto& f = v.faces[k];
+    return w.x * glm::dvec3(f[n.x < 0.0 ? 1 : 0]) + w.y * glm::dvec3(f[n.y < 0.0 ? 3 : 2]) +
+           w.z * glm::dvec3(f[n.z < 0.0 ? 5 : 4]);
 }
 
 }  // namespace

@@ -22,23 +22,18 @@ std::size_t index(glm::ivec3 dims, glm::ivec3 v) {
 std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights) {
     std::vector<gpu::NodeTerm> terms(node_count, gpu::NodeTerm{});
     for (const NodeIrradiance* l : lights) {
-        const bool linear = l->linear.size() >= node_count;  // the transport's term; the shares have none
-        for (std::uint32_t k = 0; k < node_count; ++k) {
-            terms[k].a += glm::vec4(l->irradiance[k], 0.0f);
-            if (!linear) continue;
-            terms[k].bx += glm::vec4(l->linear[k][0], 0.0f);
-            terms[k].by += glm::vec4(l->linear[k][1], 0.0f);
-            terms[k].bz += glm::vec4(l->linear[k][2], 0.0f);
-        }
+        const bool cube = l->faces.size() >= node_count;  // the transport's terms; the shares are isotropic
+        for (std::uint32_t k = 0; k < node_count; ++k)
+            for (int f = 0; f < 6; ++f) terms[k].face[f] += glm::vec4(cube ? l->faces[k][std::size_t(f)] : l->irradiance[k], 0.0f);
     }
     return terms;
 }
 
 std::vector<std::uint8_t> lit_nodes(std::span<const gpu::NodeTerm> terms) {
     std::vector<std::uint8_t> lit(terms.size());
-    // A + B n >= 0 for every unit n iff A >= |B| per channel; a node is lit when A > 0 somewhere.
+    // The faces are >= 0; a node is lit when one of them is > 0 somewhere.
     for (std::size_t k = 0; k < terms.size(); ++k)
-        lit[k] = (terms[k].a.x > 0.0f || terms[k].a.y > 0.0f || terms[k].a.z > 0.0f) ? 1 : 0;
+        for (const glm::vec4& f : terms[k].face) lit[k] = lit[k] || f.x > 0.0f || f.y > 0.0f || f.z > 0.0f;
     return lit;
 }
 
@@ -198,7 +193,9 @@ LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<
 }
 
 glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n) {
-    return glm::vec3(t.a) + glm::vec3(t.bx) * n.x + glm::vec3(t.by) * n.y + glm::vec3(t.bz) * n.z;
+    const glm::vec3 w = n * n;
+    return w.x * glm::vec3(t.face[n.x < 0.0f ? 1 : 0]) + w.y * glm::vec3(t.face[n.y < 0.0f ? 3 : 2]) +
+           w.z * glm::vec3(t.face[n.z < 0.0f ? 5 : 4]);
 }
 
 }  // namespace skelgi

@@ -1,11 +1,11 @@
 // The renderer's indirect-light lookup, precomputed on the CPU when a skeleton is uploaded, and the same
 // rule evaluated on the CPU for tests (docs/rendering.md, "Indirect light"). No Vulkan here.
 //
-// Node terms: the shader reads a node's indirect irradiance at normal n as A + B n, summed over lights. The
-// heuristics' values are indirect shares (skeleton/bounce.h), the same in every direction: A = sum_l E_l and
-// B = 0; their directions (the heuristic's, toward the light) are drawn by the direction view only. The
-// region transport's terms (engine/pipeline/transport.h) carry B (NodeIrradiance::linear), with |B| <= A per
-// channel so that no normal reads a negative value.
+// Node terms: the shader reads a node's indirect irradiance at normal n from an ambient cube summed over
+// lights, one value per axis direction, E(n) = sum_i n_i^2 face(sign n_i, i) (shaders/gpu_types.h). The
+// heuristics' values are indirect shares (skeleton/bounce.h), the same in every direction: six equal faces;
+// their directions (the heuristic's, toward the light) are drawn by the direction view only. The region
+// transport's terms (engine/pipeline/transport.h) fill the faces from its patches (NodeIrradiance::faces).
 //
 // Lookup field, one cell per voxel:
 //   node   the voxel's node when the voxel is void and mapped, lit or not, else SKELGI_NO_NODE. A node no
@@ -41,7 +41,7 @@ namespace skelgi {
 // Axes whose normal component is below this are not walked along (they run nearly along the surface).
 inline constexpr float kLookupAxisMin = float(SKELGI_LOOKUP_AXIS_MIN);
 
-// Per node A + B n (gpu::NodeTerm).
+// Per node its ambient cube (gpu::NodeTerm).
 std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights);
 // Per node 1 when its term is nonzero (some light reaches it).
 std::vector<std::uint8_t> lit_nodes(std::span<const gpu::NodeTerm> terms);
@@ -66,7 +66,7 @@ struct LookupHit {
 // The rule above on the CPU, in float like the shader.
 LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
                       glm::vec3 p, glm::vec3 n);
-// The node term at normal n: A + B n.
+// The node term at unit normal n: sum_i n_i^2 face(sign n_i, i).
 glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n);
 
 }  // namespace skelgi

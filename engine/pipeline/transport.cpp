@@ -86,10 +86,10 @@ std::size_t RegionTransport::bytes() const {
     std::size_t b = 0;
     b += field.size() * sizeof(gpu::LookupCell);
     b += (bounce_offset.size() + bounce_region.size()) * sizeof(std::uint32_t) + bounce_value.size() * sizeof(glm::vec3);
-    b += (fit_offset.size() + fit_region.size()) * sizeof(std::uint32_t) + fit_value.size() * sizeof(glm::vec4);
+    b += gather_weight.size() * sizeof(float) + patch_class.size();
     b += (stand_in.size() + patch_lookup.size() + patch_region.size() + region_component.size()) * sizeof(std::uint32_t) +
          patch_area.size() * sizeof(float);
-    b += region_area.size() * sizeof(float) + region_normal.size() * sizeof(glm::vec3);
+    b += region_area.size() * sizeof(float);
     for (const Emitter& e : emitters) b += (e.position.size() + e.normal.size() + e.power.size()) * sizeof(glm::vec3);
     if (partition) {  // the region graph and map the renderer reads
         const SkeletonGraph& g = partition->graph;
@@ -105,7 +105,7 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
                                                const SurfaceRays& rays, const TransportOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
     if (o.rays_per_receiver < 1 || o.rays_per_receiver > 4096 || o.light_rays < 1 || o.light_rays > (1 << 22) || o.area_light_points < 1 ||
-        !(o.tolerance > 0.0) || o.max_iterations < 1 || !(o.ridge > 0.0) || o.max_receivers < 1 ||
+        !(o.tolerance > 0.0) || o.max_iterations < 1 || o.max_receivers < 1 ||
         !(o.receivers_per_region > 0.0) || o.cell_voxels < 1)
         return make_error("transport: options out of range");
     if (skeleton.map.dims != grid.dims || skeleton.map.palette_index.size() != grid.voxel_count())
@@ -257,22 +257,41 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
             frontier.swap(next);
         }
     }
-    // Where light arriving on (region, normal class) is counted: that patch, else the stand-in region's
-    // patch of the class closest to it.
+    // Where light arriving on (region, normal class) is counted, and what a surface of that class reading
+    // the region shows: the region's patch of that class; else the nearest region (breadth-first over the
+    // region graph, up to kClassReach steps) that has one, since a surface of that orientation is most like
+    // its neighbours' of the same orientation; else the region's (or its stand-in's) patch of the class
+    // closest to it, never an opposite one unless it is all there is (a wall's far side is another room).
+    constexpr int kClassReach = 3;
     out.patch_lookup.assign(keys, SKELGI_NO_NODE);
+    std::vector<std::uint32_t> seen(nodes, SKELGI_NO_NODE), frontier, next;
     for (std::uint32_t r = 0; r < nodes; ++r) {
         const std::uint32_t host = out.stand_in[r];
         if (host == SKELGI_NO_NODE) continue;
         for (std::uint32_t c = 0; c < 6; ++c) {
             std::uint32_t best = patch_of_key[6 * r + c];
+            frontier.assign(1, r);
+            seen[r] = 6 * r + c;
+            for (int step = 0; best == SKELGI_NO_NODE && step < kClassReach && !frontier.empty(); ++step) {
+                next.clear();
+                for (std::uint32_t k : frontier)
+                    for (std::uint32_t e = region_graph.adjacency_offset[k]; e < region_graph.adjacency_offset[k + 1]; ++e) {
+                        const std::uint32_t m = region_graph.adjacency[e];
+                        if (seen[m] == 6 * r + c) continue;
+                        seen[m] = 6 * r + c;
+                        if (best == SKELGI_NO_NODE) best = patch_of_key[6 * m + c];
+                        next.push_back(m);
+                    }
+                frontier.swap(next);
+            }
             if (best == SKELGI_NO_NODE) {
                 double best_dot = -2.0;
-                for (std::uint32_t d = 0; d < 6; ++d) {
-                    const std::uint32_t p = patch_of_key[6 * host + d];
-                    if (p == SKELGI_NO_NODE) continue;
-                    const double dot = glm::dot(class_axis(c), class_axis(d));
-                    if (dot > best_dot) best_dot = dot, best = p;
-                }
+                for (std::uint32_t owner : {r, host})
+                    for (std::uint32_t d = 0; d < 6; ++d) {
+                        const std::uint32_t p = patch_of_key[6 * owner + d];
+                        const double dot = glm::dot(class_axis(c), class_axis(d));
+                        if (p != SKELGI_NO_NODE && dot > best_dot) best_dot = dot, best = p;
+                    }
             }
             out.patch_lookup[6 * r + c] = best;
         }
@@ -322,80 +341,43 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
     rays_traced += std::uint64_t(rec.size()) * std::uint64_t(R);
     out.lost_gather_fraction = rec.empty() ? 0.0 : double(lost.load()) / (double(rec.size()) * double(R));
 
-    // Per patch its bounce row M_p; per region its fit rows G_j (over all its receivers).
+    // Per patch its bounce row M_p (RGB: the receivers' albedos) and its gather row G_p (the receivers'
+    // mean form factors: the patch's mean indirect irradiance is sum_q G_pq B_q).
     std::vector<glm::dvec3> m_row(patches, glm::dvec3(0.0));
-    std::vector<glm::dvec4> g_row(patches, glm::dvec4(0.0));
+    std::vector<double> g_row(patches, 0.0);
     std::vector<std::uint8_t> touched(patches, 0);
     std::vector<std::uint32_t> touched_list;
-    auto flush = [&](bool bounce, bool fit, const glm::dmat4& inv) {
-        std::sort(touched_list.begin(), touched_list.end());
-        for (std::uint32_t k : touched_list) {
-            if (bounce) {
-                out.bounce_region.push_back(k);
-                out.bounce_value.push_back(glm::vec3(m_row[k]));
-            }
-            if (fit) {
-                out.fit_region.push_back(k);
-                out.fit_value.push_back(glm::vec4(inv * g_row[k]));
-            }
-            m_row[k] = glm::dvec3(0.0);
-            g_row[k] = glm::dvec4(0.0);
-            touched[k] = 0;
-        }
-        touched_list.clear();
-    };
-    auto touch = [&](std::uint32_t k) {
-        if (!touched[k]) {
-            touched[k] = 1;
-            touched_list.push_back(k);
-        }
-    };
     out.bounce_offset.push_back(0);
     out.patch_area.assign(patches, 0.0f);
+    out.patch_class.resize(patches);
+    out.region_area.assign(nodes, 0.0f);
     for (std::uint32_t p = 0; p < patches; ++p) {
         const double area_p = a_s * double(patch_first[p + 1] - patch_first[p]);
         out.patch_area[p] = float(area_p);
+        out.patch_class[p] = std::uint8_t(patch_key[p] % 6);
+        out.region_area[out.patch_region[p]] += float(area_p);
         for (std::uint32_t s = patch_first[p]; s < patch_first[p + 1]; ++s)
             for (const Entry& e : gather[s]) {
-                touch(e.patch);
+                if (!touched[e.patch]) {
+                    touched[e.patch] = 1;
+                    touched_list.push_back(e.patch);
+                }
                 m_row[e.patch] += rec[s].albedo * (a_s * double(e.fraction) / area_p);
+                g_row[e.patch] += a_s * double(e.fraction) / area_p;
             }
-        flush(true, false, glm::dmat4(1.0));
+        std::sort(touched_list.begin(), touched_list.end());
+        for (std::uint32_t k : touched_list) {
+            out.bounce_region.push_back(k);
+            out.bounce_value.push_back(glm::vec3(m_row[k]));
+            out.gather_weight.push_back(float(g_row[k]));
+            m_row[k] = glm::dvec3(0.0);
+            g_row[k] = 0.0;
+            touched[k] = 0;
+        }
+        touched_list.clear();
         out.bounce_offset.push_back(std::uint32_t(out.bounce_region.size()));
     }
-    out.fit_offset.push_back(0);
-    out.region_area.assign(nodes, 0.0f);
-    out.region_normal.assign(nodes, glm::vec3(0.0f));
-    std::uint32_t p_end = 0;  // patches are in region order
-    for (std::uint32_t j = 0; j < nodes; ++j) {
-        const std::uint32_t p_begin = p_end;
-        while (p_end < patches && patch_key[p_end] / 6 == j) ++p_end;
-        if (p_begin < p_end) {
-            ++out.regions;
-            const std::uint32_t begin = patch_first[p_begin], end = patch_first[p_end];
-            const double area_j = a_s * double(end - begin);
-            glm::dmat4 normal_matrix(0.0);
-            glm::dvec3 normal_sum(0.0);
-            for (std::uint32_t s = begin; s < end; ++s) {
-                const glm::dvec4 f(1.0, rec[s].n);
-                normal_matrix += glm::outerProduct(f, f) * a_s;
-                normal_sum += rec[s].n;
-            }
-            out.region_area[j] = float(area_j);
-            out.region_normal[j] = glm::vec3(normal_sum / double(end - begin));
-            for (int c = 1; c < 4; ++c) normal_matrix[c][c] += o.ridge * area_j;
-            const glm::dmat4 inv = glm::inverse(normal_matrix);  // positive definite (the ridge)
-            for (std::uint32_t s = begin; s < end; ++s) {
-                const glm::dvec4 f(1.0, rec[s].n);
-                for (const Entry& e : gather[s]) {
-                    touch(e.patch);
-                    g_row[e.patch] += f * (a_s * double(e.fraction));
-                }
-            }
-            flush(false, true, inv);
-        }
-        out.fit_offset.push_back(std::uint32_t(out.fit_region.size()));
-    }
+    for (std::uint32_t k = 0; k < nodes; ++k) out.regions += out.region_area[k] > 0.0f ? 1u : 0u;
     // Area lights of the scene: points on their emitting meshes.
     const std::vector<LightSource> sources = light_sources(scene);
     for (std::size_t l = 0; l < scene.lights.size() && l < sources.size(); ++l) {
@@ -562,46 +544,33 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     }
 
     st.solve_ms = ms_since(t_solve);
-    const auto t_fit = std::chrono::steady_clock::now();
-    // The terms: A + B n fitted to the receivers' indirect irradiance.
+    const auto t_terms = std::chrono::steady_clock::now();
+    // The terms: each region's ambient cube, a face per normal class, read from the patch that light
+    // arriving on that class is counted in (its own, else its stand-in's nearest): that patch's receivers'
+    // mean indirect irradiance.
+    std::vector<glm::dvec3> E(patches, glm::dvec3(0.0));
+    for (std::uint32_t p : active)
+        for (std::uint32_t i = tr.bounce_offset[p]; i < tr.bounce_offset[p + 1]; ++i)
+            E[p] += double(tr.gather_weight[i]) * B[tr.bounce_region[i]];
     NodeIrradiance out;
     out.irradiance.assign(nodes, glm::vec3(0.0f));
     out.direction.assign(nodes, glm::vec3(0.0f));
-    out.linear.assign(nodes, {glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)});
-    if (any)
-        for (std::uint32_t k = 0; k < nodes; ++k) {
-            if (!lit_part[tr.region_component[k]]) continue;  // no light in this part of the void: exactly 0
-            glm::dvec3 a(0.0), bx(0.0), by(0.0), bz(0.0);
-            for (std::uint32_t i = tr.fit_offset[k]; i < tr.fit_offset[k + 1]; ++i) {
-                const glm::dvec4 g(tr.fit_value[i]);
-                const glm::dvec3 b = B[tr.fit_region[i]];
-                a += g.x * b;
-                bx += g.y * b;
-                by += g.z * b;
-                bz += g.w * b;
-            }
-            for (int c = 0; c < 3; ++c) {  // non-negative at every normal: |B| <= A per channel
-                a[c] = std::max(a[c], 0.0);
-                const double len = std::sqrt(bx[c] * bx[c] + by[c] * by[c] + bz[c] * bz[c]);
-                const double scale = len > a[c] ? (len > 0.0 ? a[c] / len : 0.0) : 1.0;
-                bx[c] *= scale;
-                by[c] *= scale;
-                bz[c] *= scale;
-            }
-            out.irradiance[k] = glm::vec3(a);
-            out.linear[k] = {glm::vec3(bx), glm::vec3(by), glm::vec3(bz)};
-            const glm::dvec3 dir(bx.x + bx.y + bx.z, by.x + by.y + by.z, bz.x + bz.y + bz.z);
-            const double len = glm::length(dir);
-            if (len > 0.0 && std::isfinite(len)) out.direction[k] = glm::vec3(dir / len);
+    out.faces.assign(nodes, {});
+    for (std::uint32_t k = 0; k < nodes; ++k) {
+        if (!lit_part[tr.region_component[k]]) continue;  // no light in this part of the void: exactly 0
+        glm::dvec3 mean(0.0), dir(0.0);
+        for (std::uint32_t c = 0; c < 6; ++c) {
+            const std::uint32_t p = tr.patch_lookup[6 * k + c];
+            const glm::dvec3 e = p == SKELGI_NO_NODE ? glm::dvec3(0.0) : E[p];
+            out.faces[k][c] = glm::vec3(e);
+            mean += e / 6.0;
+            dir += class_axis(c) * (e.x + e.y + e.z);
         }
-    for (std::uint32_t k = 0; k < nodes; ++k) {  // regions without receivers read their stand-in's term
-        const std::uint32_t j = tr.stand_in[k];
-        if (j == k || j == SKELGI_NO_NODE) continue;
-        out.irradiance[k] = out.irradiance[j];
-        out.linear[k] = out.linear[j];
-        out.direction[k] = out.direction[j];
+        out.irradiance[k] = glm::vec3(mean);
+        const double len = glm::length(dir);
+        if (len > 0.0 && std::isfinite(len)) out.direction[k] = glm::vec3(dir / len);
     }
-    st.fit_ms = ms_since(t_fit);
+    st.terms_ms = ms_since(t_terms);
     st.ms = ms_since(t0);
     if (stats) *stats = st;
     return out;

@@ -3,7 +3,7 @@
 // regions; each is cut by cells into pieces (skeleton/regions.h) so that a region never reaches far past
 // the light's variation, and the renderer's own lookup rule (indirect_lookup.h) says which region a surface
 // point reads. This module gives each region the light its surfaces reflect onto the others, bounce after
-// bounce, and turns it into the per-region term A + B n the lighting pass reads. It is cluster radiosity (as
+// bounce, and turns it into the per-region ambient cube the lighting pass reads. It is cluster radiosity (as
 // Enlighten's, on hand-made clusters) on clusters the skeleton makes, rebuilt when the geometry changes.
 //
 // Built once per geometry (build_region_transport):
@@ -18,13 +18,14 @@
 //              hits a surface of patch q (the form factor from the receiver to patch q);
 //   bounce     M_pq = sum_{s in p} a_s rho_s F_sq / A_p: the radiosity patch p reflects per unit
 //              radiosity of patch q (A_p = the area of p's receivers); sparse, RGB;
-//   fit        per region j the least-squares plane of its receivers' indirect irradiance over their
-//              normals, E(n) = A + B n (weights a_s, a small ridge on B so that a region seen from one side
-//              gets B = 0), folded with the gather: term_j = sum_q G_jq B_q, G_jq four numbers.
+//   terms      per region an ambient cube (shaders/gpu_types.h), a face per axis direction: the mean
+//              indirect irradiance of its patch of that class, E_p = sum_q G_pq B_q with G_pq = sum_{s in p}
+//              a_s F_sq / A_p (a face without receivers reads the nearest class's, or a neighbouring
+//              region's).
 // Per light (transport_irradiance): rays from the light carry its flux to the first surface they hit, so
 // each patch gets the flux Phi_p it receives directly and reflects Bd_p = rho Phi_p / A_p; symmetric
 // Gauss-Seidel sweeps of B = Bd + M B until no patch's radiosity changes by more than the tolerance of
-// itself; then the terms, B clamped to |B| <= A per channel. Regions the light never reaches (a sealed room) stay exactly 0.
+// itself; then the terms. Regions the light never reaches (a sealed room) stay exactly 0.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -65,8 +66,6 @@ struct TransportOptions {
     // Stop the bounces when no region's radiosity changed by more than this fraction of itself in a sweep.
     double tolerance = 0.01;
     int max_iterations = 200;
-    // Ridge weight on B, relative to the region's receiver area: 0 leaves a one-sided region's B undetermined.
-    double ridge = 0.05;
     int threads = 1;  // for the build; a light's step runs on the calling thread
     std::uint64_t seed = 1;
 };
@@ -89,16 +88,13 @@ struct RegionTransport {
     std::vector<std::uint32_t> patch_lookup;
     std::vector<std::uint32_t> patch_region;      // per patch
     std::vector<std::uint32_t> region_component;  // per region: a representative of its part of the void
-    // M (CSR over patches): entries (patch q, RGB M_pq).
+    std::vector<std::uint8_t> patch_class;        // per patch: 0 +x, 1 -x, 2 +y, 3 -y, 4 +z, 5 -z
+    // M and G (CSR over patches, one column list): entries (patch q, RGB M_pq, G_pq).
     std::vector<std::uint32_t> bounce_offset, bounce_region;
     std::vector<glm::vec3> bounce_value;
-    // G (CSR over regions): entries (patch q, (A, Bx, By, Bz) of region j per unit radiosity of q).
-    std::vector<std::uint32_t> fit_offset, fit_region;
-    std::vector<glm::vec4> fit_value;
-    // Per region: its receivers' area A_j (0: none) and their area-weighted mean normal, so that the fit's mean
-    // over them (equal to their indirect irradiance's mean: the fit's constant row has no ridge) is A + B n_j.
+    std::vector<float> gather_weight;
+    // Per region: its receivers' area (0: none).
     std::vector<float> region_area;
-    std::vector<glm::vec3> region_normal;
     // Per region the region that stands in for it: itself when it has receivers, else the nearest one that
     // has (over the region graph), SKELGI_NO_NODE when its component has none.
     std::vector<std::uint32_t> stand_in;
@@ -121,7 +117,7 @@ struct RegionTransport {
     double lost_gather_fraction = 0.0;  // gather rays that hit a surface belonging to no region
     double build_ms = 0.0;           // wall
     std::size_t bytes() const;       // resident size of the arrays above
-    std::size_t transfer_entries() const { return bounce_region.size() + fit_region.size(); }
+    std::size_t transfer_entries() const { return bounce_region.size(); }
 };
 
 // Errors: a skeleton that does not match the grid, options out of range.
@@ -130,14 +126,14 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
 
 struct TransportLightStats {
     double ms = 0.0;               // wall, the whole step
-    double rays_ms = 0.0, solve_ms = 0.0, fit_ms = 0.0;  // its parts: light rays, bounces, terms
+    double rays_ms = 0.0, solve_ms = 0.0, terms_ms = 0.0;  // its parts: light rays, bounces, terms
     int iterations = 0;            // Gauss-Seidel sweeps
     std::uint64_t light_rays = 0;
 };
 
-// One light's indirect term per region (partition->count() of them): irradiance = A, linear = B (NodeIrradiance::linear); direction = where
-// B points (0 when isotropic), for display. `table` supplies where a point or spot light is placed (moved out
-// of solid); area lights use their emitter points.
+// One light's indirect term per region (partition->count() of them): `faces` its ambient cube, `irradiance`
+// the faces' mean, `direction` the faces' mean axis weighted by their values (for display). `table`
+// supplies where a point or spot light is placed (moved out of solid); area lights use their emitter points.
 NodeIrradiance transport_irradiance(const RegionTransport& transport, const SurfaceRays& rays, const LightTable& table,
                                     const LightSource& light, TransportLightStats* stats = nullptr);
 

@@ -20,7 +20,7 @@ namespace skelgi::vk {
 
 static_assert(sizeof(gpu::ShadowCaster) == 64, "ShadowCaster must match its std430 layout");
 static_assert(sizeof(gpu::GBufferPush) == 112 && sizeof(gpu::ShadowPush) == 96, "push constants must match GLSL");
-static_assert(sizeof(gpu::SkeletonHeader) == 48 && sizeof(gpu::NodeTerm) == 64 && sizeof(gpu::LookupCell) == 8,
+static_assert(sizeof(gpu::SkeletonHeader) == 48 && sizeof(gpu::NodeTerm) == 96 && sizeof(gpu::LookupCell) == 8,
               "skeleton layouts must match std430");
 static_assert(sizeof(gpu::LightingPush) == 112 && sizeof(gpu::TonemapPush) == 16, "push constants must match GLSL");
 

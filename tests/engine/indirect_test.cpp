@@ -205,10 +205,12 @@ void expect_no_dark_surface_facing_lit_void(Indirect& t, Context& ctx, const std
             const glm::vec3 e = rgb_at(*ind, x, y);
             if (e.x + e.y + e.z > 0.0f || glm::length(rgb_at(*albedo, x, y)) == 0.0f) continue;
             ++zero;
-            // Zero light on a lit node: only where A + B n vanishes for this normal (an opposed wall).
+            // Zero light on a lit node: only where the term vanishes for this normal (an ambient cube face
+            // that is 0: an opposed wall).
             if (hit.node != SKELGI_NO_NODE) {
                 const glm::vec3 v = node_term_value(terms[hit.node], n);
-                const float scale = glm::length(glm::vec3(terms[hit.node].a));
+                float scale = 0.0f;
+                for (const glm::vec4& f : terms[hit.node].face) scale = std::max(scale, glm::length(glm::vec3(f)));
                 if (v.x + v.y + v.z > 1e-3f * scale) ++dark_pocket;
             }
         }

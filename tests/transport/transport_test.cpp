@@ -59,16 +59,15 @@ TEST(Transport, ClosedBoxKeepsEnergy) {
     ASSERT_TRUE(table) << table.error().message;
     TransportLightStats stats;
     const NodeIrradiance e = transport_irradiance(tr, *b.transport.rays, *table, lights[0], &stats);
+    // The area-weighted mean over the room's patches: each patch's mean is its region's face of its class.
     double area = 0.0, sum = 0.0;
-    for (std::uint32_t k = 0; k < tr.region_count; ++k) {
+    for (std::uint32_t p = 0; p < tr.patch_count; ++p) {
+        const std::uint32_t k = tr.patch_region[p];
         // The room only: the blocks' closed insides are void too (the voxelizer marks surfaces), and get
         // receivers of their own that no light reaches.
         if (table->distance[tr.partition->node[k]] >= kUnreachable) continue;
-        const glm::vec3 n = tr.region_normal[k];
-        const double mean = double(e.irradiance[k].x) + double(e.linear[k][0].x) * n.x +
-                            double(e.linear[k][1].x) * n.y + double(e.linear[k][2].x) * n.z;
-        area += tr.region_area[k];
-        sum += double(tr.region_area[k]) * mean;
+        area += tr.patch_area[p];
+        sum += double(tr.patch_area[p]) * double(e.faces[k][tr.patch_class[p]].x);
     }
     const double flux = 4.0 * kPi * lights[0].intensity.x;
     const double expected = rho / (1.0 - rho) * flux / area;
@@ -102,7 +101,7 @@ TEST(Transport, SealedRoomIsExactlyZero) {
         if (unreachable) {
             ++dark;
             EXPECT_EQ(e.irradiance[k], glm::vec3(0.0f)) << "region " << k;
-            for (const glm::vec3& b3 : e.linear[k]) EXPECT_EQ(b3, glm::vec3(0.0f)) << "region " << k;
+            for (const glm::vec3& face : e.faces[k]) EXPECT_EQ(face, glm::vec3(0.0f)) << "region " << k;
         } else if (e.irradiance[k].x > 0.0f) {
             ++lit;
         }
@@ -144,10 +143,10 @@ TEST(Transport, JobMatchesPipeline) {
     ASSERT_TRUE(direct) << direct.error().message;
     const NodeIrradiance& want = (*direct)->lighting.lights[0].indirect;
     ASSERT_EQ(l->indirect->irradiance.size(), want.irradiance.size());
-    ASSERT_EQ(l->indirect->linear.size(), want.linear.size());
+    ASSERT_EQ(l->indirect->faces.size(), want.faces.size());
     for (std::size_t k = 0; k < want.irradiance.size(); ++k) {
         EXPECT_EQ(l->indirect->irradiance[k], want.irradiance[k]) << "region " << k;
-        EXPECT_EQ(l->indirect->linear[k], want.linear[k]) << "region " << k;
+        EXPECT_EQ(l->indirect->faces[k], want.faces[k]) << "region " << k;
     }
 }
 

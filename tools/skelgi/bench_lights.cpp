@@ -97,7 +97,7 @@ void bench_transport(nlohmann::json& j, const Skeleton& skeleton, const VoxelGri
                       {"embree_scene_ms", setup.rays_ms},
                       {"light_rays", stats.light_rays},
                       {"sweeps", stats.iterations},
-                      {"step_ms", {{"light_rays", stats.rays_ms}, {"bounces", stats.solve_ms}, {"terms", stats.fit_ms}}},
+                      {"step_ms", {{"light_rays", stats.rays_ms}, {"bounces", stats.solve_ms}, {"terms", stats.terms_ms}}},
                       {"lost_gather_fraction", tr.lost_gather_fraction}};
 }
 
