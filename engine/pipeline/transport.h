@@ -55,7 +55,7 @@ struct TransportOptions {
     int cell_voxels = 8;
     bool split_nodes = true;
     // Receivers per region, over the whole scene (spread by area, so big regions get more), within the bounds.
-    double receivers_per_region = 64.0;
+    double receivers_per_region = 32.0;
     std::size_t min_receivers = 4096, max_receivers = 262144;
     int rays_per_receiver = 16;
     // Rays from the light per light change: its flux, deposited where they first hit (the direct light of

@@ -9,6 +9,7 @@ target_link_libraries(viewer_tests PRIVATE skelgi_walkthrough fmt::fmt GTest::gt
 target_compile_definitions(viewer_tests PRIVATE
   SKELGI_BIN="$<TARGET_FILE:skelgi>"
   SKELGI_REPLAY_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  SKELGI_SHARED_SCENES="${SKELGI_SHARED_SCENES}"
   SKELGI_TEST_OUT="${CMAKE_BINARY_DIR}/test-out/viewer")
 add_dependencies(viewer_tests skelgi)
 set(viewer_xdg ${CMAKE_BINARY_DIR}/xdg-runtime-viewer)

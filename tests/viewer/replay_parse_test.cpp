@@ -190,6 +190,8 @@ TEST(ReplayCheck, LightIndicesFollowAddsRemovesAndKeys) {
 }
 
 TEST(ReplayCheck, AreaLightsDoNotMove) {
+    if (!std::filesystem::is_directory(SKELGI_SHARED_SCENES))
+        GTEST_SKIP() << "the Veach door scene needs the shared scenes in " << SKELGI_SHARED_SCENES << " (absent)";
     const std::string scene = std::string(SKELGI_REPLAY_DIR) + "/../scenes/veach-door.json";  // light 0: an area light
     EXPECT_EQ(check_error("frame 1 light 0 move 0 -0.1 0\n", scene),
               "s.replay:1: light 0: lamp is an area light (its emissive mesh): it does not move");

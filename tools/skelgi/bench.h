@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/pipeline/transport.h"
 #include "engine/scene/scene.h"
 #include "skeleton/grid.h"
 #include "skeleton/skeleton.h"
@@ -24,6 +25,7 @@ struct BenchContext {
     std::optional<Skeleton> skeleton;  // built by bench_skeleton (sections after it may use it)
     int frames = 0;                          // bench_frames: frames per phase (0: section skipped)
     std::uint32_t width = 1280, height = 720;  // bench_frames: image size
+    int transport_cell = TransportOptions{}.cell_voxels;  // lights: the region transport's cells (voxels a side)
 };
 
 // Median of a sample (the middle value; the mean of the two middle ones for an even count).

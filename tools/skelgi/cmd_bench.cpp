@@ -61,6 +61,7 @@ struct BenchArgs {
     bool json = false;
     int frames = 0;
     std::uint32_t width = 1280, height = 720;
+    int transport_cell = TransportOptions{}.cell_voxels;
 };
 
 }  // namespace
@@ -145,6 +146,7 @@ int run_bench(const BenchArgs& a) {
     ctx.runs = a.runs;
     ctx.frames = a.frames;
     ctx.width = a.width;
+    ctx.transport_cell = a.transport_cell;
     ctx.height = a.height;
     ctx.memory_budget = config::kGridMemoryBudget;
     nlohmann::json report;
@@ -169,7 +171,9 @@ int run_bench(const BenchArgs& a) {
         {"lights",
          [](BenchContext& c) {
              const int counts[] = {1, 8, 64};
-             Result<SceneTransport> t = build_scene_transport(*c.scene, c.grid, *c.skeleton, embree_transport());
+             TransportSetup setup = embree_transport();
+             setup.options.cell_voxels = c.transport_cell;
+             Result<SceneTransport> t = build_scene_transport(*c.scene, c.grid, *c.skeleton, setup);
              nlohmann::json j = bench_lights_case(*c.scene, c.grid, *c.skeleton, c.runs, counts, t ? &*t : nullptr);
              if (!t) j["transport_error"] = t.error().message;
              return j;
@@ -220,6 +224,8 @@ Command add_bench_command(CLI::App& app) {
     cmd->add_option("--runs", args->runs, "Runs per measurement; the median is reported (default 5)");
     cmd->add_flag("--json", args->json, "Print one JSON object");
     cmd->add_option("--frames", args->frames, "Frames per phase of the frame_ms section (default 0: skipped)")->check(CLI::Range(1, 100000));
+    cmd->add_option("--transport-cell", args->transport_cell,
+                    "the region transport's cell, in voxels a side (default 8; docs/transport.md)")->check(CLI::Range(1, 64));
     cmd->add_option("--width", args->width, "frame_ms image width (default 1280)")->check(CLI::Range(1u, 16384u));
     cmd->add_option("--height", args->height, "frame_ms image height (default 720)")->check(CLI::Range(1u, 16384u));
     return {cmd, [args]() { return run_bench(*args); }};

@@ -339,6 +339,9 @@ Command add_compare_command(CLI::App& app) {
         ->needs(pixels)->check(CLI::IsMember({0, 1, 2, 4, 8, 16, 32}))->capture_default_str();
     sub->add_option("--images", args->images, "--pixels: folder of the side-by-side PNGs (method | reference | log2 error)")
         ->needs(pixels)->capture_default_str();
+    sub->add_option("--transport-cell", args->pixel.transport_cell,
+                    "--pixels: the region transport's cell, in voxels a side (docs/transport.md)")
+        ->needs(pixels)->check(CLI::Range(1, 64))->capture_default_str();
     sub->add_option("--cache-dir", args->pixel.cache_dir, "--pixels: reference image cache (default: the reference view's)")
         ->needs(pixels);
     return {sub, [args, spp] {

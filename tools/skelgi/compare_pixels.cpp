@@ -447,6 +447,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
             TransportSetup setup;
             setup.rays = reference::make_surface_rays;
             setup.options.threads = o.threads;
+            setup.options.cell_voxels = o.transport_cell;
             Result<SceneTransport> t = build_scene_transport(scene, g->grid, g->skeleton, setup);
             if (!t) return t.error();
             transport_ms = t->rays_ms + t->transport->build_ms;

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/pipeline/transport.h"
 #include "engine/scene/scene.h"
 #include "util/result.h"
 
@@ -31,6 +32,7 @@ struct PixelCompareOptions {
     int threads = 0;
     std::filesystem::path cache_dir;  // empty: the reference view's default cache
     std::filesystem::path image_dir;  // side-by-side PNGs (method | reference | log2 error); empty: none
+    int transport_cell = TransportOptions{}.cell_voxels;  // the region transport's cells (voxels a side)
 };
 
 // Per method, over the comparison units (pixels or blocks) where the reference is lit.
