@@ -13,6 +13,7 @@
 #include "engine/scene/alpha.h"
 #include "reference/rng.h"
 #include "reference/tracer.h"
+#include "skeleton/directions.h"
 #include "util/config.h"
 
 namespace skelgi::reference {
@@ -24,23 +25,8 @@ constexpr float kInvPi = 1.0f / kPi;
 
 inline float lum(glm::vec3 c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
 
-// Orthonormal basis around a unit normal (Duff et al., "Building an Orthonormal Basis, Revisited", JCGT 2017).
-inline void basis(glm::vec3 n, glm::vec3& t, glm::vec3& b) {
-    const float sign = std::copysign(1.0f, n.z);
-    const float a = -1.0f / (sign + n.z);
-    const float c = n.x * n.y * a;
-    t = glm::vec3(1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x);
-    b = glm::vec3(c, sign + n.y * n.y * a, -n.y);
-}
-
-inline glm::vec3 cosine_direction(glm::vec3 n, float u1, float u2) {
-    glm::vec3 t, b;
-    basis(n, t, b);
-    const float r = std::sqrt(u1);
-    const float phi = 2.0f * kPi * u2;
-    const float z = std::sqrt(std::max(0.0f, 1.0f - u1));
-    return glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z);
-}
+inline void basis(glm::vec3 n, glm::vec3& t, glm::vec3& b) { orthonormal_basis(n, t, b); }
+inline glm::vec3 cosine_direction(glm::vec3 n, float u1, float u2) { return skelgi::cosine_direction(n, u1, u2); }
 
 inline float srgb_to_linear(float c) {
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);

@@ -1,0 +1,398 @@
+// The region transport's build, once per geometry (engine/pipeline/transport.h has the method): regions,
+// receivers, patches and their stand-ins, form factors, the sparse rows, the emitters' points.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "engine/pipeline/indirect_lookup.h"
+#include "engine/pipeline/scene_lights.h"
+#include "engine/pipeline/transport.h"
+#include "engine/pipeline/transport_detail.h"
+#include "util/parallel.h"
+#include "util/timing.h"
+
+namespace skelgi {
+namespace {
+
+using namespace transport_detail;
+
+struct Triangles {
+    std::vector<glm::dvec3> a, b, c;
+    std::vector<double> cdf;  // cdf[i + 1] - cdf[i] = area of triangle i
+    double area() const { return cdf.empty() ? 0.0 : cdf.back(); }
+};
+
+glm::dvec3 point_in(const Triangles& t, std::size_t i, double u, double v) {
+    const double su = std::sqrt(u);  // uniform over the triangle
+    return t.a[i] * (1.0 - su) + t.b[i] * (su * (1.0 - v)) + t.c[i] * (su * v);
+}
+
+std::size_t triangle_at(const Triangles& t, double x) {
+    const auto it = std::upper_bound(t.cdf.begin() + 1, t.cdf.end(), x);
+    return std::min<std::size_t>(std::size_t(it - (t.cdf.begin() + 1)), t.a.size() - 1);
+}
+
+void add_mesh(const Mesh& mesh, Triangles& t) {
+    if (t.cdf.empty()) t.cdf.push_back(0.0);
+    for (std::size_t k = 0; k + 2 < mesh.indices.size(); k += 3) {
+        const glm::dvec3 a(mesh.positions[mesh.indices[k]]), b(mesh.positions[mesh.indices[k + 1]]),
+            c(mesh.positions[mesh.indices[k + 2]]);
+        const double area = 0.5 * glm::length(glm::cross(b - a, c - a));
+        if (!(area > 0.0) || !std::isfinite(area)) continue;
+        t.a.push_back(a);
+        t.b.push_back(b);
+        t.c.push_back(c);
+        t.cdf.push_back(t.cdf.back() + area);
+    }
+}
+
+struct Receiver {
+    glm::dvec3 p{0.0}, n{0.0}, albedo{0.0};
+    std::uint32_t region = SKELGI_NO_NODE;
+};
+
+// What every step reads, and the transport it fills.
+struct Build {
+    const Scene& scene;
+    const VoxelGrid& grid;
+    const SurfaceRays& rays;
+    const TransportOptions& o;
+    RegionTransport& out;
+    double eps = 0.0;  // ray offsets off a surface
+
+    // The region a surface point reads (the renderer's lookup).
+    std::uint32_t region_of(glm::dvec3 p, glm::dvec3 n) const {
+        return lookup_node(grid.dims, out.origin, out.voxel, out.field, glm::vec3(p), glm::vec3(n)).node;
+    }
+    // A receiver's region, when the void voxel the lookup reads is in sight of it: a face buried in another
+    // solid (the end of a wall box inside its neighbour) reads the room beyond through the voxels, but the
+    // triangles hide it, and it must not be a receiver (its rays would start inside the solid).
+    std::uint32_t receiver_region(glm::dvec3 p, glm::dvec3 n) const {
+        const LookupHit h = lookup_node(grid.dims, out.origin, out.voxel, out.field, glm::vec3(p), glm::vec3(n));
+        if (h.node == SKELGI_NO_NODE) return SKELGI_NO_NODE;
+        const glm::dvec3 target = grid.voxel_center(grid.voxel_of(glm::dvec3(h.q)));
+        return rays.visible(p + n * eps, target) ? h.node : SKELGI_NO_NODE;
+    }
+    static std::uint32_t key_of(std::uint32_t region, glm::dvec3 n) { return 6 * region + normal_class(n); }
+};
+
+// Points spread over the non-emitting triangles by area, each side that reads a region a receiver. Each
+// triangle gets its share of the points, its expected count carried over from triangle to triangle (so
+// small triangles are not all rounded away), placed within it on a shifted Fibonacci lattice: the count in
+// any part of a large wall is then close to its area times the density, which the regions' areas (and so
+// their radiosity) rest on. *area_each: the area every receiver stands for.
+std::vector<Receiver> place_receivers(const Build& c, double* area_each) {
+    Triangles tris;
+    for (const Mesh& mesh : c.scene.meshes)
+        if (mesh.material >= c.scene.materials.size() || !c.scene.materials[mesh.material].emissive()) add_mesh(mesh, tris);
+    const double total_area = tris.area();
+    const std::size_t points =
+        tris.a.empty() ? 0
+                       : std::clamp<std::size_t>(std::size_t(c.o.receivers_per_region * double(c.out.region_count)),
+                                                 c.o.min_receivers, c.o.max_receivers);
+    std::vector<std::size_t> first_point(tris.a.size() + 1, 0);
+    double carry = 0.0;
+    std::size_t placed = 0;
+    for (std::size_t t = 0; t < tris.a.size(); ++t) {
+        carry += double(points) * (tris.cdf[t + 1] - tris.cdf[t]) / total_area;
+        const std::size_t k = std::min(points - placed, std::size_t(std::max(0.0, std::floor(carry + 1e-9))));
+        carry -= double(k);
+        placed += k;
+        first_point[t + 1] = placed;
+    }
+    std::vector<Receiver> sides(2 * placed);
+    parallel_for(placed, c.o.threads, nullptr, [&](std::size_t i) {
+        const std::size_t t =
+            std::size_t(std::upper_bound(first_point.begin(), first_point.end(), i) - first_point.begin()) - 1;
+        const std::size_t local = i - first_point[t], count = first_point[t + 1] - first_point[t];
+        const double u = (double(local) + 0.5) / double(count);
+        const double v = std::fmod(double(local) * kGoldenFraction + hash01(c.o.seed, t, 0), 1.0);
+        const glm::dvec3 p = point_in(tris, t, u, v);
+        const glm::dvec3 ng = glm::normalize(glm::cross(tris.b[t] - tris.a[t], tris.c[t] - tris.a[t]));
+        for (int side = 0; side < 2; ++side) {
+            const glm::dvec3 n = side == 0 ? ng : -ng;
+            const std::uint32_t region = c.receiver_region(p, n);
+            if (region == SKELGI_NO_NODE) continue;
+            // The albedo there (texture included), and whether the surface is there at all (a cut-out texel
+            // lets the ray through to something farther).
+            const SurfaceRays::Hit h = c.rays.closest(p + n * (4.0 * c.eps), -n);
+            if (!h.hit || h.distance > 8.0 * c.eps) continue;
+            sides[2 * i + std::size_t(side)] = {p + n * c.eps, n, h.albedo, region};
+        }
+    });
+    c.out.build_rays += 4 * placed;
+    std::vector<Receiver> rec;
+    for (const Receiver& r : sides)
+        if (r.region != SKELGI_NO_NODE) rec.push_back(r);
+    *area_each = placed > 0 ? total_area / double(placed) : 0.0;
+    return rec;
+}
+
+// Patches: a region's receivers by the axis their normal is closest to. The radiosity is solved per patch,
+// so that surfaces in one region that face apart (the two faces of a door, the walls at a corridor's
+// corner) do not share one value: light reaching one of them would otherwise appear on the other without
+// going round the edge between them. Sorts the receivers by patch.
+struct Patches {
+    std::vector<std::uint32_t> first;   // receivers of patch p: [first[p], first[p + 1])
+    std::vector<std::uint32_t> key;     // per patch, 6 region + class
+    std::vector<std::uint32_t> of_key;  // per key, its patch or SKELGI_NO_NODE
+};
+
+Patches group_patches(const Build& c, std::vector<Receiver>& rec) {
+    std::stable_sort(rec.begin(), rec.end(), [](const Receiver& a, const Receiver& b) {
+        return Build::key_of(a.region, a.n) < Build::key_of(b.region, b.n);
+    });
+    Patches p;
+    p.of_key.assign(6 * std::size_t(c.out.region_count), SKELGI_NO_NODE);
+    for (std::uint32_t s = 0; s < rec.size(); ++s) {
+        const std::uint32_t key = Build::key_of(rec[s].region, rec[s].n);
+        if (p.key.empty() || p.key.back() != key) {
+            p.of_key[key] = std::uint32_t(p.key.size());
+            p.key.push_back(key);
+            p.first.push_back(s);
+        }
+    }
+    p.first.push_back(std::uint32_t(rec.size()));
+    c.out.patch_count = std::uint32_t(p.key.size());
+    c.out.patch_region.resize(p.key.size());
+    c.out.patch_class.resize(p.key.size());
+    for (std::size_t q = 0; q < p.key.size(); ++q) {
+        c.out.patch_region[q] = p.key[q] / 6;
+        c.out.patch_class[q] = std::uint8_t(p.key[q] % 6);
+    }
+    return p;
+}
+
+// The void's connected parts (over the region graph): light never passes between them, so a light's step
+// solves only the parts its flux lands in (a wall box's sealed inside costs nothing).
+void find_components(const Build& c) {
+    const SkeletonGraph& g = c.out.partition->graph;
+    const std::uint32_t n = c.out.region_count;
+    std::vector<std::uint32_t> parent(n);
+    for (std::uint32_t k = 0; k < n; ++k) parent[k] = k;
+    auto root = [&](std::uint32_t k) {
+        while (parent[k] != k) k = parent[k] = parent[parent[k]];
+        return k;
+    };
+    for (const SkeletonGraph::Edge& e : g.edges) parent[root(e.a)] = root(e.b);
+    c.out.region_component.resize(n);
+    for (std::uint32_t k = 0; k < n; ++k) c.out.region_component[k] = root(k);
+}
+
+// A region without receivers (a sliver of a node's void in a corner of a cell) is stood in for by the
+// nearest region that has some (breadth-first over the region graph): light arriving on its surfaces is
+// counted there, and it reads that region's terms. Then, per (region, normal class), where light arriving
+// on such surfaces is counted and what a surface of that class reading the region shows: the region's
+// patch of that class; else the nearest region (up to kClassReach steps) that has one, since a surface of
+// that orientation is most like its neighbours' of the same orientation; else the region's (or its
+// stand-in's) patch of the class closest to it, never an opposite one unless it is all there is (a wall's
+// far side is another room).
+void choose_stand_ins(const Build& c, const std::vector<Receiver>& rec, const Patches& patches) {
+    constexpr int kClassReach = 3;
+    const SkeletonGraph& g = c.out.partition->graph;
+    const std::uint32_t n = c.out.region_count;
+    std::vector<std::uint32_t>& stand_in = c.out.stand_in;
+    stand_in.assign(n, SKELGI_NO_NODE);
+    std::vector<std::uint32_t> frontier, next;
+    for (const Receiver& r : rec) stand_in[r.region] = r.region;
+    for (std::uint32_t k = 0; k < n; ++k)
+        if (stand_in[k] == k) frontier.push_back(k);
+    while (!frontier.empty()) {
+        next.clear();
+        for (std::uint32_t k : frontier)
+            for (std::uint32_t e = g.adjacency_offset[k]; e < g.adjacency_offset[k + 1]; ++e) {
+                const std::uint32_t m = g.adjacency[e];
+                if (stand_in[m] != SKELGI_NO_NODE) continue;
+                stand_in[m] = stand_in[k];
+                next.push_back(m);
+            }
+        frontier.swap(next);
+    }
+    c.out.patch_lookup.assign(6 * std::size_t(n), SKELGI_NO_NODE);
+    std::vector<std::uint32_t> seen(n, SKELGI_NO_NODE);
+    for (std::uint32_t r = 0; r < n; ++r) {
+        const std::uint32_t host = stand_in[r];
+        if (host == SKELGI_NO_NODE) continue;
+        for (std::uint32_t cls = 0; cls < 6; ++cls) {
+            const std::uint32_t mark = 6 * r + cls;
+            std::uint32_t best = patches.of_key[mark];
+            frontier.assign(1, r);
+            seen[r] = mark;
+            for (int step = 0; best == SKELGI_NO_NODE && step < kClassReach && !frontier.empty(); ++step) {
+                next.clear();
+                for (std::uint32_t k : frontier)
+                    for (std::uint32_t e = g.adjacency_offset[k]; e < g.adjacency_offset[k + 1]; ++e) {
+                        const std::uint32_t m = g.adjacency[e];
+                        if (seen[m] == mark) continue;
+                        seen[m] = mark;
+                        if (best == SKELGI_NO_NODE) best = patches.of_key[6 * m + cls];
+                        next.push_back(m);
+                    }
+                frontier.swap(next);
+            }
+            double best_dot = -2.0;
+            if (best == SKELGI_NO_NODE)
+                for (std::uint32_t owner : {r, host})
+                    for (std::uint32_t d = 0; d < 6; ++d) {
+                        const std::uint32_t p = patches.of_key[6 * owner + d];
+                        const double dot = glm::dot(class_axis(cls), class_axis(d));
+                        if (p != SKELGI_NO_NODE && dot > best_dot) best_dot = dot, best = p;
+                    }
+            c.out.patch_lookup[mark] = best;
+        }
+    }
+}
+
+// Per receiver the fraction of its cosine-weighted rays that first hit each patch (a Fibonacci lattice on
+// the unit square with a random shift per receiver, mapped to the cosine lobe).
+struct Entry {
+    std::uint32_t patch;
+    float fraction;
+};
+
+std::vector<std::vector<Entry>> trace_form_factors(const Build& c, const std::vector<Receiver>& rec) {
+    std::vector<std::vector<Entry>> gather(rec.size());
+    const int R = c.o.rays_per_receiver;
+    std::atomic<std::uint64_t> lost{0};  // rays that hit a surface no patch stands for
+    parallel_for(rec.size(), c.o.threads, nullptr, [&](std::size_t s) {
+        const Receiver& r = rec[s];
+        std::vector<std::uint32_t> hit_patches;
+        hit_patches.reserve(std::size_t(R));
+        const double shift_u = hash01(c.o.seed ^ 0x5bd1e995u, s, 0), shift_v = hash01(c.o.seed ^ 0x5bd1e995u, s, 1);
+        for (int k = 0; k < R; ++k) {
+            const double u = std::fmod((double(k) + 0.5) / double(R) + shift_u, 1.0);
+            const double v = std::fmod(double(k) * kGoldenFraction + shift_v, 1.0);
+            const SurfaceRays::Hit h = c.rays.closest(r.p, cosine_direction(r.n, u, v));
+            if (!h.hit) continue;
+            const std::uint32_t region = c.region_of(h.position, h.normal);
+            const std::uint32_t p =
+                region == SKELGI_NO_NODE ? SKELGI_NO_NODE : c.out.patch_lookup[Build::key_of(region, h.normal)];
+            if (p == SKELGI_NO_NODE) {
+                lost.fetch_add(1, std::memory_order_relaxed);
+                continue;
+            }
+            hit_patches.push_back(p);
+        }
+        std::sort(hit_patches.begin(), hit_patches.end());
+        std::vector<Entry>& g = gather[s];
+        for (std::size_t i = 0; i < hit_patches.size();) {
+            std::size_t j = i;
+            while (j < hit_patches.size() && hit_patches[j] == hit_patches[i]) ++j;
+            g.push_back({hit_patches[i], float(double(j - i) / double(R))});
+            i = j;
+        }
+    });
+    c.out.build_rays += std::uint64_t(rec.size()) * std::uint64_t(R);
+    c.out.lost_gather_fraction = rec.empty() ? 0.0 : double(lost.load()) / (double(rec.size()) * double(R));
+    return gather;
+}
+
+// Per patch its bounce row M_p (RGB: the receivers' albedos) and its gather row G_p (the receivers' mean
+// form factors: the patch's mean indirect irradiance is sum_q G_pq B_q), one sparse column list for both.
+void transfer_rows(const Build& c, const std::vector<Receiver>& rec, const Patches& patches,
+                   const std::vector<std::vector<Entry>>& gather, double area_each) {
+    RegionTransport& out = c.out;
+    const std::uint32_t count = out.patch_count;
+    std::vector<glm::dvec3> m_row(count, glm::dvec3(0.0));
+    std::vector<double> g_row(count, 0.0);
+    std::vector<std::uint8_t> touched(count, 0);
+    std::vector<std::uint32_t> touched_list;
+    out.bounce_offset.push_back(0);
+    out.patch_area.assign(count, 0.0f);
+    out.region_area.assign(out.region_count, 0.0f);
+    for (std::uint32_t p = 0; p < count; ++p) {
+        const double area_p = area_each * double(patches.first[p + 1] - patches.first[p]);
+        out.patch_area[p] = float(area_p);
+        out.region_area[out.patch_region[p]] += float(area_p);
+        for (std::uint32_t s = patches.first[p]; s < patches.first[p + 1]; ++s)
+            for (const Entry& e : gather[s]) {
+                if (!touched[e.patch]) {
+                    touched[e.patch] = 1;
+                    touched_list.push_back(e.patch);
+                }
+                m_row[e.patch] += rec[s].albedo * (area_each * double(e.fraction) / area_p);
+                g_row[e.patch] += area_each * double(e.fraction) / area_p;
+            }
+        std::sort(touched_list.begin(), touched_list.end());
+        for (std::uint32_t k : touched_list) {
+            out.bounce_region.push_back(k);
+            out.bounce_value.push_back(glm::vec3(m_row[k]));
+            out.gather_weight.push_back(float(g_row[k]));
+            m_row[k] = glm::dvec3(0.0);
+            g_row[k] = 0.0;
+            touched[k] = 0;
+        }
+        touched_list.clear();
+        out.bounce_offset.push_back(std::uint32_t(out.bounce_region.size()));
+    }
+    for (std::uint32_t k = 0; k < out.region_count; ++k) out.regions += out.region_area[k] > 0.0f ? 1u : 0u;
+}
+
+// The scene's area lights: points on their emitting meshes, stratified by area, found again by name and
+// centre when a light's step asks for them.
+void sample_emitters(const Build& c) {
+    const std::vector<LightSource> sources = light_sources(c.scene);
+    for (std::size_t l = 0; l < c.scene.lights.size() && l < sources.size(); ++l) {
+        const Light& light = c.scene.lights[l];
+        if (light.type != LightType::Area || light.mesh >= c.scene.meshes.size()) continue;
+        const Mesh& mesh = c.scene.meshes[light.mesh];
+        if (mesh.material >= c.scene.materials.size()) continue;
+        Triangles em;
+        add_mesh(mesh, em);
+        if (em.a.empty()) continue;
+        RegionTransport::Emitter e;
+        e.name = sources[l].name;
+        e.centre = sources[l].position;
+        const int K = c.o.area_light_points;
+        e.point_area = em.area() / double(K);
+        for (int i = 0; i < K; ++i) {
+            const std::size_t t = triangle_at(em, (double(i) + 0.5) / double(K) * em.area());
+            const glm::dvec3 n = glm::normalize(glm::cross(em.b[t] - em.a[t], em.c[t] - em.a[t]));
+            const glm::dvec3 p = point_in(em, t, hash01(c.o.seed, std::uint64_t(i), 7), hash01(c.o.seed, std::uint64_t(i), 8));
+            e.position.push_back(glm::vec3(p + n * c.eps));
+            e.normal.push_back(glm::vec3(n));
+            e.power.push_back(c.scene.materials[mesh.material].emission * float(e.point_area));
+        }
+        c.out.emitters.push_back(std::move(e));
+    }
+}
+
+}  // namespace
+
+Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton,
+                                               const SurfaceRays& rays, const TransportOptions& o) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (o.rays_per_receiver < 1 || o.rays_per_receiver > 4096 || o.light_rays < 1 || o.light_rays > (1 << 22) ||
+        o.area_light_points < 1 || !(o.tolerance > 0.0) || o.max_iterations < 1 || o.max_receivers < 1 ||
+        !(o.receivers_per_region > 0.0) || o.cell_voxels < 1)
+        return make_error("transport: options out of range");
+    if (skeleton.map.dims != grid.dims || skeleton.map.palette_index.size() != grid.voxel_count())
+        return make_error("transport: the skeleton's voxel map does not match the grid");
+    RegionTransport out;
+    out.options = o;
+    // The regions (skeleton/regions.h) and the renderer's lookup on them.
+    out.partition = std::make_shared<RegionPartition>(partition_regions(
+        grid, void_voxel_nodes(grid, skeleton.map, skeleton.graph), skeleton.graph, o.cell_voxels, o.split_nodes));
+    out.region_count = out.partition->count();
+    out.field = lookup_field(grid, void_voxel_nodes(grid, out.partition->map, out.partition->graph));
+    out.dims = grid.dims;
+    out.origin = glm::vec3(grid.origin);
+    out.voxel = float(grid.voxel_size);
+    out.grid_diagonal = glm::length(glm::dvec3(grid.dims) * grid.voxel_size);
+    const Build c{scene, grid, rays, o, out, 1e-4 * out.grid_diagonal};
+
+    double area_each = 0.0;
+    std::vector<Receiver> rec = place_receivers(c, &area_each);
+    out.receivers = rec.size();
+    const Patches patches = group_patches(c, rec);
+    find_components(c);
+    choose_stand_ins(c, rec, patches);
+    const std::vector<std::vector<Entry>> gather = trace_form_factors(c, rec);
+    transfer_rows(c, rec, patches, gather, area_each);
+    sample_emitters(c);
+    out.build_ms = ms_since(t0);
+    return out;
+}
+
+}  // namespace skelgi
