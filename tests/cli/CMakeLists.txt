@@ -25,9 +25,10 @@ if(TARGET skelgi)
   skelgi_cli_limit_test(cli.render_range
     "mkdir -p $O && expect_error \"--range '5,1': expected MIN,MAX\" $S render builtin:cornell --view irradiance --range 5,1 --out $O/r.png --force && expect_error \"--range '0,1'\" $S render builtin:cornell --view irradiance --range 0,1 --out $O/r.png --force && expect_error \"--range 'a,b'\" $S render builtin:cornell --view irradiance --range a,b --out $O/r.png --force && expect_error 'applies to --view irradiance and reference only' $S render builtin:cornell --view final --range 1,5 --out $O/r.png --force && $S render builtin:cornell --view irradiance --width 64 --height 160 --range 0.5,20 --out $O/r.png --force | grep -q 'range 0.5..20 W/m^2 (--range)' && $S render builtin:cornell --view irradiance --width 64 --height 160 --out $O/r.png --force | grep -q 'W/m^2 (2nd-98th percentile)'")
   skelgi_vulkan_tests(cli.render_range)
-  # The region transport through render (its own regions drive the lookup) and its refusal of a bad name.
+  # The region transport through render and the headless view (its own regions drive the lookup) and the
+  # refusal of a bad name.
   skelgi_cli_limit_test(cli.render_transport
-    "mkdir -p $O && $S render builtin:two-rooms --heuristic transport --view indirect --width 64 --height 48 --out $O/t.png --force | grep -q 'transport skeleton res' && expect_error 'expected backward, forward, reflective or transport' $S render builtin:cornell --heuristic sideways --out $O/t.png --force")
+    "mkdir -p $O && $S render builtin:two-rooms --heuristic transport --view indirect --width 64 --height 48 --out $O/t.png --force | grep -q 'transport skeleton res' && $S view builtin:cornell --headless --heuristic transport --width 64 --height 48 --out $O/view_transport --force | grep -q '(transport res' && expect_error 'expected backward, forward, reflective or transport' $S render builtin:cornell --heuristic sideways --out $O/t.png --force")
   skelgi_vulkan_tests(cli.render_transport)
   # Output safety: an existing file outside the default folder is refused (before any work), --force replaces it.
   skelgi_cli_limit_test(cli.skeleton_out_exists
