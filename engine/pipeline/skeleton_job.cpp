@@ -374,12 +374,14 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
             w.table = std::make_shared<const LightTable>(std::move(*t));
             w.table_ms = ms_since(t_table);
         }
+        if (transport && !settings.transport) {  // the transfers could not be built: say why
+            w.error = g.transport_error.empty() ? "transport: no region transfers" : g.transport_error;
+            w.table.reset();
+            w.done = true;
+            return;
+        }
         const Clock::time_point t_heuristic = Clock::now();
-        Result<NodeIrradiance> e = transport && !settings.transport
-                                       ? Result<NodeIrradiance>(make_error(g.transport_error.empty()
-                                                                               ? "transport: no region transfers"
-                                                                               : g.transport_error))
-                                       : node_values(graph, grid, *w.table, src, settings);
+        Result<NodeIrradiance> e = node_values(graph, grid, *w.table, src, settings);
         if (!e) {
             w.error = e.error().message;
             w.table.reset();
