@@ -41,6 +41,10 @@ struct NodeIrradiance {
     // facing +x, -x, +y, -y, +z, -z; at unit normal n it is sum_i n_i^2 times the face n points to on axis i,
     // and `irradiance` is the faces' mean. Empty: `irradiance` in every direction.
     std::vector<std::array<glm::vec3, 6>> faces;
+    // The region transport's solution behind these terms (per patch the radiosity its bounces added to the
+    // directly reflected light), from which the same light's next solve starts after a move; empty for the
+    // heuristics.
+    std::vector<glm::vec3> radiosity;
 };
 
 // The light itself as the last vertex of every path: BackwardChain::farthest_visible holds it when the

@@ -8,7 +8,8 @@
 namespace skelgi {
 
 Result<NodeIrradiance> node_values(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
-                                   const LightSource& source, const HeuristicSettings& settings) {
+                                   const LightSource& source, const HeuristicSettings& settings,
+                                   const NodeIrradiance* previous) {
     switch (settings.heuristic) {
         case Heuristic::Backward: return backward_irradiance(graph, grid, table, source);
         case Heuristic::Forward: return forward_irradiance(graph, grid, table, source, settings.forward);
@@ -17,7 +18,7 @@ Result<NodeIrradiance> node_values(const SkeletonGraph& graph, const VoxelGrid& 
             return reflective_irradiance(graph, table, source, backward_chain(graph, grid, table), *settings.reflectivity);
         case Heuristic::Transport:
             if (!settings.transport) return make_error("transport: no region transfers built for this geometry");
-            return settings.transport(table, source);
+            return settings.transport(table, source, previous);
     }
     return make_error("unknown heuristic");
 }

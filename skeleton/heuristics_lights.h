@@ -19,8 +19,10 @@
 namespace skelgi {
 
 // Heuristic::Transport's per-light step, supplied by the layer that holds the scene's triangles and the
-// region transfers (engine/pipeline/transport.h): the light's indirect term per node.
-using TransportFn = std::function<Result<NodeIrradiance>(const LightTable& table, const LightSource& source)>;
+// region transfers (engine/pipeline/transport.h): the light's indirect term per region. `previous` (may be
+// null): this light's last result on the same geometry, whose solution the solve starts from.
+using TransportFn = std::function<Result<NodeIrradiance>(const LightTable& table, const LightSource& source,
+                                                         const NodeIrradiance* previous)>;
 
 struct HeuristicSettings {
     Heuristic heuristic = Heuristic::Backward;
@@ -36,8 +38,10 @@ struct HeuristicSettings {
 
 // The node values of settings.heuristic for one light whose table is built. Errors: Reflective without
 // reflectivity, Transport without its function, and that function's.
+// `previous`: passed to the transport (the heuristics start from nothing).
 Result<NodeIrradiance> node_values(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
-                                   const LightSource& source, const HeuristicSettings& settings);
+                                   const LightSource& source, const HeuristicSettings& settings,
+                                   const NodeIrradiance* previous = nullptr);
 
 struct LitLight {
     LightSource source;

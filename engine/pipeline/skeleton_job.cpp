@@ -41,6 +41,7 @@ struct LightWork {
     const LightSource* source = nullptr;
     std::shared_ptr<const LightTable> table;  // in: the table to reuse (null: build one); out: the table
     std::shared_ptr<const NodeIrradiance> irradiance, indirect;
+    std::shared_ptr<const NodeIrradiance> previous;  // the transport's last result on this geometry: its start
     std::string error;
     bool built_table = false;
     bool done = false;
@@ -344,6 +345,9 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
     for (std::size_t i = 0; i < dirty.size(); ++i) {
         work[i].source = &dirty[i]->snap.source;
         if (!dirty[i]->table_dirty) work[i].table = dirty[i]->snap.table;
+        // A moved light's transport starts from its last solution, if that was on this geometry.
+        if (transport && dirty[i]->snap.irradiance && dirty[i]->snap.revision >= geometry_.generation)
+            work[i].previous = dirty[i]->snap.irradiance;
     }
     const SkeletonGraph& graph = g.skeleton->graph;
     const VoxelGrid& grid = *g.grid;
@@ -381,7 +385,7 @@ void SkeletonJob::compute_dirty_lights(std::uint64_t generation, SnapshotTimings
             return;
         }
         const Clock::time_point t_heuristic = Clock::now();
-        Result<NodeIrradiance> e = node_values(graph, grid, *w.table, src, settings);
+        Result<NodeIrradiance> e = node_values(graph, grid, *w.table, src, settings, w.previous.get());
         if (!e) {
             w.error = e.error().message;
             w.table.reset();

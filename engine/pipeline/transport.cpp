@@ -33,7 +33,8 @@ std::size_t RegionTransport::bytes() const {
 }
 
 NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays& rays, const LightTable& table,
-                                    const LightSource& light, TransportLightStats* stats) {
+                                    const LightSource& light, TransportLightStats* stats,
+                                    const NodeIrradiance* previous) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::uint32_t nodes = tr.region_count;
     TransportLightStats st;
@@ -132,6 +133,11 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     // changed by more than the tolerance of itself (regions under 1e-9 of the brightest aside). A criterion
     // on the sum would stop while the far end of a corridor, dim and still filling, is far from converged.
     B = bd;
+    // A moved light starts from its last solution's bounced part (B - Bd) on top of its new direct part:
+    // the bounced light changes little with a small move, the direct part near the light a lot, and a
+    // patch the light left would otherwise take many sweeps to dim.
+    if (previous != nullptr && previous->radiosity.size() == patches)
+        for (std::uint32_t q = 0; q < patches; ++q) B[q] += glm::dvec3(previous->radiosity[q]);
     std::vector<std::uint8_t> lit_part(nodes, 0);  // per component root: some patch of it got flux
     for (std::uint32_t q = 0; q < patches; ++q)
         if (bd[q] != glm::dvec3(0.0)) lit_part[tr.region_component[tr.patch_region[q]]] = 1;
@@ -175,6 +181,8 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     out.irradiance.assign(nodes, glm::vec3(0.0f));
     out.direction.assign(nodes, glm::vec3(0.0f));
     out.faces.assign(nodes, {});
+    out.radiosity.assign(patches, glm::vec3(0.0f));
+    for (std::uint32_t q : active) out.radiosity[q] = glm::vec3(glm::max(B[q] - bd[q], glm::dvec3(0.0)));
     for (std::uint32_t k = 0; k < nodes; ++k) {
         if (!lit_part[tr.region_component[k]]) continue;  // no light in this part of the void: exactly 0
         glm::dvec3 mean(0.0), dir(0.0);
@@ -196,10 +204,10 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
 }
 
 TransportFn transport_step(std::shared_ptr<const RegionTransport> transport, std::shared_ptr<const SurfaceRays> rays) {
-    return [transport = std::move(transport), rays = std::move(rays)](const LightTable& table,
-                                                                      const LightSource& source) -> Result<NodeIrradiance> {
+    return [transport = std::move(transport), rays = std::move(rays)](
+               const LightTable& table, const LightSource& source, const NodeIrradiance* previous) -> Result<NodeIrradiance> {
         if (!transport || !rays) return make_error("transport: no region transfers built for this geometry");
-        return transport_irradiance(*transport, *rays, table, source);
+        return transport_irradiance(*transport, *rays, table, source, nullptr, previous);
     };
 }
 

@@ -134,8 +134,12 @@ struct TransportLightStats {
 // One light's indirect term per region (partition->count() of them): `faces` its ambient cube, `irradiance`
 // the faces' mean, `direction` the faces' mean axis weighted by their values (for display). `table`
 // supplies where a point or spot light is placed (moved out of solid); area lights use their emitter points.
+// `previous`: this light's last result on this transport (its `radiosity`), to start the bounces from; a
+// result of another transport (other patch count) or null starts from the direct light alone. Either way
+// the sweeps run to the same tolerance.
 NodeIrradiance transport_irradiance(const RegionTransport& transport, const SurfaceRays& rays, const LightTable& table,
-                                    const LightSource& light, TransportLightStats* stats = nullptr);
+                                    const LightSource& light, TransportLightStats* stats = nullptr,
+                                    const NodeIrradiance* previous = nullptr);
 
 // HeuristicSettings::transport for this geometry (both kept alive by the function).
 TransportFn transport_step(std::shared_ptr<const RegionTransport> transport, std::shared_ptr<const SurfaceRays> rays);

@@ -110,6 +110,39 @@ TEST(Transport, SealedRoomIsExactlyZero) {
     EXPECT_GT(lit, 0u);
 }
 
+// A moved light's solve starts from its last solution's bounced part: fewer sweeps, the same answer to
+// within the tolerance (each sweep stops once no patch changes by more than 1 %).
+TEST(Transport, AMovedLightStartsFromItsLastSolution) {
+    Built b = build("builtin:two-rooms", 48);
+    const RegionTransport& tr = *b.transport.transport;
+    const LightSource light = light_sources(b.scene)[0];
+    LightSource moved = light;
+    moved.position += glm::dvec3(0.1, 0.0, 0.0);
+    Result<LightTable> table = build_light_table(b.geometry.skeleton, b.geometry.grid, light);
+    Result<LightTable> moved_table = build_light_table(b.geometry.skeleton, b.geometry.grid, moved);
+    ASSERT_TRUE(table && moved_table);
+    const NodeIrradiance before = transport_irradiance(tr, *b.transport.rays, *table, light);
+    ASSERT_EQ(before.radiosity.size(), tr.patch_count);
+    TransportLightStats cold_stats, warm_stats;
+    const NodeIrradiance cold = transport_irradiance(tr, *b.transport.rays, *moved_table, moved, &cold_stats);
+    const NodeIrradiance warm = transport_irradiance(tr, *b.transport.rays, *moved_table, moved, &warm_stats, &before);
+    EXPECT_LT(warm_stats.iterations, cold_stats.iterations);
+    double diff = 0.0, sum = 0.0;
+    for (std::uint32_t k = 0; k < tr.region_count; ++k)
+        for (int f = 0; f < 6; ++f) {
+            diff += std::abs(double(warm.faces[k][std::size_t(f)].y) - double(cold.faces[k][std::size_t(f)].y));
+            sum += double(cold.faces[k][std::size_t(f)].y);
+        }
+    ASSERT_GT(sum, 0.0);
+    EXPECT_LT(diff / sum, 0.03) << cold_stats.iterations << " sweeps cold, " << warm_stats.iterations << " warm";
+    // Another transport's solution (a different patch count) is not used.
+    NodeIrradiance foreign = before;
+    foreign.radiosity.pop_back();
+    TransportLightStats foreign_stats;
+    transport_irradiance(tr, *b.transport.rays, *moved_table, moved, &foreign_stats, &foreign);
+    EXPECT_EQ(foreign_stats.iterations, cold_stats.iterations);
+}
+
 // The job's transport mode publishes the terms the pipeline computes (same build, same light).
 TEST(Transport, JobMatchesPipeline) {
     Result<Scene> s = load_scene("builtin:cornell");

@@ -86,6 +86,25 @@ void bench_transport(nlohmann::json& j, const Skeleton& skeleton, const VoxelGri
     }
     j["per_light_ms"]["transport"] = median(step);
     j["per_light_ms"]["transport_total"] = j["per_light_ms"]["table"].get<double>() + median(step);
+    // A move as the walkthrough makes it (point and spot lights; area lights do not move): 1 % of the
+    // grid's diagonal along +x, the solve started from the light's solution before the move.
+    if (light.kind != LightKind::Area) {
+        const NodeIrradiance before = transport_irradiance(tr, *setup.rays, *table, light);
+        LightSource moved = light;
+        moved.position += glm::dvec3(0.01 * tr.grid_diagonal, 0.0, 0.0);
+        auto moved_table = build_light_table(skeleton, grid, moved);
+        if (moved_table) {
+            std::vector<double> move;
+            TransportLightStats move_stats;
+            for (int i = 0; i < std::max(1, runs); ++i) {
+                const NodeIrradiance e = transport_irradiance(tr, *setup.rays, *moved_table, moved, &move_stats, &before);
+                move.push_back(move_stats.ms);
+                if (e.irradiance.empty()) return;
+            }
+            j["per_light_ms"]["transport_move"] = median(move);
+            j["transport_move_sweeps"] = move_stats.iterations;
+        }
+    }
     j["transport_build_ms"] = tr.build_ms + setup.rays_ms;
     j["transport_bytes"] = tr.bytes();
     j["transport"] = {{"regions", tr.region_count},

@@ -18,7 +18,9 @@ namespace skelgi {
 // reflective}, per_light_ms {...}}] for each count in `light_counts`, the extra lights placed on reachable
 // skeleton nodes spread along the first light's table. {"error": ...} when the scene has no usable light.
 // With `transport` (built on this skeleton): per_light_ms.transport (the transport's step for the first
-// light, median), per_light_ms.transport_total (with its table), transport_build_ms (Embree scene +
+// light, median, from nothing), per_light_ms.transport_move (the same light moved by 1 % of the grid's
+// diagonal, started from its solution before the move: what a walkthrough drag costs; point and spot lights,
+// with transport_move_sweeps), per_light_ms.transport_total (with its table), transport_build_ms (Embree scene +
 // transfers, one thread), transport_bytes (resident), and transport {regions, regions_with_receivers,
 // patches, receivers, transfer_entries, build_rays, embree_scene_ms, light_rays, sweeps, lost_gather_fraction}.
 nlohmann::json bench_lights_case(const Scene& scene, const VoxelGrid& grid, const Skeleton& skeleton, int runs,
