@@ -435,7 +435,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
     const NodeReflectivity reflectivity = scene_reflectivity(scene, g->grid, g->skeleton.map, g->skeleton.graph.node_count());
     const BounceGather bounce = bounce_gather(g->skeleton.graph, g->grid, reflectivity);
     const double geometry_ms = g->voxelize_ms + g->skeleton_ms + ms_since(t_surfaces);
-    double backward_ms = 0.0;
+    double backward_ms = 0.0, transport_total_ms = 0.0;
     for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective, Heuristic::Transport}) {
         HeuristicSettings hs;
         hs.heuristic = h;
@@ -463,6 +463,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
         if (!lighting) return lighting.error();
         const double ms = geometry_ms + transport_ms + lighting->tables_ms + lighting->heuristic_ms;
         if (h == Heuristic::Backward) backward_ms = ms;
+        if (h == Heuristic::Transport) transport_total_ms = ms;
         const Status set = regions ? (*renderer)->set_skeleton(g->grid, regions->map, regions->graph, lighting->indirect())
                                    : (*renderer)->set_skeleton(g->grid, g->skeleton.map, g->skeleton.graph, lighting->indirect());
         if (!set) return set.error();
@@ -487,11 +488,15 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
         }
     }
 
-    // The equal-time probe grid: as many probes as the skeleton has nodes, rays to fill backward's time;
-    // its indirect light beside the same exact direct light.
-    if (o.probes) {
+    // The equal-time probe grids: as many probes as the skeleton has nodes, rays to fill backward's time
+    // ("probes") and the transport's ("probes_transport_time"); their indirect light beside the same exact
+    // direct light.
+    const std::pair<const char*, double> probe_budgets[] = {{"probes", backward_ms},
+                                                            {"probes_transport_time", transport_total_ms}};
+    for (const auto& [probe_name, budget_ms] : probe_budgets) {
+        if (!o.probes) break;
         const reference::ProbeGrid grid =
-            equal_time_probe_grid(*tracer, scene, g->skeleton.graph.node_count(), 0, backward_ms, o.seed);
+            equal_time_probe_grid(*tracer, scene, g->skeleton.graph.node_count(), 0, budget_ms, o.seed);
         for (std::size_t c = 0; c < cameras.size(); ++c) {
             icache::ViewOptions vo;
             vo.width = int(o.width);
@@ -504,7 +509,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
             for (std::size_t i = 0; i < indirect.size(); ++i)
                 if (view->pixels[i].hit)
                     indirect[i] = lum(reference::probe_irradiance(grid, *tracer, view->pixels[i].p, view->pixels[i].n, true));
-            if (Status s = add_method(c, "probes", indirect, grid.ms, false); !s) return s.error();
+            if (Status s = add_method(c, probe_name, indirect, grid.ms, false); !s) return s.error();
         }
     }
     if ((*ctx)->validation_counts().errors > 0)

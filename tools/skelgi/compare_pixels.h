@@ -27,7 +27,7 @@ struct PixelCompareOptions {
     int spp = 512;          // per half of the reference
     int block = 0;          // 0: automatic (see above)
     int res = 128;          // skeleton resolution
-    bool probes = true;     // include the equal-time probe grid
+    bool probes = true;     // include the equal-time probe grids (at backward's time and at the transport's)
     std::uint64_t seed = 1;
     int threads = 0;
     std::filesystem::path cache_dir;  // empty: the reference view's default cache
