@@ -1,5 +1,7 @@
 #include "reference/surface_rays.h"
 
+#include "reference/tracer.h"
+
 namespace skelgi::reference {
 namespace {
 
@@ -24,14 +26,10 @@ private:
 
 }  // namespace
 
-std::shared_ptr<const SurfaceRays> tracer_surface_rays(std::shared_ptr<const Tracer> tracer) {
-    return std::make_shared<TracerRays>(std::move(tracer));
-}
-
 Result<std::shared_ptr<const SurfaceRays>> make_surface_rays(const Scene& scene) {
     Result<Tracer> tracer = Tracer::create(scene);
     if (!tracer) return tracer.error();
-    return tracer_surface_rays(std::make_shared<const Tracer>(std::move(*tracer)));
+    return std::shared_ptr<const SurfaceRays>(std::make_shared<TracerRays>(std::make_shared<const Tracer>(std::move(*tracer))));
 }
 
 }  // namespace skelgi::reference

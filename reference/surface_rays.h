@@ -5,14 +5,11 @@
 
 #include "engine/scene/scene.h"
 #include "engine/scene/surface_rays.h"
-#include "reference/tracer.h"
 #include "util/result.h"
 
 namespace skelgi::reference {
 
-// Shares the tracer (it may also serve the caller's reference runs).
-std::shared_ptr<const SurfaceRays> tracer_surface_rays(std::shared_ptr<const Tracer> tracer);
-// Builds an Embree scene of its own. Errors: those of Tracer::create.
+// Builds an Embree scene of its own (a reference Tracer). Errors: those of Tracer::create.
 Result<std::shared_ptr<const SurfaceRays>> make_surface_rays(const Scene& scene);
 
 }  // namespace skelgi::reference

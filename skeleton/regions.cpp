@@ -18,10 +18,9 @@ std::uint32_t find(std::vector<std::uint32_t>& parent, std::uint32_t i) {
 }  // namespace
 
 RegionPartition partition_regions(const VoxelGrid& grid, const std::vector<std::uint32_t>& voxel_node,
-                                  const SkeletonGraph& graph, int cell_voxels, bool split_nodes) {
+                                  const SkeletonGraph& graph, int cell_voxels) {
     RegionPartition out;
-    out.cell_voxels = std::max(1, cell_voxels);
-    const int C = out.cell_voxels;
+    const int C = std::max(1, cell_voxels);
     const glm::ivec3 d = grid.dims;
     const std::size_t n = grid.voxel_count();
     // Union-find over voxels: a voxel joins its +x, +y, +z neighbour of the same node in the same cell.
@@ -39,7 +38,7 @@ RegionPartition partition_regions(const VoxelGrid& grid, const std::vector<std::
                     ++u[axis];
                     if (u[axis] >= d[axis] || u[axis] % C == 0) continue;  // outside, or the next cell
                     const std::size_t j = grid.index(u.x, u.y, u.z);
-                    if (voxel_node[j] == kNoNode || (split_nodes && voxel_node[j] != node)) continue;
+                    if (voxel_node[j] != node) continue;
                     const std::uint32_t a = find(parent, std::uint32_t(i)), b = find(parent, std::uint32_t(j));
                     if (a != b) parent[std::max(a, b)] = std::min(a, b);
                 }

@@ -24,7 +24,6 @@ struct RegionPartition {
     SkeletonGraph graph;
     VoxelNodeMap map;
     std::vector<std::uint32_t> node;  // per region, the skeleton node it belongs to
-    int cell_voxels = 0;
 
     std::uint32_t count() const { return graph.node_count(); }
 };
@@ -32,6 +31,6 @@ struct RegionPartition {
 // voxel_node: per voxel the node whose region it is in (kNoNode: none), e.g. the renderer's
 // void_voxel_nodes; graph: the skeleton's (for maxball). cell_voxels >= 1.
 RegionPartition partition_regions(const VoxelGrid& grid, const std::vector<std::uint32_t>& voxel_node,
-                                  const SkeletonGraph& graph, int cell_voxels, bool split_nodes = true);
+                                  const SkeletonGraph& graph, int cell_voxels);
 
 }  // namespace skelgi

@@ -46,7 +46,7 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     const int N = tr.options.light_rays;
     const double diag = tr.grid_diagonal;
     const std::uint32_t patches = tr.patch_count;
-    std::vector<glm::dvec3> bd(patches, glm::dvec3(0.0)), B(patches, glm::dvec3(0.0));
+    std::vector<glm::dvec3> bd(patches, glm::dvec3(0.0));
     auto deposit = [&](glm::dvec3 from, glm::dvec3 dir, glm::dvec3 flux) {
         if (flux == glm::dvec3(0.0)) return;
         ++st.light_rays;
@@ -124,15 +124,13 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
             }
         }
     }
-    bool any = false;
-    for (const glm::dvec3& b : bd) any = any || b != glm::dvec3(0.0);
     st.rays_ms = ms_since(t0);
     const auto t_solve = std::chrono::steady_clock::now();
     // Symmetric Gauss-Seidel sweeps of B = Bd + M B (forward, then backward: light that must travel against
     // the regions' order, down a corridor, moves as fast as light along it), until no region's radiosity
     // changed by more than the tolerance of itself (regions under 1e-9 of the brightest aside). A criterion
     // on the sum would stop while the far end of a corridor, dim and still filling, is far from converged.
-    B = bd;
+    std::vector<glm::dvec3> B = bd;
     // A moved light starts from its last solution's bounced part (B - Bd) on top of its new direct part:
     // the bounced light changes little with a small move, the direct part near the light a lot, and a
     // patch the light left would otherwise take many sweeps to dim.
@@ -145,7 +143,7 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     for (std::uint32_t q = 0; q < patches; ++q)
         if (lit_part[tr.region_component[tr.patch_region[q]]]) active.push_back(q);
     std::vector<double> change(patches, 0.0);
-    for (int it = 0; any && it < tr.options.max_iterations; ++it) {
+    for (int it = 0; !active.empty() && it < tr.options.max_iterations; ++it) {
         double worst = 0.0, brightest = 0.0;
         auto relax = [&](std::uint32_t j) {
             glm::dvec3 b = bd[j];

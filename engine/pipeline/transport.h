@@ -53,7 +53,6 @@ namespace skelgi {
 struct TransportOptions {
     // Regions: node regions cut by cells of this many voxels a side (skeleton/regions.h).
     int cell_voxels = 8;
-    bool split_nodes = true;
     // Receivers per region, over the whole scene (spread by area, so big regions get more), within the bounds.
     double receivers_per_region = 32.0;
     std::size_t min_receivers = 4096, max_receivers = 262144;

@@ -373,7 +373,7 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
     out.options = o;
     // The regions (skeleton/regions.h) and the renderer's lookup on them.
     out.partition = std::make_shared<RegionPartition>(partition_regions(
-        grid, void_voxel_nodes(grid, skeleton.map, skeleton.graph), skeleton.graph, o.cell_voxels, o.split_nodes));
+        grid, void_voxel_nodes(grid, skeleton.map, skeleton.graph), skeleton.graph, o.cell_voxels));
     out.region_count = out.partition->count();
     out.field = lookup_field(grid, void_voxel_nodes(grid, out.partition->map, out.partition->graph));
     out.dims = grid.dims;

@@ -143,17 +143,22 @@ TEST(Transport, AMovedLightStartsFromItsLastSolution) {
     EXPECT_EQ(foreign_stats.iterations, cold_stats.iterations);
 }
 
+// A job in transport mode at res 32, with the reference's rays or none.
+JobOptions transport_job(bool with_rays) {
+    JobOptions o;
+    o.res = 32;
+    o.heuristic.heuristic = Heuristic::Transport;
+    if (with_rays) o.surface_rays = reference::make_surface_rays;
+    o.worker_nice = 0;
+    return o;
+}
+
 // The job's transport mode publishes the terms the pipeline computes (same build, same light).
 TEST(Transport, JobMatchesPipeline) {
     Result<Scene> s = load_scene("builtin:cornell");
     ASSERT_TRUE(s);
     auto scene = std::make_shared<const Scene>(std::move(*s));
-    JobOptions o;
-    o.res = 32;
-    o.heuristic.heuristic = Heuristic::Transport;
-    o.surface_rays = reference::make_surface_rays;
-    o.worker_nice = 0;
-    SkeletonJob job(o);
+    SkeletonJob job(transport_job(true));
     job.set_geometry({scene, nullptr});
     const std::vector<LightSource> lights = light_sources(*scene);
     const SkeletonJob::Added a = job.add_light(lights[0]);
@@ -188,11 +193,7 @@ TEST(Transport, JobWithoutRaysReportsIt) {
     Result<Scene> s = load_scene("builtin:cornell");
     ASSERT_TRUE(s);
     auto scene = std::make_shared<const Scene>(std::move(*s));
-    JobOptions o;
-    o.res = 32;
-    o.heuristic.heuristic = Heuristic::Transport;
-    o.worker_nice = 0;
-    SkeletonJob job(o);
+    SkeletonJob job(transport_job(false));
     job.set_geometry({scene, nullptr});
     const SkeletonJob::Added a = job.add_light(light_sources(*scene)[0]);
     ASSERT_TRUE(job.wait(a.ticket, std::chrono::minutes(5)));
