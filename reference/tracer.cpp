@@ -10,6 +10,7 @@
 
 #include <fmt/core.h>
 
+#include "util/config.h"
 #include "util/parallel.h"
 
 namespace skelgi::reference {
@@ -168,6 +169,14 @@ Result<Tracer> Tracer::create(const Scene& scene) {
         r.type = l.type;
         r.position = l.position;
         r.intensity = glm::max(l.intensity, glm::vec3(0.0f));
+        if (l.type == LightType::Directional) {
+            const float len = glm::length(l.direction);
+            if (!(len > 0.0f)) return make_error("light '" + l.name + "': sun direction is zero");
+            r.direction = l.direction / len;
+            r.cos_disc = std::cos(std::clamp(l.angular_radius, 0.0f, config::kMaxSunAngularRadius));
+            impl->lights.push_back(std::move(r));
+            continue;
+        }
         lo = glm::min(lo, glm::dvec3(l.position));
         hi = glm::max(hi, glm::dvec3(l.position));
         if (l.type == LightType::Spot) {
@@ -221,6 +230,8 @@ Result<Tracer> Tracer::create(const Scene& scene) {
             p = 2.0 * std::numbers::pi * (1.0 - co) * lum(l.intensity);
         }
         if (l.type == LightType::Area) p = std::numbers::pi * lum(l.radiance) * l.area;
+        // A sun: its irradiance times the cross-section of the scene's bounding ball, the most it can deliver.
+        if (l.type == LightType::Directional) p = std::numbers::pi * lum(l.intensity) * 0.25 * glm::dot(hi - lo, hi - lo);
         power.push_back(p);
         total += p;
     }
@@ -372,6 +383,11 @@ std::vector<Tracer::DeltaArrival> Tracer::delta_lights_at(glm::dvec3 p) const {
     const glm::vec3 x(p);
     for (const LightRecord& l : impl_->lights) {
         if (l.type == LightType::Area) continue;
+        if (l.type == LightType::Directional) {  // the disc's centre: as the renderer shows a sun
+            if (!impl_->occluded(x + glm::vec3(-l.direction) * impl_->eps, -l.direction, std::numeric_limits<float>::infinity()))
+                out.push_back({glm::dvec3(-l.direction), glm::dvec3(l.intensity)});
+            continue;
+        }
         glm::vec3 d = l.position - x;
         const float dist2 = glm::dot(d, d);
         if (dist2 <= 0.0f) continue;

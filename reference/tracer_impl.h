@@ -59,6 +59,9 @@ struct LightRecord {
     glm::vec3 intensity{0.0f};
     glm::vec3 direction{0.0f, -1.0f, 0.0f};
     float spot_scale = 0.0f, spot_offset = 0.0f;
+    // Directional (the sun): `direction` is the way it travels, `intensity` its irradiance on a surface
+    // facing it, and cos_disc the cosine of its disc's angular radius (1: a point at infinity).
+    float cos_disc = 1.0f;
     // Area lights: the emitting geometry, triangles chosen in proportion to their area.
     std::uint32_t geom = 0;
     std::vector<std::uint32_t> triangles;
@@ -236,6 +239,30 @@ struct Tracer::Impl {
         const float pl = light_prob[li];
         // Geometry from the true point x; only the shadow ray starts off the surface, so the offset never
         // biases the 1/d^2 and cosine terms.
+        if (l.type == LightType::Directional) {
+            // A direction uniform over the sun's disc (pdf 1 / Omega, Omega = 2 pi (1 - c)) with radiance
+            // L = E / (pi sin^2 a) (then the disc gives E on a surface facing it): L Omega cos_x = E cos_x
+            // 2 / (1 + c). The sun is reached by light samples only: an escaping cosine ray never sees it.
+            glm::vec3 d = -l.direction;
+            float scale = 1.0f;
+            if (l.cos_disc < 1.0f) {
+                const float u = rng.uniform(), v = rng.uniform();
+                const float z = 1.0f - u * (1.0f - l.cos_disc), r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+                glm::vec3 t, b;
+                basis(d, t, b);
+                d = glm::normalize(t * (r * std::cos(2.0f * kPi * v)) + b * (r * std::sin(2.0f * kPi * v)) + d * z);
+                scale = 2.0f / (1.0f + l.cos_disc);
+            }
+            const float cos_x = glm::dot(n, d);
+            if (cos_x <= 0.0f) return {};
+            LightSample s;
+            s.valid = s.needs_ray = true;
+            s.contribution = l.intensity * (scale * cos_x / pl);
+            s.org = x + n * eps;
+            s.dir = d;
+            s.tfar = std::numeric_limits<float>::infinity();
+            return s;
+        }
         if (l.type == LightType::Point || l.type == LightType::Spot) {
             glm::vec3 d = l.position - x;
             const float dist2 = glm::dot(d, d);

@@ -13,6 +13,10 @@ using vec4 = glm::vec4;
 using mat4 = glm::mat4;
 using uvec4 = glm::uvec4;
 using uint = std::uint32_t;
+using vec3 = glm::vec3;
+#define SKELGI_SHARED inline
+#else
+#define SKELGI_SHARED
 #endif
 
 // What the lighting pass writes into the HDR target (the --view names).
@@ -46,13 +50,27 @@ using uint = std::uint32_t;
 #define SKELGI_CASTER_POINT 0
 #define SKELGI_CASTER_SPOT 1
 #define SKELGI_CASTER_AREA_SAMPLE 2
+// A sun (directional light): no cube map but an orthographic shadow map along its direction in the sun maps
+// (binding 8), which covers the ball of radius R around the scene bounds' centre.
+#define SKELGI_CASTER_SUN 3
 
 struct ShadowCaster {
     vec4 position_far;  // xyz: world position; w: far distance of its shadow map
     vec4 intensity;     // rgb: W/sr (point, spot) or L * A_k, the intensity along the emitter normal (area); w: type
     vec4 axis;          // xyz: spot axis or emitter normal (unit); w: cos(outer cone) for spots
     vec4 params;        // x: cos(inner cone) for spots; y: receiver offset per unit distance (shadow bias)
+    // A sun: position_far = (bounds centre, R); intensity.rgb = its irradiance E (W/m^2); axis.xyz = the
+    // direction it travels; params.y = the receiver offset in world units; params.z = its sun-map layer.
 };
+
+// A sun map's texel axes across the sun's direction `axis` (unit): sun_map_right(axis) and
+// cross(sun_map_right(axis), axis). The map spans [-R, R] / SKELGI_SUN_MAP_FILL on both, so the scene's
+// ball stays off the map's border, and depth (dot(p - centre, axis) + R) / 2R. One formula for the shadow
+// pass (C++) and the lighting pass (GLSL).
+#define SKELGI_SUN_MAP_FILL 0.9
+SKELGI_SHARED vec3 sun_map_right(vec3 axis) {
+    return normalize(cross(axis, axis.y * axis.y < 0.98 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0)));
+}
 
 // Header of the skeleton storage buffer (binding 6), followed by one NodeTerm per node. Binding 7 holds
 // one LookupCell per voxel (x + dims.x * (y + dims.y * z)); engine/pipeline/indirect_lookup.h defines both.

@@ -18,6 +18,7 @@ layout(std430, set = 0, binding = 6) readonly buffer Skeleton {
     NodeTerm node_terms[];
 };
 layout(std430, set = 0, binding = 7) readonly buffer Lookup { LookupCell cells[]; };
+layout(set = 0, binding = 8) uniform sampler2DArrayShadow sun_maps;
 
 layout(push_constant) uniform Push { LightingPush pc; };
 // The view (SKELGI_VIEW_*), fixed per pipeline (Renderer::Impl::lighting_pipeline): the compiler keeps only
@@ -34,11 +35,30 @@ float spot_falloff(float cos_angle, float cos_outer, float cos_inner) {
     return t * t;
 }
 
+// A sun: E cos(theta) where its orthographic shadow map (gpu_types.h, sun_map_right) sees the receiver,
+// moved off its surface as for the other casters.
+vec3 sun_irradiance(ShadowCaster c, vec3 p, vec3 n) {
+    vec3 axis = c.axis.xyz;
+    float cos_r = -dot(n, axis);
+    if (cos_r <= 0.0) return vec3(0.0);
+    vec3 r = p + (n - axis) * c.params.y - c.position_far.xyz;
+    vec3 right = sun_map_right(axis);
+    vec3 up = cross(right, axis);
+    float radius = c.position_far.w;
+    vec2 st = vec2(dot(r, right), dot(r, up)) * (SKELGI_SUN_MAP_FILL * 0.5 / radius) + 0.5;
+    float ref = min((dot(r, axis) + radius) / (2.0 * radius), 1.0);
+    return c.intensity.rgb * (cos_r * texture(sun_maps, vec4(st, c.params.z, ref)));
+}
+
 vec3 direct_irradiance(vec3 p, vec3 n) {
     vec3 e = vec3(0.0);
     uint count = pc.info.y;
     for (uint i = 0u; i < count; ++i) {
         ShadowCaster c = casters[i];
+        if (c.intensity.w == SKELGI_CASTER_SUN) {
+            e += sun_irradiance(c, p, n);
+            continue;
+        }
         vec3 to_light = c.position_far.xyz - p;
         float d2 = dot(to_light, to_light);
         float d = sqrt(d2);

@@ -62,7 +62,7 @@ NodeIrradiance indirect_share(const BounceGather& g, const SkeletonGraph& graph,
     std::vector<std::uint8_t> sees(n, 0);
     for (std::size_t k = 0; k < n; ++k)
         sees[k] = table.distance[k] < kUnreachable && values.irradiance[k] != glm::vec3(0.0f) &&
-                  segment_visible(grid, graph.position[k], table.light_position);
+                  sees_light(table, grid, graph.position[k]);
     for (std::size_t k = 0; k < n; ++k) {
         glm::dvec3 mean(0.0);
         for (std::uint32_t i = g.offset[k]; i < g.offset[k + 1]; ++i)

@@ -57,6 +57,33 @@ glm::dvec3 intensity_seen_by_ball(const LightSource& light, glm::dvec3 toward_no
     return lobe + s * (mean_intensity(light) - lobe);
 }
 
+// The sun, for all three heuristics: it enters the void at the table's entry nodes (whose centres see the
+// sky against its direction); there the node's surfaces receive on average E_e = entry_share E_s (the flux
+// through the node's ball, spread over its surfaces). Beyond them, the light that passed an entry node
+// spreads from that node's opening as from a diffuse disc of its maximal ball's radius R: on the disc's
+// axis at distance d the irradiance is E_e R^2 / (R^2 + d^2) (a Lambertian disc of exitance E_e), with d the
+// path length from the entry node, R and E_e those of the entry node the path starts at. The direction
+// points along the path towards the entry (at an entry node: towards the sun).
+NodeIrradiance sun_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
+                              const std::vector<double>* tau = nullptr) {
+    const std::uint32_t n = graph.node_count();
+    NodeIrradiance out = empty_irradiance(n);
+    if (table.light_node == kNoNode || table.entry.size() != n || table.entry_share.size() != n) return out;
+    std::vector<std::uint32_t> root(n, kNoNode);
+    for (std::uint32_t c : table.order) {
+        const std::uint32_t p = table.predecessor[c];
+        root[c] = table.entry[c] || p == kNoNode ? c : root[p];
+        const double r = graph.maxball[root[c]], d = table.distance[c];
+        const double passed = tau && c < tau->size() ? (*tau)[c] : 1.0;
+        const glm::dvec3 E = light.irradiance * (passed * table.entry_share[root[c]] * r * r / (r * r + d * d));
+        out.irradiance[c] = glm::vec3(E);
+        if (!(E.x > 0.0 || E.y > 0.0 || E.z > 0.0)) continue;
+        out.direction[c] = table.entry[c] ? glm::vec3(-light.direction)
+                                          : glm::vec3(safe_normalize(graph.position[p] - graph.position[c]));
+    }
+    return out;
+}
+
 }  // namespace
 
 double falloff_distance(double d, std::uint32_t c, const SkeletonGraph& graph, glm::dvec3 light,
@@ -87,7 +114,8 @@ BackwardChain backward_chain(const SkeletonGraph& graph, const VoxelGrid& grid, 
     const std::uint32_t n = graph.node_count();
     BackwardChain chain;
     chain.farthest_visible.assign(n, kNoNode);
-    if (table.light_node == kNoNode || table.light_node >= n) return chain;
+    // A directional light has no light vertex to see: the sun's rule (sun_irradiance) reads no chain.
+    if (table.light_node == kNoNode || table.light_node >= n || table.travel != glm::dvec3(0.0)) return chain;
     const Tree tree = shortest_path_tree(table);
 
     // Depth-first over the tree keeps the current root path in `path` (path[0] is the light itself), so the
@@ -136,6 +164,7 @@ BackwardChain backward_chain(const SkeletonGraph& graph, const VoxelGrid& grid, 
 
 NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
                                    const BackwardChain& chain, const NodeSurfaces* surfaces) {
+    if (light.kind == LightKind::Directional) return sun_irradiance(graph, table, light);
     const std::uint32_t n = graph.node_count();
     NodeIrradiance out = empty_irradiance(n);
     if (surfaces == nullptr) surfaces = table.surfaces.get();
@@ -175,16 +204,15 @@ NodeIrradiance backward_irradiance(const SkeletonGraph& graph, const VoxelGrid& 
     return backward_irradiance(graph, table, light, backward_chain(graph, grid, table), surfaces);
 }
 
-NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
-                                  const LightSource& light, const ForwardOptions& options,
-                                  const NodeSurfaces* surfaces) {
+namespace {
+
+// Per node the transmission tau of the passages its path from the light has passed (forward_irradiance),
+// dispatched outward along the shortest-path tree from its roots: the light node, or a sun's entry nodes.
+std::vector<double> passage_transmission(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
+                                         const ForwardOptions& options) {
     const std::uint32_t n = graph.node_count();
-    NodeIrradiance out = empty_irradiance(n);
-    if (table.light_node == kNoNode || table.light_node >= n) return out;
     const Tree tree = shortest_path_tree(table);
     const double h = options.hysteresis_voxels * grid.voxel_size;
-    if (surfaces == nullptr) surfaces = table.surfaces.get();
-
     // Per node, along its path from the light: tau, the transmission of the passages already passed; peak,
     // the radius of the open section the light last spread over; valley, the narrowest radius since then,
     // and how far the path has gone since it last narrowed. A valley becomes a passage (tau *= (valley /
@@ -193,15 +221,15 @@ NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& g
         double tau = 0.0, peak = 0.0, valley = 0.0, narrow_run = 0.0;
     };
     std::vector<Flow> flow(n);
-    const double r0 = graph.maxball[table.light_node];
-    flow[table.light_node] = {1.0, r0, r0, 0.0};
+    for (std::uint32_t c : table.order)
+        if (table.predecessor[c] == kNoNode) flow[c] = {1.0, graph.maxball[c], graph.maxball[c], 0.0};
     for (std::uint32_t p : table.order) {
         const std::uint32_t first = tree.offset[p], last = tree.offset[p + 1];
         if (first == last) continue;
         double children = 0.0;
         for (std::uint32_t i = first; i < last; ++i) children += graph.maxball[tree.child[i]] * graph.maxball[tree.child[i]];
-        // The light node's children lie in different directions from the light: each gets its full intensity.
-        const bool split = options.split_at_branches && p != table.light_node && last - first > 1;
+        // A root's children lie in different directions from the light: each gets its full intensity.
+        const bool split = options.split_at_branches && table.predecessor[p] != kNoNode && last - first > 1;
         const double rp = graph.maxball[p];
         for (std::uint32_t i = first; i < last; ++i) {
             const std::uint32_t c = tree.child[i];
@@ -224,6 +252,23 @@ NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& g
             flow[c] = f;
         }
     }
+    std::vector<double> tau(n, 0.0);
+    for (std::uint32_t c = 0; c < n; ++c) tau[c] = flow[c].tau;
+    return tau;
+}
+
+}  // namespace
+
+NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table,
+                                  const LightSource& light, const ForwardOptions& options,
+                                  const NodeSurfaces* surfaces) {
+    const std::uint32_t n = graph.node_count();
+    NodeIrradiance out = empty_irradiance(n);
+    if (table.light_node == kNoNode || table.light_node >= n) return out;
+    const std::vector<double> tau = passage_transmission(graph, grid, table, options);
+    // The sun: its rule (sun_irradiance), with the passages passed since its entry.
+    if (light.kind == LightKind::Directional) return sun_irradiance(graph, table, light, &tau);
+    if (surfaces == nullptr) surfaces = table.surfaces.get();
     for (std::uint32_t c : table.order) {
         const glm::dvec3 pc = graph.position[c];
         const double d = falloff_distance(table.distance[c], c, graph, table.light_position, surfaces);
@@ -232,7 +277,7 @@ NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& g
         const glm::dvec3 I = glm::max(intensity_seen_by_ball(light, pc - table.light_position, table.distance[c],
                                                              graph.maxball[c]),
                                       mean_intensity(light));
-        const glm::dvec3 E = I * (flow[c].tau / (d * d));
+        const glm::dvec3 E = I * (tau[c] / (d * d));
         out.irradiance[c] = glm::vec3(E);
         const std::uint32_t p = table.predecessor[c];
         const glm::dvec3 toward = p == kNoNode ? table.light_position : graph.position[p];
@@ -244,6 +289,7 @@ NodeIrradiance forward_irradiance(const SkeletonGraph& graph, const VoxelGrid& g
 NodeIrradiance reflective_irradiance(const SkeletonGraph& graph, const LightTable& table, const LightSource& light,
                                      const BackwardChain& chain, const NodeReflectivity& reflectivity,
                                      const NodeSurfaces* surfaces) {
+    if (light.kind == LightKind::Directional) return sun_irradiance(graph, table, light);
     NodeIrradiance out = backward_irradiance(graph, table, light, chain, surfaces);
     const std::uint32_t n = graph.node_count();
     // transmission[c]: product of the reflectivities met at the bounces of c's visibility chain. At a

@@ -61,6 +61,11 @@ struct BackwardChain {
 
 BackwardChain backward_chain(const SkeletonGraph& graph, const VoxelGrid& grid, const LightTable& table);
 
+// A directional light (the sun), for all three heuristics below: E_e = entry_share E_s at the table's
+// entry nodes (where the sun enters the void: the flux through the node's ball over its surfaces' area),
+// and beyond them E_e R^2 / (R^2 + d^2), the on-axis irradiance of a diffuse disc of exitance E_e and
+// radius R = the entry node's maximal ball, at the path length d from it (docs/heuristics.md, "Sunlight").
+
 // Backward: d_all = d(l, n_e) + |n_c - n_e|, E = I(toward the path) / max(d_all, maxball(n_c))^2.
 // A node seeing a point light at d >= its maxball gets exactly I/d^2. With `surfaces`, d is
 // falloff_distance(d_all, ...) instead (the light at table.light_position; an area light at its centre).

@@ -8,6 +8,9 @@
 #include <queue>
 #include <utility>
 
+#include "skeleton/visibility.h"
+#include "util/config.h"
+
 namespace skelgi {
 namespace {
 
@@ -60,7 +63,86 @@ bool nearest_mapped_void(const VoxelGrid& grid, const VoxelNodeMap& map, glm::dv
     return found;
 }
 
+// Dijkstra with a binary heap and lazy deletion (a settled node's stale entries are skipped) from every node
+// whose table.distance is already finite (the sources, at those distances); fills distance, predecessor and
+// order.
+void shortest_paths(const SkeletonGraph& graph, LightTable& table) {
+    const std::uint32_t n = graph.node_count();
+    table.predecessor.assign(n, kNoNode);
+    table.order.clear();
+    table.order.reserve(n);
+    std::vector<bool> settled(n, false);
+    using Entry = std::pair<double, std::uint32_t>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+    for (std::uint32_t i = 0; i < n; ++i)
+        if (table.distance[i] < kUnreachable) heap.push({table.distance[i], i});
+    while (!heap.empty()) {
+        const auto [d, u] = heap.top();
+        heap.pop();
+        if (settled[u]) continue;
+        settled[u] = true;
+        table.order.push_back(u);
+        for (std::uint32_t k = graph.adjacency_offset[u]; k < graph.adjacency_offset[u + 1]; ++k) {
+            const std::uint32_t w = graph.adjacency[k];
+            const double nd = d + graph.edges[graph.adjacency_edge[k]].length;
+            if (nd < table.distance[w]) {
+                table.distance[w] = nd;
+                table.predecessor[w] = u;
+                heap.push({nd, w});
+            }
+        }
+    }
+}
+
+// How far beyond a point a sun ray is followed: past the grid from anywhere in it.
+double sun_reach(const VoxelGrid& grid) {
+    return 2.0 * grid.voxel_size * glm::length(glm::dvec3(grid.dims)) + grid.voxel_size;
+}
+
+// A directional light enters the void where a node's centre sees the sky against its direction: those
+// nodes are the table's sources, each at distance 0 (LightTable::entry).
+LightTable sun_table(const SkeletonGraph& graph, const VoxelGrid& grid, const LightSource& light,
+                     const NodeSurfaces* surfaces) {
+    const std::uint32_t n = graph.node_count();
+    LightTable table;
+    table.travel = light.direction;
+    table.entry.assign(n, 0);
+    table.entry_share.assign(n, 0.0);
+    table.distance.assign(n, kUnreachable);
+    const double voxel_area = grid.voxel_size * grid.voxel_size;
+    double widest = -1.0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        if (!sees_light(table, grid, graph.position[i])) continue;
+        table.entry[i] = 1;
+        table.distance[i] = 0.0;
+        const double r = graph.maxball[i];
+        const double area = surfaces && i < surfaces->count.size() ? double(surfaces->count[i]) * voxel_area : 0.0;
+        table.entry_share[i] = area > 0.0 ? std::min(1.0, kPi * r * r / area) : 1.0;
+        if (graph.maxball[i] > widest) {
+            widest = graph.maxball[i];
+            table.light_node = i;
+        }
+    }
+    shortest_paths(graph, table);
+    if (table.light_node == kNoNode) {
+        table.warning = label(light) + ": the sun reaches no skeleton node (the scene is closed to it)";
+        table.light_position = -light.direction * sun_reach(grid);
+    } else {
+        table.light_position = light_point(table, grid, graph.position[table.light_node]);
+    }
+    return table;
+}
+
 }  // namespace
+
+glm::dvec3 light_point(const LightTable& table, const VoxelGrid& grid, glm::dvec3 p) {
+    if (table.travel == glm::dvec3(0.0)) return table.light_position;
+    return p - table.travel * sun_reach(grid);
+}
+
+bool sees_light(const LightTable& table, const VoxelGrid& grid, glm::dvec3 p) {
+    return segment_visible(grid, p, light_point(table, grid, p));
+}
 
 glm::dvec3 intensity_toward(const LightSource& light, glm::dvec3 dir) {
     const double len = glm::length(dir);
@@ -79,6 +161,8 @@ glm::dvec3 intensity_toward(const LightSource& light, glm::dvec3 dir) {
             const double c = len > 0.0 ? glm::dot(dir / len, light.normal) : 1.0;
             return light.radiance * (light.area * std::max(0.0, c));
         }
+        case LightKind::Directional:
+            return glm::dvec3(0.0);
     }
     return glm::dvec3(0.0);
 }
@@ -95,6 +179,8 @@ glm::dvec3 emitted_flux(const LightSource& light) {
         }
         case LightKind::Area:
             return light.radiance * (kPi * light.area);
+        case LightKind::Directional:
+            return glm::dvec3(0.0);
     }
     return glm::dvec3(0.0);
 }
@@ -123,6 +209,15 @@ Status validate_light(const LightSource& light) {
                 return make_error(who + ": radiance must be finite and non-negative");
             break;
         }
+        case LightKind::Directional: {
+            const double len = glm::length(light.direction);
+            if (!std::isfinite(len) || std::abs(len - 1.0) > 1e-3) return make_error(who + ": direction must be a unit vector");
+            if (!finite(light.irradiance) || !non_negative(light.irradiance))
+                return make_error(who + ": irradiance must be finite and non-negative");
+            if (!(light.angular_radius >= 0.0 && light.angular_radius <= double(config::kMaxSunAngularRadius)))
+                return make_error(who + ": angular radius must lie in [0, " + fmt_double(config::kMaxSunAngularRadius) + "] radians");
+            break;
+        }
     }
     return Ok{};
 }
@@ -142,6 +237,11 @@ Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid
     if (map.dims != grid.dims || map.palette_index.size() != grid.voxel_count() || grid.voxel_count() == 0)
         return make_error(who + ": voxel->node map does not match the grid");
 
+    if (light.kind == LightKind::Directional) {
+        LightTable table = sun_table(graph, grid, light, surfaces.get());
+        table.surfaces = std::move(surfaces);
+        return table;
+    }
     LightTable table;
     table.light_position = light.position;
     glm::ivec3 v = grid.voxel_of(light.position);
@@ -189,32 +289,9 @@ Result<LightTable> build_light_table(const SkeletonGraph& graph, const VoxelGrid
     if (table.light_node >= n) return make_error(who + ": voxel->node map names a node the graph does not have");
     table.light_to_node = glm::length(table.light_position - graph.position[table.light_node]);
 
-    // Dijkstra with a binary heap and lazy deletion (a settled node's stale entries are skipped).
     table.distance.assign(n, kUnreachable);
-    table.predecessor.assign(n, kNoNode);
-    table.order.clear();
-    table.order.reserve(n);
-    std::vector<bool> settled(n, false);
-    using Entry = std::pair<double, std::uint32_t>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
     table.distance[table.light_node] = table.light_to_node;
-    heap.push({table.light_to_node, table.light_node});
-    while (!heap.empty()) {
-        const auto [d, u] = heap.top();
-        heap.pop();
-        if (settled[u]) continue;
-        settled[u] = true;
-        table.order.push_back(u);
-        for (std::uint32_t k = graph.adjacency_offset[u]; k < graph.adjacency_offset[u + 1]; ++k) {
-            const std::uint32_t w = graph.adjacency[k];
-            const double nd = d + graph.edges[graph.adjacency_edge[k]].length;
-            if (nd < table.distance[w]) {
-                table.distance[w] = nd;
-                table.predecessor[w] = u;
-                heap.push({nd, w});
-            }
-        }
-    }
+    shortest_paths(graph, table);
     table.surfaces = std::move(surfaces);
     return table;
 }

@@ -16,7 +16,7 @@
 
 namespace skelgi {
 
-enum class LightKind { Point, Spot, Area };
+enum class LightKind { Point, Spot, Area, Directional };
 
 // The skeleton's view of a light, in world units. Units as in engine/scene/scene.h.
 struct LightSource {
@@ -37,14 +37,22 @@ struct LightSource {
     // Area: false for a curved or closed emitter (a lamp): it is treated as emitting its flux pi L A evenly,
     // L A / 4 W/sr in every direction (exact for a sphere), and `normal` is unused.
     bool flat = true;
+    // Directional (the sun): the unit direction the light travels, the irradiance (W/m^2, RGB) on a surface
+    // facing it, and its disc's angular radius (radians; the skeleton reads the disc's centre). `position`
+    // is unused: the light is at infinity.
+    glm::dvec3 direction{0.0, -1.0, 0.0};
+    glm::dvec3 irradiance{0.0};
+    double angular_radius = 0.0;
 };
 
-// Radiant intensity (W/sr, RGB) the light sends in unit direction `dir` (from the light outward).
+// Radiant intensity (W/sr, RGB) the light sends in unit direction `dir` (from the light outward); 0 for a
+// directional light, which has no intensity (its irradiance is the same everywhere it reaches).
 // Spot: I * s^2 with s = clamp((cos a - cos outer) / (cos inner - cos outer), 0, 1) (glTF's smooth cone).
 // Area: the far-field intensity of a flat Lambertian emitter, L * A * max(0, n . dir); L * A / 4 if not flat.
 glm::dvec3 intensity_toward(const LightSource& light, glm::dvec3 dir);
 
-// Total emitted flux (W, RGB): 4 pi I for a point light, the cone's integral for a spot, pi L A for an area.
+// Total emitted flux (W, RGB): 4 pi I for a point light, the cone's integral for a spot, pi L A for an area;
+// 0 for a directional light (its flux depends on the area it falls on).
 glm::dvec3 emitted_flux(const LightSource& light);
 // The isotropic intensity of the same flux, emitted_flux / (4 pi): what light carries once scattered.
 inline glm::dvec3 mean_intensity(const LightSource& light) { return emitted_flux(light) / (4.0 * 3.14159265358979323846); }
@@ -71,7 +79,26 @@ struct LightTable {
     std::vector<std::uint32_t> order;
     // The skeleton's surface statistics (Skeleton::surfaces), for the heuristics' falloff distance.
     std::shared_ptr<const NodeSurfaces> surfaces;
+    // Directional light: the unit direction it travels, and per node 1 where it enters the void (the node's
+    // centre sees the sky against that direction: sun_sees). Its table is a multi-source one: distance is
+    // the path length from the nearest entry node (0 at every entry node), predecessor leads towards it,
+    // light_node is the entry node with the largest maximal ball (kNoNode and every node unreachable when
+    // the sun enters nowhere: a sealed scene, or a sun below every opening), light_to_node is 0 and
+    // light_position lies a grid diagonal beyond the grid towards the sun from the light node. Zero and
+    // empty for lights with a position.
+    glm::dvec3 travel{0.0};
+    std::vector<std::uint8_t> entry;
+    // Directional light, per node: the share of E_s that an entry node's surfaces receive on average. The
+    // flux through the node's maximal ball's cross-section, pi R^2 E_s, spread over its surfaces (surface
+    // voxels x voxel^2), at most 1 (1 for a node without surface voxels); 0 for the other nodes.
+    std::vector<double> entry_share;
 };
+
+// The point a visibility segment from p runs to when it asks whether p sees the table's light: the light's
+// position, or for a directional light the point a grid diagonal beyond the grid from p towards the sun
+// (each point gets its own parallel ray). segment_visible(grid, p, light_point(table, grid, p)).
+glm::dvec3 light_point(const LightTable& table, const VoxelGrid& grid, glm::dvec3 p);
+bool sees_light(const LightTable& table, const VoxelGrid& grid, glm::dvec3 p);
 
 struct LightTableOptions {
     // A light in a solid voxel is moved to the nearest void voxel (with a warning); when false such a light

@@ -53,6 +53,8 @@ inline constexpr float kDefaultCameraFovDeg = 45.0f;
 // A scene without lights, as render and view light it: this irradiance (W/m^2) at the bounds' centre, so a
 // white surface there has a radiance near 1 whatever the scene's size.
 inline constexpr double kDefaultLightIrradiance = 3.14159265358979323846;
+// The largest sun disc a scene may give (radians; the real sun's is 0.00465): a wider one is a sky, not a sun.
+inline constexpr float kMaxSunAngularRadius = 0.25f;
 // Skeleton resolution (voxels along the longest side) when a command is given no --res. Commands that
 // measure or export the skeleton (skeleton, estimate, compare, bench) use the one the accuracy tables are
 // measured at (docs/accuracy.md); commands that draw it (render, view, icache) use half, because the

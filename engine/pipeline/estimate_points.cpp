@@ -61,6 +61,11 @@ std::vector<EmitterSample> emitter_samples(const Scene& scene, const Light& ligh
 glm::dvec3 direct_irradiance(const VoxelGrid& grid, const LightSource& source, const LightTable& table,
                              const std::vector<EmitterSample>& samples, glm::dvec3 p, glm::dvec3 n) {
     const glm::dvec3 p_off = p + n * (config::kShadowOffsetVoxels * grid.voxel_size);
+    if (source.kind == LightKind::Directional) {
+        const double cos_p = -glm::dot(n, source.direction);
+        if (cos_p <= 0.0 || !sees_light(table, grid, p_off)) return glm::dvec3(0.0);
+        return source.irradiance * cos_p;
+    }
     if (source.kind != LightKind::Area) {
         const glm::dvec3 to_light = table.light_position - p;
         const double d2 = glm::dot(to_light, to_light);
@@ -159,7 +164,7 @@ Result<std::vector<PointEstimate>> estimate_points(const Scene& scene, const Vox
                 const glm::dvec3 indirect = e.node != kNoNode ? term_at(lit[l].indirect, e.node, q.n) : glm::dvec3(0.0);
                 const glm::dvec3 direct = direct_irradiance(grid, lit[l].source, lit[l].table, samples[l], q.p, q.n);
                 E = direct + indirect;
-                const glm::dvec3 to_light = lit[l].table.light_position - q.p;
+                const glm::dvec3 to_light = light_point(lit[l].table, grid, q.p) - q.p;
                 if (glm::length(to_light) > 0.0) dir += glm::normalize(to_light) * weight(direct);
                 dir += node_dir * weight(indirect);
             } else {

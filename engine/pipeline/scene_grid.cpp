@@ -28,8 +28,11 @@ namespace {
 // spot lights and cameras whose voxel is solid: at that resolution the walls have swallowed them.
 std::optional<VoxelGrid> lit_void(const Scene& scene, const VoxelGrid& g, int& in_solid) {
     std::vector<std::pair<glm::dvec3, bool>> at;  // position, is an area light
+    bool sun = false;  // a directional light reaches the void outside the scene: the grid's border layer
     for (const Light& l : scene.lights) {
-        if (l.type != LightType::Area) {
+        if (l.type == LightType::Directional) {
+            sun = true;
+        } else if (l.type != LightType::Area) {
             at.emplace_back(glm::dvec3(l.position), false);
         } else if (l.mesh < scene.meshes.size() && !scene.meshes[l.mesh].positions.empty()) {
             glm::dvec3 c(0.0);
@@ -63,6 +66,7 @@ std::optional<VoxelGrid> lit_void(const Scene& scene, const VoxelGrid& g, int& i
         else if (area) around(v, visit);
         else ++in_solid;
     }
+    if (sun) visit(glm::ivec3(0));  // the border layer is always void (make_grid's margin) and connected
     if (stack.empty()) return std::nullopt;
     const std::size_t wx = std::size_t(g.dims.x), wy = std::size_t(g.dims.y);
     while (!stack.empty()) {

@@ -30,6 +30,12 @@ std::vector<LightSource> light_sources(const Scene& scene) {
                 s.spot_inner = l.inner_cone;
                 s.spot_outer = l.outer_cone;
                 break;
+            case LightType::Directional:
+                s.kind = LightKind::Directional;
+                s.direction = glm::length(l.direction) > 0.f ? glm::normalize(glm::dvec3(l.direction)) : glm::dvec3(0.0);
+                s.irradiance = glm::dvec3(l.intensity);
+                s.angular_radius = l.angular_radius;
+                break;
             case LightType::Area: {
                 s.kind = LightKind::Area;
                 if (l.mesh >= scene.meshes.size()) break;  // validate_light reports the empty emitter
@@ -85,9 +91,35 @@ AddedLightPower added_light_power(const Scene& scene, const std::vector<LightSou
     }
     const Aabb b = scene.bounds();
     const double half = b.empty() ? 1.0 : std::max(0.5 * glm::length(glm::dvec3(b.max) - glm::dvec3(b.min)), 1e-3);
+    for (const LightSource& l : sources)
+        if (l.kind == LightKind::Directional) {
+            out.intensity = glm::vec3(l.irradiance * (half * half));
+            out.rule = "the irradiance of " + l.name + " at half the scene's diagonal";
+            return out;
+        }
     out.intensity = glm::vec3(float(config::kDefaultLightIrradiance * half * half));
     out.rule = "the scene's size";
     return out;
+}
+
+namespace {
+
+glm::dvec3 turned_about_y(glm::dvec3 d, double angle) {
+    const double c = std::cos(angle), s = std::sin(angle);
+    return {c * d.x + s * d.z, d.y, -s * d.x + c * d.z};
+}
+
+}  // namespace
+
+void nudge_light(LightSource& source, double distance, double reach) {
+    if (source.kind == LightKind::Directional) source.direction = turned_about_y(source.direction, distance / reach);
+    else source.position.x += distance;
+}
+
+void nudge_light(Light& light, double distance, double reach) {
+    if (light.type == LightType::Directional)
+        light.direction = glm::vec3(turned_about_y(glm::dvec3(light.direction), distance / reach));
+    else light.position.x += float(distance);
 }
 
 NodeReflectivity scene_reflectivity(const Scene& scene, const VoxelGrid& grid, const VoxelNodeMap& map,

@@ -64,7 +64,21 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
         u = (double(k) + 0.5) / double(N);
         v = std::fmod(double(k) * kGoldenFraction + 0.5 * hash01(tr.options.seed, 3, 0), 1.0);
     };
-    if (light.kind != LightKind::Area) {
+    if (light.kind == LightKind::Directional) {
+        // Parallel rays from a disc across the sun's direction that covers the grid, a grid diagonal
+        // before it: each carries E_s times its share of the disc's area (what misses the scene is lost).
+        const glm::dvec3 centre = glm::dvec3(tr.origin) + glm::dvec3(tr.dims) * (0.5 * double(tr.voxel));
+        const double radius = 0.5 * diag;
+        glm::dvec3 t, b;
+        basis(light.direction, t, b);
+        const glm::dvec3 flux = light.irradiance * (kPi * radius * radius / double(N));
+        for (int k = 0; k < N; ++k) {
+            double u, v;
+            lattice(k, u, v);
+            const double r = radius * std::sqrt(u), phi = 2.0 * kPi * v;
+            deposit(centre - light.direction * diag + (t * std::cos(phi) + b * std::sin(phi)) * r, light.direction, flux);
+        }
+    } else if (light.kind != LightKind::Area) {
         // Uniform over the sphere (a spot: over its outer cone), weighted by the intensity that way.
         const glm::dvec3 L = table.light_position;
         const bool spot = light.kind == LightKind::Spot;

@@ -226,8 +226,8 @@ void add_arcade(Mesh& mesh, float x0, float x1, float z0, float z1, float y0, fl
 // stand behind arcades of six round arches per storey (upper ones with a 1 m parapet); at each end a
 // one-storey side room (x in [6.1, 10] and mirrored) is reached through a doorway from the courtyard and
 // one from a gallery. Walls are thin on purpose: outer walls and slabs 0.15 m, the arcades 0.1 m, i.e.
-// 0.92 and 0.62 voxel at res 128 (voxel 20.3 / 125 = 0.162 m). A spot light 40 m away stands in for the
-// sun (elevation about 60 degrees), outside the voxel grid. Cameras: default (the courtyard), gallery (the
+// 0.92 and 0.62 voxel at res 128 (voxel 20.3 / 125 = 0.162 m). The sun (a directional light of 20 W/m^2
+// at about 60 degrees elevation, with the real sun's disc) lights it through the open roof. Cameras: default (the courtyard), gallery (the
 // north ground-floor gallery), side_room (the +x room, looking at its doorways).
 Scene atrium() {
     Scene s;
@@ -284,13 +284,10 @@ Scene atrium() {
     }
     Light sun;
     sun.name = "sun";
-    sun.type = LightType::Spot;
-    const glm::vec3 to_sun = glm::normalize(glm::vec3(-0.35f, 0.86f, 0.37f));
-    sun.position = 40.0f * to_sun;
-    sun.direction = -to_sun;
-    sun.intensity = glm::vec3(32000.0f, 30400.0f, 27200.0f);  // about 20 W/m^2 at the courtyard floor
-    sun.inner_cone = glm::radians(11.0f);
-    sun.outer_cone = glm::radians(15.0f);
+    sun.type = LightType::Directional;
+    sun.direction = -glm::normalize(glm::vec3(-0.35f, 0.86f, 0.37f));
+    sun.intensity = glm::vec3(20.0f, 19.0f, 17.0f);  // W/m^2 on a surface facing it
+    sun.angular_radius = glm::radians(0.27f);        // the real sun's disc
     s.lights.push_back(sun);
     s.cameras.push_back(camera("default", {5.0f, 1.7f, 2.4f}, {-3.0f, 3.6f, -2.6f}, 60.0f));
     s.cameras.push_back(camera("gallery", {-5.5f, 1.7f, 4.4f}, {5.0f, 1.3f, 3.6f}, 60.0f));

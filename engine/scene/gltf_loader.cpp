@@ -836,14 +836,15 @@ Result<Scene> load_gltf(const fs::path& file, const LoadOptions& options) {
             if (index < 0 || std::size_t(index) >= model.lights.size())
                 return make_error(fmt::format("{}: node {} light index out of range", subject, inst.node));
             const tinygltf::Light& gl = model.lights[std::size_t(index)];
-            if (gl.type != "point" && gl.type != "spot") {
+            if (gl.type != "point" && gl.type != "spot" && gl.type != "directional") {
                 scene.warnings.push_back(fmt::format("{}: light {} of type '{}' is not supported; skipped", subject, index, gl.type));
             } else {
                 Light l;
                 l.name = gl.name.empty() ? fmt::format("light{}", index) : gl.name;
-                l.type = gl.type == "spot" ? LightType::Spot : LightType::Point;
+                l.type = gl.type == "spot" ? LightType::Spot : gl.type == "directional" ? LightType::Directional : LightType::Point;
                 const glm::vec3 colour = gl.color.size() == 3 ? glm::vec3(float(gl.color[0]), float(gl.color[1]), float(gl.color[2])) : glm::vec3(1.0f);
-                l.intensity = colour * float(gl.intensity);  // 1 cd read as 1 W/sr (docs/units.md)
+                // 1 cd read as 1 W/sr, and a directional light's 1 lx as 1 W/m^2 (docs/units.md).
+                l.intensity = colour * float(gl.intensity);
                 l.position = glm::vec3(world * glm::dvec4(0, 0, 0, 1));
                 const glm::dvec3 axis = glm::dmat3(world) * glm::dvec3(0, 0, -1);
                 l.direction = glm::length(axis) > 0.0 ? glm::vec3(glm::normalize(axis)) : glm::vec3(0, 0, -1);

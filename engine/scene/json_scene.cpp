@@ -354,6 +354,23 @@ Result<Scene> load_json_scene(const fs::path& file, const LoadOptions& options) 
                     l.outer_cone = glm::radians(outer);
                 }
                 scene.lights.push_back(l);
+            } else if (type == "sun") {
+                if (!r.keys(e, where, {"type", "name", "direction", "irradiance", "angular_radius_deg"})) return failed();
+                l.type = LightType::Directional;
+                float radius_deg = 0.0f;
+                if (!r.string(e, "name", where, l.name) || !r.required_vec3(e, "direction", where, l.direction) ||
+                    !r.number(e, "angular_radius_deg", where, radius_deg))
+                    return failed();
+                if (!e.contains("irradiance")) return make_error(fmt::format("{}: {}: missing 'irradiance'", subject, where));
+                if (!r.colour(e["irradiance"], where + ".irradiance", l.intensity)) return failed();
+                if (!(glm::length(l.direction) > 0.0f))
+                    return make_error(fmt::format("{}: {}.direction: zero vector", subject, where));
+                if (!(radius_deg >= 0.0f && glm::radians(radius_deg) <= config::kMaxSunAngularRadius))
+                    return make_error(fmt::format("{}: {}: need 0 <= angular_radius_deg <= {:.4g}", subject, where,
+                                                  glm::degrees(config::kMaxSunAngularRadius)));
+                l.direction = glm::normalize(l.direction);
+                l.angular_radius = glm::radians(radius_deg);
+                scene.lights.push_back(l);
             } else if (type == "quad") {
                 if (!r.keys(e, where, {"type", "name", "corner", "edge_u", "edge_v", "radiance", "albedo"})) return failed();
                 glm::vec3 corner, eu, ev, radiance, albedo(config::kDefaultAlbedo);
@@ -377,7 +394,7 @@ Result<Scene> load_json_scene(const fs::path& file, const LoadOptions& options) 
                 scene.materials.push_back(Material{l.name, albedo, -1, radiance});
                 scene.meshes.push_back(std::move(quad));
             } else {
-                return make_error(fmt::format("{}: {}.type: '{}' (expected point, spot or quad)", subject, where, type));
+                return make_error(fmt::format("{}: {}.type: '{}' (expected point, spot, sun or quad)", subject, where, type));
             }
         }
     }

@@ -7,6 +7,7 @@
 
 #include "engine/scene/geometry.h"
 #include "engine/scene/loaders.h"
+#include "util/config.h"
 
 namespace skelgi {
 
@@ -108,8 +109,15 @@ Status finalize_scene(Scene& scene, const LoadOptions& options, const std::strin
         if (l.type == LightType::Area) {
             if (l.mesh >= scene.meshes.size())
                 return make_error(fmt::format("{}: area light '{}' refers to a missing mesh", subject, l.name));
-        } else if (!finite(l.position) || !finite(l.intensity) || !finite(l.direction)) {
+        } else if (!finite(l.position) || !finite(l.intensity) || !finite(l.direction) || !std::isfinite(l.angular_radius)) {
             return make_error(fmt::format("{}: light '{}' has a NaN or infinite value", subject, l.name));
+        }
+        if (l.type == LightType::Directional) {
+            if (!(glm::length(l.direction) > 0.0f))
+                return make_error(fmt::format("{}: directional light '{}' has a zero direction", subject, l.name));
+            if (!(l.angular_radius >= 0.0f && l.angular_radius <= config::kMaxSunAngularRadius))
+                return make_error(fmt::format("{}: directional light '{}': angular radius {} outside [0, {}] radians",
+                                              subject, l.name, l.angular_radius, config::kMaxSunAngularRadius));
         }
         if (l.intensity.x < 0 || l.intensity.y < 0 || l.intensity.z < 0)
             return make_error(fmt::format("{}: light '{}' has a negative intensity", subject, l.name));

@@ -57,16 +57,22 @@ struct Mesh {
     std::size_t triangle_count() const { return indices.size() / 3; }
 };
 
-enum class LightType { Point, Spot, Area };
+// Directional: the sun, a light at infinity whose rays are parallel (within its angular radius).
+enum class LightType { Point, Spot, Area, Directional };
 
 struct Light {
     std::string name;
     LightType type = LightType::Point;
     glm::vec3 position{0.0f};   // point, spot
-    glm::vec3 intensity{0.0f};  // point, spot: W/sr (RGB)
-    glm::vec3 direction{0.0f, -1.0f, 0.0f};  // spot: unit axis
+    // Point, spot: W/sr (RGB). Directional: the irradiance (W/m^2, RGB) on a surface facing the light.
+    glm::vec3 intensity{0.0f};
+    // Spot: unit axis. Directional: the unit direction the light travels (from the sun into the scene).
+    glm::vec3 direction{0.0f, -1.0f, 0.0f};
     float inner_cone = 0.0f;    // spot: radians, full intensity inside
     float outer_cone = 0.7853982f;  // spot: radians, zero outside
+    // Directional: the sun disc's angular radius (radians; 0: a point at infinity, hard shadows). The
+    // tracer samples the disc; the renderer's shadow map and the skeleton read the disc's centre.
+    float angular_radius = 0.0f;
     // Area light: the emissive mesh it is made of (its material's emission is the radiance).
     std::uint32_t mesh = 0;
 };

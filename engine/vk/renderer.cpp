@@ -316,16 +316,8 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
     if (m.ctx->timestamps) vkCmdResetQueryPool(cb, m.queries, 0, 2 * kPassCount);
     if (m.shadows_dirty) {
         m.stamp(cb, kShadowPass, false);
-        if (m.data->casters.empty()) {
-            // Nothing to render, but the lighting set still names the image in its read-only layout.
-            const VkImageMemoryBarrier2 b = image_barrier(m.data->shadow_maps->image, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE,
-                                                          VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                                                          VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
-                                                          VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL);
-            pipeline_barrier(cb, std::span(&b, 1));
-        } else {
-            m.record_shadows(cb);
-        }
+        // Without casters nothing is drawn, but the lighting set still names the maps in their read-only layout.
+        m.record_shadows(cb);
         m.stamp(cb, kShadowPass, true);
         m.shadows_dirty = false;
     }

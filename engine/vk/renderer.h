@@ -41,6 +41,9 @@ Result<View> parse_view(std::string_view name);
 
 struct RendererOptions {
     std::uint32_t shadow_map_size = 256;    // texels per cube face side
+    // Texels per side of a sun's orthographic shadow map, which spans the whole scene (its receiver offset,
+    // 1.5 texels, is what a wall must be thicker than not to let the sun through).
+    std::uint32_t sun_map_size = 2048;
     // Shadow casters per area light, at most: each triangle gets the largest 4^k <= its share (by area),
     // samples at the centroids of its 4^k sub-triangles; meshes with more triangles than this use stratified points.
     std::uint32_t area_light_samples = 32;

@@ -46,7 +46,8 @@ inline constexpr const char* kPassNames[kPassCount] = {"shadows", "gbuffer", "li
 float farthest_corner(const Aabb& b, glm::vec3 from);
 inline bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
-// One cube map per shadow caster in one cube-map array, and a 2-D view per face to render into.
+// One cube map per shadow caster in one cube-map array, and a 2-D view per face to render into; or, for the
+// suns, one orthographic map per sun in a 2-D array (cubes is then the number of maps).
 struct ShadowMaps {
     Image image;
     std::vector<VkImageView> faces;
@@ -65,6 +66,7 @@ struct FrameData {
     std::vector<gpu::ShadowCaster> casters;
     std::shared_ptr<const Buffer> caster_buffer;  // binding 5, host-visible, written once
     std::shared_ptr<const ShadowMaps> shadow_maps;  // binding 4 (re-rendered in place on the GPU's timeline)
+    std::shared_ptr<const ShadowMaps> sun_maps;     // binding 8, the same way (one layer even without a sun)
     // Skeleton (bindings 6, 7): header + per-node indirect-light terms, and the lookup map per voxel.
     std::shared_ptr<const Buffer> skeleton_nodes, skeleton_map;
     std::shared_ptr<const Buffer> skeleton_lines;  // the skeleton view's line list (Vertex, colour in the normal slot)

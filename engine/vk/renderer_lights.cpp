@@ -1,5 +1,6 @@
-// Shadow casters (points with a cube shadow map each: point and spot lights, samples of area lights), their
-// shadow maps, and replacing the lights between frames (docs/rendering.md, "Direct light").
+// Shadow casters (points with a cube shadow map each: point and spot lights, samples of area lights; suns
+// with an orthographic map each), their shadow maps, and replacing the lights between frames
+// (docs/rendering.md, "Direct light").
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -28,6 +29,7 @@ Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, std::s
                                                       const RendererOptions& options) {
     std::vector<gpu::ShadowCaster> casters;
     const Aabb bounds = scene.bounds();
+    std::uint32_t suns = 0;
     // A receiver is moved towards the light by about 1.5 shadow-map texels (a texel spans ~2/size radians at
     // the face centre) so that a lit surface does not shadow itself.
     const float offset_per_distance = 1.5f * 2.0f / float(std::max(options.shadow_map_size, 1u));
@@ -46,7 +48,19 @@ Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, std::s
             return make_error("light " + l.name + ": position, intensity, direction and cones must be finite");
         if (l.intensity.x < 0.0f || l.intensity.y < 0.0f || l.intensity.z < 0.0f)
             return make_error("light " + l.name + ": negative intensity");
-        if (l.type == LightType::Point) {
+        if (l.type == LightType::Directional) {
+            if (!(glm::length(l.direction) > 0.0f)) return make_error("light " + l.name + ": sun direction is zero");
+            gpu::ShadowCaster c{};
+            const glm::vec3 centre = bounds.empty() ? glm::vec3(0.0f) : glm::vec3(0.5 * (bounds.min + bounds.max));
+            const float radius = bounds.empty() ? 1.0f : float(0.5 * glm::length(bounds.max - bounds.min)) * 1.01f + 1e-3f;
+            c.position_far = glm::vec4(centre, radius);
+            c.intensity = glm::vec4(l.intensity, SKELGI_CASTER_SUN);
+            c.axis = glm::vec4(glm::normalize(l.direction), 0.0f);
+            // 1.5 texels of the map, which spans 2 R / SKELGI_SUN_MAP_FILL.
+            const float texel = 2.0f * radius / float(SKELGI_SUN_MAP_FILL) / float(std::max(options.sun_map_size, 1u));
+            c.params = glm::vec4(0.0f, 1.5f * texel, float(suns++), 0.0f);
+            casters.push_back(c);
+        } else if (l.type == LightType::Point) {
             add(l.position, l.intensity, SKELGI_CASTER_POINT, glm::vec3(0.0f), -1.0f, -1.0f);
         } else if (l.type == LightType::Spot) {
             if (!(glm::length(l.direction) > 0.0f)) return make_error("light " + l.name + ": spot direction is zero");
@@ -126,11 +140,15 @@ void Renderer::Impl::record_shadows(VkCommandBuffer cb) {
     // The previous contents were only read by earlier lighting passes: wait for those, then discard.
     const std::vector<gpu::ShadowCaster>& casters = data->casters;
     const ShadowMaps& maps = *data->shadow_maps;
-    const VkImageMemoryBarrier2 to_attachment = image_barrier(
-        maps.image, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED, kDepthStages,
-        VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
-        VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
-    pipeline_barrier(cb, std::span(&to_attachment, 1));
+    const ShadowMaps& sun_maps = *data->sun_maps;
+    auto to_attachment = [&](const Image& image) {
+        return image_barrier(image, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED,
+                             kDepthStages,
+                             VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                             VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
+    };
+    const VkImageMemoryBarrier2 to_attachments[2] = {to_attachment(maps.image), to_attachment(sun_maps.image)};
+    pipeline_barrier(cb, std::span(to_attachments, 2));
     // Cube faces in Vulkan's (and OpenGL's) face order, with the up vectors that make a face's row 0 the
     // direction the cube-map lookup rules expect (Vulkan spec, "Cube Map Face Selection").
     static const glm::vec3 kDirs[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -140,7 +158,44 @@ void Renderer::Impl::record_shadows(VkCommandBuffer cb) {
     const VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(cb, 0, 1, &vertices.buffer, &offset);
     vkCmdBindIndexBuffer(cb, indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    auto draw_all = [&](gpu::ShadowPush& push) {
+        for (const Draw& d : draws) {
+            // The material's set only for its texture's alpha (cut-out surfaces cast no shadow where cut).
+            push.alpha = d.alpha;
+            vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, shadow_layout, 0, 1, &material_sets[d.material],
+                                    0, nullptr);
+            vkCmdPushConstants(cb, shadow_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                               sizeof(push), &push);
+            vkCmdDrawIndexed(cb, d.index_count, 1, d.first_index, d.vertex_offset, 0);
+        }
+    };
     for (std::size_t c = 0; c < casters.size(); ++c) {
+        if (casters[c].intensity.w == SKELGI_CASTER_SUN) {
+            // Orthographic along the sun: clip = ((p - centre) . right / w, (p - centre) . up / w,
+            // ((p - centre) . axis + R) / 2R), w = R / SKELGI_SUN_MAP_FILL, as the lighting pass reads it.
+            const glm::vec3 centre(casters[c].position_far), axis(casters[c].axis);
+            const float radius = casters[c].position_far.w, half_width = radius / float(SKELGI_SUN_MAP_FILL);
+            const glm::vec3 right = gpu::sun_map_right(axis), up = glm::cross(right, axis);
+            glm::mat4 m(0.0f);
+            for (int j = 0; j < 3; ++j) {
+                m[j][0] = right[j] / half_width;
+                m[j][1] = up[j] / half_width;
+                m[j][2] = axis[j] / (2.0f * radius);
+            }
+            m[3] = glm::vec4(-glm::dot(right, centre) / half_width, -glm::dot(up, centre) / half_width,
+                             (radius - glm::dot(axis, centre)) / (2.0f * radius), 1.0f);
+            const VkExtent2D map{options.sun_map_size, options.sun_map_size};
+            const VkRenderingAttachmentInfo depth_att =
+                attachment(sun_maps.faces[std::size_t(casters[c].params.z)], VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                           {.depthStencil = {1.0f, 0}});
+            const VkRenderingInfo ri = rendering_info(map, {}, &depth_att);
+            vkCmdBeginRendering(cb, &ri);
+            set_viewport(cb, map);
+            gpu::ShadowPush push{m, glm::vec4(centre, 0.0f), {}};
+            draw_all(push);
+            vkCmdEndRendering(cb);
+            continue;
+        }
         const glm::vec3 pos(casters[c].position_far);
         const float far = casters[c].position_far.w;
         const glm::mat4 proj = glm::perspectiveRH_ZO(glm::radians(90.0f), 1.0f, far * 1e-5f, far);
@@ -151,23 +206,17 @@ void Renderer::Impl::record_shadows(VkCommandBuffer cb) {
             vkCmdBeginRendering(cb, &ri);
             set_viewport(cb, face);
             gpu::ShadowPush push{proj * glm::lookAtRH(pos, pos + kDirs[f], kUps[f]), casters[c].position_far, {}};
-            for (const Draw& d : draws) {
-                // The material's set only for its texture's alpha (cut-out surfaces cast no shadow where cut).
-                push.alpha = d.alpha;
-                vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, shadow_layout, 0, 1,
-                                        &material_sets[d.material], 0, nullptr);
-                vkCmdPushConstants(cb, shadow_layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                                   sizeof(push), &push);
-                vkCmdDrawIndexed(cb, d.index_count, 1, d.first_index, d.vertex_offset, 0);
-            }
+            draw_all(push);
             vkCmdEndRendering(cb);
         }
     }
-    const VkImageMemoryBarrier2 to_read = image_barrier(
-        maps.image, VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
-        VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-        VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL);
-    pipeline_barrier(cb, std::span(&to_read, 1));
+    auto to_read = [&](const Image& image) {
+        return image_barrier(image, VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                             VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                             VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL);
+    };
+    const VkImageMemoryBarrier2 to_reads[2] = {to_read(maps.image), to_read(sun_maps.image)};
+    pipeline_barrier(cb, std::span(to_reads, 2));
 }
 
 Result<std::vector<gpu::ShadowCaster>> shadow_casters(const Scene& scene, const RendererOptions& options) {
@@ -200,6 +249,17 @@ Status Renderer::Impl::publish_casters(std::vector<gpu::ShadowCaster> list) {
         for (std::uint32_t layer = 0; layer < 6u * cube_count; ++layer)
             maps->faces.push_back(create_layer_view(*ctx, maps->image, layer));
         next->shadow_maps = std::move(maps);
+    }
+    std::uint32_t suns = 0;
+    for (const gpu::ShadowCaster& c : list) suns += c.intensity.w == SKELGI_CASTER_SUN ? 1u : 0u;
+    const std::uint32_t sun_layers = std::max(suns, 1u);
+    if (!next->sun_maps || next->sun_maps->cubes != sun_layers) {
+        auto maps = std::make_shared<ShadowMaps>();
+        maps->cubes = sun_layers;
+        maps->image = create_image(*ctx, {kShadowFormat, {options.sun_map_size, options.sun_map_size}, sun_layers,
+                                          VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, false, true});
+        for (std::uint32_t layer = 0; layer < sun_layers; ++layer) maps->faces.push_back(create_layer_view(*ctx, maps->image, layer));
+        next->sun_maps = std::move(maps);
     }
     next->casters = std::move(list);
     data = std::move(next);

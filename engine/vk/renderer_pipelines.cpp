@@ -142,13 +142,14 @@ Status Renderer::Impl::create_pipelines() {
     constexpr VkDescriptorType kSampled = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
     material_layout = make_set_layout(*ctx, {kSampled});
     constexpr VkDescriptorType kStorage = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    // 0-3 G-buffer, 4 shadow maps, 5 casters, 6 skeleton header + node values, 7 voxel -> node map.
-    lighting_layout = make_set_layout(*ctx, {kSampled, kSampled, kSampled, kSampled, kSampled, kStorage, kStorage, kStorage});
+    // 0-3 G-buffer, 4 shadow maps, 5 casters, 6 skeleton header + node values, 7 voxel -> node map, 8 sun maps.
+    lighting_layout =
+        make_set_layout(*ctx, {kSampled, kSampled, kSampled, kSampled, kSampled, kStorage, kStorage, kStorage, kSampled});
     tonemap_layout = make_set_layout(*ctx, {kSampled});
 
     const std::uint32_t material_count = std::uint32_t(std::max<std::size_t>(materials.size(), 1));
-    // Two lighting sets (5 images, 3 buffers each: DescriptorSlot), one tone-map set, one set per material.
-    const VkDescriptorPoolSize sizes[] = {{kSampled, material_count + 2 * 5 + 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * 3}};
+    // Two lighting sets (6 images, 3 buffers each: DescriptorSlot), one tone-map set, one set per material.
+    const VkDescriptorPoolSize sizes[] = {{kSampled, material_count + 2 * 6 + 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * 3}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = material_count + 3;
     pi.poolSizeCount = 2;
@@ -243,24 +244,26 @@ VkDescriptorSet Renderer::Impl::lighting_set_for_frame() {
     // flight), and dropping its old FrameData releases what only the frame before used.
     last_slot = 1 - last_slot;
     slot = &slots[last_slot];
-    const VkDescriptorImageInfo images[5] = {
+    const VkDescriptorImageInfo images[6] = {
         {nearest, normal.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {nearest, albedo.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {nearest, emission.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {nearest, depth.view, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL},
-        {shadow_compare, data->shadow_maps->image.view, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL}};
+        {shadow_compare, data->shadow_maps->image.view, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL},
+        {shadow_compare, data->sun_maps->image.view, VK_IMAGE_LAYOUT_DEPTH_READ_ONLY_OPTIMAL}};
     const VkDescriptorBufferInfo buffers[3] = {{data->caster_buffer->buffer, 0, VK_WHOLE_SIZE},
                                                {data->skeleton_nodes->buffer, 0, VK_WHOLE_SIZE},
                                                {data->skeleton_map->buffer, 0, VK_WHOLE_SIZE}};
-    std::array<VkWriteDescriptorSet, 8> writes{};
-    for (std::uint32_t b = 0; b < 8; ++b) {
+    std::array<VkWriteDescriptorSet, 9> writes{};
+    for (std::uint32_t b = 0; b < 9; ++b) {
         VkWriteDescriptorSet& w = writes[b];
         w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         w.dstSet = slot->set;
         w.dstBinding = b;
         w.descriptorCount = 1;
-        w.descriptorType = b < 5 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        if (b < 5) w.pImageInfo = &images[b];
+        const bool image = b < 5 || b == 8;
+        w.descriptorType = image ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        if (image) w.pImageInfo = &images[b < 5 ? b : 5];
         else w.pBufferInfo = &buffers[b - 5];
     }
     vkUpdateDescriptorSets(ctx->device, std::uint32_t(writes.size()), writes.data(), 0, nullptr);

@@ -128,7 +128,7 @@ Image create_image(const Context& ctx, const ImageDesc& desc) {
     VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     vi.image = img.image;
     vi.viewType = desc.cube ? VK_IMAGE_VIEW_TYPE_CUBE_ARRAY
-                            : (desc.layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D);
+                            : (desc.layers > 1 || desc.array ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D);
     vi.format = desc.format;
     vi.subresourceRange = {aspect_of(desc.format), 0, 1, 0, desc.layers};
     VK_CHECK(vkCreateImageView(ctx.device, &vi, nullptr, &img.view));

@@ -57,6 +57,7 @@ struct ImageDesc {
     std::uint32_t layers = 1;
     VkImageUsageFlags usage = 0;
     bool cube = false;  // layers is a multiple of 6; view is a cube array
+    bool array = false;  // the view is a 2-D array even with one layer
 };
 Image create_image(const Context& ctx, const ImageDesc& desc);
 // A view of one layer as a 2-D image (a cube face to render into).

@@ -114,6 +114,39 @@ TEST_F(Renderer_, OccluderCastsAShadowFromAPointLight) {
     EXPECT_NEAR(hdr_at(img, lit.x, lit.y).x, 0.5f / kPi * 4.0f * (to_light.y / std::sqrt(d2)) / d2, 1e-3f);
 }
 
+// A sun: E_s cos(theta) times albedo / pi on every lit floor pixel, the same whatever the distance, and
+// a blocker's shadow displaced along the sun's direction (its orthographic shadow map).
+TEST_F(Renderer_, SunGivesCosineIrradianceAndAParallelShadow) {
+    Scene s = floor_scene();
+    Light sun;
+    sun.name = "sun";
+    sun.type = LightType::Directional;
+    sun.direction = glm::normalize(glm::vec3(1.0f, -2.0f, 0.0f));  // towards +x, 63 degrees up
+    sun.intensity = glm::vec3(6.0f, 4.0f, 2.0f);
+    s.lights.push_back(sun);
+    // A 0.5 x 0.5 blocker at height 1 over the origin: its shadow is the same square moved by +0.5 in x
+    // ([0.25, 0.75] x [-0.25, 0.25]).
+    add_quad(s, {-0.25f, 1.0f, -0.25f}, {0, 0, 0.5f}, {0.5f, 0, 0}, add_material(s, glm::vec3(0.5f)));
+    // From above (pixels about 0.1 m apart); the floor right under the blocker is hidden by it.
+    const Camera cam = looking_down();
+    const RenderedImage img = render(*ctx, s, cam);
+    ASSERT_FALSE(img.rgb.empty());
+    const float cos_r = -sun.direction.y;
+    const Hit shadowed = pixel_near(s, cam, {0.55f, 0.0f, 0.0f});
+    EXPECT_LT(glm::length(shadowed.point - glm::vec3(0.55f, 0.0f, 0.0f)), 0.07f);
+    EXPECT_NEAR(hdr_at(img, shadowed.x, shadowed.y).x, 0.0f, 1e-6f);
+    int checked = 0;
+    // Beside the shadow on the side away from the sun, and far from it: lit alike.
+    for (glm::vec3 p : {glm::vec3(1.0f, 0.0f, 0.0f), glm::vec3(-1.5f, 0.0f, 1.0f), glm::vec3(2.0f, 0.0f, -2.2f)}) {
+        const Hit h = pixel_near(s, cam, p);
+        const glm::vec3 got = hdr_at(img, h.x, h.y);
+        const glm::vec3 expected = 0.5f / kPi * sun.intensity * cos_r;
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], expected[c], 2e-3f * expected[c]) << "pixel " << h.x << "," << h.y;
+        ++checked;
+    }
+    EXPECT_EQ(checked, 3);
+}
+
 TEST_F(Renderer_, SpotLightIsZeroOutsideItsConeAndExactInside) {
     Scene s = floor_scene();
     Light spot = point_light({0.0f, 2.0f, 0.0f}, glm::vec3(6.0f));

@@ -183,6 +183,89 @@ TEST(SceneLights, LightOutsideTheGeometryStaysOutsideTheGrid) {
     }
 }
 
+// A box open to the sky (or, with a lid, closed) under a sun straight down.
+Scene box_under_sun(bool lid) {
+    Scene s;
+    s.source = lid ? "test:closed-box" : "test:open-box";
+    s.materials.push_back(Material{"white", glm::vec3(0.5f), -1, {}});
+    Mesh m;
+    m.name = "box";
+    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 0.0f, 2.1f});
+    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {-2.0f, 2.0f, 2.1f});
+    add_box_minmax(m, {2.0f, -0.1f, -2.1f}, {2.1f, 2.0f, 2.1f});
+    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 2.0f, -2.0f});
+    add_box_minmax(m, {-2.1f, -0.1f, 2.0f}, {2.1f, 2.0f, 2.1f});
+    if (lid) add_box_minmax(m, {-2.1f, 2.0f, -2.1f}, {2.1f, 2.1f, 2.1f});
+    s.meshes.push_back(m);
+    Light sun;
+    sun.name = "sun";
+    sun.type = LightType::Directional;
+    sun.direction = {0.0f, -1.0f, 0.0f};
+    sun.intensity = glm::vec3(6.0f);
+    s.lights.push_back(sun);
+    return s;
+}
+
+// The sun enters the void where a node sees the sky against its direction: the open box's floor node does,
+// and gets the sun's irradiance from every heuristic; the exact direct term is E_s cos(theta). A lid seals
+// the box: every heuristic and the direct term give exactly 0 inside.
+TEST(SceneLights, TheSunEntersWhereTheSkyIsSeen) {
+    for (bool lid : {false, true}) {
+        SCOPED_TRACE(lid ? "closed" : "open");
+        const Scene s = box_under_sun(lid);
+        auto built = build_scene_skeleton(s, 48, Heuristic::Backward);
+        ASSERT_TRUE(built) << built.error().message;
+        const SceneSkeleton& sk = **built;
+        ASSERT_EQ(sk.lighting.lights.size(), 1u);
+        const LightTable& t = sk.lighting.lights[0].table;
+        EXPECT_EQ(t.travel, glm::dvec3(0.0, -1.0, 0.0));
+        ASSERT_EQ(t.entry.size(), sk.skeleton.graph.node_count());
+        std::size_t entries = 0;
+        for (std::uint32_t c = 0; c < t.entry.size(); ++c) {
+            entries += t.entry[c];
+            if (t.entry[c]) {
+                EXPECT_EQ(t.distance[c], 0.0);
+                EXPECT_TRUE(sees_light(t, sk.grid, sk.skeleton.graph.position[c]));
+            }
+        }
+        EXPECT_GT(entries, 0u) << "the void around the box sees the sky";
+        // The rule (skeleton/heuristics.h): E_s times the entry share at an entry node, E_s share R^2 /
+        // (R^2 + d^2) of its path's entry node beyond.
+        const NodeIrradiance& v = sk.lighting.lights[0].irradiance;
+        for (std::uint32_t c = 0; c < t.entry.size(); ++c) {
+            if (t.entry[c]) {
+                EXPECT_GT(t.entry_share[c], 0.0);
+                EXPECT_LE(t.entry_share[c], 1.0);
+                EXPECT_FLOAT_EQ(v.irradiance[c].x, float(6.0 * t.entry_share[c])) << "entry node " << c;
+            } else {
+                EXPECT_EQ(t.entry_share[c], 0.0);
+                if (t.distance[c] >= kUnreachable) EXPECT_EQ(v.irradiance[c], glm::vec3(0.0f)) << "node " << c;
+            }
+        }
+        const std::vector<QueryPoint> pts = {point("floor", {0.3, 0.0, -0.4}, {0, 1, 0}),
+                                             point("wall", {-2.0, 1.0, 0.5}, {1, 0, 0})};
+        for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
+            auto r = estimate_points(s, sk.grid, sk.skeleton, pts, h);
+            ASSERT_TRUE(r) << r.error().message;
+            EstimateOptions exact;
+            exact.terms = EstimateTerms::ExactDirectPlusIndirect;
+            auto d = estimate_points(s, sk.grid, sk.skeleton, pts, h, exact);
+            ASSERT_TRUE(d) << d.error().message;
+            if (lid) {
+                for (std::size_t i = 0; i < pts.size(); ++i) {
+                    EXPECT_EQ((*r)[i].E, glm::dvec3(0.0)) << heuristic_name(h) << " " << pts[i].name;
+                    EXPECT_EQ((*d)[i].E, glm::dvec3(0.0)) << heuristic_name(h) << " " << pts[i].name;
+                }
+            } else {
+                EXPECT_GT((*r)[0].E.x, 0.0) << heuristic_name(h) << ": the floor's node sees the sky";
+                EXPECT_LE((*r)[0].E.x, 6.0 + 1e-5) << heuristic_name(h) << ": no more than the sun's own irradiance";
+                EXPECT_GT((*d)[0].E.x, 6.0) << heuristic_name(h) << ": exact direct 6 W/m^2 plus an indirect share";
+                EXPECT_GT((*d)[1].E.x, 0.0) << heuristic_name(h) << ": the wall gets its indirect share";
+            }
+        }
+    }
+}
+
 // A light the user adds gets its power from the scene: as the first point light, else as much flux as the
 // brightest area light, else what the scene's size asks for.
 TEST(AddedLight, PowerComesFromTheScene) {
@@ -210,6 +293,14 @@ TEST(AddedLight, PowerComesFromTheScene) {
     const double half = 0.5 * glm::length(glm::dvec3(b.max) - glm::dvec3(b.min));
     EXPECT_NEAR(sized.intensity.y, config::kDefaultLightIrradiance * half * half, 1e-3 * half * half);
     EXPECT_EQ(sized.rule, "the scene's size");
+
+    LightSource sun;
+    sun.name = "sun";
+    sun.kind = LightKind::Directional;
+    sun.irradiance = glm::dvec3(2.0);
+    const AddedLightPower sunlit = added_light_power(*two_rooms, {sun});
+    EXPECT_NEAR(sunlit.intensity.z, 2.0 * half * half, 1e-3 * half * half);
+    EXPECT_EQ(sunlit.rule, "the irradiance of sun at half the scene's diagonal");
 }
 
 }  // namespace

@@ -129,6 +129,67 @@ TEST(Tracer, OneBounceOffDiffuseFloorMatchesIntegral) {
     EXPECT_EQ(tracer.irradiance(pts, fixed(1000, 0))[0].E.x, 0.0) << "no reflection allowed";
 }
 
+Scene sun_over_floor(float albedo, glm::vec3 direction, float irradiance, float angular_radius) {
+    Scene s;
+    s.materials.push_back(Material{"floor", glm::vec3(albedo), -1, glm::vec3(0.0f)});
+    s.meshes.push_back(floor_mesh(200.0f, 0));
+    Light l;
+    l.name = "sun";
+    l.type = LightType::Directional;
+    l.direction = glm::normalize(direction);
+    l.intensity = glm::vec3(irradiance);
+    l.angular_radius = angular_radius;
+    s.lights.push_back(l);
+    return s;
+}
+
+// A sun gives E_s cos(theta) everywhere it is not shadowed: exactly with no disc, and on average with one
+// (the cosine integrates over a disc to E_s times the cosine at its centre, when the disc is above the horizon).
+TEST(Tracer, SunOverPlaneIsCosine) {
+    const glm::vec3 dir(0.6f, -0.8f, 0.0f);
+    for (float radius : {0.0f, 0.2f}) {
+        SCOPED_TRACE(radius);
+        Scene s = sun_over_floor(0.5f, dir, 3.0f, radius);
+        Mesh blocker;
+        blocker.name = "blocker";
+        // A 6 x 6 roof at height 4 over (-3, 0, 0): the sun (towards -x, 53 degrees up) shadows the origin,
+        // its whole disc.
+        add_quad(blocker, {-6, 4, 3}, {0, 4, 3}, {0, 4, -3}, {-6, 4, -3});
+        finish_normals(blocker);
+        s.meshes.push_back(blocker);
+        const Tracer tracer = make(s);
+        const std::vector<QueryPoint> pts = {{"lit", {-20, 0, 5}, {0, 1, 0}},
+                                             {"tilted", {-30, 0, -5}, glm::normalize(glm::dvec3(1, 1, 0))},
+                                             {"shadowed", {0, 0, 0}, {0, 1, 0}},
+                                             {"facing away", {-40, 0, 0}, {0, -1, 0}}};
+        const auto r = tracer.irradiance(pts, fixed(radius > 0.0f ? 4096 : 64, 0));
+        const double lit = 3.0 * 0.8;
+        if (radius == 0.0f) {
+            EXPECT_NEAR(r[0].E.x, lit, 1e-5 * lit);
+            EXPECT_EQ(r[0].stderr_E.x, 0.0) << "a point at infinity, always visible: no variance";
+        } else {
+            EXPECT_NEAR(r[0].E.x, lit, 4.0 * r[0].stderr_E.x + 1e-4 * lit);
+        }
+        const double cos_tilted = glm::dot(glm::normalize(glm::dvec3(1, 1, 0)), -glm::normalize(glm::dvec3(dir)));
+        EXPECT_NEAR(r[1].E.x, 3.0 * cos_tilted, 4.0 * r[1].stderr_E.x + 1e-5);
+        EXPECT_EQ(r[2].E.x, 0.0);
+        EXPECT_EQ(r[3].E.x, 0.0);
+    }
+}
+
+// Sunlight straight down on a 400 m floor of albedo rho: a point 1 m above it facing down sees a diffuse
+// plane of exitance rho E_s filling (nearly) its whole hemisphere, so E = rho E_s (1 - z^2 / (R^2 + z^2)).
+TEST(Tracer, SunBounceOffFloorIsAlbedoTimesIrradiance) {
+    const double rho = 0.6, Es = 5.0;
+    const Tracer tracer = make(sun_over_floor(float(rho), {0, -1, 0}, float(Es), 0.0f));
+    const std::vector<QueryPoint> pts = {{"q", {0, 1, 0}, {0, -1, 0}}};
+    const auto r = tracer.irradiance(pts, fixed(100000, 1));
+    const double expected = rho * Es;
+    EXPECT_LT(r[0].stderr_E.x, 0.01 * expected);
+    EXPECT_NEAR(r[0].E.x, expected, 4.0 * r[0].stderr_E.x);
+    EXPECT_EQ(r[0].E_direct.x, 0.0);
+}
+
 // A square emitter of side 2w at height h, facing down, over a point facing up on its axis: four corner
 // rectangles, each with the view factor of Howell's catalogue (C-11):
 // F = 1/(2 pi) [A/sqrt(1+A^2) atan(B/sqrt(1+A^2)) + B/sqrt(1+B^2) atan(A/sqrt(1+B^2))], A = B = w/h; E = pi Le 4F.

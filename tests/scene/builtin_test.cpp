@@ -62,9 +62,9 @@ TEST(Builtin, AllScenesLoadWithLightsAndCameras) {
     }
 }
 
-// builtin:atrium: three cameras in the bounds, the sun outside them (the grid does not grow for it), and
-// every wall box between 0.5 and 1 voxel thick at res 128.
-TEST(Builtin, AtriumHasThinWallsThreeCamerasAndASunOutside) {
+// builtin:atrium: three cameras in the bounds, a sun (a directional light: the grid does not grow for it),
+// and every wall box between 0.5 and 1 voxel thick at res 128.
+TEST(Builtin, AtriumHasThinWallsThreeCamerasAndASun) {
     Result<Scene> s = load_scene("builtin:atrium");
     ASSERT_TRUE(s) << s.error().message;
     ASSERT_EQ(s->cameras.size(), 3u);
@@ -74,8 +74,8 @@ TEST(Builtin, AtriumHasThinWallsThreeCamerasAndASunOutside) {
     const Aabb b = s->bounds();
     for (const Camera& c : s->cameras) EXPECT_TRUE(inside_box(c.eye, b)) << c.name;
     ASSERT_EQ(s->lights.size(), 1u);
-    EXPECT_EQ(s->lights[0].type, LightType::Spot);
-    EXPECT_FALSE(inside_box(s->lights[0].position, b));
+    EXPECT_EQ(s->lights[0].type, LightType::Directional);
+    EXPECT_LT(s->lights[0].direction.y, -0.8f) << "the sun stands about 60 degrees high";
     Result<VoxelGrid> g = make_grid(b, 128, std::size_t(1) << 30);
     ASSERT_TRUE(g) << g.error().message;
     int boxes = 0;

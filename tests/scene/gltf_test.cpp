@@ -122,7 +122,7 @@ TEST(Gltf, MeshNodeTransformMaterialsLightsCamera) {
     const Mesh& panel = s->meshes[1];
     for (const glm::vec3& n : panel.normals) EXPECT_NEAR(n.x, 1.0f, 1e-5f);
     EXPECT_EQ(s->materials[panel.material].emission, glm::vec3(4.0f, 2.0f, 1.0f));
-    ASSERT_EQ(s->lights.size(), 3u);  // point, spot, the emissive panel; the directional one is skipped
+    ASSERT_EQ(s->lights.size(), 4u);  // point, spot, directional, the emissive panel
     EXPECT_EQ(s->lights[0].name, "bulb");
     EXPECT_EQ(s->lights[0].intensity, glm::vec3(8.0f, 4.0f, 4.0f));
     EXPECT_NEAR(s->lights[0].position.y, 5.0f, 1e-6f);
@@ -130,8 +130,14 @@ TEST(Gltf, MeshNodeTransformMaterialsLightsCamera) {
     EXPECT_NEAR(s->lights[1].direction.x, -1.0f, 1e-5f);  // -z turned by +90 degrees about y
     EXPECT_NEAR(s->lights[1].position.y, 6.0f, 1e-5f);
     EXPECT_FLOAT_EQ(s->lights[1].outer_cone, 0.5f);
-    EXPECT_EQ(s->lights[2].type, LightType::Area);
-    EXPECT_EQ(s->warnings.size(), 1u);
+    // The directional light shines along its node's -z, turned with its parent; 1 lx read as 1 W/m^2.
+    EXPECT_EQ(s->lights[2].type, LightType::Directional);
+    EXPECT_NEAR(s->lights[2].direction.x, -1.0f, 1e-5f);
+    EXPECT_NEAR(s->lights[2].direction.z, 0.0f, 1e-5f);
+    EXPECT_EQ(s->lights[2].intensity, glm::vec3(1.0f));
+    EXPECT_EQ(s->lights[2].angular_radius, 0.0f);
+    EXPECT_EQ(s->lights[3].type, LightType::Area);
+    EXPECT_TRUE(s->warnings.empty()) << s->warnings.front();
     ASSERT_EQ(s->cameras.size(), 1u);
     EXPECT_EQ(s->cameras[0].name, "cam");
     EXPECT_NEAR(s->cameras[0].eye.x, 3.0f, 1e-5f);

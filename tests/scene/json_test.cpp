@@ -25,7 +25,8 @@ TEST(Json, TransformsMaterialsLightsCameras) {
       "lights": [
         {"type": "point", "name": "bulb", "position": [0, 1, 0], "intensity": [5, 5, 5]},
         {"type": "spot", "position": [0, 2, 0], "direction": [0, -2, 0], "intensity": 3, "outer_cone_deg": 30},
-        {"type": "quad", "name": "panel", "corner": [0, 3, 0], "edge_u": [0, 0, 1], "edge_v": [1, 0, 0], "radiance": 7}
+        {"type": "quad", "name": "panel", "corner": [0, 3, 0], "edge_u": [0, 0, 1], "edge_v": [1, 0, 0], "radiance": 7},
+        {"type": "sun", "name": "noon", "direction": [0, -2, 0], "irradiance": [9, 8, 7], "angular_radius_deg": 0.5}
       ],
       "cameras": [{"name": "main", "eye": [0, 1, 5], "target": [0, 1, 0], "fov": 50}, {"eye": [1, 1, 1], "target": [0, 0, 0]}]
     })");
@@ -46,12 +47,20 @@ TEST(Json, TransformsMaterialsLightsCameras) {
     EXPECT_GT(glm::dot(g, steps.normals[steps.indices[0]]), 0.99f);
     EXPECT_EQ(s->materials[steps.material].name, "ink");
     EXPECT_EQ(s->materials[steps.material].albedo, glm::vec3(0.05f));
-    // Point, spot, the quad and the emissive "ink" mesh.
-    ASSERT_EQ(s->lights.size(), 4u);
+    // Point, spot, the quad, the sun and the emissive "ink" mesh.
+    ASSERT_EQ(s->lights.size(), 5u);
     EXPECT_EQ(s->lights[0].name, "bulb");
     EXPECT_EQ(s->lights[1].type, LightType::Spot);
     EXPECT_EQ(s->lights[1].direction, glm::vec3(0, -1, 0));
     EXPECT_NEAR(s->lights[1].outer_cone, glm::radians(30.0f), 1e-6f);
+    const Light* sun = nullptr;
+    for (const Light& l : s->lights)
+        if (l.name == "noon") sun = &l;
+    ASSERT_NE(sun, nullptr);
+    EXPECT_EQ(sun->type, LightType::Directional);
+    EXPECT_EQ(sun->direction, glm::vec3(0, -1, 0));  // normalised
+    EXPECT_EQ(sun->intensity, glm::vec3(9, 8, 7));
+    EXPECT_NEAR(sun->angular_radius, glm::radians(0.5f), 1e-7f);
     int area = 0;
     for (const Light& l : s->lights) {
         if (l.type != LightType::Area) continue;
@@ -124,7 +133,12 @@ TEST(Json, BadDocumentsAreOneLineErrors) {
         {R"({"meshes": [{"path": "tri.obj"}], "materials": {"": {"albedo": 1.5}}})", "above 1"},
         {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "point", "position": [0, 0], "intensity": 1}]})", "3 numbers"},
         {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "point", "position": [0, 0, 0], "intensity": -1}]})", "negative"},
-        {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "laser"}]})", "expected point, spot or quad"},
+        {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "laser"}]})", "expected point, spot, sun or quad"},
+        {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "sun", "direction": [0, 0, 0], "irradiance": 1}]})", "zero vector"},
+        {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "sun", "direction": [0, -1, 0]}]})", "missing 'irradiance'"},
+        {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "sun", "direction": [0, -1, 0], "irradiance": 1, "angular_radius_deg": 30}]})", "angular_radius_deg"},
+        {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "sun", "direction": [0, -1, 0], "irradiance": -2}]})", "negative"},
+        {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "sun", "direction": [0, -1, 0], "irradiance": 1, "position": [0, 0, 0]}]})", "unknown key 'position'"},
         {R"({"meshes": [{"path": "tri.obj"}], "lights": [{"type": "quad", "corner": [0,0,0], "edge_u": [1,0,0], "edge_v": [2,0,0], "radiance": 1}]})", "parallel"},
         {R"({"meshes": [{"path": "tri.obj"}], "cameras": [{"eye": [0,0,0], "target": [0,1,0]}]})", "parallel to the view"},
         {R"({"meshes": [{"path": "tri.obj"}], "cameras": [{"eye": [0,0,1], "target": [0,0,0], "fov": 180}]})", "field of view"},

@@ -11,6 +11,7 @@
 #include "engine/pipeline/scene_lights.h"
 #include "engine/pipeline/skeleton_job.h"
 #include "engine/pipeline/transport.h"
+#include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
 #include "reference/surface_rays.h"
 
@@ -25,11 +26,9 @@ struct Built {
     SceneTransport transport;
 };
 
-Built build(const std::string& spec, int res, double albedo = -1.0) {
+Built build(Scene scene, int res, double albedo = -1.0) {
     Built b;
-    Result<Scene> s = load_scene(spec);
-    EXPECT_TRUE(s) << s.error().message;
-    b.scene = std::move(*s);
+    b.scene = std::move(scene);
     if (albedo >= 0.0)
         for (Material& m : b.scene.materials) m.albedo = glm::vec3(float(albedo));
     GeometryOptions g;
@@ -43,6 +42,12 @@ Built build(const std::string& spec, int res, double albedo = -1.0) {
     EXPECT_TRUE(t) << t.error().message;
     b.transport = std::move(*t);
     return b;
+}
+
+Built build(const std::string& spec, int res, double albedo = -1.0) {
+    Result<Scene> s = load_scene(spec);
+    EXPECT_TRUE(s) << s.error().message;
+    return build(s ? std::move(*s) : Scene{}, res, albedo);
 }
 
 // In a closed enclosure of one albedo rho, all of a light's flux Phi lands on the walls, and what they
@@ -84,6 +89,63 @@ TEST(Transport, ClosedBoxKeepsEnergy) {
         if (tr.region_area[k] > 0.0f && table->distance[tr.partition->node[k]] < kUnreachable) {
             EXPECT_GT(e.irradiance[k].x, 0.0f) << "region " << k;
         }
+}
+
+// A 4 x 4 x 2 m box open at the top under a sun straight down (E_s = 6 W/m^2, albedo 0.5): E_s 16 m^2
+// enters. The floor sends rho of it on, of which the walls catch 1 - F = 0.585 (F = 0.415, the view factor
+// between parallel 4 m squares 2 m apart; Howell's catalogue C-11) before any of it can escape, and no more
+// than rho / (1 - rho) of what entered is ever reflected. So the mean indirect irradiance over the box's
+// 48 m^2 lies between 0.585 rho E_s 16 / 48 and rho / (1 - rho) E_s 16 / 48. With a lid nothing enters.
+TEST(Transport, SunlightThroughAnOpenRoof) {
+    for (bool lid : {false, true}) {
+        SCOPED_TRACE(lid ? "closed" : "open");
+        Scene s;
+        s.source = "test:box-under-sun";
+        s.materials.push_back(Material{"white", glm::vec3(0.5f), -1, {}});
+        Mesh m;
+        m.name = "box";
+        add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 0.0f, 2.1f});
+        add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {-2.0f, 2.0f, 2.1f});
+        add_box_minmax(m, {2.0f, -0.1f, -2.1f}, {2.1f, 2.0f, 2.1f});
+        add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 2.0f, -2.0f});
+        add_box_minmax(m, {-2.1f, -0.1f, 2.0f}, {2.1f, 2.0f, 2.1f});
+        if (lid) add_box_minmax(m, {-2.1f, 2.0f, -2.1f}, {2.1f, 2.1f, 2.1f});
+        // A small block 2 m above a corner of the rim, whose shadow falls on the rim: the grid then holds
+        // the sky over the box (else the void above it is the grid's thin margin, which has no regions).
+        add_box_minmax(m, {2.0f, 3.9f, 2.0f}, {2.1f, 4.0f, 2.1f});
+        s.meshes.push_back(m);
+        Light sun;
+        sun.name = "sun";
+        sun.type = LightType::Directional;
+        sun.direction = {0.0f, -1.0f, 0.0f};
+        sun.intensity = glm::vec3(6.0f);
+        s.lights.push_back(sun);
+        Built b = build(std::move(s), 48);
+        const RegionTransport& tr = *b.transport.transport;
+        const LightSource light = light_sources(b.scene)[0];
+        Result<LightTable> table = build_light_table(b.geometry.skeleton, b.geometry.grid, light);
+        ASSERT_TRUE(table) << table.error().message;
+        const NodeIrradiance e = transport_irradiance(tr, *b.transport.rays, *table, light);
+        // The inside's patches: those whose receivers lie within the walls, below the rim.
+        double area = 0.0, sum = 0.0;
+        for (std::uint32_t p = 0; p < tr.patch_count; ++p) {
+            const std::uint32_t k = tr.patch_region[p];
+            const glm::dvec3 c = tr.partition->graph.position[k];
+            if (std::abs(c.x) > 2.0 || std::abs(c.z) > 2.0 || c.y < 0.0 || c.y > 2.0) continue;
+            area += tr.patch_area[p];
+            sum += double(tr.patch_area[p]) * double(e.faces[k][tr.patch_class[p]].x);
+        }
+        ASSERT_GT(area, 0.0) << tr.patch_count << " patches, " << tr.region_count << " regions";
+        const double mean = sum / area, rho = 0.5, in = 6.0 * 16.0 / 48.0;
+        std::printf("sun through %s roof: mean indirect %.3f W/m^2 over %.1f m^2 (bounds %.3f .. %.3f)\n",
+                    lid ? "a closed" : "an open", mean, area, 0.585 * rho * in, rho / (1.0 - rho) * in);
+        if (lid) {
+            EXPECT_EQ(mean, 0.0);
+        } else {
+            EXPECT_GT(mean, 0.585 * rho * in);
+            EXPECT_LT(mean, rho / (1.0 - rho) * in);
+        }
+    }
 }
 
 // Behind a closed door no light arrives: every node there reads exactly 0, while the lamp's room is lit.

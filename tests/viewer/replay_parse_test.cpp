@@ -200,6 +200,12 @@ TEST(ReplayCheck, AreaLightsDoNotMove) {
     EXPECT_EQ(check_error("frame 1 light add\nframe 2 light 1 move 0 -0.1 0\n", scene), "");
 }
 
+TEST(ReplayCheck, ASunTurnsButDoesNotMove) {
+    EXPECT_EQ(check_error("frame 1 light 0 move 0 1 0\n", "builtin:atrium"),
+              "s.replay:1: light 0: sun is a sun: it has no position (T and the arrow keys turn it)");
+    EXPECT_EQ(check_error("frame 1 key T press\nframe 2 light 0 intensity 5 5 5\n", "builtin:atrium"), "");
+}
+
 TEST(ReplayCheck, DoorNeedsTwoRooms) {
     EXPECT_EQ(check_error("frame 3 door closed\n"), "");
     EXPECT_EQ(check_error("frame 1 wait-job\nframe 3 door closed\n", "builtin:cornell"),

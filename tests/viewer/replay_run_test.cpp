@@ -95,9 +95,11 @@ protected:
     }
     // The offscreen renderer's image for the same scene, camera, view and skeleton, at 0 EV (the scripts
     // that compare with it fix the window's exposure there with `exposure 0`).
-    vk::Rgba8Image render(const std::string& scene, const std::string& args, const std::string& file) {
+    vk::Rgba8Image render(const std::string& scene, const std::string& args, const std::string& file,
+                          const std::string& exposure = "0") {
         const fs::path png = out / file;
-        const int rc = skelgi("render '" + scene + "' --out '" + png.string() + "' --force --exposure 0 " + kSkeleton + " " + args,
+        const int rc = skelgi("render '" + scene + "' --out '" + png.string() + "' --force --exposure " + exposure + " " +
+                                  kSkeleton + " " + args,
                               out / (file + ".log"));
         EXPECT_EQ(rc, 0) << slurp(out / (file + ".log"));
         return load(file);
@@ -145,6 +147,21 @@ TEST_F(Replay, TheDoorRebuildsTheSkeletonAndTheGeometry) {
     EXPECT_GT(diff(open, closed).changed, 0.05) << "closing the door did not change the dark room";
     EXPECT_LT(mean_level(closed), mean_level(open)) << "the dark room got brighter with the door closed";
     EXPECT_EQ(diff(open, load("door_reopened.png")).mean, 0.0) << "O did not reopen the door exactly";
+}
+
+TEST_F(Replay, TimeOfDayTurnsTheSun) {
+    replay("builtin:atrium", "sun");
+    const vk::Rgba8Image start = load("sun_final_start.png");
+    // The same image as skelgi render up to the pixels on geometry edges (the fly camera's yaw and pitch
+    // give a view a rounding away from the scene camera's): in the sunlit court an edge pixel between a lit
+    // and a shaded face differs by ~26 levels, where two-rooms' soft light hides it.
+    const Diff same = diff(start, render("builtin:atrium", kSize, "r_sun_final.png", "-3"));
+    EXPECT_LT(same.mean, 0.5) << "the sunlit courtyard vs skelgi render";
+    EXPECT_LT(same.changed, 0.015) << "the sunlit courtyard vs skelgi render";
+    EXPECT_GT(diff(load("sun_direct_start.png"), load("sun_direct_hour.png")).changed, 0.02)
+        << "an hour later the sun's shadows did not move";
+    EXPECT_GT(diff(start, load("sun_final_hour.png")).changed, 0.02) << "T did not turn the sun";
+    EXPECT_EQ(diff(start, load("sun_final_back.png")).mean, 0.0) << "Shift+T did not turn the sun back exactly";
 }
 
 TEST_F(Replay, KeysAddBrightenRemoveAndMoveLights) {

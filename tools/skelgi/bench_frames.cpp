@@ -146,9 +146,10 @@ nlohmann::json bench_frames(BenchContext& ctx) {
     std::vector<double> latency, latency_frames;
     for (int k = 0; k < 5; ++k) {
         LightSource moved = sources[0];
-        moved.position.x += (k % 2 == 0 ? step : 0.0);
         std::vector<Light> lights = scene.lights;
-        lights[0].position.x += float(k % 2 == 0 ? step : 0.0);
+        const double half = 0.5 * glm::length(glm::dvec3(b.max - b.min));
+        nudge_light(moved, k % 2 == 0 ? step : 0.0, half);
+        nudge_light(lights[0], k % 2 == 0 ? step : 0.0, half);
         const auto t0 = Clock::now();
         const Ticket t = job.update_light(ids[0], moved);
         if (renderer_moves)

@@ -87,11 +87,12 @@ void bench_transport(nlohmann::json& j, const Skeleton& skeleton, const VoxelGri
     j["per_light_ms"]["transport"] = median(step);
     j["per_light_ms"]["transport_total"] = j["per_light_ms"]["table"].get<double>() + median(step);
     // A move as the walkthrough makes it (point and spot lights; area lights do not move): 1 % of the
-    // grid's diagonal along +x, the solve started from the light's solution before the move.
+    // grid's diagonal along +x (a sun: turned as far at half the diagonal), the solve started from the
+    // light's solution before the move.
     if (light.kind != LightKind::Area) {
         const NodeIrradiance before = transport_irradiance(tr, *setup.rays, *table, light);
         LightSource moved = light;
-        moved.position += glm::dvec3(0.01 * tr.grid_diagonal, 0.0, 0.0);
+        nudge_light(moved, 0.01 * tr.grid_diagonal, 0.5 * tr.grid_diagonal);
         auto moved_table = build_light_table(skeleton, grid, moved);
         if (moved_table) {
             std::vector<double> move;

@@ -21,6 +21,7 @@ const char* type_name(LightType t) {
         case LightType::Point: return "point";
         case LightType::Spot: return "spot";
         case LightType::Area: return "area";
+        case LightType::Directional: return "sun";
     }
     return "?";
 }
@@ -56,6 +57,10 @@ int run_info(const InfoArgs& a) {
             if (l.type == LightType::Area) {
                 lj["mesh"] = s.meshes[l.mesh].name;
                 lj["radiance"] = vec(s.materials[s.meshes[l.mesh].material].emission);
+            } else if (l.type == LightType::Directional) {
+                lj["direction"] = vec(l.direction);
+                lj["irradiance"] = vec(l.intensity);
+                lj["angular_radius_deg"] = glm::degrees(double(l.angular_radius));
             } else {
                 lj["position"] = vec(l.position);
                 lj["intensity"] = vec(l.intensity);
@@ -79,6 +84,10 @@ int run_info(const InfoArgs& a) {
             const glm::vec3 e = s.materials[s.meshes[l.mesh].material].emission;
             fmt::print("  {:<6} {}  radiance ({:.4g}, {:.4g}, {:.4g}) W/(sr m^2), {} triangles\n", type_name(l.type), l.name, e.x,
                        e.y, e.z, s.meshes[l.mesh].triangle_count());
+        } else if (l.type == LightType::Directional) {
+            fmt::print("  {:<6} {}  towards ({:.4g}, {:.4g}, {:.4g}), irradiance ({:.4g}, {:.4g}, {:.4g}) W/m^2, disc {:.3g} deg\n",
+                       type_name(l.type), l.name, l.direction.x, l.direction.y, l.direction.z, l.intensity.x, l.intensity.y,
+                       l.intensity.z, glm::degrees(l.angular_radius));
         } else {
             fmt::print("  {:<6} {}  at ({:.4g}, {:.4g}, {:.4g}), intensity ({:.4g}, {:.4g}, {:.4g}) W/sr\n", type_name(l.type),
                        l.name, l.position.x, l.position.y, l.position.z, l.intensity.x, l.intensity.y, l.intensity.z);

@@ -344,9 +344,11 @@ Status check_replay(const std::vector<ReplayEvent>& events, const std::string& n
     struct ScriptLight {
         std::string name;
         bool area = false;
+        bool sun = false;
     };
     std::vector<ScriptLight> lights;
-    for (const Light& l : target.scene->lights) lights.push_back({l.name, l.type == LightType::Area});
+    for (const Light& l : target.scene->lights)
+        lights.push_back({l.name, l.type == LightType::Area, l.type == LightType::Directional});
     int selected = 0;
     bool selection_known = true;  // a mouse click may select a light the check cannot predict
     const int views = int(std::size(vk::kAllViews)) + 1;  // + reference, the last; V cycles through them
@@ -400,7 +402,7 @@ Status check_replay(const std::vector<ReplayEvent>& events, const std::string& n
                         if (!lights.empty()) {
                             if (!selection_known) {
                                 // Which light went is not known: from here on only the count is checked.
-                                for (ScriptLight& l : lights) l.area = false;
+                                for (ScriptLight& l : lights) l.area = l.sun = false;
                             }
                             remove(selection_known ? selected : 0);
                         }
@@ -414,6 +416,7 @@ Status check_replay(const std::vector<ReplayEvent>& events, const std::string& n
                     case GLFW_KEY_V: view = ((view + (shift ? -1 : 1)) % views + views) % views; break;
                     case GLFW_KEY_0: view = views - 1; break;
                     case GLFW_KEY_O:
+                    case GLFW_KEY_T:
                     case GLFW_KEY_EQUAL:
                     case GLFW_KEY_KP_ADD:
                     case GLFW_KEY_MINUS:
@@ -438,6 +441,9 @@ Status check_replay(const std::vector<ReplayEvent>& events, const std::string& n
                                             lights[std::size_t(e.light)].name,
                                             e.command == ReplayCommand::LightMove ? "does not move"
                                                                                   : "takes its radiance from its material"));
+                if (e.command == ReplayCommand::LightMove && lights[std::size_t(e.light)].sun)
+                    return fail(fmt::format("light {}: {} is a sun: it has no position (T and the arrow keys turn it)", e.light,
+                                            lights[std::size_t(e.light)].name));
                 changed();
                 break;
             case ReplayCommand::LightAdd: add(); break;

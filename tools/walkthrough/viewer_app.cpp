@@ -27,6 +27,11 @@ constexpr float kIntensityStep = 1.25f;
 constexpr double kExposureTau = 0.5;  // seconds
 constexpr float kExposureStep = 0.5f;  // EV per [ or ] press
 constexpr float kExposureLimit = 24.0f;  // the range auto_exposure_ev clamps to
+// The sun: the arrow keys turn it at this rate; T steps it by an hour of azimuth (15 degrees about +y);
+// its elevation stays between just below the horizon (dusk: no direct sun) and just short of the zenith.
+constexpr float kSunTurnRate = 0.5f;                  // radians per second
+constexpr float kSunHour = 0.2617994f;                // 15 degrees
+constexpr float kSunLowest = -0.1745329f, kSunHighest = 1.5533430f;  // -10 and 89 degrees
 
 LightSource source_of(const Light& light) {  // point and spot lights need nothing but the light
     Scene one;
@@ -169,6 +174,14 @@ void Walkthrough::key_event(int key, int action, int mods) {
         case GLFW_KEY_O:
             if (Status s = set_door(!door_closed_); !s) say(s.error().message);
             break;
+        case GLFW_KEY_T: {  // the selected light if it is a sun, else the first sun
+            int sun = selected_ < int(lights_.size()) && lights_[selected_].light.type == LightType::Directional ? selected_ : -1;
+            for (int i = 0; sun < 0 && i < int(lights_.size()); ++i)
+                if (lights_[i].light.type == LightType::Directional) sun = i;
+            if (sun < 0) say("no sun in this scene (T turns one)");
+            else if (Status s = turn_sun(sun, shift ? -kSunHour : kSunHour, 0.0f); !s) say(s.error().message);
+            break;
+        }
         case GLFW_KEY_H: {
             const Heuristic order[] = {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective,
                                        Heuristic::Transport};
@@ -216,8 +229,29 @@ Status Walkthrough::move_light(int index, glm::vec3 offset) {
     if (index < 0 || index >= int(lights_.size())) return make_error(fmt::format("no light {} (there are {})", index, lights_.size()));
     WalkLight& l = lights_[index];
     if (l.light.type == LightType::Area) return make_error(l.light.name + ": an area light is its emissive mesh and does not move");
+    if (l.light.type == LightType::Directional)
+        return make_error(l.light.name + ": a sun has no position; the arrow keys turn it and T steps the time of day");
     l.light.position += offset;
     l.source.position = glm::dvec3(l.light.position);
+    last_ticket_ = job_->update_light(l.id, l.source);
+    lights_dirty_ = true;
+    if (move_ticket_ == 0) {
+        move_ticket_ = last_ticket_;
+        move_at_ = Clock::now();
+        move_frame_ = frames_;
+    }
+    return Ok{};
+}
+
+Status Walkthrough::turn_sun(int index, float azimuth, float elevation) {
+    if (index < 0 || index >= int(lights_.size())) return make_error(fmt::format("no light {} (there are {})", index, lights_.size()));
+    WalkLight& l = lights_[index];
+    if (l.light.type != LightType::Directional) return make_error(l.light.name + ": only a sun turns");
+    const glm::vec3 to_sun = -l.light.direction;
+    const float az = std::atan2(to_sun.z, to_sun.x) + azimuth;
+    const float el = std::clamp(std::asin(std::clamp(to_sun.y, -1.0f, 1.0f)) + elevation, kSunLowest, kSunHighest);
+    l.light.direction = -glm::vec3(std::cos(el) * std::cos(az), std::sin(el), std::cos(el) * std::sin(az));
+    l.source.direction = glm::dvec3(l.light.direction);
     last_ticket_ = job_->update_light(l.id, l.source);
     lights_dirty_ = true;
     if (move_ticket_ == 0) {
@@ -234,10 +268,12 @@ Status Walkthrough::set_intensity(int index, glm::vec3 intensity) {
     if (l.light.type == LightType::Area)
         return make_error(l.light.name + ": an area light's radiance is its material's emission (not editable here)");
     l.light.intensity = intensity;
-    l.source.intensity = glm::dvec3(intensity);
+    const bool sun = l.light.type == LightType::Directional;
+    (sun ? l.source.irradiance : l.source.intensity) = glm::dvec3(intensity);
     last_ticket_ = job_->update_light(l.id, l.source);
     lights_dirty_ = true;
-    say(fmt::format("light {} intensity {:.3g} {:.3g} {:.3g} W/sr", index, intensity.x, intensity.y, intensity.z));
+    say(fmt::format("light {} {} {:.3g} {:.3g} {:.3g} {}", index, sun ? "irradiance" : "intensity", intensity.x, intensity.y,
+                    intensity.z, sun ? "W/m^2" : "W/sr"));
     return Ok{};
 }
 
@@ -378,6 +414,16 @@ void Walkthrough::held_keys(const vk::FrameInput& in, double dt) {
     if (held(in, GLFW_KEY_DOWN)) light -= flat_forward;
     if (held(in, GLFW_KEY_PAGE_UP)) light.y += 1.0f;
     if (held(in, GLFW_KEY_PAGE_DOWN)) light.y -= 1.0f;
+    if (selected_ < int(lights_.size()) && lights_[selected_].light.type == LightType::Directional) {
+        // A sun turns: left/right its azimuth, up/down (and PgUp/PgDn) its elevation.
+        const float az = (held(in, GLFW_KEY_RIGHT) ? 1.0f : 0.0f) - (held(in, GLFW_KEY_LEFT) ? 1.0f : 0.0f);
+        const float el = (held(in, GLFW_KEY_UP) || held(in, GLFW_KEY_PAGE_UP) ? 1.0f : 0.0f) -
+                         (held(in, GLFW_KEY_DOWN) || held(in, GLFW_KEY_PAGE_DOWN) ? 1.0f : 0.0f);
+        if (az != 0.0f || el != 0.0f)
+            if (Status s = turn_sun(selected_, az * kSunTurnRate * float(dt), el * kSunTurnRate * float(dt)); !s)
+                say(s.error().message);
+        return;
+    }
     if (glm::length(light) > 0.0f && !lights_.empty())
         if (Status s = move_light(selected_, glm::normalize(light) * 0.5f * fly_.speed * boost * float(dt)); !s)
             say(s.error().message);
@@ -392,7 +438,7 @@ int Walkthrough::light_under(double x, double y, const vk::FrameInput& in) const
     int best = -1;
     double best_d2 = 12.0 * 12.0;
     for (std::size_t i = 0; i < lights_.size(); ++i) {
-        if (lights_[i].light.type == LightType::Area) continue;
+        if (lights_[i].light.type == LightType::Area || lights_[i].light.type == LightType::Directional) continue;
         const std::optional<glm::vec2> p = vk::project_to_window(*m, lights_[i].light.position, in.width, in.height);
         if (!p) continue;
         const double d2 = (p->x - x) * (p->x - x) + (p->y - y) * (p->y - y);

@@ -79,6 +79,9 @@ private:
     // Actions (keys, script, panel).
     void select(int delta);
     Status move_light(int index, glm::vec3 offset);
+    // A sun turns instead of moving: its azimuth about +y and its elevation change by these angles
+    // (radians; elevation kept within [kSunLowest, kSunHighest]).
+    Status turn_sun(int index, float azimuth, float elevation);
     Status set_intensity(int index, glm::vec3 intensity);
     void add_light();
     void remove_light(int index);

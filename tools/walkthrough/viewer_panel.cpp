@@ -1,5 +1,6 @@
 // The walkthrough's on-screen panel (Dear ImGui, F1 toggles it) and the light markers drawn over the frame.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -26,7 +27,8 @@ constexpr std::uint32_t kPanelOpenWidth = 1000, kPanelOpenHeight = 600;
 const char* kHelp =
     "W/A/S/D, Q/E   fly (Shift: faster); drag: look\n"
     "Tab/Shift+Tab  select light\n"
-    "arrows, PgUp/PgDn  move it (camera space)\n"
+    "arrows, PgUp/PgDn  move it (camera space); a sun: turn it\n"
+    "T / Shift+T    time of day: the sun one hour on / back\n"
     "Ctrl+left drag move it in the image plane\n"
     "L or Insert    add a point light ahead\n"
     "Delete         remove the selected light\n"
@@ -50,7 +52,7 @@ void Walkthrough::ui(const vk::FrameInput& in) {
         ImDrawList* draw = ImGui::GetBackgroundDrawList();
         for (std::size_t i = 0; i < lights_.size(); ++i) {
             const Light& l = lights_[i].light;
-            if (l.type == LightType::Area) continue;
+            if (l.type == LightType::Area || l.type == LightType::Directional) continue;
             const std::optional<glm::vec2> w = vk::project_to_window(*m, l.position, in.width, in.height);
             if (!w) continue;
             const ImVec2 p(w->x, w->y);
@@ -158,9 +160,18 @@ void Walkthrough::ui(const vk::FrameInput& in) {
         for (std::size_t i = 0; i < lights_.size(); ++i) {
             const WalkLight& l = lights_[i];
             const SnapshotLight* s = snapshot_ ? snapshot_->light(l.id) : nullptr;
-            const char* kind = l.light.type == LightType::Point ? "point" : l.light.type == LightType::Spot ? "spot" : "area";
+            const char* kind = l.light.type == LightType::Point  ? "point"
+                               : l.light.type == LightType::Spot ? "spot"
+                               : l.light.type == LightType::Area ? "area"
+                                                                 : "sun";
             std::string line = fmt::format("{}{} {} {}", int(i) == selected_ ? "> " : "  ", i, l.light.name, kind);
-            if (l.light.type != LightType::Area)
+            if (l.light.type == LightType::Directional) {
+                const glm::vec3 to_sun = -l.light.direction;
+                line += fmt::format(" elevation {:.1f} deg, azimuth {:.1f} deg, E {:.3g} W/m^2",
+                                    glm::degrees(std::asin(std::clamp(to_sun.y, -1.0f, 1.0f))),
+                                    glm::degrees(std::atan2(to_sun.z, to_sun.x)),
+                                    (l.light.intensity.x + l.light.intensity.y + l.light.intensity.z) / 3.0f);
+            } else if (l.light.type != LightType::Area)
                 line += fmt::format(" at {:.2f} {:.2f} {:.2f}, I {:.3g} W/sr", l.light.position.x, l.light.position.y,
                                     l.light.position.z, (l.light.intensity.x + l.light.intensity.y + l.light.intensity.z) / 3.0f);
             if (s)
@@ -170,6 +181,18 @@ void Walkthrough::ui(const vk::FrameInput& in) {
             if (s && !s->error.empty()) ImGui::TextWrapped("    refused: %s", s->error.c_str());
         }
         if (lights_.empty()) ImGui::Text("no lights (L adds one)");
+        if (selected_ < int(lights_.size()) && lights_[selected_].light.type == LightType::Directional) {
+            // Time of day for the selected sun: its azimuth and elevation in degrees (turn_sun clamps).
+            const glm::vec3 to_sun = -lights_[selected_].light.direction;
+            float azimuth = glm::degrees(std::atan2(to_sun.z, to_sun.x));
+            float elevation = glm::degrees(std::asin(std::clamp(to_sun.y, -1.0f, 1.0f)));
+            const float was_azimuth = azimuth, was_elevation = elevation;
+            const bool turned = ImGui::SliderFloat("sun azimuth", &azimuth, -180.0f, 180.0f, "%.1f deg") |
+                                ImGui::SliderFloat("sun elevation", &elevation, -10.0f, 89.0f, "%.1f deg");
+            if (turned)
+                if (Status st = turn_sun(selected_, glm::radians(azimuth - was_azimuth), glm::radians(elevation - was_elevation)); !st)
+                    say(st.error().message);
+        }
     }
     if (!message_.empty()) ImGui::TextWrapped("%s", message_.c_str());
     if (ImGui::CollapsingHeader("Keys")) ImGui::TextUnformatted(kHelp);
