@@ -177,10 +177,11 @@ Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, st
 }
 
 reference::ProbeGrid equal_time_probe_grid(const reference::Tracer& tracer, const Scene& scene, std::size_t probe_count,
-                                          int rays_per_probe, double budget_ms, std::uint64_t seed) {
+                                          int rays_per_probe, double budget_ms, std::uint64_t seed, int threads) {
     reference::ProbeOptions o;
     o.target_probes = std::max<std::size_t>(1, probe_count);
     o.seed = seed;
+    o.threads = threads;
     o.rays_per_probe = rays_per_probe > 0 ? rays_per_probe : 16;
     reference::ProbeGrid grid = reference::build_probe_grid(tracer, scene.bounds(), o);
     if (rays_per_probe <= 0) {

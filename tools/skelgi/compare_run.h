@@ -67,9 +67,9 @@ Result<std::vector<MethodResult>> run_heuristics(const Scene& scene, int res, st
                                                  SkeletonSetup* setup, const SkeletonOptions& options = {});
 
 // A probe grid of about `probe_count` probes with `rays_per_probe` rays each, or, when it is 0, as many rays
-// as fit in `budget_ms` (measured with a 16-ray pass, at least 16).
+// as fit in `budget_ms` (measured with a 16-ray pass, at least 16), traced on `threads` (0: all cores).
 reference::ProbeGrid equal_time_probe_grid(const reference::Tracer& tracer, const Scene& scene, std::size_t probe_count,
-                                          int rays_per_probe, double budget_ms, std::uint64_t seed);
+                                          int rays_per_probe, double budget_ms, std::uint64_t seed, int threads = 0);
 
 // Probes as many as `probe_count`, with `rays_per_probe` rays, or, when it is 0, as many rays as fit in
 // `budget_ms` (measured with a 16-ray pass). Two methods: "probes" (all light from the probes) and
