@@ -1,84 +1,12 @@
 #include "util/legend.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 
+#include "util/tiny_font.h"
+
 namespace skelgi {
-namespace {
-
-// 5 x 7 glyphs, one string of 7 rows of 5 per character ('#': ink).
-struct Glyph {
-    char c;
-    const char* rows;
-};
-constexpr std::array<Glyph, 18> kGlyphs = {{
-    {'0', ".###.#...##..###.#.###..##...#.###."},
-    {'1', "..#...##....#....#....#....#...###."},
-    {'2', ".###.#...#....#...#...#...#...#####"},
-    {'3', "####.....#....#.###.....#....#####."},
-    {'4', "...#...##..#.#.#..#.#####...#....#."},
-    {'5', "######....####.....#....##...#.###."},
-    {'6', "..##..#...#....####.#...##...#.###."},
-    {'7', "#####....#...#...#...#....#....#..."},
-    {'8', ".###.#...##...#.###.#...##...#.###."},
-    {'9', ".###.#...##...#.####....#...#..##.."},
-    {'.', "..........................##...##.."},
-    {'-', "................###................"},
-    {'+', ".......#....#..#####..#....#......."},
-    {'e', "...........###.#...#######.....###."},
-    {'W', "#...##...##...##.#.##.#.###.###...#"},
-    {'/', "....#....#...#...#...#...#....#...."},
-    {'m', "..........##.#.#.#.##.#.##...##...#"},
-    {'^', ""},  // marks the next glyph as a superscript
-}};
-
-const char* glyph_rows(char c) {
-    for (const Glyph& g : kGlyphs)
-        if (g.c == c) return g.rows;
-    return nullptr;
-}
-
-int text_width(const std::string& s, int scale) {
-    int w = 0;
-    for (char c : s)
-        if (c != '^') w += 6 * scale;
-    return w > 0 ? w - scale : 0;
-}
-
-void draw_text(std::vector<std::uint8_t>& rgba8, std::uint32_t width, std::uint32_t height, int x, int y_top,
-               const std::string& s, int scale) {
-    bool raised = false;
-    for (char c : s) {
-        if (c == '^') {
-            raised = true;
-            continue;
-        }
-        const char* rows = glyph_rows(c);
-        // A superscript is drawn at 3/5 size from the top of the line.
-        const int sc = raised ? std::max(1, scale * 3 / 5) : scale;
-        if (rows && rows[0]) {
-            for (int gy = 0; gy < 7; ++gy)
-                for (int gx = 0; gx < 5; ++gx) {
-                    const std::size_t at = std::size_t(gy * 5 + gx);
-                    if (at >= std::char_traits<char>::length(rows) || rows[at] != '#') continue;
-                    for (int sy = 0; sy < sc; ++sy)
-                        for (int sx = 0; sx < sc; ++sx) {
-                            const int px = x + gx * sc + sx, py = y_top + gy * sc + sy;
-                            if (px < 0 || py < 0 || px >= int(width) || py >= int(height)) continue;
-                            const std::size_t i = (std::size_t(py) * width + std::size_t(px)) * 4;
-                            rgba8[i] = rgba8[i + 1] = rgba8[i + 2] = 0;
-                            rgba8[i + 3] = 255;
-                        }
-                }
-        }
-        x += 6 * scale;
-        raised = false;
-    }
-}
-
-}  // namespace
 
 Log10Range percentile_range(std::span<const float> values, std::size_t stride) {
     std::vector<float> logs;
@@ -123,14 +51,14 @@ int draw_legend_labels(std::vector<std::uint8_t>& rgba8, std::uint32_t width, st
     const double span = double(range.max) - double(range.min);
     const auto x_of = [&](double decade) { return (decade - double(range.min)) / span * double(width); };
     const std::string unit = "W/m^2";
-    const int unit_x = int(width) - text_width(unit, scale) - 2 * scale;
+    const int unit_x = int(width) - tiny_text_width(unit, scale) - 2 * scale;
     if (unit_x < 0) return 0;
-    draw_text(rgba8, width, height, unit_x, y_top, unit, scale);
+    draw_tiny_text(rgba8, width, height, unit_x, y_top, unit, scale);
     int drawn = 0, free_from = 0;  // labels go left to right; each starts after the last one ends
     auto place = [&](int x, const std::string& s) {
-        const int w = text_width(s, scale);
+        const int w = tiny_text_width(s, scale);
         if (x < free_from || x + w + 2 * scale > unit_x) return;
-        draw_text(rgba8, width, height, x, y_top, s, scale);
+        draw_tiny_text(rgba8, width, height, x, y_top, s, scale);
         free_from = x + w + 3 * scale;
         ++drawn;
     };
@@ -139,7 +67,7 @@ int draw_legend_labels(std::vector<std::uint8_t>& rgba8, std::uint32_t width, st
     if (first > last) {  // no whole decade inside: label both ends
         place(2 * scale, legend_number(std::pow(10.0, double(range.min))));
         const std::string hi = legend_number(std::pow(10.0, double(range.max)));
-        place(unit_x - text_width(hi, scale) - 4 * scale, hi);
+        place(unit_x - tiny_text_width(hi, scale) - 4 * scale, hi);
     }
     return drawn;
 }
