@@ -50,8 +50,11 @@ if(TARGET skelgi)
     # `skelgi bench --json` prints each block once (bench_json_test.py).
     add_test(NAME cli.bench_json_blocks_once
              COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/bench_json_test.py $<TARGET_FILE:skelgi>)
-    set_tests_properties(cli.dark_scene_defaults cli.bench_json_blocks_once PROPERTIES
+    # `skelgi sweep --light-move` on a tiny case: its JSON, plots and the refusal of bad budgets (light_move_test.py).
+    add_test(NAME cli.sweep_light_move
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/light_move_test.py $<TARGET_FILE:skelgi> ${out}/light_move)
+    set_tests_properties(cli.dark_scene_defaults cli.bench_json_blocks_once cli.sweep_light_move PROPERTIES
                          ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/xdg-runtime" TIMEOUT 300)
-    skelgi_vulkan_tests(cli.dark_scene_defaults cli.bench_json_blocks_once)
+    skelgi_vulkan_tests(cli.dark_scene_defaults cli.bench_json_blocks_once cli.sweep_light_move)
   endif()
 endif()

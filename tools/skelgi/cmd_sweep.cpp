@@ -1,10 +1,13 @@
 // `skelgi sweep`: the speed-versus-accuracy trade as a picture. Heuristics over voxel resolutions, the
 // probe grid at equal time, and the path tracer over sample counts, all judged against one reference at
 // the same points; a CSV, an SVG plot (median factor error versus time, log axes) and the headline: how
-// much longer the path tracer needs to reach each heuristic's median error.
+// much longer the path tracer needs to reach each heuristic's median error. With --light-move, the trade
+// after a light move instead (sweep_light_move.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -20,6 +23,7 @@
 #include "tools/skelgi/commands.h"
 #include "tools/skelgi/scene_setup.h"
 #include "tools/skelgi/compare_run.h"
+#include "tools/skelgi/sweep_light_move.h"
 #include "util/atomic_file.h"
 
 namespace skelgi::cli {
@@ -28,6 +32,9 @@ namespace {
 
 constexpr const char* kDefaultSweepOut = "skelgi-out/sweep";
 constexpr const char* kSweepFiles[] = {"sweep.csv", "sweep.svg", "headline.md"};
+constexpr const char* kDefaultLightMoveOut = "skelgi-out/sweep-light-move";
+constexpr const char* kLightMoveFiles[] = {"light-move.json", "light-move.md", "light-move.svg", "light-move.png"};
+constexpr const char* kDefaultBudgets = "0.25,1,4,16,64";
 
 struct SweepArgs {
     std::string scene;
@@ -42,7 +49,73 @@ struct SweepArgs {
     int threads = 0;
     double node_spacing = SkeletonOptions{}.node_spacing;
     bool force = false;
+    // --light-move (sweep_light_move.h)
+    bool light_move = false, json = false;
+    std::string budgets = kDefaultBudgets, camera;
+    LightMoveOptions move;
 };
+
+// "0.25,1,4,16": positive, finite milliseconds, at least one; sorted, repeats dropped.
+Result<std::vector<double>> parse_budgets(const std::string& text) {
+    const std::string usage = fmt::format("--budgets '{}': expected positive milliseconds separated by commas (e.g. {})",
+                                          text, kDefaultBudgets);
+    std::vector<double> out;
+    std::size_t at = 0;
+    while (at <= text.size()) {
+        const std::size_t comma = std::min(text.find(',', at), text.size());
+        const std::string item = text.substr(at, comma - at);
+        char* end = nullptr;
+        const double v = item.empty() ? 0.0 : std::strtod(item.c_str(), &end);
+        if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v) || !(v > 0.0))
+            return make_error(usage);
+        out.push_back(v);
+        at = comma + 1;
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+int run_light_move(SweepArgs a, bool res_given, bool spp_given) {
+    Result<std::vector<double>> budgets = parse_budgets(a.budgets);
+    if (!budgets) return fail(budgets.error());
+    a.move.budgets_ms = std::move(*budgets);
+    if (res_given && a.res.size() != 1) return fail("--res with --light-move: one resolution");
+    a.move.pixel.res = res_given ? a.res.front() : 128;
+    if (spp_given) {
+        if (a.spp > 65536) return fail("--spp with --light-move: at most 65536 per pixel");
+        a.move.pixel.spp = int(a.spp);
+    }
+    a.move.pixel.seed = a.seed;
+    a.move.pixel.threads = a.threads;
+    const std::string out = a.out == kDefaultSweepOut ? std::string(kDefaultLightMoveOut) : a.out;
+    const OutputPolicy policy{a.force, kDefaultLightMoveOut};
+    for (const char* file : kLightMoveFiles)
+        if (auto ok = check_writable(std::filesystem::path(out) / file, policy); !ok) return fail(ok.error());
+    auto scene = load_scene(a.scene);
+    if (!scene) return fail(scene.error());
+    print_scene_warnings(*scene);
+    if (scene->lights.empty()) return fail_no_lights(*scene, "there is no light to move");
+    const Camera* camera = a.camera.empty() ? (scene->cameras.empty() ? nullptr : &scene->cameras.front())
+                                            : find_camera(*scene, a.camera);
+    if (!camera)
+        return fail(a.camera.empty() ? scene->source + ": no camera; pass --camera NAME of a scene with cameras"
+                                     : fmt::format("{}: no camera named '{}'", scene->source, a.camera));
+    Result<LightMoveReport> rep = sweep_light_move(*scene, *camera, a.move);
+    if (!rep) return fail(rep.error());
+    const nlohmann::json doc = light_move_json(*rep);
+    const std::string md = light_move_markdown(*rep);
+    Result<std::vector<unsigned char>> png = light_move_png(*rep);
+    if (!png) return fail(png.error());
+    const std::filesystem::path dir(out);
+    if (auto ok = write_file_atomic(dir / "light-move.json", doc.dump(2) + "\n"); !ok) return fail(ok.error());
+    if (auto ok = write_file_atomic(dir / "light-move.md", md); !ok) return fail(ok.error());
+    if (auto ok = write_file_atomic(dir / "light-move.svg", light_move_svg(*rep)); !ok) return fail(ok.error());
+    if (auto ok = write_file_atomic(dir / "light-move.png", *png); !ok) return fail(ok.error());
+    if (a.json) fmt::print("{}\n", doc.dump(2));
+    else fmt::print("{}wrote {}/light-move.json, light-move.md, light-move.svg, light-move.png\n", md, out);
+    return 0;
+}
 
 struct Row {
     std::string method;
@@ -201,19 +274,23 @@ int run_sweep(const SweepArgs& a) {
 
 Command add_sweep_command(CLI::App& app) {
     auto args = std::make_shared<SweepArgs>();
-    CLI::App* sub = app.add_subcommand("sweep", "Error versus time: heuristics over resolutions, path tracer over samples");
+    CLI::App* sub = app.add_subcommand("sweep", "Error versus time: heuristics over resolutions, path tracer over samples; "
+                                                "--light-move: per-pixel error versus update time after a light move");
     sub->add_option("scene", args->scene, "builtin:<name> or a scene file")->required();
     sub->add_option("--out", args->out, "output folder (sweep.csv, sweep.svg, headline.md)")->capture_default_str();
     sub->add_option("--reference", args->reference, "reuse the points and reference of a `skelgi compare --json` output");
     sub->add_option("--sample", args->sample, "points sampled over the surfaces")
         ->check(CLI::Range(std::size_t(1), std::size_t(1000000)))
         ->capture_default_str();
-    sub->add_option("--res", args->res, "voxel resolutions")->delimiter(',')->check(CLI::Range(8, 1024))->capture_default_str();
+    CLI::Option* res = sub->add_option("--res", args->res, "voxel resolutions (--light-move: one, default 128)")
+                           ->delimiter(',')->check(CLI::Range(8, 1024))->capture_default_str();
     sub->add_option("--spp-list", args->spp_list, "path-tracer samples per point")
         ->delimiter(',')
         ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 30))
         ->capture_default_str();
-    sub->add_option("--spp", args->spp, "reference sample cap per point")->check(CLI::Range(std::uint64_t(16), std::uint64_t(1) << 40));
+    CLI::Option* spp = sub->add_option("--spp", args->spp, "reference sample cap per point (--light-move: samples per pixel in "
+                                                           "each of the reference's two halves, default 256)")
+                           ->check(CLI::Range(std::uint64_t(16), std::uint64_t(1) << 40));
     sub->add_option("--rel-error", args->rel_error, "reference target relative error")->check(CLI::Range(0.0, 1.0))->capture_default_str();
     sub->add_option("--seed", args->seed, "random seed")->capture_default_str();
     sub->add_option("--node-spacing", args->node_spacing,
@@ -221,7 +298,31 @@ Command add_sweep_command(CLI::App& app) {
         ->capture_default_str();
     sub->add_option("--threads", args->threads, "path-tracer threads (default: all cores)")->check(CLI::Range(0, 1024));
     sub->add_flag("--force", args->force, "overwrite existing files outside the default folder");
-    return {sub, [args] { return run_sweep(*args); }};
+    // The trade after a light move.
+    auto* move = sub->add_flag("--light-move", args->light_move,
+                               "move the first point or spot light in steps; per method its update time against the "
+                               "per-pixel error of the frame after the move (light-move.json, .md, .svg, .png)");
+    sub->add_option("--budgets", args->budgets, "--light-move: update budgets in ms, for the probes and the path tracer")
+        ->needs(move)->capture_default_str();
+    sub->add_option("--camera", args->camera, "--light-move: the scene's camera (default: its first)")->needs(move);
+    sub->add_option("--width", args->move.pixel.width, "--light-move: image width")
+        ->needs(move)->check(CLI::Range(8u, 4096u))->capture_default_str();
+    sub->add_option("--height", args->move.pixel.height, "--light-move: image height")
+        ->needs(move)->check(CLI::Range(8u, 4096u))->capture_default_str();
+    sub->add_option("--steps", args->move.steps, "--light-move: light positions after the start")
+        ->needs(move)->check(CLI::Range(1, 64))->capture_default_str();
+    sub->add_option("--step", args->move.step_fraction, "--light-move: each step, as a fraction of the grid's diagonal")
+        ->needs(move)->check(CLI::Range(1e-4, 0.5))->capture_default_str();
+    sub->add_option("--repeats", args->move.repeats, "--light-move: timings per update (the median is kept)")
+        ->needs(move)->check(CLI::Range(1, 100))->capture_default_str();
+    sub->add_option("--transport-cell", args->move.pixel.transport_cell, "--light-move: the region transport's cell (voxels)")
+        ->needs(move)->check(CLI::Range(1, 64))->capture_default_str();
+    sub->add_option("--cache-dir", args->move.pixel.cache_dir, "--light-move: reference image cache")->needs(move);
+    sub->add_flag("--json", args->json, "--light-move: print light-move.json to stdout")->needs(move);
+    return {sub, [args, res, spp] {
+                if (args->light_move) return run_light_move(*args, res->count() > 0, spp->count() > 0);
+                return run_sweep(*args);
+            }};
 }
 
 }  // namespace skelgi::cli
