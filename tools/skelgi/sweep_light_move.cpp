@@ -1,8 +1,8 @@
 #include "tools/skelgi/sweep_light_move.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <map>
 #include <memory>
 
@@ -16,12 +16,18 @@
 #include "reference/tracer.h"
 #include "tools/skelgi/compare_run.h"
 #include "tools/skelgi/pixel_frame.h"
-#include "util/timing.h"
 
 namespace skelgi::cli {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+// The process's CPU time in ms. Every update runs on one thread while the process's other threads (the
+// renderer's, Embree's) sit idle, so this is that update's CPU time, unlike wall time not inflated by other
+// work on a shared machine.
+double cpu_ms() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
 
 double median_of(std::vector<double> v) {
     if (v.empty()) return 0.0;
@@ -30,14 +36,14 @@ double median_of(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// Runs `update` `repeats` times; the median wall time in ms. `update` keeps its last result.
+// Runs `update` `repeats` times; the median CPU time in ms. `update` keeps its last result.
 template <class F>
 double timed(int repeats, F&& update) {
     std::vector<double> ms;
     for (int r = 0; r < std::max(1, repeats); ++r) {
-        const auto t0 = Clock::now();
+        const double t0 = cpu_ms();
         update();
-        ms.push_back(ms_since(t0));
+        ms.push_back(cpu_ms() - t0);
     }
     return median_of(ms);
 }
@@ -47,11 +53,11 @@ Result<LightMovePath> plan_path(const Scene& scene, const VoxelGrid& grid, const
     LightMovePath path;
     auto it = std::find_if(scene.lights.begin(), scene.lights.end(),
                            [](const Light& l) { return l.type == LightType::Point || l.type == LightType::Spot; });
-    if (it == scene.lights.end())
-        return make_error(scene.source + ": no point or spot light to move (an area light is part of its mesh)");
+    if (it == scene.lights.end()) it = scene.lights.begin();  // an area light: its mesh moves
+    if (it == scene.lights.end()) return make_error(scene.source + ": no light to move");
     path.light = std::size_t(it - scene.lights.begin());
     path.light_name = it->name.empty() ? fmt::format("light {}", path.light) : it->name;
-    path.start = glm::dvec3(it->position);
+    path.start = light_sources(scene)[path.light].position;  // an area light's centre
     path.grid_diagonal = glm::length(glm::dvec3(grid.dims)) * grid.voxel_size;
     const std::pair<const char*, glm::dvec3> axes[] = {
         {"+x", {1, 0, 0}}, {"-x", {-1, 0, 0}}, {"+z", {0, 0, 1}}, {"-z", {0, 0, -1}}};
@@ -72,6 +78,18 @@ Result<LightMovePath> plan_path(const Scene& scene, const VoxelGrid& grid, const
     }
     for (int k = 1; k <= o.steps; ++k) path.positions.push_back(path.start + double(k) * path.step_length * path.direction);
     return path;
+}
+
+// The scene with light `li` moved by `offset`: a point or spot light's position, an area light's emitting
+// mesh (its triangles are part of the tracer's scene and of the renderer's shadow casters).
+Scene moved_scene(const Scene& scene0, std::size_t li, glm::dvec3 offset) {
+    Scene scene = scene0;
+    Light& light = scene.lights[li];
+    if (light.type == LightType::Area)
+        for (glm::vec3& p : scene.meshes[light.mesh].positions) p += glm::vec3(offset);
+    else
+        light.position += glm::vec3(offset);
+    return scene;
 }
 
 // A fitted setting from a calibrated cost per unit: as many units as fit the budget, at least 1.
@@ -106,7 +124,6 @@ Result<LightMoveReport> sweep_light_move(const Scene& scene0, const Camera& came
     if (!ctx) return ctx.error();
     Result<std::unique_ptr<vk::Renderer>> renderer = vk::Renderer::create(**ctx, scene0);
     if (!renderer) return make_error(scene0.source + ": " + renderer.error().message);
-    vk::Renderer& r = **renderer;
 
     // Per geometry, before the move and not part of any update: the skeleton, its enclosures, the transport.
     GeometryOptions geometry;
@@ -167,7 +184,7 @@ Result<LightMoveReport> sweep_light_move(const Scene& scene0, const Camera& came
         const int calibrations = std::max(3, o.repeats);
         std::vector<double> per_ray;
         for (int i = 0; i <= calibrations; ++i)
-            per_ray.push_back(equal_time_probe_grid(*tracer0, scene0, rep.probes, kCalibrationRays, 0.0, probe_seed, 1).ms /
+            per_ray.push_back(timed(1, [&] { equal_time_probe_grid(*tracer0, scene0, rep.probes, kCalibrationRays, 0.0, probe_seed, 1); }) /
                               kCalibrationRays);
         per_ray.erase(per_ray.begin());
         rep.ms_per_probe_ray = median_of(per_ray);
@@ -197,6 +214,7 @@ Result<LightMoveReport> sweep_light_move(const Scene& scene0, const Camera& came
     settings.irradiance_output = true;
     auto render_indirect = [&](const VoxelNodeMap& map, const SkeletonGraph& graph,
                                const std::vector<NodeIrradiance>& values) -> Result<std::vector<double>> {
+        vk::Renderer& r = **renderer;
         std::vector<const NodeIrradiance*> ptrs;
         for (const NodeIrradiance& v : values) ptrs.push_back(&v);
         if (Status s = r.set_skeleton(grid, map, graph, ptrs); !s) return s.error();
@@ -206,11 +224,17 @@ Result<LightMoveReport> sweep_light_move(const Scene& scene0, const Camera& came
     };
 
     for (std::size_t k = 0; k < rep.path.positions.size(); ++k) {
-        Scene scene = scene0;
-        scene.lights[li].position = glm::vec3(rep.path.positions[k]);
+        const Scene scene = moved_scene(scene0, li, rep.path.positions[k] - rep.path.start);
         Result<reference::Tracer> tracer = reference::Tracer::create(scene);
         if (!tracer) return tracer.error();
-        if (Status s = r.set_lights(scene.lights); !s) return s.error();
+        if (scene.lights[li].type == LightType::Area) {  // its casters come from the mesh the renderer was made with
+            Result<std::unique_ptr<vk::Renderer>> moved = vk::Renderer::create(**ctx, scene);
+            if (!moved) return make_error(scene.source + ": " + moved.error().message);
+            renderer = std::move(moved);
+        } else if (Status s = (*renderer)->set_lights(scene.lights); !s) {
+            return s.error();
+        }
+        vk::Renderer& r = **renderer;
         Result<PixelFrame> frame = prepare_pixel_frame(scene, *tracer, r, camera, px);
         if (!frame) return frame.error();
         rep.frames.push_back(frame->report);
@@ -266,15 +290,12 @@ Result<LightMoveReport> sweep_light_move(const Scene& scene0, const Camera& came
                 continue;
             }
             reference::ProbeGrid pg;
-            std::vector<double> ms;
-            for (int i = 0; i < std::max(1, o.repeats); ++i) {
-                pg = equal_time_probe_grid(*tracer, scene, rep.probes, p.setting, 0.0, probe_seed, 1);
-                ms.push_back(pg.ms);
-            }
+            const double ms =
+                timed(o.repeats, [&] { pg = equal_time_probe_grid(*tracer, scene, rep.probes, p.setting, 0.0, probe_seed, 1); });
             Result<std::vector<double>> ind = probe_indirect_pixels(pg, *tracer, camera, px);
             if (!ind) return ind.error();
             const PixelMethodStats s = judge_indirect(*frame, "probes", *ind);
-            p.steps.push_back({median_of(ms), s.median_factor, s.p90_factor, 0});
+            p.steps.push_back({ms, s.median_factor, s.p90_factor, 0});
             probe_done[p.setting] = p.steps.back();
         }
         for (LightMovePoint& p : traced) {

@@ -1,8 +1,11 @@
 // `skelgi sweep SCENE --light-move`: what each method pays to update after a light moves, against the
-// per-pixel error (compare_pixels.h) of the frame it then shows. The scene's first point or spot light moves
-// in a few equal steps along a line through the room; at every new position each method updates from where
-// it was, its update is timed on one thread, and its frame is judged against the path-traced reference at
-// that position (cached, as compare --pixels caches it).
+// per-pixel error (compare_pixels.h) of the frame it then shows. The scene's first point or spot light (else
+// its first area light, whose emitting mesh moves with it) moves in a few equal steps along a line through
+// the room; at every new position each method updates from where it was, its update is timed on one thread,
+// and its frame is judged against the path-traced reference at that position (cached, as compare --pixels
+// caches it). The skeleton and the transport stay those of the start: a moved area light's own thin mesh
+// is not voxelized again, and the transport lights from a disc of its area at its new centre (transport.h:
+// its emitter points are those of the mesh where it was built).
 //
 // What is an update (the skeleton, the enclosures and the transport's per-geometry build do not change when
 // a light moves, so none of them is counted):
@@ -59,7 +62,7 @@ struct LightMovePath {
 
 // One method at one light position.
 struct StepFigures {
-    double time_ms = 0.0;  // the update, median over the repeats
+    double time_ms = 0.0;  // the update's CPU time, median over the repeats
     double median = 0.0, p90 = 0.0;  // per-pixel factor error of the frame after it
     int sweeps = 0;        // transport only: Gauss-Seidel sweeps of the warm-started solve
 };
@@ -85,7 +88,7 @@ struct LightMoveReport {
     std::vector<LightMovePoint> points;
 };
 
-// Errors: no point or spot light, the camera's, the renderer's, the tracer's and the builds'.
+// Errors: no light, the camera's, the renderer's, the tracer's and the builds'.
 Result<LightMoveReport> sweep_light_move(const Scene& scene, const Camera& camera, const LightMoveOptions& options);
 
 // Per budget, the method with the lowest median (and p90) factor error among those that fit it: each

@@ -51,7 +51,7 @@ std::vector<reference::PlotSeries> plot_series(const LightMoveReport& rep) {
 
 reference::PlotSpec plot_spec(const LightMoveReport& rep) {
     return {fmt::format("{}: after a light move ({} steps)", rep.scene, rep.path.positions.size()),
-            "update time per move, one thread (ms, log)", "median factor error per pixel (log)", 900, 560};
+            "update per move, CPU ms on one thread (log)", "median factor error per pixel (log)", 900, 560};
 }
 
 }  // namespace
@@ -87,6 +87,7 @@ nlohmann::json light_move_json(const LightMoveReport& rep) {
     doc["spp"] = {{"per_half", o.pixel.spp}, {"halves", 2}};
     doc["res"] = o.pixel.res;
     doc["update_threads"] = 1;
+    doc["update_clock"] = "process CPU time";
     doc["repeats"] = o.repeats;
     doc["budgets_ms"] = o.budgets_ms;
     const LightMovePath& p = rep.path;
@@ -154,8 +155,8 @@ std::string light_move_markdown(const LightMoveReport& rep) {
     const LightMovePath& p = rep.path;
     std::string md = fmt::format(
         "{}, camera '{}', {}x{}, reference 2 x {} spp per step, res {}; light '{}' moved {} steps of {:.3g} ({:.3g} of the "
-        "grid diagonal{}) along {} from ({:.3g}, {:.3g}, {:.3g}); {} probes, updates timed on one thread (median of {}), "
-        "figures the median over the steps.\n\n",
+        "grid diagonal{}) along {} from ({:.3g}, {:.3g}, {:.3g}); {} probes; update: CPU ms on one thread (median of {}); "
+        "figures: the median over the steps.\n\n",
         rep.scene, rep.camera, rep.options.pixel.width, rep.options.pixel.height, rep.options.pixel.spp, rep.options.pixel.res,
         p.light_name, p.positions.size(), p.step_length, p.step_length / std::max(p.grid_diagonal, 1e-12),
         p.shortened ? ", shortened to stay half way to the wall" : "", p.axis, p.start.x, p.start.y, p.start.z, rep.probes,
