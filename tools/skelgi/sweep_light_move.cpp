@@ -59,18 +59,25 @@ Result<LightMovePath> plan_path(const Scene& scene, const VoxelGrid& grid, const
     path.light_name = it->name.empty() ? fmt::format("light {}", path.light) : it->name;
     path.start = light_sources(scene)[path.light].position;  // an area light's centre
     path.grid_diagonal = glm::length(glm::dvec3(grid.dims)) * grid.voxel_size;
+    // An area light's emitter reaches this far from its centre along each axis: the whole of it must stay
+    // clear of the wall, not only its centre.
+    glm::dvec3 reach(0.0);
+    if (it->type == LightType::Area && it->mesh < scene.meshes.size())
+        for (const glm::vec3& q : scene.meshes[it->mesh].positions) reach = glm::max(reach, glm::abs(glm::dvec3(q) - path.start));
     const std::pair<const char*, glm::dvec3> axes[] = {
         {"+x", {1, 0, 0}}, {"-x", {-1, 0, 0}}, {"+z", {0, 0, 1}}, {"-z", {0, 0, -1}}};
     path.free_distance = -1.0;
     for (const auto& [name, dir] : axes) {
         const reference::Tracer::RayHit hit = tracer.first_hit(path.start, dir);
-        const double free = hit.distance < 0.0 ? path.grid_diagonal : hit.distance;
+        const double free = (hit.distance < 0.0 ? path.grid_diagonal : hit.distance) - glm::dot(reach, glm::abs(dir));
         if (free > path.free_distance) {
             path.free_distance = free;
             path.axis = name;
             path.direction = dir;
         }
     }
+    if (!(path.free_distance > 0.0))
+        return make_error(fmt::format("{}: '{}' has no room to move along x or z", scene.source, path.light_name));
     path.step_length = o.step_fraction * path.grid_diagonal;
     if (o.steps * path.step_length > 0.5 * path.free_distance) {
         path.step_length = 0.5 * path.free_distance / o.steps;

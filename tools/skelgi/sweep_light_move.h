@@ -49,8 +49,9 @@ struct LightMoveOptions {
 };
 
 // The scripted move: from the light's position along the horizontal axis direction (+-x, +-z) with the most
-// free room in front of it (a ray from the light), `steps` equal steps of step_fraction of the grid's
-// diagonal, shortened so that the last position stays at most half way to the surface the ray hits.
+// free room in front of it (a ray from the light; for an area light, less its emitter's reach from its
+// centre along that axis), `steps` equal steps of step_fraction of the grid's diagonal, shortened so that
+// the last position stays at most half way through that room.
 struct LightMovePath {
     std::size_t light = 0;  // index in Scene::lights
     std::string light_name, axis;
