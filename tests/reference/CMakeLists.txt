@@ -1,4 +1,5 @@
-add_executable(reference_tests tracer_test.cpp accuracy_test.cpp stream_test.cpp irradiance_view_test.cpp)
+add_executable(reference_tests tracer_test.cpp accuracy_test.cpp stream_test.cpp irradiance_view_test.cpp
+  raster_plot_test.cpp)
 target_link_libraries(reference_tests PRIVATE skelgi_reference GTest::gtest_main skelgi_warnings)
 gtest_discover_tests(reference_tests PROPERTIES TIMEOUT 300)
 
