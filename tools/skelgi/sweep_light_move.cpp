@@ -177,9 +177,8 @@ Result<LightMoveReport> sweep_light_move(const Scene& scene0, const Camera& came
     for (std::size_t l = 0; l < sources0.size(); ++l) {
         Result<LightTable> table = build_light_table(skeleton, grid, sources0[l]);
         if (!table) return table.error();
-        TransportLightStats st;
-        transported.push_back(transport_irradiance(tr, *transport->rays, *table, sources0[l], &st));
-        if (l == li) rep.transport_cold_ms = st.ms;
+        const double ms = timed(1, [&] { transported.push_back(transport_irradiance(tr, *transport->rays, *table, sources0[l])); });
+        if (l == li) rep.transport_cold_ms = ms;
     }
 
     // Calibrations at the start position (not counted): one ray per probe, one sample per pixel, one thread.

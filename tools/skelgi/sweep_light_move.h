@@ -85,7 +85,7 @@ struct LightMoveReport {
     std::size_t probes = 0;                 // in the grid
     double ms_per_probe_ray = 0.0;          // one ray per probe over the whole grid, one thread (calibration)
     double ms_per_spp = 0.0;                // one sample per pixel over the frame, one thread (calibration)
-    double transport_cold_ms = 0.0;         // the transport's solve at the start position from nothing
+    double transport_cold_ms = 0.0;         // the transport's solve at the start position from nothing (CPU)
     std::vector<LightMovePoint> points;
 };
 
