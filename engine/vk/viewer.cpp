@@ -232,6 +232,7 @@ Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
     Clock::time_point last = Clock::now();
     std::uint64_t tick = 0;
     int minimised_ticks = 0;
+    bool submitted = false;  // a frame was submitted since the last frame_finished()
     while (status && !glfwWindowShouldClose(window) && !app.done()) {
         glfwPollEvents();
         const Clock::time_point now = Clock::now();
@@ -253,6 +254,8 @@ Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
         }
         minimised_ticks = 0;
         VK_CHECK(vkWaitForFences(ctx.device, 1, &frame_done, VK_TRUE, UINT64_MAX));
+        if (submitted) app.frame_finished();
+        submitted = false;
         deliver_capture(capture, app);
         if (cb.resized || swapchain.extent.width != std::uint32_t(fb_w) || swapchain.extent.height != std::uint32_t(fb_h)) {
             cb.resized = false;
@@ -375,6 +378,7 @@ Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
         si.pSignalSemaphoreInfos = &signal;
         VK_CHECK(vkResetFences(ctx.device, 1, &frame_done));
         VK_CHECK(vkQueueSubmit2(ctx.queue, 1, &si, frame_done));
+        submitted = true;
 
         VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
         pi.waitSemaphoreCount = 1;
@@ -389,6 +393,7 @@ Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
 
     // Nothing is destroyed while the GPU or the presentation engine may still use it.
     VK_CHECK(vkDeviceWaitIdle(ctx.device));
+    if (submitted) app.frame_finished();
     if (status) deliver_capture(capture, app);
     cb.ui = nullptr;
     ui.reset();

@@ -76,6 +76,9 @@ public:
     // The presented image of a frame that asked for `capture` (RGBA8, sRGB-encoded, row 0 at the top), after
     // its GPU work finished (before the next tick, or before stop() for the last frame).
     virtual void window_captured(std::uint32_t /*width*/, std::uint32_t /*height*/, std::vector<std::uint8_t> /*rgba*/) {}
+    // The last frame the viewer submitted has finished its GPU work (its fence passed): called before the
+    // next tick's frame(), and once after the loop. Latencies "until it is on screen" end here.
+    virtual void frame_finished() {}
     // True when the viewer should close after this tick.
     virtual bool done() const { return false; }
     // Called once after the loop, before the context goes away: drop every Vulkan object the app holds.

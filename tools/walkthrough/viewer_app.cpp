@@ -106,7 +106,8 @@ Status Walkthrough::sync_snapshot() {
     std::shared_ptr<const SkeletonSnapshot> next = job_->latest();
     if (!next || (snapshot_ && next->generation == snapshot_->generation)) return Ok{};
     if (!next->error.empty()) say("skeleton job: " + next->error);
-    if (next->scene != drawn_scene_)
+    const bool new_geometry = next->scene != drawn_scene_;
+    if (new_geometry)
         if (Status s = make_renderer(next->scene); !s) return s;
     const Clock::time_point t0 = Clock::now();
     std::vector<const NodeIrradiance*> values;
@@ -124,7 +125,37 @@ Status Walkthrough::sync_snapshot() {
         latencies_.push_back({std::chrono::duration<double, std::milli>(Clock::now() - move_at_).count(), frames_ - move_frame_});
         move_ticket_ = 0;
     }
+    const Clock::time_point now = Clock::now();
+    for (DoorEdit& d : door_edits_)
+        if (d.shown_frame < 0 && snapshot_->ticket >= d.ticket) {
+            d.shown_frame = frames_;  // this tick's frame
+            d.published_ms = std::chrono::duration<double, std::milli>(snapshot_->published_at - d.at).count();
+            d.uploaded_ms = std::chrono::duration<double, std::milli>(now - d.at).count();
+            d.skeleton_ms = snapshot_->timings.skeleton;
+            d.job_ms = snapshot_->timings.total;
+            d.renderer_ms = new_geometry ? last_renderer_ms_ : 0.0;
+            d.upload_ms = last_swap_ms_;
+        }
     return Ok{};
+}
+
+// The frame drawn with a door edit's snapshot is done: that edit's latency ends.
+void Walkthrough::frame_finished() {
+    const Clock::time_point now = Clock::now();
+    for (auto it = door_edits_.begin(); it != door_edits_.end();) {
+        if (it->shown_frame < 0 || it->shown_frame >= frames_) {
+            ++it;
+            continue;
+        }
+        const double ms = std::chrono::duration<double, std::milli>(now - it->at).count();
+        door_latencies_.push_back({ms, it->shown_frame - it->frame});
+        say(fmt::format("door {}: the new indirect light is on screen {:.0f} ms and {} frames after the request (job "
+                        "published at {:.0f} ms, its batch {:.0f} ms with {:.0f} ms of skeleton; uploaded at {:.0f} ms: "
+                        "renderer {:.0f} ms, skeleton upload {:.0f} ms; frame done at {:.0f} ms)",
+                        it->closed ? "closed" : "open", ms, it->shown_frame - it->frame, it->published_ms, it->job_ms,
+                        it->skeleton_ms, it->uploaded_ms, it->renderer_ms, it->upload_ms, ms));
+        it = door_edits_.erase(it);
+    }
 }
 
 // The newest snapshot and the current lights, in the renderer.
@@ -309,6 +340,7 @@ Status Walkthrough::set_door(bool closed) {
     door_closed_ = closed;
     job_scene_ = std::make_shared<const Scene>(std::move(s).value());
     geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});  // the job keeps the lights by id
+    door_edits_.push_back({geometry_ticket_, closed, Clock::now(), frames_});
     say(closed ? "door closed (skeleton rebuilding)" : "door open (skeleton rebuilding)");
     return Ok{};
 }
@@ -558,17 +590,24 @@ std::string Walkthrough::stats() const {
         std::sort(v.begin(), v.end());
         return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];  // nearest rank
     };
-    std::vector<double> ms, frames;
+    std::vector<double> ms, frames, door_ms, door_frames;
     for (const Latency& l : latencies_) {
         ms.push_back(l.ms);
         frames.push_back(double(l.frames));
     }
+    for (const Latency& l : door_latencies_) {
+        door_ms.push_back(l.ms);
+        door_frames.push_back(double(l.frames));
+    }
     return fmt::format("{} frames drawn, frame interval p50 {:.2f} ms p99 {:.2f} ms; {} light moves shown by the indirect "
-                       "light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames); automatic exposure "
-                       "measured {} frames: HDR copy p50 {:.2f} ms GPU, log-average p50 {:.2f} ms CPU",
+                       "light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames); {} door edits shown by "
+                       "the indirect light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames), {} not "
+                       "shown; automatic exposure measured {} frames: HDR copy p50 {:.2f} ms GPU, log-average p50 "
+                       "{:.2f} ms CPU",
                        frames_, pct(intervals_ms_, 0.5), pct(intervals_ms_, 0.99), latencies_.size(), pct(ms, 0.5),
-                       pct(frames, 0.5), pct(ms, 1.0), pct(frames, 1.0), exposure_cpu_ms_.size(),
-                       pct(exposure_gpu_ms_, 0.5), pct(exposure_cpu_ms_, 0.5));
+                       pct(frames, 0.5), pct(ms, 1.0), pct(frames, 1.0), door_latencies_.size(), pct(door_ms, 0.5),
+                       pct(door_frames, 0.5), pct(door_ms, 1.0), pct(door_frames, 1.0), door_edits_.size(),
+                       exposure_cpu_ms_.size(), pct(exposure_gpu_ms_, 0.5), pct(exposure_cpu_ms_, 0.5));
 }
 
 }  // namespace skelgi::walkthrough

@@ -46,11 +46,13 @@ public:
     void window_captured(std::uint32_t width, std::uint32_t height, std::vector<std::uint8_t> rgba) override;
     bool done() const override { return quit_ || (options_.max_frames > 0 && frames_ >= options_.max_frames); }
     void stop() override;
+    void frame_finished() override;
 
     int screenshots_written() const { return screenshots_; }
-    // Frame intervals (wall, ms, one per drawn frame after the first) and light move -> indirect image
-    // latencies (request to the frame that uploads the snapshot carrying it): "skelgi view" prints them
-    // after a replay.
+    // Frame intervals (wall, ms, one per drawn frame after the first), light move -> indirect image
+    // latencies (request to the frame that uploads the snapshot carrying it) and door -> indirect light
+    // latencies (request to the end of the first frame drawn with the new skeleton): "skelgi view" prints
+    // them after a replay.
     std::string stats() const;
 
 private:
@@ -153,6 +155,19 @@ private:
         int frames = 0;
     };
     std::vector<Latency> latencies_;
+    // A door edit, from the request until the first frame drawn with its skeleton has finished on the GPU.
+    struct DoorEdit {
+        Ticket ticket = 0;
+        bool closed = false;
+        std::chrono::steady_clock::time_point at{};
+        int frame = 0;        // frames_ at the request
+        int shown_frame = -1; // the frame drawn with its snapshot (-1: not uploaded yet)
+        double published_ms = 0.0, uploaded_ms = 0.0;  // since the request: the job's publish, the upload
+        double skeleton_ms = 0.0, job_ms = 0.0;         // the snapshot's own timings (skeleton, total)
+        double renderer_ms = 0.0, upload_ms = 0.0;      // renderer creation and skeleton upload
+    };
+    std::vector<DoorEdit> door_edits_;  // not yet on screen
+    std::vector<Latency> door_latencies_;
     Ticket move_ticket_ = 0;  // the oldest light edit not yet shown by the indirect light (0: none)
     std::chrono::steady_clock::time_point move_at_{};
     int move_frame_ = 0;
