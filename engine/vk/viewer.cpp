@@ -277,8 +277,12 @@ Status run_viewer(ViewerApp& app, const ViewerOptions& options) {
         in.mouse_right = !ui_mouse && glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
         in.ui_wants_keyboard = ui && ui->wants_keyboard();
         status = app.frame(in, setup);
-        ++tick;
         if (!status) break;
+        if (setup.idle > 0.0) {
+            glfwWaitEventsTimeout(setup.idle);
+            continue;
+        }
+        ++tick;
         const bool show_image = setup.image && setup.image->size() == std::size_t(in.width) * in.height * 4;
         if (!show_image && !setup.renderer) {
             status = make_error("viewer: the app gave nothing to draw");

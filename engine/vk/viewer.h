@@ -39,7 +39,8 @@ std::optional<glm::vec2> project_to_window(const CameraMatrices& m, glm::vec3 p,
 // What the app sees each frame.
 struct FrameInput {
     GLFWwindow* window = nullptr;
-    std::uint64_t tick = 0;        // frames asked for so far (minimised ones included): the replay's clock
+    std::uint64_t tick = 0;        // frames asked for so far (minimised ones included): the replay's clock;
+                                   // a tick the app left idle (FrameSetup::idle) is asked again with the same number
     std::uint32_t width = 0, height = 0;  // the swapchain extent this frame is drawn at (0 when minimised)
     bool minimised = false;        // nothing will be drawn this tick
     double dt = 0.0;               // seconds since the previous tick (clamped to 0.1)
@@ -59,6 +60,10 @@ struct FrameSetup {
     bool ui = true;  // draw the ImGui layer (and call ViewerApp::ui) this frame
     // Read back the presented image (panel included) once this frame is done: ViewerApp::window_captured.
     bool capture = false;
+    // Frame pacing: > 0 when this tick has nothing new to show. The viewer then records and presents nothing
+    // (the window keeps its last image), waits up to this many seconds for an event (key, mouse, resize) and
+    // asks for the same tick again, so the CPU the frame would have taken goes to other threads.
+    double idle = 0.0;
 };
 
 class ViewerApp {

@@ -147,6 +147,33 @@ TEST_F(Replay, TheDoorRebuildsTheSkeletonAndTheGeometry) {
     EXPECT_EQ(diff(open, load("door_reopened.png")).mean, 0.0) << "O did not reopen the door exactly";
 }
 
+// O with no wait after it: the viewer measures each door edit from the request to the end of the first
+// frame drawn with its skeleton and reports it, and the new light does show without a wait-job.
+TEST_F(Replay, TheDoorToIndirectLightLatencyIsMeasuredAndTheNewLightShows) {
+    replay("builtin:two-rooms", "door_latency");
+    const std::string log = slurp(out / "door_latency.log");
+    int edits = 0;
+    for (const char* state : {"closed", "open"}) {
+        const std::string key = std::string("door ") + state + ": the new indirect light is on screen ";
+        const std::size_t at = log.find(key);
+        ASSERT_NE(at, std::string::npos) << "no latency reported for the door " << state << ":\n" << log;
+        double ms = -1.0;
+        int frames = -1;
+        ASSERT_EQ(std::sscanf(log.c_str() + at + key.size(), "%lf ms and %d frames", &ms, &frames), 2) << log.substr(at);
+        std::printf("door %s: on screen after %.0f ms, %d frames\n", state, ms, frames);
+        EXPECT_GT(ms, 0.0);
+        EXPECT_GE(frames, 0);
+        ++edits;
+    }
+    EXPECT_NE(log.find(std::to_string(edits) + " door edits shown by the indirect light"), std::string::npos) << log;
+    EXPECT_NE(log.find(", 0 not shown"), std::string::npos) << log;
+    const vk::Rgba8Image open = load("l_open.png"), closed = load("l_closed.png");
+    expect_same(closed, render("builtin:two-rooms?door=closed", std::string(kSize) + " --camera dark", "r_closed.png"),
+                "the door closed, no wait-job");
+    EXPECT_LT(mean_level(closed), mean_level(open)) << "the dark room did not get darker with the door closed";
+    EXPECT_EQ(diff(open, load("l_reopened.png")).mean, 0.0) << "the reopened door did not show without a wait-job";
+}
+
 TEST_F(Replay, KeysAddBrightenRemoveAndMoveLights) {
     replay("builtin:two-rooms", "controls");
     const vk::Rgba8Image before = load("c_before.png"), added = load("c_added.png"), brighter = load("c_brighter.png"),

@@ -27,6 +27,10 @@ constexpr float kIntensityStep = 1.25f;
 constexpr double kExposureTau = 0.5;  // seconds
 constexpr float kExposureStep = 0.5f;  // EV per [ or ] press
 constexpr float kExposureLimit = 24.0f;  // the range auto_exposure_ev clamps to
+// Frame pacing while the job rebuilds the skeleton (idle_seconds): an unchanged window is redrawn this
+// often (its panel's job state and fps), and the job's publish is looked for this often.
+constexpr double kRebuildRedraw = 1.0;  // seconds
+constexpr double kIdleSlice = 0.005;    // seconds
 
 LightSource source_of(const Light& light) {  // point and spot lights need nothing but the light
     Scene one;
@@ -121,6 +125,7 @@ Status Walkthrough::sync_snapshot() {
         return s;
     last_swap_ms_ = ms_since(t0);
     snapshot_ = std::move(next);
+    changed_ = true;
     if (move_ticket_ != 0 && snapshot_->ticket >= move_ticket_) {
         latencies_.push_back({std::chrono::duration<double, std::milli>(Clock::now() - move_at_).count(), frames_ - move_frame_});
         move_ticket_ = 0;
@@ -149,11 +154,13 @@ void Walkthrough::frame_finished() {
         }
         const double ms = std::chrono::duration<double, std::milli>(now - it->at).count();
         door_latencies_.push_back({ms, it->shown_frame - it->frame});
+        std::string passes;  // that frame's GPU time per pass (the frame is this renderer's, and done)
+        for (const vk::PassTiming& t : renderer_->read_timings()) passes += fmt::format(" {} {:.0f}", t.pass, t.gpu_ms);
         say(fmt::format("door {}: the new indirect light is on screen {:.0f} ms and {} frames after the request (job "
                         "published at {:.0f} ms, its batch {:.0f} ms with {:.0f} ms of skeleton; uploaded at {:.0f} ms: "
-                        "renderer {:.0f} ms, skeleton upload {:.0f} ms; frame done at {:.0f} ms)",
+                        "renderer {:.0f} ms, skeleton upload {:.0f} ms; frame done at {:.0f} ms, GPU ms:{})",
                         it->closed ? "closed" : "open", ms, it->shown_frame - it->frame, it->published_ms, it->job_ms,
-                        it->skeleton_ms, it->uploaded_ms, it->renderer_ms, it->upload_ms, ms));
+                        it->skeleton_ms, it->uploaded_ms, it->renderer_ms, it->upload_ms, ms, passes));
         it = door_edits_.erase(it);
     }
 }
@@ -179,6 +186,7 @@ void Walkthrough::key_event(int key, int action, int mods) {
     if (action == GLFW_REPEAT && key != GLFW_KEY_KP_ADD && key != GLFW_KEY_EQUAL && key != GLFW_KEY_MINUS &&
         key != GLFW_KEY_KP_SUBTRACT && key != GLFW_KEY_LEFT_BRACKET && key != GLFW_KEY_RIGHT_BRACKET)
         return;  // only the intensity and exposure keys repeat; movement keys are read as held every frame
+    if (key != GLFW_KEY_O) changed_ = true;  // the door shows when its snapshot arrives (idle_seconds)
     switch (key) {
         case GLFW_KEY_ESCAPE: quit_ = true; break;
         case GLFW_KEY_F1: ui_on_ = !ui_on_; break;
@@ -400,7 +408,10 @@ void Walkthrough::held_keys(const vk::FrameInput& in, double dt) {
     if (held(in, GLFW_KEY_A)) move -= right;
     if (held(in, GLFW_KEY_E)) move.y += 1.0f;
     if (held(in, GLFW_KEY_Q)) move.y -= 1.0f;
-    if (glm::length(move) > 0.0f) fly_.position += glm::normalize(move) * fly_.speed * boost * float(dt);
+    if (glm::length(move) > 0.0f) {
+        fly_.position += glm::normalize(move) * fly_.speed * boost * float(dt);
+        changed_ = true;
+    }
 
     const glm::vec3 flat_forward = glm::normalize(glm::vec3(forward.x, 0.0f, forward.z) + glm::vec3(1e-6f, 0, 0));
     glm::vec3 light(0.0f);
@@ -410,9 +421,11 @@ void Walkthrough::held_keys(const vk::FrameInput& in, double dt) {
     if (held(in, GLFW_KEY_DOWN)) light -= flat_forward;
     if (held(in, GLFW_KEY_PAGE_UP)) light.y += 1.0f;
     if (held(in, GLFW_KEY_PAGE_DOWN)) light.y -= 1.0f;
-    if (glm::length(light) > 0.0f && !lights_.empty())
+    if (glm::length(light) > 0.0f && !lights_.empty()) {
+        changed_ = true;
         if (Status s = move_light(selected_, glm::normalize(light) * 0.5f * fly_.speed * boost * float(dt)); !s)
             say(s.error().message);
+    }
 }
 
 // Drag with a mouse button to look; Ctrl + left drag moves the selected light in the camera's image plane
@@ -440,6 +453,7 @@ void Walkthrough::mouse(const vk::FrameInput& in) {
     // A press on the panel belongs to the panel until the buttons are released (the viewer already hides
     // the real mouse while ImGui wants it; this covers a script's cursor, which ImGui does not see).
     const bool any = in.mouse_left || in.mouse_right;
+    if (any) changed_ = true;
     if (!any) panel_press_ = false;
     else if (!dragging_ && !panel_press_ && ui_on_ && in.mouse_x >= panel_min_.x && in.mouse_x < panel_max_.x &&
              in.mouse_y >= panel_min_.y && in.mouse_y < panel_max_.y)
@@ -528,7 +542,9 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
         say(capture_error_);
         capture_error_.clear();
     }
-    const double dt = options_.script.empty() ? in.dt : kScriptDt;
+    // A script's time advances per tick: a tick asked for again after an idle one (idle_seconds) adds none.
+    const double dt = options_.script.empty() ? in.dt : asked_tick_ == in.tick ? 0.0 : kScriptDt;
+    asked_tick_ = in.tick;
     // The previous frame finished: its GPU times and its exposure are readable (before the script, so that
     // a screenshot of this frame uses this frame's exposure).
     if (recorded_ && !in.minimised) {
@@ -541,6 +557,10 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     if (!options_.script.empty())
         if (Status s = run_script(in); !s) return s;
     if (in.minimised) return Ok{};
+    if (quit_ && pending_capture_.empty()) {  // Esc or quit: no last frame (on lavapipe one can take 0.3 s)
+        out.idle = kIdleSlice;
+        return Ok{};
+    }
     held_keys(in, dt);
     if (script_mouse_.active) {
         vk::FrameInput scripted = in;
@@ -559,6 +579,13 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
             say(s.error().message);
         }
     pending_screenshots_.clear();
+    if (const double idle = idle_seconds(in); idle > 0.0) {
+        out.idle = idle;
+        return Ok{};
+    }
+    changed_ = false;
+    drawn_width_ = in.width;
+    drawn_height_ = in.height;
 
     out.renderer = renderer_.get();
     out.camera = fly_.camera();
@@ -582,6 +609,31 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     last_frame_at_ = now;
     ++frames_;
     return Ok{};
+}
+
+// Frame pacing. While the job rebuilds the skeleton for a geometry edit (the door, the first scene), the
+// window has nothing new to show until the snapshot arrives, and every frame drawn meanwhile takes CPU from
+// the job: on lavapipe the rasterizer threads keep both cores busy and the nice-19 worker gets almost none
+// (docs/walkthrough.md, "Frame pacing"). So a tick with no change is not drawn, except once per
+// kRebuildRedraw; with input (keys, mouse buttons, a new size) frames are drawn, each after a pause as long
+// as the last frame's GPU time, which leaves the job at least about half of the time. Returns how long the
+// viewer may wait before asking again (0: draw now); the wait is sliced so that the job's publish is seen
+// within kIdleSlice.
+double Walkthrough::idle_seconds(const vk::FrameInput& in) const {
+    // (A first geometry that failed leaves no snapshot, only the job's last_error: nothing to wait for.)
+    const bool rebuilding = snapshot_ ? snapshot_->ticket < geometry_ticket_ : job_->last_error().empty();
+    if (!rebuilding || frames_ == 0 || mode_ == Mode::Reference || !pending_capture_.empty() ||
+        in.width != drawn_width_ || in.height != drawn_height_)
+        return 0.0;
+    const bool buttons = in.window && (glfwGetMouseButton(in.window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS ||
+                                       glfwGetMouseButton(in.window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS);
+    double gap = kRebuildRedraw;
+    if (changed_ || buttons) {  // the panel's buttons included, which ImGui holds from the app
+        gap = 0.0;
+        for (const vk::PassTiming& t : timings_) gap += t.gpu_ms / 1000.0;
+    }
+    const double since = std::chrono::duration<double>(Clock::now() - last_frame_at_).count();
+    return since < gap ? std::min(kIdleSlice, gap - since) : 0.0;
 }
 
 std::string Walkthrough::stats() const {

@@ -69,6 +69,7 @@ private:
     void mouse(const vk::FrameInput& in);
     int light_under(double x, double y, const vk::FrameInput& in) const;  // -1: none within 12 px
     Status sync_snapshot();
+    double idle_seconds(const vk::FrameInput& in) const;  // frame pacing while the job rebuilds
     Status settle();
     Status make_renderer(std::shared_ptr<const Scene> geometry);
     Status screenshot(const std::filesystem::path& file, const vk::FrameInput& in);
@@ -140,6 +141,11 @@ private:
     int screenshots_ = 0;
     int next_key_screenshot_ = 0;
     int frames_ = 0;  // drawn
+    // Frame pacing: something to show since the last drawn frame (input, a snapshot, a light edit; a door edit
+    // alone is not, its geometry waits for the snapshot), the size it was drawn at, the last tick asked for.
+    bool changed_ = true;
+    std::uint32_t drawn_width_ = 0, drawn_height_ = 0;
+    std::optional<std::uint64_t> asked_tick_;
     std::string message_;
     bool dragging_ = false;
     bool panel_press_ = false;  // the held button went down on the panel: not a scene click or drag

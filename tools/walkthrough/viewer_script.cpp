@@ -116,6 +116,8 @@ Status Walkthrough::apply_event(const ReplayEvent& e, const vk::FrameInput& in) 
 Status Walkthrough::run_script(const vk::FrameInput& in) {
     while (next_event_ < options_.script.size() && options_.script[next_event_].frame <= in.tick && !quit_) {
         const ReplayEvent& e = options_.script[next_event_++];
+        // Any event may change the image but a door edit (idle_seconds) and a key, which key_event judges.
+        if (e.command != ReplayCommand::Door && e.command != ReplayCommand::Key) changed_ = true;
         if (Status s = apply_event(e, in); !s) return s;
     }
     return Ok{};
