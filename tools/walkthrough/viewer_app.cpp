@@ -147,6 +147,7 @@ Status Walkthrough::sync_snapshot() {
 // The frame drawn with a door edit's snapshot is done: that edit's latency ends.
 void Walkthrough::frame_finished() {
     const Clock::time_point now = Clock::now();
+    finished_at_ = now;
     for (auto it = door_edits_.begin(); it != door_edits_.end();) {
         if (it->shown_frame < 0 || it->shown_frame >= frames_) {
             ++it;
@@ -616,7 +617,8 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
 // the job: on lavapipe the rasterizer threads keep both cores busy and the nice-19 worker gets almost none
 // (docs/walkthrough.md, "Frame pacing"). So a tick with no change is not drawn, except once per
 // kRebuildRedraw; with input (keys, mouse buttons, a new size) frames are drawn, each after a pause as long
-// as the last frame's GPU time, which leaves the job at least about half of the time. Returns how long the
+// as the last frame's GPU time, which leaves the job at least about half of the time (both pauses count
+// from the end of the last frame). Returns how long the
 // viewer may wait before asking again (0: draw now); the wait is sliced so that the job's publish is seen
 // within kIdleSlice.
 double Walkthrough::idle_seconds(const vk::FrameInput& in) const {
@@ -632,7 +634,8 @@ double Walkthrough::idle_seconds(const vk::FrameInput& in) const {
         gap = 0.0;
         for (const vk::PassTiming& t : timings_) gap += t.gpu_ms / 1000.0;
     }
-    const double since = std::chrono::duration<double>(Clock::now() - last_frame_at_).count();
+    // From the end of the last frame: at 1280x720 on lavapipe a frame can take over a second by itself.
+    const double since = std::chrono::duration<double>(Clock::now() - finished_at_).count();
     return since < gap ? std::min(kIdleSlice, gap - since) : 0.0;
 }
 

@@ -146,6 +146,7 @@ private:
     bool changed_ = true;
     std::uint32_t drawn_width_ = 0, drawn_height_ = 0;
     std::optional<std::uint64_t> asked_tick_;
+    std::chrono::steady_clock::time_point finished_at_{};  // the last drawn frame's GPU work ended
     std::string message_;
     bool dragging_ = false;
     bool panel_press_ = false;  // the held button went down on the panel: not a scene click or drag
