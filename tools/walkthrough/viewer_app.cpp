@@ -618,9 +618,8 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
 // (docs/walkthrough.md, "Frame pacing"). So a tick with no change is not drawn, except once per
 // kRebuildRedraw; with input (keys, mouse buttons, a new size) frames are drawn, each after a pause as long
 // as the last frame's GPU time, which leaves the job at least about half of the time (both pauses count
-// from the end of the last frame). Returns how long the
-// viewer may wait before asking again (0: draw now); the wait is sliced so that the job's publish is seen
-// within kIdleSlice.
+// from the end of the last frame). Returns how long the viewer may wait before asking again (0: draw now);
+// the wait is sliced so that the job's publish is seen within kIdleSlice.
 double Walkthrough::idle_seconds(const vk::FrameInput& in) const {
     // (A first geometry that failed leaves no snapshot, only the job's last_error: nothing to wait for.)
     const bool rebuilding = snapshot_ ? snapshot_->ticket < geometry_ticket_ : job_->last_error().empty();
