@@ -32,6 +32,10 @@ constexpr float kExposureLimit = 24.0f;  // the range auto_exposure_ev clamps to
 constexpr float kSunTurnRate = 0.5f;                  // radians per second
 constexpr float kSunHour = 0.2617994f;                // 15 degrees
 constexpr float kSunLowest = -0.1745329f, kSunHighest = 1.5533430f;  // -10 and 89 degrees
+// Frame pacing while the job rebuilds the skeleton (idle_seconds): an unchanged window is redrawn this
+// often (its panel's job state and fps), and the job's publish is looked for this often.
+constexpr double kRebuildRedraw = 1.0;  // seconds
+constexpr double kIdleSlice = 0.005;    // seconds
 
 LightSource source_of(const Light& light) {  // point and spot lights need nothing but the light
     Scene one;
@@ -111,7 +115,8 @@ Status Walkthrough::sync_snapshot() {
     std::shared_ptr<const SkeletonSnapshot> next = job_->latest();
     if (!next || (snapshot_ && next->generation == snapshot_->generation)) return Ok{};
     if (!next->error.empty()) say("skeleton job: " + next->error);
-    if (next->scene != drawn_scene_)
+    const bool new_geometry = next->scene != drawn_scene_;
+    if (new_geometry)
         if (Status s = make_renderer(next->scene); !s) return s;
     const Clock::time_point t0 = Clock::now();
     std::vector<const NodeIrradiance*> values;
@@ -125,11 +130,45 @@ Status Walkthrough::sync_snapshot() {
         return s;
     last_swap_ms_ = ms_since(t0);
     snapshot_ = std::move(next);
+    changed_ = true;
     if (move_ticket_ != 0 && snapshot_->ticket >= move_ticket_) {
         latencies_.push_back({std::chrono::duration<double, std::milli>(Clock::now() - move_at_).count(), frames_ - move_frame_});
         move_ticket_ = 0;
     }
+    const Clock::time_point now = Clock::now();
+    for (DoorEdit& d : door_edits_)
+        if (d.shown_frame < 0 && snapshot_->ticket >= d.ticket) {
+            d.shown_frame = frames_;  // this tick's frame
+            d.published_ms = std::chrono::duration<double, std::milli>(snapshot_->published_at - d.at).count();
+            d.uploaded_ms = std::chrono::duration<double, std::milli>(now - d.at).count();
+            d.skeleton_ms = snapshot_->timings.skeleton;
+            d.job_ms = snapshot_->timings.total;
+            d.renderer_ms = new_geometry ? last_renderer_ms_ : 0.0;
+            d.upload_ms = last_swap_ms_;
+        }
     return Ok{};
+}
+
+// The frame drawn with a door edit's snapshot is done: that edit's latency ends.
+void Walkthrough::frame_finished() {
+    const Clock::time_point now = Clock::now();
+    finished_at_ = now;
+    for (auto it = door_edits_.begin(); it != door_edits_.end();) {
+        if (it->shown_frame < 0 || it->shown_frame >= frames_) {
+            ++it;
+            continue;
+        }
+        const double ms = std::chrono::duration<double, std::milli>(now - it->at).count();
+        door_latencies_.push_back({ms, it->shown_frame - it->frame});
+        std::string passes;  // that frame's GPU time per pass (the frame is this renderer's, and done)
+        for (const vk::PassTiming& t : renderer_->read_timings()) passes += fmt::format(" {} {:.0f}", t.pass, t.gpu_ms);
+        say(fmt::format("door {}: the new indirect light is on screen {:.0f} ms and {} frames after the request (job "
+                        "published at {:.0f} ms, its batch {:.0f} ms with {:.0f} ms of skeleton; uploaded at {:.0f} ms: "
+                        "renderer {:.0f} ms, skeleton upload {:.0f} ms; frame done at {:.0f} ms, GPU ms:{})",
+                        it->closed ? "closed" : "open", ms, it->shown_frame - it->frame, it->published_ms, it->job_ms,
+                        it->skeleton_ms, it->uploaded_ms, it->renderer_ms, it->upload_ms, ms, passes));
+        it = door_edits_.erase(it);
+    }
 }
 
 // The newest snapshot and the current lights, in the renderer.
@@ -153,6 +192,7 @@ void Walkthrough::key_event(int key, int action, int mods) {
     if (action == GLFW_REPEAT && key != GLFW_KEY_KP_ADD && key != GLFW_KEY_EQUAL && key != GLFW_KEY_MINUS &&
         key != GLFW_KEY_KP_SUBTRACT && key != GLFW_KEY_LEFT_BRACKET && key != GLFW_KEY_RIGHT_BRACKET)
         return;  // only the intensity and exposure keys repeat; movement keys are read as held every frame
+    if (key != GLFW_KEY_O) changed_ = true;  // the door shows when its snapshot arrives (idle_seconds)
     switch (key) {
         case GLFW_KEY_ESCAPE: quit_ = true; break;
         case GLFW_KEY_F1: ui_on_ = !ui_on_; break;
@@ -345,6 +385,7 @@ Status Walkthrough::set_door(bool closed) {
     door_closed_ = closed;
     job_scene_ = std::make_shared<const Scene>(std::move(s).value());
     geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});  // the job keeps the lights by id
+    door_edits_.push_back({geometry_ticket_, closed, Clock::now(), frames_});
     say(closed ? "door closed (skeleton rebuilding)" : "door open (skeleton rebuilding)");
     return Ok{};
 }
@@ -404,7 +445,10 @@ void Walkthrough::held_keys(const vk::FrameInput& in, double dt) {
     if (held(in, GLFW_KEY_A)) move -= right;
     if (held(in, GLFW_KEY_E)) move.y += 1.0f;
     if (held(in, GLFW_KEY_Q)) move.y -= 1.0f;
-    if (glm::length(move) > 0.0f) fly_.position += glm::normalize(move) * fly_.speed * boost * float(dt);
+    if (glm::length(move) > 0.0f) {
+        fly_.position += glm::normalize(move) * fly_.speed * boost * float(dt);
+        changed_ = true;
+    }
 
     const glm::vec3 flat_forward = glm::normalize(glm::vec3(forward.x, 0.0f, forward.z) + glm::vec3(1e-6f, 0, 0));
     glm::vec3 light(0.0f);
@@ -419,14 +463,18 @@ void Walkthrough::held_keys(const vk::FrameInput& in, double dt) {
         const float az = (held(in, GLFW_KEY_RIGHT) ? 1.0f : 0.0f) - (held(in, GLFW_KEY_LEFT) ? 1.0f : 0.0f);
         const float el = (held(in, GLFW_KEY_UP) || held(in, GLFW_KEY_PAGE_UP) ? 1.0f : 0.0f) -
                          (held(in, GLFW_KEY_DOWN) || held(in, GLFW_KEY_PAGE_DOWN) ? 1.0f : 0.0f);
-        if (az != 0.0f || el != 0.0f)
+        if (az != 0.0f || el != 0.0f) {
+            changed_ = true;
             if (Status s = turn_sun(selected_, az * kSunTurnRate * float(dt), el * kSunTurnRate * float(dt)); !s)
                 say(s.error().message);
+        }
         return;
     }
-    if (glm::length(light) > 0.0f && !lights_.empty())
+    if (glm::length(light) > 0.0f && !lights_.empty()) {
+        changed_ = true;
         if (Status s = move_light(selected_, glm::normalize(light) * 0.5f * fly_.speed * boost * float(dt)); !s)
             say(s.error().message);
+    }
 }
 
 // Drag with a mouse button to look; Ctrl + left drag moves the selected light in the camera's image plane
@@ -454,6 +502,7 @@ void Walkthrough::mouse(const vk::FrameInput& in) {
     // A press on the panel belongs to the panel until the buttons are released (the viewer already hides
     // the real mouse while ImGui wants it; this covers a script's cursor, which ImGui does not see).
     const bool any = in.mouse_left || in.mouse_right;
+    if (any) changed_ = true;
     if (!any) panel_press_ = false;
     else if (!dragging_ && !panel_press_ && ui_on_ && in.mouse_x >= panel_min_.x && in.mouse_x < panel_max_.x &&
              in.mouse_y >= panel_min_.y && in.mouse_y < panel_max_.y)
@@ -542,7 +591,9 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
         say(capture_error_);
         capture_error_.clear();
     }
-    const double dt = options_.script.empty() ? in.dt : kScriptDt;
+    // A script's time advances per tick: a tick asked for again after an idle one (idle_seconds) adds none.
+    const double dt = options_.script.empty() ? in.dt : asked_tick_ == in.tick ? 0.0 : kScriptDt;
+    asked_tick_ = in.tick;
     // The previous frame finished: its GPU times and its exposure are readable (before the script, so that
     // a screenshot of this frame uses this frame's exposure).
     if (recorded_ && !in.minimised) {
@@ -555,6 +606,10 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     if (!options_.script.empty())
         if (Status s = run_script(in); !s) return s;
     if (in.minimised) return Ok{};
+    if (quit_ && pending_capture_.empty()) {  // Esc or quit: no last frame (on lavapipe one can take 0.3 s)
+        out.idle = kIdleSlice;
+        return Ok{};
+    }
     held_keys(in, dt);
     if (script_mouse_.active) {
         vk::FrameInput scripted = in;
@@ -573,6 +628,13 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
             say(s.error().message);
         }
     pending_screenshots_.clear();
+    if (const double idle = idle_seconds(in); idle > 0.0) {
+        out.idle = idle;
+        return Ok{};
+    }
+    changed_ = false;
+    drawn_width_ = in.width;
+    drawn_height_ = in.height;
 
     out.renderer = renderer_.get();
     out.camera = fly_.camera();
@@ -598,23 +660,56 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     return Ok{};
 }
 
+// Frame pacing. While the job rebuilds the skeleton for a geometry edit (the door, the first scene), the
+// window has nothing new to show until the snapshot arrives, and every frame drawn meanwhile takes CPU from
+// the job: on lavapipe the rasterizer threads keep both cores busy and the nice-19 worker gets almost none
+// (docs/walkthrough.md, "Frame pacing"). So a tick with no change is not drawn, except once per
+// kRebuildRedraw; with input (keys, mouse buttons, a new size) frames are drawn, each after a pause as long
+// as the last frame's GPU time, which leaves the job at least about half of the time (both pauses count
+// from the end of the last frame). Returns how long the viewer may wait before asking again (0: draw now);
+// the wait is sliced so that the job's publish is seen within kIdleSlice.
+double Walkthrough::idle_seconds(const vk::FrameInput& in) const {
+    // (A first geometry that failed leaves no snapshot, only the job's last_error: nothing to wait for.)
+    const bool rebuilding = snapshot_ ? snapshot_->ticket < geometry_ticket_ : job_->last_error().empty();
+    if (!rebuilding || frames_ == 0 || mode_ == Mode::Reference || !pending_capture_.empty() ||
+        in.width != drawn_width_ || in.height != drawn_height_)
+        return 0.0;
+    const bool buttons = in.window && (glfwGetMouseButton(in.window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS ||
+                                       glfwGetMouseButton(in.window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS);
+    double gap = kRebuildRedraw;
+    if (changed_ || buttons) {  // the panel's buttons included, which ImGui holds from the app
+        gap = 0.0;
+        for (const vk::PassTiming& t : timings_) gap += t.gpu_ms / 1000.0;
+    }
+    // From the end of the last frame: at 1280x720 on lavapipe a frame can take over a second by itself.
+    const double since = std::chrono::duration<double>(Clock::now() - finished_at_).count();
+    return since < gap ? std::min(kIdleSlice, gap - since) : 0.0;
+}
+
 std::string Walkthrough::stats() const {
     auto pct = [](std::vector<double> v, double q) {
         if (v.empty()) return 0.0;
         std::sort(v.begin(), v.end());
         return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];  // nearest rank
     };
-    std::vector<double> ms, frames;
+    std::vector<double> ms, frames, door_ms, door_frames;
     for (const Latency& l : latencies_) {
         ms.push_back(l.ms);
         frames.push_back(double(l.frames));
     }
+    for (const Latency& l : door_latencies_) {
+        door_ms.push_back(l.ms);
+        door_frames.push_back(double(l.frames));
+    }
     return fmt::format("{} frames drawn, frame interval p50 {:.2f} ms p99 {:.2f} ms; {} light moves shown by the indirect "
-                       "light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames); automatic exposure "
-                       "measured {} frames: HDR copy p50 {:.2f} ms GPU, log-average p50 {:.2f} ms CPU",
+                       "light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames); {} door edits shown by "
+                       "the indirect light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames), {} not "
+                       "shown; automatic exposure measured {} frames: HDR copy p50 {:.2f} ms GPU, log-average p50 "
+                       "{:.2f} ms CPU",
                        frames_, pct(intervals_ms_, 0.5), pct(intervals_ms_, 0.99), latencies_.size(), pct(ms, 0.5),
-                       pct(frames, 0.5), pct(ms, 1.0), pct(frames, 1.0), exposure_cpu_ms_.size(),
-                       pct(exposure_gpu_ms_, 0.5), pct(exposure_cpu_ms_, 0.5));
+                       pct(frames, 0.5), pct(ms, 1.0), pct(frames, 1.0), door_latencies_.size(), pct(door_ms, 0.5),
+                       pct(door_frames, 0.5), pct(door_ms, 1.0), pct(door_frames, 1.0), door_edits_.size(),
+                       exposure_cpu_ms_.size(), pct(exposure_gpu_ms_, 0.5), pct(exposure_cpu_ms_, 0.5));
 }
 
 }  // namespace skelgi::walkthrough
