@@ -252,11 +252,12 @@ Status Renderer::Impl::publish_casters(std::vector<gpu::ShadowCaster> list) {
     }
     std::uint32_t suns = 0;
     for (const gpu::ShadowCaster& c : list) suns += c.intensity.w == SKELGI_CASTER_SUN ? 1u : 0u;
-    const std::uint32_t sun_layers = std::max(suns, 1u);
-    if (!next->sun_maps || next->sun_maps->cubes != sun_layers) {
+    if (!next->sun_maps || next->sun_maps->cubes != suns) {
+        // Without a sun the binding still needs an image: one texel, never drawn into or read.
         auto maps = std::make_shared<ShadowMaps>();
-        maps->cubes = sun_layers;
-        maps->image = create_image(*ctx, {kShadowFormat, {options.sun_map_size, options.sun_map_size}, sun_layers,
+        maps->cubes = suns;
+        const std::uint32_t sun_layers = std::max(suns, 1u), side = suns > 0 ? options.sun_map_size : 1u;
+        maps->image = create_image(*ctx, {kShadowFormat, {side, side}, sun_layers,
                                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, false, true});
         for (std::uint32_t layer = 0; layer < sun_layers; ++layer) maps->faces.push_back(create_layer_view(*ctx, maps->image, layer));
         next->sun_maps = std::move(maps);
