@@ -2,7 +2,8 @@
 """`skelgi sweep SCENE --light-move` on a tiny case: the JSON (on stdout and in light-move.json, the same)
 holds every method with finite errors and positive times, one figure per step, the budgeted methods once per
 budget with settings that grow with it, a winner per budget; the PNG and SVG plots exist and name the
-methods; bad --budgets give exit code 1 and one error line before any work.
+methods; bad --budgets give exit code 1 and one error line before any work, and so does a scene whose only
+light is a sun.
 Usage: light_move_test.py SKELGI OUT_DIR. Standard library only.
 """
 import json
@@ -88,6 +89,12 @@ def main():
         lines = p.stderr.strip().splitlines()
         if p.returncode != 1 or len(lines) != 1 or not lines[0].startswith("skelgi: error: --budgets"):
             fail(f"--budgets {bad!r}: exit code {p.returncode}, stderr {p.stderr!r}")
+    # A scene lit only by a sun has nothing to move: one line saying so.
+    sun = [a if a != "builtin:two-rooms" else "builtin:atrium" for a in base]
+    p = subprocess.run(sun + ["--budgets", "1"], capture_output=True, text=True, timeout=120)
+    lines = p.stderr.strip().splitlines()
+    if p.returncode != 1 or not lines or "only lights are suns" not in lines[-1]:
+        fail(f"a sun-lit scene: exit code {p.returncode}, stderr {p.stderr!r}")
     p = subprocess.run(base + ["--budgets", "8,0.5", "--json"], capture_output=True, text=True, timeout=300)
     print(p.stderr, end="")
     if p.returncode != 0:

@@ -53,8 +53,12 @@ Result<LightMovePath> plan_path(const Scene& scene, const VoxelGrid& grid, const
     LightMovePath path;
     auto it = std::find_if(scene.lights.begin(), scene.lights.end(),
                            [](const Light& l) { return l.type == LightType::Point || l.type == LightType::Spot; });
-    if (it == scene.lights.end()) it = scene.lights.begin();  // an area light: its mesh moves
-    if (it == scene.lights.end()) return make_error(scene.source + ": no light to move");
+    if (it == scene.lights.end())  // an area light: its mesh moves
+        it = std::find_if(scene.lights.begin(), scene.lights.end(), [](const Light& l) { return l.type == LightType::Area; });
+    if (it == scene.lights.end())
+        return make_error(scene.source + (scene.lights.empty() ? ": no light to move"
+                                                               : ": its only lights are suns, which have no position "
+                                                                 "(the sweep moves point, spot and area lights)"));
     path.light = std::size_t(it - scene.lights.begin());
     path.light_name = it->name.empty() ? fmt::format("light {}", path.light) : it->name;
     path.start = light_sources(scene)[path.light].position;  // an area light's centre
