@@ -68,17 +68,18 @@ NodeIrradiance sun_irradiance(const SkeletonGraph& graph, const LightTable& tabl
                               const std::vector<double>* tau = nullptr) {
     const std::uint32_t n = graph.node_count();
     NodeIrradiance out = empty_irradiance(n);
-    if (table.light_node == kNoNode || table.entry.size() != n || table.entry_share.size() != n) return out;
+    if (table.light_node == kNoNode || table.entry_share.size() != n) return out;
     std::vector<std::uint32_t> root(n, kNoNode);
     for (std::uint32_t c : table.order) {
         const std::uint32_t p = table.predecessor[c];
-        root[c] = table.entry[c] || p == kNoNode ? c : root[p];
+        const bool entry = table.entry_share[c] > 0.0;
+        root[c] = entry || p == kNoNode ? c : root[p];
         const double r = graph.maxball[root[c]], d = table.distance[c];
         const double passed = tau && c < tau->size() ? (*tau)[c] : 1.0;
         const glm::dvec3 E = light.irradiance * (passed * table.entry_share[root[c]] * r * r / (r * r + d * d));
         out.irradiance[c] = glm::vec3(E);
         if (!(E.x > 0.0 || E.y > 0.0 || E.z > 0.0)) continue;
-        out.direction[c] = table.entry[c] ? glm::vec3(-light.direction)
+        out.direction[c] = entry ? glm::vec3(-light.direction)
                                           : glm::vec3(safe_normalize(graph.position[p] - graph.position[c]));
     }
     return out;

@@ -100,20 +100,18 @@ double sun_reach(const VoxelGrid& grid) {
 }
 
 // A directional light enters the void where a node's centre sees the sky against its direction: those
-// nodes are the table's sources, each at distance 0 (LightTable::entry).
+// nodes are the table's sources, each at distance 0 (LightTable::entry_share above 0).
 LightTable sun_table(const SkeletonGraph& graph, const VoxelGrid& grid, const LightSource& light,
                      const NodeSurfaces* surfaces) {
     const std::uint32_t n = graph.node_count();
     LightTable table;
     table.travel = light.direction;
-    table.entry.assign(n, 0);
     table.entry_share.assign(n, 0.0);
     table.distance.assign(n, kUnreachable);
     const double voxel_area = grid.voxel_size * grid.voxel_size;
     double widest = -1.0;
     for (std::uint32_t i = 0; i < n; ++i) {
         if (!sees_light(table, grid, graph.position[i])) continue;
-        table.entry[i] = 1;
         table.distance[i] = 0.0;
         const double r = graph.maxball[i];
         const double area = surfaces && i < surfaces->count.size() ? double(surfaces->count[i]) * voxel_area : 0.0;

@@ -79,18 +79,19 @@ struct LightTable {
     std::vector<std::uint32_t> order;
     // The skeleton's surface statistics (Skeleton::surfaces), for the heuristics' falloff distance.
     std::shared_ptr<const NodeSurfaces> surfaces;
-    // Directional light: the unit direction it travels, and per node 1 where it enters the void (the node's
-    // centre sees the sky against that direction: sun_sees). Its table is a multi-source one: distance is
+    // Directional light: the unit direction it travels, and per node (entry_share, below) whether it enters
+    // the void there (the node's centre sees the sky against that direction: sees_light). Its table is a
+    // multi-source one: distance is
     // the path length from the nearest entry node (0 at every entry node), predecessor leads towards it,
     // light_node is the entry node with the largest maximal ball (kNoNode and every node unreachable when
     // the sun enters nowhere: a sealed scene, or a sun below every opening), light_to_node is 0 and
     // light_position lies a grid diagonal beyond the grid towards the sun from the light node. Zero and
     // empty for lights with a position.
     glm::dvec3 travel{0.0};
-    std::vector<std::uint8_t> entry;
     // Directional light, per node: the share of E_s that an entry node's surfaces receive on average. The
     // flux through the node's maximal ball's cross-section, pi R^2 E_s, spread over its surfaces (surface
-    // voxels x voxel^2), at most 1 (1 for a node without surface voxels); 0 for the other nodes.
+    // voxels x voxel^2), at most 1 (1 for a node without surface voxels), always above 0; 0 marks the nodes
+    // that are not entry nodes.
     std::vector<double> entry_share;
 };
 

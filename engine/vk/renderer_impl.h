@@ -47,11 +47,11 @@ float farthest_corner(const Aabb& b, glm::vec3 from);
 inline bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // One cube map per shadow caster in one cube-map array, and a 2-D view per face to render into; or, for the
-// suns, one orthographic map per sun in a 2-D array (cubes is then the number of maps).
+// suns, one orthographic map per sun in a 2-D array, a view per map.
 struct ShadowMaps {
     Image image;
     std::vector<VkImageView> faces;
-    std::uint32_t cubes = 0;
+    std::uint32_t count = 0;  // cube maps, or sun maps
     ShadowMaps() = default;
     ShadowMaps(const ShadowMaps&) = delete;
     ShadowMaps& operator=(const ShadowMaps&) = delete;

@@ -240,9 +240,9 @@ Status Renderer::Impl::publish_casters(std::vector<gpu::ShadowCaster> list) {
     next->caster_buffer = std::move(buffer);
     // Same count: the same cube maps, re-rendered by the next frame after the GPU's earlier reads of them
     // (record_shadows' barrier). A new count: new maps; the old ones live as long as a frame uses them.
-    if (!next->shadow_maps || next->shadow_maps->cubes != cube_count) {
+    if (!next->shadow_maps || next->shadow_maps->count != cube_count) {
         auto maps = std::make_shared<ShadowMaps>();
-        maps->cubes = cube_count;
+        maps->count = cube_count;
         maps->image = create_image(*ctx, {kShadowFormat, {options.shadow_map_size, options.shadow_map_size},
                                           6u * cube_count,
                                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, true});
@@ -252,10 +252,10 @@ Status Renderer::Impl::publish_casters(std::vector<gpu::ShadowCaster> list) {
     }
     std::uint32_t suns = 0;
     for (const gpu::ShadowCaster& c : list) suns += c.intensity.w == SKELGI_CASTER_SUN ? 1u : 0u;
-    if (!next->sun_maps || next->sun_maps->cubes != suns) {
+    if (!next->sun_maps || next->sun_maps->count != suns) {
         // Without a sun the binding still needs an image: one texel, never drawn into or read.
         auto maps = std::make_shared<ShadowMaps>();
-        maps->cubes = suns;
+        maps->count = suns;
         const std::uint32_t sun_layers = std::max(suns, 1u), side = suns > 0 ? options.sun_map_size : 1u;
         maps->image = create_image(*ctx, {kShadowFormat, {side, side}, sun_layers,
                                           VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, false, true});

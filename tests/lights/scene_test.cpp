@@ -15,6 +15,7 @@
 #include "util/config.h"
 #include "skeleton/skeleton.h"
 #include "skeleton/voxelize_cpu.h"
+#include "tests/support/box_scenes.h"
 
 namespace skelgi {
 namespace {
@@ -141,17 +142,7 @@ TEST(SceneLights, EveryHeuristicIsFiniteOnEveryTestScene) {
 // the grid, it is not moved (no warning), its table keeps it 20 m up, and the heuristic's floor value follows
 // the inverse-square law from there (moved onto the grid's margin it would read ~40 times too bright).
 TEST(SceneLights, LightOutsideTheGeometryStaysOutsideTheGrid) {
-    Scene s;
-    s.source = "test:open-box";
-    s.materials.push_back(Material{"white", glm::vec3(0.5f), -1, {}});
-    Mesh m;
-    m.name = "box";
-    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 0.0f, 2.1f});
-    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {-2.0f, 2.0f, 2.1f});
-    add_box_minmax(m, {2.0f, -0.1f, -2.1f}, {2.1f, 2.0f, 2.1f});
-    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 2.0f, -2.0f});
-    add_box_minmax(m, {-2.1f, -0.1f, 2.0f}, {2.1f, 2.0f, 2.1f});
-    s.meshes.push_back(m);
+    Scene s = test::box_open_to_sky();
     const Aabb geometry = s.bounds();
     Light sun;
     sun.name = "high";
@@ -183,28 +174,6 @@ TEST(SceneLights, LightOutsideTheGeometryStaysOutsideTheGrid) {
     }
 }
 
-// A box open to the sky (or, with a lid, closed) under a sun straight down.
-Scene box_under_sun(bool lid) {
-    Scene s;
-    s.source = lid ? "test:closed-box" : "test:open-box";
-    s.materials.push_back(Material{"white", glm::vec3(0.5f), -1, {}});
-    Mesh m;
-    m.name = "box";
-    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 0.0f, 2.1f});
-    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {-2.0f, 2.0f, 2.1f});
-    add_box_minmax(m, {2.0f, -0.1f, -2.1f}, {2.1f, 2.0f, 2.1f});
-    add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 2.0f, -2.0f});
-    add_box_minmax(m, {-2.1f, -0.1f, 2.0f}, {2.1f, 2.0f, 2.1f});
-    if (lid) add_box_minmax(m, {-2.1f, 2.0f, -2.1f}, {2.1f, 2.1f, 2.1f});
-    s.meshes.push_back(m);
-    Light sun;
-    sun.name = "sun";
-    sun.type = LightType::Directional;
-    sun.direction = {0.0f, -1.0f, 0.0f};
-    sun.intensity = glm::vec3(6.0f);
-    s.lights.push_back(sun);
-    return s;
-}
 
 // The sun enters the void where a node sees the sky against its direction: the open box's floor node does,
 // and gets the sun's irradiance from every heuristic; the exact direct term is E_s cos(theta). A lid seals
@@ -212,18 +181,19 @@ Scene box_under_sun(bool lid) {
 TEST(SceneLights, TheSunEntersWhereTheSkyIsSeen) {
     for (bool lid : {false, true}) {
         SCOPED_TRACE(lid ? "closed" : "open");
-        const Scene s = box_under_sun(lid);
+        const Scene s = test::box_under_sun(lid);
         auto built = build_scene_skeleton(s, 48, Heuristic::Backward);
         ASSERT_TRUE(built) << built.error().message;
         const SceneSkeleton& sk = **built;
         ASSERT_EQ(sk.lighting.lights.size(), 1u);
         const LightTable& t = sk.lighting.lights[0].table;
         EXPECT_EQ(t.travel, glm::dvec3(0.0, -1.0, 0.0));
-        ASSERT_EQ(t.entry.size(), sk.skeleton.graph.node_count());
+        ASSERT_EQ(t.entry_share.size(), sk.skeleton.graph.node_count());
         std::size_t entries = 0;
-        for (std::uint32_t c = 0; c < t.entry.size(); ++c) {
-            entries += t.entry[c];
-            if (t.entry[c]) {
+        for (std::uint32_t c = 0; c < t.entry_share.size(); ++c) {
+            const bool entry = t.entry_share[c] > 0.0;
+            entries += entry;
+            if (entry) {
                 EXPECT_EQ(t.distance[c], 0.0);
                 EXPECT_TRUE(sees_light(t, sk.grid, sk.skeleton.graph.position[c]));
             }
@@ -232,14 +202,15 @@ TEST(SceneLights, TheSunEntersWhereTheSkyIsSeen) {
         // The rule (skeleton/heuristics.h): E_s times the entry share at an entry node, E_s share R^2 /
         // (R^2 + d^2) of its path's entry node beyond.
         const NodeIrradiance& v = sk.lighting.lights[0].irradiance;
-        for (std::uint32_t c = 0; c < t.entry.size(); ++c) {
-            if (t.entry[c]) {
-                EXPECT_GT(t.entry_share[c], 0.0);
+        for (std::uint32_t c = 0; c < t.entry_share.size(); ++c) {
+            if (t.entry_share[c] > 0.0) {
                 EXPECT_LE(t.entry_share[c], 1.0);
                 EXPECT_FLOAT_EQ(v.irradiance[c].x, float(6.0 * t.entry_share[c])) << "entry node " << c;
             } else {
-                EXPECT_EQ(t.entry_share[c], 0.0);
-                if (t.distance[c] >= kUnreachable) EXPECT_EQ(v.irradiance[c], glm::vec3(0.0f)) << "node " << c;
+                EXPECT_FALSE(sees_light(t, sk.grid, sk.skeleton.graph.position[c])) << "node " << c;
+                if (t.distance[c] >= kUnreachable) {
+                    EXPECT_EQ(v.irradiance[c], glm::vec3(0.0f)) << "node " << c;
+                }
             }
         }
         const std::vector<QueryPoint> pts = {point("floor", {0.3, 0.0, -0.4}, {0, 1, 0}),

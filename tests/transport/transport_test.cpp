@@ -14,6 +14,7 @@
 #include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
 #include "reference/surface_rays.h"
+#include "tests/support/box_scenes.h"
 
 namespace skelgi::test {
 namespace {
@@ -99,27 +100,10 @@ TEST(Transport, ClosedBoxKeepsEnergy) {
 TEST(Transport, SunlightThroughAnOpenRoof) {
     for (bool lid : {false, true}) {
         SCOPED_TRACE(lid ? "closed" : "open");
-        Scene s;
-        s.source = "test:box-under-sun";
-        s.materials.push_back(Material{"white", glm::vec3(0.5f), -1, {}});
-        Mesh m;
-        m.name = "box";
-        add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 0.0f, 2.1f});
-        add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {-2.0f, 2.0f, 2.1f});
-        add_box_minmax(m, {2.0f, -0.1f, -2.1f}, {2.1f, 2.0f, 2.1f});
-        add_box_minmax(m, {-2.1f, -0.1f, -2.1f}, {2.1f, 2.0f, -2.0f});
-        add_box_minmax(m, {-2.1f, -0.1f, 2.0f}, {2.1f, 2.0f, 2.1f});
-        if (lid) add_box_minmax(m, {-2.1f, 2.0f, -2.1f}, {2.1f, 2.1f, 2.1f});
+        Scene s = box_under_sun(lid);
         // A small block 2 m above a corner of the rim, whose shadow falls on the rim: the grid then holds
         // the sky over the box (else the void above it is the grid's thin margin, which has no regions).
-        add_box_minmax(m, {2.0f, 3.9f, 2.0f}, {2.1f, 4.0f, 2.1f});
-        s.meshes.push_back(m);
-        Light sun;
-        sun.name = "sun";
-        sun.type = LightType::Directional;
-        sun.direction = {0.0f, -1.0f, 0.0f};
-        sun.intensity = glm::vec3(6.0f);
-        s.lights.push_back(sun);
+        add_box_minmax(s.meshes[0], {2.0f, 3.9f, 2.0f}, {2.1f, 4.0f, 2.1f});
         Built b = build(std::move(s), 48);
         const RegionTransport& tr = *b.transport.transport;
         const LightSource light = light_sources(b.scene)[0];

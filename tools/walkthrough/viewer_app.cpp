@@ -273,25 +273,33 @@ Status Walkthrough::move_light(int index, glm::vec3 offset) {
         return make_error(l.light.name + ": a sun has no position; the arrow keys turn it and T steps the time of day");
     l.light.position += offset;
     l.source.position = glm::dvec3(l.light.position);
-    last_ticket_ = job_->update_light(l.id, l.source);
-    lights_dirty_ = true;
-    if (move_ticket_ == 0) {
-        move_ticket_ = last_ticket_;
-        move_at_ = Clock::now();
-        move_frame_ = frames_;
-    }
+    light_moved(l);
+    return Ok{};
+}
+
+SunAngles sun_angles(glm::vec3 direction) {
+    const glm::vec3 to_sun = -direction;
+    return {std::atan2(to_sun.z, to_sun.x), std::asin(std::clamp(to_sun.y, -1.0f, 1.0f))};
+}
+
+Status Walkthrough::set_sun(int index, SunAngles angles) {
+    if (index < 0 || index >= int(lights_.size())) return make_error(fmt::format("no light {} (there are {})", index, lights_.size()));
+    WalkLight& l = lights_[index];
+    if (l.light.type != LightType::Directional) return make_error(l.light.name + ": only a sun turns");
+    const float az = angles.azimuth, el = std::clamp(angles.elevation, kSunLowest, kSunHighest);
+    l.light.direction = -glm::vec3(std::cos(el) * std::cos(az), std::sin(el), std::cos(el) * std::sin(az));
+    l.source.direction = glm::dvec3(l.light.direction);
+    light_moved(l);
     return Ok{};
 }
 
 Status Walkthrough::turn_sun(int index, float azimuth, float elevation) {
     if (index < 0 || index >= int(lights_.size())) return make_error(fmt::format("no light {} (there are {})", index, lights_.size()));
-    WalkLight& l = lights_[index];
-    if (l.light.type != LightType::Directional) return make_error(l.light.name + ": only a sun turns");
-    const glm::vec3 to_sun = -l.light.direction;
-    const float az = std::atan2(to_sun.z, to_sun.x) + azimuth;
-    const float el = std::clamp(std::asin(std::clamp(to_sun.y, -1.0f, 1.0f)) + elevation, kSunLowest, kSunHighest);
-    l.light.direction = -glm::vec3(std::cos(el) * std::cos(az), std::sin(el), std::cos(el) * std::sin(az));
-    l.source.direction = glm::dvec3(l.light.direction);
+    const SunAngles a = sun_angles(lights_[index].light.direction);
+    return set_sun(index, {a.azimuth + azimuth, a.elevation + elevation});
+}
+
+void Walkthrough::light_moved(const WalkLight& l) {
     last_ticket_ = job_->update_light(l.id, l.source);
     lights_dirty_ = true;
     if (move_ticket_ == 0) {
@@ -299,7 +307,6 @@ Status Walkthrough::turn_sun(int index, float azimuth, float elevation) {
         move_at_ = Clock::now();
         move_frame_ = frames_;
     }
-    return Ok{};
 }
 
 Status Walkthrough::set_intensity(int index, glm::vec3 intensity) {

@@ -34,6 +34,13 @@ struct WalkthroughOptions {
     int max_frames = 0;  // quit after this many drawn frames (0: until closed)  // the reference image is traced at 1/N of the window size per axis
 };
 
+// Where a sun stands, from its direction of travel: azimuth about +y (from +x towards +z) and elevation
+// above the horizon, radians.
+struct SunAngles {
+    float azimuth = 0.0f, elevation = 0.0f;
+};
+SunAngles sun_angles(glm::vec3 direction);
+
 class Walkthrough : public vk::ViewerApp {
 public:
     explicit Walkthrough(WalkthroughOptions options);
@@ -82,9 +89,13 @@ private:
     // Actions (keys, script, panel).
     void select(int delta);
     Status move_light(int index, glm::vec3 offset);
-    // A sun turns instead of moving: its azimuth about +y and its elevation change by these angles
-    // (radians; elevation kept within [kSunLowest, kSunHighest]).
+    // A sun turns instead of moving: set_sun gives it these angles (elevation kept within [kSunLowest,
+    // kSunHighest]), turn_sun changes its angles by these (radians).
+    Status set_sun(int index, SunAngles angles);
     Status turn_sun(int index, float azimuth, float elevation);
+    // A moved light (position or direction) goes to the job; the first edit not yet shown starts the
+    // latency clock.
+    void light_moved(const WalkLight& l);
     Status set_intensity(int index, glm::vec3 intensity);
     void add_light();
     void remove_light(int index);

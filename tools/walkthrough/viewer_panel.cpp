@@ -166,10 +166,9 @@ void Walkthrough::ui(const vk::FrameInput& in) {
                                                                  : "sun";
             std::string line = fmt::format("{}{} {} {}", int(i) == selected_ ? "> " : "  ", i, l.light.name, kind);
             if (l.light.type == LightType::Directional) {
-                const glm::vec3 to_sun = -l.light.direction;
-                line += fmt::format(" elevation {:.1f} deg, azimuth {:.1f} deg, E {:.3g} W/m^2",
-                                    glm::degrees(std::asin(std::clamp(to_sun.y, -1.0f, 1.0f))),
-                                    glm::degrees(std::atan2(to_sun.z, to_sun.x)),
+                const SunAngles a = sun_angles(l.light.direction);
+                line += fmt::format(" elevation {:.1f} deg, azimuth {:.1f} deg, E {:.3g} W/m^2", glm::degrees(a.elevation),
+                                    glm::degrees(a.azimuth),
                                     (l.light.intensity.x + l.light.intensity.y + l.light.intensity.z) / 3.0f);
             } else if (l.light.type != LightType::Area)
                 line += fmt::format(" at {:.2f} {:.2f} {:.2f}, I {:.3g} W/sr", l.light.position.x, l.light.position.y,
@@ -182,15 +181,13 @@ void Walkthrough::ui(const vk::FrameInput& in) {
         }
         if (lights_.empty()) ImGui::Text("no lights (L adds one)");
         if (selected_ < int(lights_.size()) && lights_[selected_].light.type == LightType::Directional) {
-            // Time of day for the selected sun: its azimuth and elevation in degrees (turn_sun clamps).
-            const glm::vec3 to_sun = -lights_[selected_].light.direction;
-            float azimuth = glm::degrees(std::atan2(to_sun.z, to_sun.x));
-            float elevation = glm::degrees(std::asin(std::clamp(to_sun.y, -1.0f, 1.0f)));
-            const float was_azimuth = azimuth, was_elevation = elevation;
+            // Time of day for the selected sun: its azimuth and elevation in degrees (set_sun clamps).
+            const SunAngles a = sun_angles(lights_[selected_].light.direction);
+            float azimuth = glm::degrees(a.azimuth), elevation = glm::degrees(a.elevation);
             const bool turned = ImGui::SliderFloat("sun azimuth", &azimuth, -180.0f, 180.0f, "%.1f deg") |
                                 ImGui::SliderFloat("sun elevation", &elevation, -10.0f, 89.0f, "%.1f deg");
             if (turned)
-                if (Status st = turn_sun(selected_, glm::radians(azimuth - was_azimuth), glm::radians(elevation - was_elevation)); !st)
+                if (Status st = set_sun(selected_, {glm::radians(azimuth), glm::radians(elevation)}); !st)
                     say(st.error().message);
         }
     }
