@@ -134,7 +134,6 @@ Renderer::Impl::~Impl() {
 }
 
 Status Renderer::Impl::upload_scene(const Scene& scene) {
-    std::vector<Vertex> vertex_data;
     std::vector<std::uint32_t> index_data;
     for (const Mesh& mesh : scene.meshes) {
         if (mesh.material >= scene.materials.size())
@@ -143,6 +142,7 @@ Status Renderer::Impl::upload_scene(const Scene& scene) {
             return make_error("mesh " + mesh.name + ": normals/uvs do not match the positions");
         for (std::uint32_t i : mesh.indices)
             if (i >= mesh.positions.size()) return make_error("mesh " + mesh.name + ": index out of range");
+        mesh_first_vertex.push_back(mesh.indices.empty() ? -1 : std::int32_t(vertex_data.size()));
         if (mesh.indices.empty()) continue;
         const Material& mat = scene.materials[mesh.material];
         const bool texture_alpha = mat.albedo_texture >= 0 && std::size_t(mat.albedo_texture) < scene.textures.size() &&
@@ -154,7 +154,10 @@ Status Renderer::Impl::upload_scene(const Scene& scene) {
             vertex_data.push_back({mesh.positions[v], mesh.normals[v], mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[v]});
         index_data.insert(index_data.end(), mesh.indices.begin(), mesh.indices.end());
     }
-    vertices = create_buffer_with_data(*ctx, std::as_bytes(std::span(vertex_data)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    auto next = data ? std::make_shared<FrameData>(*data) : std::make_shared<FrameData>();
+    next->vertices = std::make_shared<const Buffer>(
+        create_buffer_with_data(*ctx, std::as_bytes(std::span(vertex_data)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT));
+    data = std::move(next);
     indices = create_buffer_with_data(*ctx, std::as_bytes(std::span(index_data)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
 
     // Textures, then a white 1x1 that untextured materials bind (the shader ignores it for them).
@@ -355,7 +358,7 @@ Status Renderer::record(VkCommandBuffer cb, const Camera& camera, const RenderSe
         set_viewport(cb, m.extent);
         vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.gbuffer_pipeline);
         const VkDeviceSize offset = 0;
-        vkCmdBindVertexBuffers(cb, 0, 1, &m.vertices.buffer, &offset);
+        vkCmdBindVertexBuffers(cb, 0, 1, &m.data->vertices->buffer, &offset);
         vkCmdBindIndexBuffer(cb, m.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
         for (const Draw& d : m.draws) {
             gpu::GBufferPush push = m.materials[d.material];

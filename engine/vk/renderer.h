@@ -162,6 +162,12 @@ public:
     // area light naming a missing mesh; more casters than the device's image layers allow) is an Error
     // naming the light, and the previous lights stay.
     Status set_lights(std::span<const Light> lights);
+    // Moves mesh `mesh` of the scene given to create(): new positions and normals, one per vertex it has
+    // (same count, finite; its triangles and uvs stay). A new vertex buffer for the next recorded frame; the
+    // frame in flight keeps the old one. The G-buffer and the shadow maps (re-rendered) see the new mesh;
+    // an area light on it keeps its old shadow casters until the next set_lights, which samples the new
+    // mesh. Invalid input is an Error naming the mesh, and the mesh stays where it was.
+    Status set_mesh_vertices(std::uint32_t mesh, std::span<const glm::vec3> positions, std::span<const glm::vec3> normals);
 
     // The skeleton's indirect light: the voxel->node map (turned into the lookup field of
     // engine/pipeline/indirect_lookup.h) and per light its node irradiance and direction (the heuristic's values, used as

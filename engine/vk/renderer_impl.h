@@ -63,6 +63,9 @@ struct ShadowMaps {
 // keeps the FrameData it was recorded with alive through its descriptor slot (below), so nothing a frame in
 // flight reads is ever written or destroyed.
 struct FrameData {
+    // The scene's vertices (binding 0 of the G-buffer and shadow passes): a new buffer when a mesh moves
+    // (Renderer::set_mesh_vertices), so a frame in flight keeps drawing the one it was recorded with.
+    std::shared_ptr<const Buffer> vertices;
     std::vector<gpu::ShadowCaster> casters;
     std::shared_ptr<const Buffer> caster_buffer;  // binding 5, host-visible, written once
     std::shared_ptr<const ShadowMaps> shadow_maps;  // binding 4 (re-rendered in place on the GPU's timeline)
@@ -112,7 +115,9 @@ struct Renderer::Impl {
     Aabb bounds;
     Scene geometry;  // the scene's meshes and materials (no textures, no lights): area lights name its meshes
 
-    Buffer vertices, indices;
+    Buffer indices;
+    std::vector<Vertex> vertex_data;             // what data->vertices holds, for set_mesh_vertices
+    std::vector<std::int32_t> mesh_first_vertex;  // per mesh of `geometry`: its offset in vertex_data (-1: not drawn)
     std::vector<Draw> draws;
     std::vector<gpu::GBufferPush> materials;  // view_proj filled per frame
     std::vector<std::size_t> material_texture;  // index into textures (the white one when untextured)

@@ -156,7 +156,7 @@ void Renderer::Impl::record_shadows(VkCommandBuffer cb) {
     const VkExtent2D face{options.shadow_map_size, options.shadow_map_size};
     vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, shadow_pipeline);
     const VkDeviceSize offset = 0;
-    vkCmdBindVertexBuffers(cb, 0, 1, &vertices.buffer, &offset);
+    vkCmdBindVertexBuffers(cb, 0, 1, &data->vertices->buffer, &offset);
     vkCmdBindIndexBuffer(cb, indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     auto draw_all = [&](gpu::ShadowPush& push) {
         for (const Draw& d : draws) {
@@ -272,6 +272,37 @@ Status Renderer::set_lights(std::span<const Light> lights) {
     Result<std::vector<gpu::ShadowCaster>> list = shadow_casters(impl_->geometry, lights, impl_->options);
     if (!list) return list.error();
     return impl_->publish_casters(std::move(list).value());
+}
+
+Status Renderer::set_mesh_vertices(std::uint32_t mesh, std::span<const glm::vec3> positions,
+                                   std::span<const glm::vec3> normals) {
+    Impl& m = *impl_;
+    if (mesh >= m.geometry.meshes.size())
+        return make_error("mesh " + std::to_string(mesh) + " does not exist (the scene has " +
+                          std::to_string(m.geometry.meshes.size()) + ")");
+    Mesh& target = m.geometry.meshes[mesh];
+    if (positions.size() != target.positions.size() || normals.size() != target.positions.size())
+        return make_error("mesh " + target.name + ": " + std::to_string(positions.size()) + " positions and " +
+                          std::to_string(normals.size()) + " normals for its " + std::to_string(target.positions.size()) +
+                          " vertices");
+    for (std::size_t v = 0; v < positions.size(); ++v)
+        if (!finite(positions[v]) || !finite(normals[v]))
+            return make_error("mesh " + target.name + ": vertex " + std::to_string(v) + " is not finite");
+    target.positions.assign(positions.begin(), positions.end());
+    target.normals.assign(normals.begin(), normals.end());
+    if (const std::int32_t first = m.mesh_first_vertex[mesh]; first >= 0) {
+        for (std::size_t v = 0; v < positions.size(); ++v) {
+            m.vertex_data[std::size_t(first) + v].position = positions[v];
+            m.vertex_data[std::size_t(first) + v].normal = normals[v];
+        }
+        auto next = std::make_shared<FrameData>(*m.data);
+        next->vertices = std::make_shared<const Buffer>(
+            create_buffer_with_data(*m.ctx, std::as_bytes(std::span(m.vertex_data)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT));
+        m.data = std::move(next);
+    }
+    m.bounds = m.geometry.bounds();
+    m.shadows_dirty = true;
+    return Ok{};
 }
 
 std::uint32_t Renderer::caster_count() const { return std::uint32_t(impl_->data->casters.size()); }

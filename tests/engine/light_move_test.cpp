@@ -63,6 +63,52 @@ TEST_F(LightMove, MovedLightRendersLikeARendererCreatedWithIt) {
     EXPECT_GT(differ.failing_fraction, 0.2) << differ.summary(Tolerance{});
 }
 
+// An area light is its emissive mesh: set_mesh_vertices moves the mesh (what the G-buffer and the shadow
+// maps draw) and set_lights resamples its casters; the image is then the one of a renderer created with the
+// moved mesh, with the frame in between (recorded with the old vertex buffer) unaffected.
+TEST_F(LightMove, MovedEmitterRendersLikeARendererCreatedWithIt) {
+    Scene scene = cornell();
+    const std::uint32_t emitter = add_quad(scene, {-0.2f, 1.5f, -0.2f}, {0.4f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.4f},
+                                           add_material(scene, glm::vec3(0.0f), glm::vec3(20.0f)));
+    Light area;
+    area.name = "panel";
+    area.type = LightType::Area;
+    area.mesh = emitter;
+    scene.lights = {area};
+
+    Scene moved = scene;  // lower, towards the left wall, and tilted 30 degrees about z (facing down and right)
+    const glm::vec3 centre(0.0f, 1.5f, 0.0f);
+    const float c = std::cos(0.5235988f), s = std::sin(0.5235988f);
+    for (glm::vec3& p : moved.meshes[emitter].positions) {
+        const glm::vec3 d = p - centre;
+        p = centre + glm::vec3(-0.35f, -0.4f, 0.0f) + glm::vec3(c * d.x - s * d.y, s * d.x + c * d.y, d.z);
+    }
+    for (glm::vec3& n : moved.meshes[emitter].normals) n = glm::vec3(c * n.x - s * n.y, s * n.x + c * n.y, n.z);
+
+    Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, scene);
+    ASSERT_TRUE(r) << r.error().message;
+    const RenderedImage before = frame(**r, scene);
+    ASSERT_TRUE((*r)->set_mesh_vertices(emitter, moved.meshes[emitter].positions, moved.meshes[emitter].normals));
+    ASSERT_TRUE((*r)->set_lights(moved.lights));
+    const RenderedImage after = frame(**r, moved);
+    const RenderedImage expected = fresh(*ctx, moved, moved.lights);
+    const Comparison same = compare(expected, after);
+    EXPECT_TRUE(same.passes(Tolerance{})) << same.summary(Tolerance{});
+    const Comparison differ = compare(before, after);
+    EXPECT_GT(differ.failing_fraction, 0.2) << differ.summary(Tolerance{});
+
+    // Bad input: the wrong vertex count, a NaN, a missing mesh; the mesh stays where it was.
+    const std::vector<glm::vec3> three(3, glm::vec3(0.0f)), nan(moved.meshes[emitter].positions.size(),
+                                                                  glm::vec3(std::numeric_limits<float>::quiet_NaN()));
+    EXPECT_FALSE((*r)->set_mesh_vertices(emitter, three, three));
+    EXPECT_FALSE((*r)->set_mesh_vertices(emitter, nan, moved.meshes[emitter].normals));
+    const Status missing = (*r)->set_mesh_vertices(999, three, three);
+    ASSERT_FALSE(missing);
+    EXPECT_NE(missing.error().message.find("mesh 999 does not exist"), std::string::npos) << missing.error().message;
+    const Comparison kept = compare(expected, frame(**r, moved));
+    EXPECT_TRUE(kept.passes(Tolerance{})) << kept.summary(Tolerance{});
+}
+
 TEST_F(LightMove, AddingAndRemovingLightsChangesTheCasterCount) {
     Scene scene = floor_scene();
     Camera cam;
@@ -179,8 +225,12 @@ TEST_F(LightMove, SetLightsWhileAFrameIsInFlight) {
     two.push_back(scene.lights[0]);
     two[1].position.x -= 0.3f;
     ASSERT_TRUE(renderer.set_lights(two));
+    std::vector<glm::vec3> raised = scene.meshes[0].positions;  // and a mesh moves while frame 1 reads it
+    for (glm::vec3& p : raised) p.y += 0.05f;
+    ASSERT_TRUE(renderer.set_mesh_vertices(0, raised, scene.meshes[0].normals));
     submit(1);
     ASSERT_TRUE(renderer.set_lights(scene.lights));  // frame 2 in flight now; back to one caster
+    ASSERT_TRUE(renderer.set_mesh_vertices(0, scene.meshes[0].positions, scene.meshes[0].normals));
     ASSERT_EQ(vkWaitForFences(ctx->device, 2, fences, VK_TRUE, UINT64_MAX), VK_SUCCESS);
     for (VkFence f : fences) vkDestroyFence(ctx->device, f, nullptr);
     vkDestroyCommandPool(ctx->device, pool, nullptr);

@@ -21,6 +21,7 @@ TEST(ReplayParse, EveryCommand) {
         "frame 2 camera eye 1 2 3 target 0 1.5 -2 fov 50\n"
         "frame 3 light 0 move 0.5 -1 2\n"
         "frame 3 light 2 intensity 1 2 3\n"
+        "frame 3 light 1 turn 90 -12.5\n"
         "frame 4 light add\n"
         "frame 4 light 1 remove\n"
         "frame 5 select 1\n"
@@ -38,7 +39,7 @@ TEST(ReplayParse, EveryCommand) {
     Result<std::vector<ReplayEvent>> r = parse_replay(text, "t.replay");
     ASSERT_TRUE(r) << r.error().message;
     const std::vector<ReplayEvent>& e = *r;
-    ASSERT_EQ(e.size(), 20u);
+    ASSERT_EQ(e.size(), 21u);
     EXPECT_EQ(e[0].command, ReplayCommand::Key);
     EXPECT_EQ(e[0].key, GLFW_KEY_W);
     EXPECT_EQ(e[0].action, KeyAction::Down);
@@ -55,22 +56,25 @@ TEST(ReplayParse, EveryCommand) {
     EXPECT_EQ(e[4].a, glm::vec3(0.5f, -1, 2));
     EXPECT_EQ(e[5].command, ReplayCommand::LightIntensity);
     EXPECT_EQ(e[5].light, 2);
-    EXPECT_EQ(e[6].command, ReplayCommand::LightAdd);
-    EXPECT_EQ(e[7].command, ReplayCommand::LightRemove);
-    EXPECT_EQ(e[8].command, ReplayCommand::Select);
-    EXPECT_EQ(e[9].text, "indirect");
-    EXPECT_EQ(e[10].text, "forward");
-    EXPECT_EQ(e[11].text, "closed");
-    EXPECT_EQ(e[12].command, ReplayCommand::WaitJob);
-    EXPECT_EQ(e[13].command, ReplayCommand::WaitReference);
-    EXPECT_EQ(e[14].text, "sub/a.png");
-    EXPECT_EQ(e[15].width, 800);
-    EXPECT_EQ(e[15].height, 600);
-    EXPECT_EQ(e[16].command, ReplayCommand::Minimise);
-    EXPECT_EQ(e[17].command, ReplayCommand::Restore);
-    EXPECT_FALSE(e[18].on);
-    EXPECT_EQ(e[19].command, ReplayCommand::Quit);
-    EXPECT_EQ(e[19].frame, 13u);
+    EXPECT_EQ(e[6].command, ReplayCommand::LightTurn);
+    EXPECT_EQ(e[6].light, 1);
+    EXPECT_EQ(e[6].a, glm::vec3(90.0f, -12.5f, 0.0f));
+    EXPECT_EQ(e[7].command, ReplayCommand::LightAdd);
+    EXPECT_EQ(e[8].command, ReplayCommand::LightRemove);
+    EXPECT_EQ(e[9].command, ReplayCommand::Select);
+    EXPECT_EQ(e[10].text, "indirect");
+    EXPECT_EQ(e[11].text, "forward");
+    EXPECT_EQ(e[12].text, "closed");
+    EXPECT_EQ(e[13].command, ReplayCommand::WaitJob);
+    EXPECT_EQ(e[14].command, ReplayCommand::WaitReference);
+    EXPECT_EQ(e[15].text, "sub/a.png");
+    EXPECT_EQ(e[16].width, 800);
+    EXPECT_EQ(e[16].height, 600);
+    EXPECT_EQ(e[17].command, ReplayCommand::Minimise);
+    EXPECT_EQ(e[18].command, ReplayCommand::Restore);
+    EXPECT_FALSE(e[19].on);
+    EXPECT_EQ(e[20].command, ReplayCommand::Quit);
+    EXPECT_EQ(e[20].frame, 13u);
 }
 
 void expect_error(const std::string& text, const std::string& message) {
@@ -93,7 +97,9 @@ TEST(ReplayParse, MistakesNameTheLine) {
     expect_error("frame 1 camera eye 1 2 3 target 0 0 0 fov 200\n", "bad.replay:1: camera: fov must be in (0, 180) degrees");
     expect_error("frame 1 camera eye 1 2 nan target 0 0 0\n", "bad.replay:1: camera: expected eye x y z (a number), got 'nan'");
     expect_error("frame 1 light x move 1 2 3\n", "bad.replay:1: light: expected an index or 'add', got 'x'");
-    expect_error("frame 1 light 0 spin\n", "bad.replay:1: light: expected move, intensity or remove, got 'spin'");
+    expect_error("frame 1 light 0 spin\n", "bad.replay:1: light: expected move, turn, intensity or remove, got 'spin'");
+    expect_error("frame 1 light 0 turn 10\n", "bad.replay:1: light: expected pitch (degrees)");
+    expect_error("frame 1 light 0 turn 400 0\n", "bad.replay:1: light: turn by at most 360 degrees a step");
     expect_error("frame 1 light 0 move 1 2\n", "bad.replay:1: light: expected dx dy dz");
     expect_error("frame 1 light 0 intensity 1 -2 3\n", "bad.replay:1: light: intensity must not be negative");
     expect_error("frame 1 door ajar\n", "bad.replay:1: door: expected open or closed, got 'ajar'");
@@ -157,6 +163,8 @@ TEST(ReplayParse, KeyNames) {
     EXPECT_EQ(key_code("f12"), GLFW_KEY_F12);
     EXPECT_EQ(key_code("PageUp"), GLFW_KEY_PAGE_UP);
     EXPECT_EQ(key_code("tab"), GLFW_KEY_TAB);
+    EXPECT_EQ(key_code("comma"), GLFW_KEY_COMMA);
+    EXPECT_EQ(key_code("Period"), GLFW_KEY_PERIOD);
     EXPECT_FALSE(key_code("F13"));
     EXPECT_FALSE(key_code("F0"));
     EXPECT_EQ(key_code("F"), GLFW_KEY_F);
@@ -189,21 +197,21 @@ TEST(ReplayCheck, LightIndicesFollowAddsRemovesAndKeys) {
               "s.replay:2: light: no light 0 (there are 0 at this point of the script)");
 }
 
-TEST(ReplayCheck, AreaLightsDoNotMove) {
-    if (!std::filesystem::is_directory(SKELGI_SHARED_SCENES))
-        GTEST_SKIP() << "the Veach door scene needs the shared scenes in " << SKELGI_SHARED_SCENES << " (absent)";
-    const std::string scene = std::string(SKELGI_REPLAY_DIR) + "/../scenes/veach-door.json";  // light 0: an area light
-    EXPECT_EQ(check_error("frame 1 light 0 move 0 -0.1 0\n", scene),
-              "s.replay:1: light 0: lamp is an area light (its emissive mesh): it does not move");
+TEST(ReplayCheck, AreaLightsMoveAndTurnButKeepTheirRadiance) {
+    const std::string scene = std::string(SKELGI_REPLAY_DIR) + "/../scenes/lamp-room.json";  // light 0: an area light
+    EXPECT_EQ(check_error("frame 1 light 0 move 0 -0.1 0\nframe 2 light 0 turn 30 -15\n", scene), "");
     EXPECT_EQ(check_error("frame 1 light 0 intensity 1 1 1\n", scene),
-              "s.replay:1: light 0: lamp is an area light (its emissive mesh): it takes its radiance from its material");
-    EXPECT_EQ(check_error("frame 1 light add\nframe 2 light 1 move 0 -0.1 0\n", scene), "");
+              "s.replay:1: light 0: panel is an area light (its emissive mesh): it takes its radiance from its material");
+    // An added light is a point light: it moves, and has nothing to turn.
+    EXPECT_EQ(check_error("frame 1 light add\nframe 2 light 1 move 0 -0.1 0\nframe 3 light 1 turn 10 0\n", scene),
+              "s.replay:3: light 1: added_1 is a point light: it shines the same every way, there is nothing to turn");
 }
 
 TEST(ReplayCheck, ASunTurnsButDoesNotMove) {
     EXPECT_EQ(check_error("frame 1 light 0 move 0 1 0\n", "builtin:atrium"),
               "s.replay:1: light 0: sun is a sun: it has no position (T and the arrow keys turn it)");
     EXPECT_EQ(check_error("frame 1 key T press\nframe 2 light 0 intensity 5 5 5\n", "builtin:atrium"), "");
+    EXPECT_EQ(check_error("frame 1 light 0 turn 15 5\n", "builtin:atrium"), "");
 }
 
 TEST(ReplayCheck, DoorNeedsTwoRooms) {

@@ -61,6 +61,12 @@ Diff diff(const vk::Rgba8Image& a, const vk::Rgba8Image& b) {
     return {sum / (3.0 * n), double(changed) / n};
 }
 
+std::string fmt_num(double v) {  // enough digits that a float read back is the float written
+    char b[32];
+    std::snprintf(b, sizeof b, "%.9g", v);
+    return b;
+}
+
 double mean_level(const vk::Rgba8Image& a) {
     double sum = 0.0;
     for (std::size_t p = 0; p < std::size_t(a.width) * a.height; ++p) sum += a.rgba[4 * p] + a.rgba[4 * p + 1] + a.rgba[4 * p + 2];
@@ -162,6 +168,49 @@ TEST_F(Replay, TimeOfDayTurnsTheSun) {
         << "an hour later the sun's shadows did not move";
     EXPECT_GT(diff(start, load("sun_final_hour.png")).changed, 0.02) << "T did not turn the sun";
     EXPECT_EQ(diff(start, load("sun_final_back.png")).mean, 0.0) << "Shift+T did not turn the sun back exactly";
+}
+
+// An area light moves as a rigid body: the renderer's emitter at once, the job's light on the current skeleton,
+// the geometry once it rests. After the rebuild the window shows what `skelgi render` gives for a scene with
+// the panel placed there from the start.
+TEST_F(Replay, AnAreaLightMovesAndTurns) {
+    const std::string scene = std::string(SKELGI_REPLAY_DIR) + "/../scenes/lamp-room.json";
+    replay(scene, "lamp");
+    const std::string log = slurp(out / "lamp.log");
+    // The panel moved by (-1, -0.6, -0.8) and turned 45 degrees about +y (glm's right-handed rotation).
+    const double c = std::cos(M_PI / 4.0), s = std::sin(M_PI / 4.0);
+    const double corner[3] = {-1.0 + (-0.25 * c - 0.25 * s), 2.3, -0.8 + (0.25 * s - 0.25 * c)};
+    const fs::path moved = out / "lamp-room-moved.json";
+    fs::copy_file(fs::path(SKELGI_REPLAY_DIR) / "../scenes/lamp-room.obj", out / "lamp-room.obj");
+    {
+        std::ofstream f(moved);
+        f << "{\"meshes\": [{\"path\": \"lamp-room.obj\", \"name\": \"room\", \"material\": \"white\"}], \"materials\": {\"white\": {\"albedo\": 0.7}},"
+          << " \"lights\": [{\"type\": \"quad\", \"name\": \"panel\", \"radiance\": 20, \"corner\": ["
+          << fmt_num(corner[0]) << ", " << fmt_num(corner[1]) << ", " << fmt_num(corner[2]) << "], \"edge_u\": ["
+          << fmt_num(0.5 * c) << ", 0, " << fmt_num(-0.5 * s) << "], \"edge_v\": [" << fmt_num(0.5 * s) << ", 0, "
+          << fmt_num(0.5 * c) << "]}], \"cameras\": [{\"name\": \"default\", \"eye\": [1.8, 1.3, 1.8], "
+          << "\"target\": [-0.6, 1.4, -0.6], \"up\": [0, 1, 0], \"fov\": 60}]}\n";
+    }
+    const vk::Rgba8Image start = load("lamp_final_start.png"), rebuilt = load("lamp_final_rebuilt.png");
+    expect_same(start, render(scene, kSize, "r_lamp_start.png"), "the lamp room vs skelgi render");
+    expect_same(rebuilt, render(moved.string(), kSize, "r_lamp_moved.png"),
+                "the moved panel after its rebuild vs skelgi render of the scene with the panel there");
+    EXPECT_GT(diff(load("lamp_direct_start.png"), load("lamp_direct_moved.png")).changed, 0.05)
+        << "the direct light did not follow the panel at once";
+    // The room is a handful of nodes at res 32: its indirect light is nearly flat, and the move changes its level.
+    EXPECT_GT(diff(load("lamp_indirect_start.png"), load("lamp_indirect_relit.png")).mean, 2.0)
+        << "the indirect light did not follow the panel before the rebuild";
+    EXPECT_GT(diff(load("lamp_direct_moved.png"), load("lamp_direct_tilted.png")).changed, 0.05)
+        << "tilting the panel did not change its direct light";
+    expect_same(start, load("lamp_final_back.png"), "the panel moved and turned back");
+    EXPECT_NE(log.find("2 emitter rebuilds shown"), std::string::npos) << log;
+    const std::string key = "emitter rebuilt: the new indirect light is on screen ";
+    const std::size_t at = log.find(key);
+    ASSERT_NE(at, std::string::npos) << log;
+    double ms = -1.0;
+    ASSERT_EQ(std::sscanf(log.c_str() + at + key.size(), "%lf ms", &ms), 1) << log.substr(at);
+    std::printf("emitter rebuild on screen after %.0f ms\n", ms);
+    EXPECT_GT(ms, 0.0);
 }
 
 // O with no wait after it: the viewer measures each door edit from the request to the end of the first
@@ -345,7 +394,7 @@ TEST(ReplayCli, ABadScriptIsOneErrorWithItsLine) {
     const int rc = skelgi("view builtin:cornell --script '" + (dir / "bad.replay").string() + "'", dir / "bad.log");
     const std::string text = slurp(dir / "bad.log");
     EXPECT_EQ(rc, 1) << text;
-    EXPECT_NE(text.find("skelgi: error: bad.replay:2: light: expected move, intensity or remove, got 'spin'"), std::string::npos)
+    EXPECT_NE(text.find("skelgi: error: bad.replay:2: light: expected move, turn, intensity or remove, got 'spin'"), std::string::npos)
         << text;
     const int missing = skelgi("view builtin:cornell --script '" + (dir / "none.replay").string() + "'", dir / "none.log");
     EXPECT_EQ(missing, 1);

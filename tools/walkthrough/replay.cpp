@@ -172,10 +172,19 @@ Status parse_command(LineParser& p, ReplayEvent& e) {
         if (ec != std::errc() || ptr != first->data() + first->size() || index < 0)
             return p.error(fmt::format("light: expected an index or 'add', got '{}'", *first));
         e.light = index;
-        Result<std::string> what = p.need("move, intensity or remove");
+        Result<std::string> what = p.need("move, turn, intensity or remove");
         if (!what) return what.error();
         const std::string w = lower(*what);
-        if (w == "move" || w == "intensity") {
+        if (w == "turn") {
+            e.command = ReplayCommand::LightTurn;
+            Result<double> yaw = p.number("yaw (degrees)");
+            if (!yaw) return yaw.error();
+            Result<double> pitch = p.number("pitch (degrees)");
+            if (!pitch) return pitch.error();
+            if (std::abs(*yaw) > 360.0 || std::abs(*pitch) > 360.0)
+                return p.error("light: turn by at most 360 degrees a step");
+            e.a = glm::vec3(float(*yaw), float(*pitch), 0.0f);
+        } else if (w == "move" || w == "intensity") {
             e.command = w == "move" ? ReplayCommand::LightMove : ReplayCommand::LightIntensity;
             Result<glm::vec3> v = p.vec3(w == "move" ? "dx dy dz" : "r g b");
             if (!v) return v.error();
@@ -185,7 +194,7 @@ Status parse_command(LineParser& p, ReplayEvent& e) {
         } else if (w == "remove") {
             e.command = ReplayCommand::LightRemove;
         } else {
-            return p.error(fmt::format("light: expected move, intensity or remove, got '{}'", *what));
+            return p.error(fmt::format("light: expected move, turn, intensity or remove, got '{}'", *what));
         }
         return p.end();
     }
@@ -281,7 +290,7 @@ std::optional<int> key_code(std::string_view name) {
         {"delete", GLFW_KEY_DELETE},    {"backspace", GLFW_KEY_BACKSPACE}, {"home", GLFW_KEY_HOME},
         {"end", GLFW_KEY_END},          {"plus", GLFW_KEY_KP_ADD},       {"minus", GLFW_KEY_MINUS},
         {"equal", GLFW_KEY_EQUAL},      {"leftshift", GLFW_KEY_LEFT_SHIFT}, {"leftbracket", GLFW_KEY_LEFT_BRACKET},
-        {"rightbracket", GLFW_KEY_RIGHT_BRACKET}};
+        {"rightbracket", GLFW_KEY_RIGHT_BRACKET}, {"comma", GLFW_KEY_COMMA}, {"period", GLFW_KEY_PERIOD}};
     for (const auto& [word, code] : named)
         if (n == word) return code;
     return std::nullopt;
@@ -345,10 +354,11 @@ Status check_replay(const std::vector<ReplayEvent>& events, const std::string& n
         std::string name;
         bool area = false;
         bool sun = false;
+        bool point = false;
     };
     std::vector<ScriptLight> lights;
     for (const Light& l : target.scene->lights)
-        lights.push_back({l.name, l.type == LightType::Area, l.type == LightType::Directional});
+        lights.push_back({l.name, l.type == LightType::Area, l.type == LightType::Directional, l.type == LightType::Point});
     int selected = 0;
     bool selection_known = true;  // a mouse click may select a light the check cannot predict
     const int views = int(std::size(vk::kAllViews)) + 1;  // + reference, the last; V cycles through them
@@ -377,7 +387,7 @@ Status check_replay(const std::vector<ReplayEvent>& events, const std::string& n
             return fail(fmt::format("{}: no light {} (there are {} at this point of the script)", command, e.light, lights.size()));
         };
         auto add = [&] {
-            lights.push_back({fmt::format("added_{}", lights.size()), false});
+            lights.push_back({fmt::format("added_{}", lights.size()), false, false, true});
             selected = int(lights.size()) - 1;
             selection_known = true;
             changed();
@@ -402,7 +412,7 @@ Status check_replay(const std::vector<ReplayEvent>& events, const std::string& n
                         if (!lights.empty()) {
                             if (!selection_known) {
                                 // Which light went is not known: from here on only the count is checked.
-                                for (ScriptLight& l : lights) l.area = l.sun = false;
+                                for (ScriptLight& l : lights) l.area = l.sun = l.point = false;
                             }
                             remove(selection_known ? selected : 0);
                         }
@@ -434,13 +444,15 @@ Status check_replay(const std::vector<ReplayEvent>& events, const std::string& n
                 if (e.text == "left") selection_known = false;
                 break;
             case ReplayCommand::LightMove:
+            case ReplayCommand::LightTurn:
             case ReplayCommand::LightIntensity:
                 if (Status s = check_index("light"); !s) return s;
-                if (lights[std::size_t(e.light)].area)
-                    return fail(fmt::format("light {}: {} is an area light (its emissive mesh): it {}", e.light,
-                                            lights[std::size_t(e.light)].name,
-                                            e.command == ReplayCommand::LightMove ? "does not move"
-                                                                                  : "takes its radiance from its material"));
+                if (e.command == ReplayCommand::LightIntensity && lights[std::size_t(e.light)].area)
+                    return fail(fmt::format("light {}: {} is an area light (its emissive mesh): it takes its radiance "
+                                            "from its material", e.light, lights[std::size_t(e.light)].name));
+                if (e.command == ReplayCommand::LightTurn && lights[std::size_t(e.light)].point)
+                    return fail(fmt::format("light {}: {} is a point light: it shines the same every way, there is "
+                                            "nothing to turn", e.light, lights[std::size_t(e.light)].name));
                 if (e.command == ReplayCommand::LightMove && lights[std::size_t(e.light)].sun)
                     return fail(fmt::format("light {}: {} is a sun: it has no position (T and the arrow keys turn it)", e.light,
                                             lights[std::size_t(e.light)].name));

@@ -25,6 +25,7 @@ enum class ReplayCommand {
     Camera,          // camera eye X Y Z target X Y Z [fov DEG]
     Mouse,           // mouse X Y [left|right|none] [ctrl]   (cursor in window pixels, buttons held from now on)
     LightMove,       // light I move DX DY DZ        (world units; I: the viewer's light index, 0-based)
+    LightTurn,       // light I turn YAW PITCH       (degrees: about +y, and about the camera's right axis)
     LightIntensity,  // light I intensity R G B      (W/sr; point and spot lights)
     LightAdd,        // light add                    (a point light in front of the camera, as the key does)
     LightRemove,     // light I remove
@@ -77,14 +78,16 @@ struct ReplayTarget {
 };
 // Replays the script's effect on the light list, the selection and the view without a window and checks
 // what depends on the scene and the output folder: light indices (added and removed lights counted,
-// the L/Insert and Delete/Backspace keys included), moves and intensity changes of area lights, `door` on
+// the L/Insert and Delete/Backspace keys included), intensity changes of area lights, moves of suns, turns
+// of point lights, `door` on
 // a scene without one, a screenshot in the reference view with no `wait-reference` after the last change of
 // camera, lights, door or size, and output files that exist or that the script writes twice where they may
 // not be replaced. Errors name the script and line like parse_replay's.
 Status check_replay(const std::vector<ReplayEvent>& events, const std::string& name, const ReplayTarget& target);
 
 // GLFW key code for a name in scripts (A-Z, 0-9, F1-F12, Tab, Escape, Enter, Space, Left, Right, Up, Down,
-// PageUp, PageDown, Insert, Delete, Backspace, Home, End, Plus, Minus, Equal, LeftBracket, RightBracket).
+// PageUp, PageDown, Insert, Delete, Backspace, Home, End, Plus, Minus, Equal, LeftBracket, RightBracket,
+// Comma, Period).
 std::optional<int> key_code(std::string_view name);
 
 }  // namespace skelgi::walkthrough

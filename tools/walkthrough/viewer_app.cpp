@@ -6,6 +6,7 @@
 
 #include <GLFW/glfw3.h>
 #include <fmt/core.h>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "engine/pipeline/scene_lights.h"
 #include "reference/surface_rays.h"
@@ -36,6 +37,11 @@ constexpr float kSunLowest = -0.1745329f, kSunHighest = 1.5533430f;  // -10 and 
 // often (its panel's job state and fps), and the job's publish is looked for this often.
 constexpr double kRebuildRedraw = 1.0;  // seconds
 constexpr double kIdleSlice = 0.005;    // seconds
+// A moved area light's geometry (its voxels, the skeleton, the transport's emitter points) is rebuilt once
+// the emitter has rested this long, so that a drag does not queue a rebuild per frame.
+constexpr double kEmitterSettle = 0.5;  // seconds
+// Spot lights and area lights turn at this rate under , and . (yaw) and Home and End (pitch).
+constexpr float kTurnRate = 0.5f;  // radians per second
 
 LightSource source_of(const Light& light) {  // point and spot lights need nothing but the light
     Scene one;
@@ -85,7 +91,13 @@ Status Walkthrough::start(vk::Context& ctx) {
     const std::vector<LightSource> sources = light_sources(scene);
     for (std::size_t i = 0; i < scene.lights.size(); ++i) {
         const SkeletonJob::Added a = job_->add_light(sources[i]);
-        lights_.push_back({scene.lights[i], sources[i], a.id});
+        WalkLight l{scene.lights[i], sources[i], a.id};
+        if (l.light.type == LightType::Area && l.light.mesh < scene.meshes.size()) {
+            l.emitter = std::make_shared<const Mesh>(scene.meshes[l.light.mesh]);
+            l.loaded_centre = glm::vec3(sources[i].position);
+            l.loaded_normal = sources[i].normal;
+        }
+        lights_.push_back(std::move(l));
         last_ticket_ = a.ticket;
     }
     reference_ = std::make_unique<BackgroundReference>(options_.reference_spp, options_.reference_downscale);
@@ -94,7 +106,7 @@ Status Walkthrough::start(vk::Context& ctx) {
 
 Status Walkthrough::make_renderer(std::shared_ptr<const Scene> geometry) {
     const Clock::time_point t0 = Clock::now();
-    Scene s = *geometry;
+    Scene s = posed(*geometry);  // an emitter moved since `geometry` was sent stays where it is now
     s.lights = lights();
     renderer_.reset();  // the viewer waited for the last frame: nothing of the old renderer is in use
     Result<std::unique_ptr<vk::Renderer>> r = vk::Renderer::create(*ctx_, s);
@@ -115,9 +127,14 @@ Status Walkthrough::sync_snapshot() {
     std::shared_ptr<const SkeletonSnapshot> next = job_->latest();
     if (!next || (snapshot_ && next->generation == snapshot_->generation)) return Ok{};
     if (!next->error.empty()) say("skeleton job: " + next->error);
-    const bool new_geometry = next->scene != drawn_scene_;
-    if (new_geometry)
+    bool new_geometry = next->scene != drawn_scene_;
+    const auto same_owner = [&](const std::weak_ptr<const Scene>& w) { return !w.owner_before(next->scene) && !next->scene.owner_before(w); };
+    if (new_geometry && std::any_of(emitter_scenes_.begin(), emitter_scenes_.end(), same_owner)) {
+        drawn_scene_ = next->scene;  // only emitters moved: the renderer has drawn them at their pose already
+        new_geometry = false;
+    } else if (new_geometry) {
         if (Status s = make_renderer(next->scene); !s) return s;
+    }
     const Clock::time_point t0 = Clock::now();
     std::vector<const NodeIrradiance*> values;
     for (const SnapshotLight& l : next->lights)
@@ -136,7 +153,7 @@ Status Walkthrough::sync_snapshot() {
         move_ticket_ = 0;
     }
     const Clock::time_point now = Clock::now();
-    for (DoorEdit& d : door_edits_)
+    for (GeometryEdit& d : geometry_edits_)
         if (d.shown_frame < 0 && snapshot_->ticket >= d.ticket) {
             d.shown_frame = frames_;  // this tick's frame
             d.published_ms = std::chrono::duration<double, std::milli>(snapshot_->published_at - d.at).count();
@@ -149,25 +166,25 @@ Status Walkthrough::sync_snapshot() {
     return Ok{};
 }
 
-// The frame drawn with a door edit's snapshot is done: that edit's latency ends.
+// The frame drawn with a geometry edit's snapshot is done: that edit's latency ends.
 void Walkthrough::frame_finished() {
     const Clock::time_point now = Clock::now();
     finished_at_ = now;
-    for (auto it = door_edits_.begin(); it != door_edits_.end();) {
+    for (auto it = geometry_edits_.begin(); it != geometry_edits_.end();) {
         if (it->shown_frame < 0 || it->shown_frame >= frames_) {
             ++it;
             continue;
         }
         const double ms = std::chrono::duration<double, std::milli>(now - it->at).count();
-        door_latencies_.push_back({ms, it->shown_frame - it->frame});
+        (it->what == "emitter" ? emitter_latencies_ : door_latencies_).push_back({ms, it->shown_frame - it->frame});
         std::string passes;  // that frame's GPU time per pass (the frame is this renderer's, and done)
         for (const vk::PassTiming& t : renderer_->read_timings()) passes += fmt::format(" {} {:.0f}", t.pass, t.gpu_ms);
-        say(fmt::format("door {}: the new indirect light is on screen {:.0f} ms and {} frames after the request (job "
+        say(fmt::format("{}: the new indirect light is on screen {:.0f} ms and {} frames after the request (job "
                         "published at {:.0f} ms, its batch {:.0f} ms with {:.0f} ms of skeleton; uploaded at {:.0f} ms: "
                         "renderer {:.0f} ms, skeleton upload {:.0f} ms; frame done at {:.0f} ms, GPU ms:{})",
-                        it->closed ? "closed" : "open", ms, it->shown_frame - it->frame, it->published_ms, it->job_ms,
+                        it->what == "emitter" ? "emitter rebuilt" : it->what, ms, it->shown_frame - it->frame, it->published_ms, it->job_ms,
                         it->skeleton_ms, it->uploaded_ms, it->renderer_ms, it->upload_ms, ms, passes));
-        it = door_edits_.erase(it);
+        it = geometry_edits_.erase(it);
     }
 }
 
@@ -268,13 +285,95 @@ void Walkthrough::select(int delta) {
 Status Walkthrough::move_light(int index, glm::vec3 offset) {
     if (index < 0 || index >= int(lights_.size())) return make_error(fmt::format("no light {} (there are {})", index, lights_.size()));
     WalkLight& l = lights_[index];
-    if (l.light.type == LightType::Area) return make_error(l.light.name + ": an area light is its emissive mesh and does not move");
     if (l.light.type == LightType::Directional)
         return make_error(l.light.name + ": a sun has no position; the arrow keys turn it and T steps the time of day");
+    if (l.light.type == LightType::Area) {
+        if (!l.emitter) return make_error(l.light.name + ": its emitting mesh does not exist");
+        const glm::dvec3 was = l.source.position;
+        l.source.position += glm::dvec3(offset);
+        if (Status s = pose_emitter(l); !s) {
+            l.source.position = was;
+            return s;
+        }
+        return Ok{};
+    }
     l.light.position += offset;
     l.source.position = glm::dvec3(l.light.position);
     light_moved(l);
     return Ok{};
+}
+
+Status Walkthrough::turn_light(int index, float yaw, float pitch) {
+    if (index < 0 || index >= int(lights_.size())) return make_error(fmt::format("no light {} (there are {})", index, lights_.size()));
+    WalkLight& l = lights_[index];
+    if (l.light.type == LightType::Directional) return turn_sun(index, yaw, pitch);
+    if (l.light.type == LightType::Point)
+        return make_error(l.light.name + ": a point light shines the same every way; there is nothing to turn");
+    const glm::mat3 turn = glm::mat3(glm::rotate(glm::mat4(1.0f), yaw, glm::vec3(0.0f, 1.0f, 0.0f)) *
+                                     glm::rotate(glm::mat4(1.0f), pitch, fly_.right()));
+    if (l.light.type == LightType::Spot) {
+        l.light.direction = glm::normalize(turn * l.light.direction);
+        l.source.spot_axis = glm::dvec3(l.light.direction);
+        light_moved(l);
+        return Ok{};
+    }
+    if (!l.emitter) return make_error(l.light.name + ": its emitting mesh does not exist");
+    const glm::mat3 was = l.rotation;
+    l.rotation = turn * l.rotation;
+    if (Status s = pose_emitter(l); !s) {
+        l.rotation = was;
+        return s;
+    }
+    return Ok{};
+}
+
+// The emitter's vertices from its loaded mesh: turned about the loaded centre, carried to the current one.
+Status Walkthrough::pose_emitter(WalkLight& l) {
+    const Mesh& m = *l.emitter;
+    const glm::vec3 centre(l.source.position);
+    std::vector<glm::vec3> positions(m.positions.size()), normals(m.normals.size());
+    for (std::size_t v = 0; v < positions.size(); ++v) positions[v] = centre + l.rotation * (m.positions[v] - l.loaded_centre);
+    for (std::size_t v = 0; v < normals.size(); ++v) normals[v] = glm::normalize(l.rotation * m.normals[v]);
+    if (Status s = renderer_->set_mesh_vertices(l.light.mesh, positions, normals); !s) return make_error(l.light.name + ": " + s.error().message);
+    if (l.source.flat) l.source.normal = glm::normalize(glm::dmat3(l.rotation) * l.loaded_normal);
+    ++pose_version_;
+    emitter_pending_ = true;
+    emitter_moved_at_ = walk_time_;
+    light_moved(l);  // the job relights the current skeleton from the new centre and facing at once
+    return Ok{};
+}
+
+Scene Walkthrough::posed(Scene scene) const {
+    for (const WalkLight& l : lights_) {
+        if (!l.emitter || l.light.mesh >= scene.meshes.size()) continue;
+        Mesh& m = scene.meshes[l.light.mesh];
+        if (m.positions.size() != l.emitter->positions.size()) continue;  // not the mesh it was loaded with
+        const glm::vec3 centre(l.source.position);
+        for (std::size_t v = 0; v < m.positions.size(); ++v)
+            m.positions[v] = centre + l.rotation * (l.emitter->positions[v] - l.loaded_centre);
+        for (std::size_t v = 0; v < m.normals.size() && v < l.emitter->normals.size(); ++v)
+            m.normals[v] = glm::normalize(l.rotation * l.emitter->normals[v]);
+    }
+    return scene;
+}
+
+// The emitters have rested: the job rebuilds the geometry with them where they are (like a door edit; the
+// lights stay the job's, by id).
+void Walkthrough::rebuild_moved_emitters() {
+    emitter_pending_ = false;
+    auto scene = std::make_shared<const Scene>(posed(*job_scene_));
+    std::erase_if(emitter_scenes_, [](const std::weak_ptr<const Scene>& w) { return w.expired(); });
+    emitter_scenes_.push_back(scene);
+    job_scene_ = std::move(scene);
+    geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});
+    geometry_edits_.push_back({geometry_ticket_, "emitter", Clock::now(), frames_});
+    say("emitter moved: rebuilding the skeleton around it (its light follows the emitter meanwhile)");
+}
+
+std::optional<glm::vec3> Walkthrough::marker(const WalkLight& l) const {
+    if (l.light.type == LightType::Directional) return std::nullopt;
+    if (l.light.type == LightType::Area) return l.emitter ? std::optional<glm::vec3>(glm::vec3(l.source.position)) : std::nullopt;
+    return l.light.position;
 }
 
 SunAngles sun_angles(glm::vec3 direction) {
@@ -390,9 +489,10 @@ Status Walkthrough::set_door(bool closed) {
     Result<Scene> s = load_scene(closed ? "builtin:two-rooms?door=closed" : "builtin:two-rooms");
     if (!s) return s.error();
     door_closed_ = closed;
-    job_scene_ = std::make_shared<const Scene>(std::move(s).value());
+    job_scene_ = std::make_shared<const Scene>(posed(std::move(s).value()));
+    emitter_pending_ = false;
     geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});  // the job keeps the lights by id
-    door_edits_.push_back({geometry_ticket_, closed, Clock::now(), frames_});
+    geometry_edits_.push_back({geometry_ticket_, closed ? "door closed" : "door open", Clock::now(), frames_});
     say(closed ? "door closed (skeleton rebuilding)" : "door open (skeleton rebuilding)");
     return Ok{};
 }
@@ -482,6 +582,13 @@ void Walkthrough::held_keys(const vk::FrameInput& in, double dt) {
         if (Status s = move_light(selected_, glm::normalize(light) * 0.5f * fly_.speed * boost * float(dt)); !s)
             say(s.error().message);
     }
+    const float yaw = (held(in, GLFW_KEY_PERIOD) ? 1.0f : 0.0f) - (held(in, GLFW_KEY_COMMA) ? 1.0f : 0.0f);
+    const float pitch = (held(in, GLFW_KEY_HOME) ? 1.0f : 0.0f) - (held(in, GLFW_KEY_END) ? 1.0f : 0.0f);
+    if ((yaw != 0.0f || pitch != 0.0f) && !lights_.empty()) {
+        changed_ = true;
+        if (Status s = turn_light(selected_, yaw * kTurnRate * boost * float(dt), pitch * kTurnRate * boost * float(dt)); !s)
+            say(s.error().message);
+    }
 }
 
 // Drag with a mouse button to look; Ctrl + left drag moves the selected light in the camera's image plane
@@ -493,8 +600,9 @@ int Walkthrough::light_under(double x, double y, const vk::FrameInput& in) const
     int best = -1;
     double best_d2 = 12.0 * 12.0;
     for (std::size_t i = 0; i < lights_.size(); ++i) {
-        if (lights_[i].light.type == LightType::Area || lights_[i].light.type == LightType::Directional) continue;
-        const std::optional<glm::vec2> p = vk::project_to_window(*m, lights_[i].light.position, in.width, in.height);
+        const std::optional<glm::vec3> at = marker(lights_[i]);
+        if (!at) continue;
+        const std::optional<glm::vec2> p = vk::project_to_window(*m, *at, in.width, in.height);
         if (!p) continue;
         const double d2 = (p->x - x) * (p->x - x) + (p->y - y) * (p->y - y);
         if (d2 <= best_d2) {
@@ -529,7 +637,7 @@ void Walkthrough::mouse(const vk::FrameInput& in) {
         const float dx = float(in.mouse_x - last_x_), dy = float(in.mouse_y - last_y_);
         if (ctrl && in.mouse_left && selected_ < int(lights_.size()) && (dx != 0.0f || dy != 0.0f)) {
             const glm::vec3 f = fly_.forward(), r = fly_.right(), up = glm::cross(r, f);
-            const float depth = std::max(0.05f, glm::dot(lights_[selected_].light.position - fly_.position, f));
+            const float depth = std::max(0.05f, glm::dot(marker(lights_[selected_]).value_or(fly_.position) - fly_.position, f));
             const float per_px = 2.0f * depth * std::tan(glm::radians(fly_.fov_y_deg) * 0.5f) / float(std::max(1u, in.height));
             if (Status s = move_light(selected_, (r * dx - up * dy) * per_px); !s) say(s.error().message);
         } else if (!ctrl) {
@@ -546,9 +654,10 @@ void Walkthrough::mouse(const vk::FrameInput& in) {
 const ReferenceKey& Walkthrough::reference_key(const vk::FrameInput& in) {
     const Camera camera = fly_.camera();
     const std::vector<Light> current = lights();
-    const std::string id = reference_id(camera, in.width, in.height, drawn_scene_.get(), current);
+    const std::string id = reference_id(camera, in.width, in.height, drawn_scene_.get(), current) +
+                           fmt::format(" emitters {}", pose_version_);
     if (id != reference_key_.id) {
-        auto traced = std::make_shared<Scene>(*drawn_scene_);
+        auto traced = std::make_shared<Scene>(posed(*drawn_scene_));
         traced->lights = current;
         reference_key_ = {id, camera, in.width, in.height, std::move(traced)};
     }
@@ -617,6 +726,7 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
         out.idle = kIdleSlice;
         return Ok{};
     }
+    walk_time_ += dt;
     held_keys(in, dt);
     if (script_mouse_.active) {
         vk::FrameInput scripted = in;
@@ -628,6 +738,7 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     } else {
         mouse(in);
     }
+    if (emitter_pending_ && walk_time_ - emitter_moved_at_ >= kEmitterSettle) rebuild_moved_emitters();
     if (Status s = settle(); !s) return s;
     for (const std::filesystem::path& f : pending_screenshots_)
         if (Status s = screenshot(f, in); !s) {
@@ -699,7 +810,7 @@ std::string Walkthrough::stats() const {
         std::sort(v.begin(), v.end());
         return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];  // nearest rank
     };
-    std::vector<double> ms, frames, door_ms, door_frames;
+    std::vector<double> ms, frames, door_ms, door_frames, emitter_ms;
     for (const Latency& l : latencies_) {
         ms.push_back(l.ms);
         frames.push_back(double(l.frames));
@@ -708,14 +819,18 @@ std::string Walkthrough::stats() const {
         door_ms.push_back(l.ms);
         door_frames.push_back(double(l.frames));
     }
+    for (const Latency& l : emitter_latencies_) emitter_ms.push_back(l.ms);
+    std::size_t doors_pending = 0;
+    for (const GeometryEdit& e : geometry_edits_) doors_pending += e.what != "emitter" ? 1 : 0;
     return fmt::format("{} frames drawn, frame interval p50 {:.2f} ms p99 {:.2f} ms; {} light moves shown by the indirect "
                        "light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames); {} door edits shown by "
                        "the indirect light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames), {} not "
-                       "shown; automatic exposure measured {} frames: HDR copy p50 {:.2f} ms GPU, log-average p50 "
+                       "shown; {} emitter rebuilds shown after p50 {:.2f} ms (max {:.2f} ms), {} not shown; automatic exposure measured {} frames: HDR copy p50 {:.2f} ms GPU, log-average p50 "
                        "{:.2f} ms CPU",
                        frames_, pct(intervals_ms_, 0.5), pct(intervals_ms_, 0.99), latencies_.size(), pct(ms, 0.5),
                        pct(frames, 0.5), pct(ms, 1.0), pct(frames, 1.0), door_latencies_.size(), pct(door_ms, 0.5),
-                       pct(door_frames, 0.5), pct(door_ms, 1.0), pct(door_frames, 1.0), door_edits_.size(),
+                       pct(door_frames, 0.5), pct(door_ms, 1.0), pct(door_frames, 1.0), doors_pending,
+                       emitter_latencies_.size(), pct(emitter_ms, 0.5), pct(emitter_ms, 1.0), geometry_edits_.size() - doors_pending,
                        exposure_cpu_ms_.size(), pct(exposure_gpu_ms_, 0.5), pct(exposure_cpu_ms_, 0.5));
 }
 

@@ -67,6 +67,12 @@ private:
         Light light;
         LightSource source;
         LightId id = 0;
+        // An area light moves as a rigid body: its mesh as loaded (`emitter`, centre `loaded_centre`,
+        // facing `loaded_normal`), turned by `rotation` about that centre and carried to `source.position`.
+        std::shared_ptr<const Mesh> emitter;
+        glm::vec3 loaded_centre{0.0f};
+        glm::dvec3 loaded_normal{0.0};
+        glm::mat3 rotation{1.0f};
     };
     enum class Mode { Render, Reference };
 
@@ -89,6 +95,17 @@ private:
     // Actions (keys, script, panel).
     void select(int delta);
     Status move_light(int index, glm::vec3 offset);
+    // Turns a light about its centre by `yaw` about +y and `pitch` about the camera's right axis (radians):
+    // a spot's axis, an area light's emitter, a sun's azimuth and elevation; a point light has nothing to turn.
+    Status turn_light(int index, float yaw, float pitch);
+    // An area light's emitter at its pose: the renderer's mesh at once, the job's light; the geometry
+    // (voxels, skeleton, the transport's emitter points) follows once the emitter has rested kEmitterSettle.
+    Status pose_emitter(WalkLight& l);
+    void rebuild_moved_emitters();
+    // `scene` with every area light's emitter at its current pose (scenes share the loaded mesh indices).
+    Scene posed(Scene scene) const;
+    // Where a light's marker is drawn and picked: a point or spot light's position, an area light's centre.
+    std::optional<glm::vec3> marker(const WalkLight& l) const;
     // A sun turns instead of moving: set_sun gives it these angles (elevation kept within [kSunLowest,
     // kSunHighest]), turn_sun changes its angles by these (radians).
     Status set_sun(int index, SunAngles angles);
@@ -118,7 +135,14 @@ private:
     vk::Context* ctx_ = nullptr;
     std::unique_ptr<SkeletonJob> job_;
     std::shared_ptr<const Scene> job_scene_;     // the geometry last sent to the job
-    std::shared_ptr<const Scene> drawn_scene_;   // the renderer's geometry
+    std::shared_ptr<const Scene> drawn_scene_;   // the renderer's geometry (area lights posed on top: posed())
+    // Emitter moves: one not yet sent to the job as geometry (and when, in walkthrough time); the scenes
+    // sent for emitter moves alone (their snapshots need no new renderer); a count for the reference's id.
+    bool emitter_pending_ = false;
+    double emitter_moved_at_ = 0.0;
+    double walk_time_ = 0.0;  // seconds of frames (a script's advance by exactly kScriptDt each)
+    std::vector<std::weak_ptr<const Scene>> emitter_scenes_;
+    std::uint64_t pose_version_ = 0;
     std::unique_ptr<vk::Renderer> renderer_;
     std::shared_ptr<const SkeletonSnapshot> snapshot_;  // uploaded to renderer_
     Ticket last_ticket_ = 0;
@@ -176,10 +200,11 @@ private:
         int frames = 0;
     };
     std::vector<Latency> latencies_;
-    // A door edit, from the request until the first frame drawn with its skeleton has finished on the GPU.
-    struct DoorEdit {
+    // A geometry edit (a door, a moved emitter's rebuild), from the request until the first frame drawn
+    // with its skeleton has finished on the GPU.
+    struct GeometryEdit {
         Ticket ticket = 0;
-        bool closed = false;
+        std::string what;  // "door closed", "door open", "emitter"
         std::chrono::steady_clock::time_point at{};
         int frame = 0;        // frames_ at the request
         int shown_frame = -1; // the frame drawn with its snapshot (-1: not uploaded yet)
@@ -187,8 +212,8 @@ private:
         double skeleton_ms = 0.0, job_ms = 0.0;         // the snapshot's own timings (skeleton, total)
         double renderer_ms = 0.0, upload_ms = 0.0;      // renderer creation and skeleton upload
     };
-    std::vector<DoorEdit> door_edits_;  // not yet on screen
-    std::vector<Latency> door_latencies_;
+    std::vector<GeometryEdit> geometry_edits_;  // not yet on screen
+    std::vector<Latency> door_latencies_, emitter_latencies_;
     Ticket move_ticket_ = 0;  // the oldest light edit not yet shown by the indirect light (0: none)
     std::chrono::steady_clock::time_point move_at_{};
     int move_frame_ = 0;

@@ -28,6 +28,7 @@ const char* kHelp =
     "W/A/S/D, Q/E   fly (Shift: faster); drag: look\n"
     "Tab/Shift+Tab  select light\n"
     "arrows, PgUp/PgDn  move it (camera space); a sun: turn it\n"
+    ", / .  Home/End  turn it (a spot, an area light, a sun)\n"
     "T / Shift+T    time of day: the sun one hour on / back\n"
     "Ctrl+left drag move it in the image plane\n"
     "L or Insert    add a point light ahead\n"
@@ -43,7 +44,8 @@ const char* kHelp =
 }  // namespace
 
 void Walkthrough::ui(const vk::FrameInput& in) {
-    // Light markers: a circle at each point or spot light in view, the selected one in yellow. On the
+    // Light markers: a circle at each point or spot light and each area light's centre in view, the
+    // selected one in yellow. On the
     // background list, under the panel: a marker the panel hides is not clickable either (clicks on the
     // panel go to the panel).
     Result<vk::CameraMatrices> m = vk::camera_matrices(fly_.camera(), float(in.width) / float(std::max(1u, in.height)),
@@ -51,9 +53,9 @@ void Walkthrough::ui(const vk::FrameInput& in) {
     if (m) {
         ImDrawList* draw = ImGui::GetBackgroundDrawList();
         for (std::size_t i = 0; i < lights_.size(); ++i) {
-            const Light& l = lights_[i].light;
-            if (l.type == LightType::Area || l.type == LightType::Directional) continue;
-            const std::optional<glm::vec2> w = vk::project_to_window(*m, l.position, in.width, in.height);
+            const std::optional<glm::vec3> at = marker(lights_[i]);
+            if (!at) continue;
+            const std::optional<glm::vec2> w = vk::project_to_window(*m, *at, in.width, in.height);
             if (!w) continue;
             const ImVec2 p(w->x, w->y);
             const ImU32 colour = int(i) == selected_ ? IM_COL32(255, 230, 0, 255) : IM_COL32(255, 255, 255, 160);
@@ -170,7 +172,11 @@ void Walkthrough::ui(const vk::FrameInput& in) {
                 line += fmt::format(" elevation {:.1f} deg, azimuth {:.1f} deg, E {:.3g} W/m^2", glm::degrees(a.elevation),
                                     glm::degrees(a.azimuth),
                                     (l.light.intensity.x + l.light.intensity.y + l.light.intensity.z) / 3.0f);
-            } else if (l.light.type != LightType::Area)
+            } else if (l.light.type == LightType::Area) {
+                line += fmt::format(" centre {:.2f} {:.2f} {:.2f}", l.source.position.x, l.source.position.y, l.source.position.z);
+                if (l.source.flat)
+                    line += fmt::format(", facing {:.2f} {:.2f} {:.2f}", l.source.normal.x, l.source.normal.y, l.source.normal.z);
+            } else
                 line += fmt::format(" at {:.2f} {:.2f} {:.2f}, I {:.3g} W/sr", l.light.position.x, l.light.position.y,
                                     l.light.position.z, (l.light.intensity.x + l.light.intensity.y + l.light.intensity.z) / 3.0f);
             if (s)
