@@ -1,6 +1,7 @@
 #include "util/legend.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -43,33 +44,60 @@ std::string legend_number(double value) {
     return buf;
 }
 
+LegendLayout legend_layout(std::uint32_t width, Log10Range range, const std::function<float(const std::string&)>& text_width,
+                           float pad) {
+    LegendLayout out;
+    if (!(range.max > range.min)) return out;
+    const double span = double(range.max) - double(range.min);
+    const auto x_of = [&](double decade) { return float(std::floor((decade - double(range.min)) / span * double(width))); };
+    const std::string unit = "W/m^2";
+    const float unit_x = float(width) - text_width(unit) - 2.0f * pad;
+    if (unit_x < 0.0f) return out;
+    out.unit = {unit_x, unit};
+    float free_from = 0.0f;  // labels go left to right; each starts after the last one ends
+    auto place = [&](float x, std::string s) {
+        const float w = text_width(s);
+        if (x < free_from || x + w + 2.0f * pad > unit_x) return;
+        free_from = x + w + 3.0f * pad;
+        out.numbers.push_back({x, std::move(s)});
+    };
+    const int first = int(std::ceil(range.min)), last = int(std::floor(range.max));
+    for (int k = first; k <= last; ++k) place(x_of(k) + 2.0f * pad, legend_number(std::pow(10.0, k)));
+    if (first > last) {  // no whole decade inside: label both ends
+        place(2.0f * pad, legend_number(std::pow(10.0, double(range.min))));
+        const std::string hi = legend_number(std::pow(10.0, double(range.max)));
+        place(unit_x - text_width(hi) - 4.0f * pad, hi);
+    }
+    return out;
+}
+
+Result<Log10Range> parse_range(const std::string& text) {
+    const std::string bad = "--range '" + text + "': expected MIN,MAX in W/m^2 with 0 < MIN < MAX";
+    const std::size_t comma = text.find(',');
+    if (comma == std::string::npos) return make_error(bad);
+    double v[2] = {0.0, 0.0};
+    const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
+    for (int i = 0; i < 2; ++i) {
+        const char* b = parts[i].data() + (parts[i].starts_with('+') ? 1 : 0);
+        const char* e = b + parts[i].size();
+        auto [p, ec] = std::from_chars(b, e, v[i]);
+        if (parts[i].empty() || ec != std::errc() || p != e || !std::isfinite(v[i])) return make_error(bad);
+    }
+    if (!(v[0] > 0.0) || !(v[1] > v[0])) return make_error(bad);
+    return Log10Range{float(std::log10(v[0])), float(std::log10(v[1]))};
+}
+
 int draw_legend_labels(std::vector<std::uint8_t>& rgba8, std::uint32_t width, std::uint32_t height, Log10Range range) {
     const std::uint32_t rows = legend_strip_rows(height);
     if (rows < 9 || rows > height || rgba8.size() < std::size_t(width) * height * 4 || !(range.max > range.min)) return 0;
     const int scale = std::clamp(int(rows - 2) / 7, 1, 4);
     const int y_top = int(height - rows) + (int(rows) - 7 * scale) / 2;
-    const double span = double(range.max) - double(range.min);
-    const auto x_of = [&](double decade) { return (decade - double(range.min)) / span * double(width); };
-    const std::string unit = "W/m^2";
-    const int unit_x = int(width) - tiny_text_width(unit, scale) - 2 * scale;
-    if (unit_x < 0) return 0;
-    draw_tiny_text(rgba8, width, height, unit_x, y_top, unit, scale);
-    int drawn = 0, free_from = 0;  // labels go left to right; each starts after the last one ends
-    auto place = [&](int x, const std::string& s) {
-        const int w = tiny_text_width(s, scale);
-        if (x < free_from || x + w + 2 * scale > unit_x) return;
-        draw_tiny_text(rgba8, width, height, x, y_top, s, scale);
-        free_from = x + w + 3 * scale;
-        ++drawn;
-    };
-    const int first = int(std::ceil(range.min)), last = int(std::floor(range.max));
-    for (int k = first; k <= last; ++k) place(int(std::floor(x_of(k))) + 2 * scale, legend_number(std::pow(10.0, k)));
-    if (first > last) {  // no whole decade inside: label both ends
-        place(2 * scale, legend_number(std::pow(10.0, double(range.min))));
-        const std::string hi = legend_number(std::pow(10.0, double(range.max)));
-        place(unit_x - tiny_text_width(hi, scale) - 4 * scale, hi);
-    }
-    return drawn;
+    const LegendLayout layout =
+        legend_layout(width, range, [&](const std::string& s) { return float(tiny_text_width(s, scale)); }, float(scale));
+    if (layout.unit.text.empty()) return 0;
+    draw_tiny_text(rgba8, width, height, int(layout.unit.x), y_top, layout.unit.text, scale);
+    for (const LegendText& t : layout.numbers) draw_tiny_text(rgba8, width, height, int(t.x), y_top, t.text, scale);
+    return int(layout.numbers.size());
 }
 
 }  // namespace skelgi

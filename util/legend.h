@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
+
+#include "util/result.h"
 
 namespace skelgi {
 
@@ -25,6 +28,24 @@ Log10Range percentile_range(std::span<const float> values, std::size_t stride);
 
 // "0.01", "1", "100", "1e-05"-style label of 10^decade; "%.2g" of other values.
 std::string legend_number(double value);
+
+// Where the legend's texts go along a strip `width` pixels wide: each whole decade's value just right of
+// its tick, the unit at the right end; a label that would overlap the unit or the label before it is left
+// out, and with no whole decade in range the two ends are labelled. `text_width` measures a text in pixels
+// and `pad` is the spacing unit (the glyph scale for the tiny font). Empty when the unit does not fit.
+struct LegendText {
+    float x = 0.0f;  // left edge, pixels from the strip's left
+    std::string text;
+};
+struct LegendLayout {
+    std::vector<LegendText> numbers;
+    LegendText unit;  // "W/m^2"
+};
+LegendLayout legend_layout(std::uint32_t width, Log10Range range, const std::function<float(const std::string&)>& text_width,
+                           float pad);
+
+// Parses "MIN,MAX" in W/m^2 (0 < MIN < MAX, finite) into a log10 range; the error names the text.
+Result<Log10Range> parse_range(const std::string& text);
 
 // Writes, in black over the strip of an RGBA8 image (row 0 at the top), each whole decade's value just
 // right of its tick, and the unit "W/m2" (a raised 2) at the right end; labels that would overlap the unit

@@ -3,6 +3,8 @@
 // `skelgi render` for the same camera, size and skeleton, and against each other.
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -211,6 +213,54 @@ TEST_F(Replay, AnAreaLightMovesAndTurns) {
     ASSERT_EQ(std::sscanf(log.c_str() + at + key.size(), "%lf ms", &ms), 1) << log.substr(at);
     std::printf("emitter rebuild on screen after %.0f ms\n", ms);
     EXPECT_GT(ms, 0.0);
+}
+
+// Pixels of the legend strip that stand out from their column (the strip's colour changes along x only),
+// outside the decade ticks (columns that stand out over most of the strip): the numbers and the unit.
+std::size_t legend_text_pixels(const vk::Rgba8Image& a) {
+    const std::uint32_t rows = std::max<std::uint32_t>(8u, a.height / 16u);  // util/legend.h legend_strip_rows
+    std::size_t n = 0;
+    for (std::uint32_t x = 0; x < a.width; ++x) {
+        std::array<std::vector<int>, 3> column;
+        for (std::uint32_t y = a.height - rows; y < a.height; ++y)
+            for (int c = 0; c < 3; ++c) column[std::size_t(c)].push_back(a.rgba[4 * (std::size_t(y) * a.width + x) + std::size_t(c)]);
+        int median[3];
+        for (int c = 0; c < 3; ++c) {
+            std::vector<int> v = column[std::size_t(c)];
+            std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+            median[c] = v[v.size() / 2];
+        }
+        std::uint32_t off = 0;
+        for (std::uint32_t r = 0; r < rows; ++r) {
+            int d = 0;
+            for (int c = 0; c < 3; ++c) d += std::abs(column[std::size_t(c)][r] - median[c]);
+            if (d > 90) ++off;
+        }
+        if (off < rows / 2) n += off;
+    }
+    return n;
+}
+
+TEST_F(Replay, TheIrradianceRangeIsFittedOrFixedAndTheLegendHasItsNumbers) {
+    const std::string size = "--width 480 --height 360";  // a strip of 22 rows: room for the numbers
+    replay("builtin:two-rooms", "legend", "", size);
+    const std::string log = slurp(out / "legend.log");
+    EXPECT_NE(log.find("W/m^2 (2nd-98th percentile of this view"), std::string::npos) << log;
+    const vk::Rgba8Image fitted = load("legend_fitted.png"), fixed = load("legend_fixed.png");
+    expect_same(fitted, render("builtin:two-rooms", size + " --view irradiance", "r_fitted.png"),
+                "the fitted range vs skelgi render's percentile range");
+    expect_same(fixed, render("builtin:two-rooms", size + " --view irradiance --range 0.01,100", "r_fixed.png"),
+                "range 0.01 100 vs skelgi render --range 0.01,100");
+    EXPECT_GT(diff(fitted, fixed).changed, 0.05) << "the fixed range coloured the view as the fitted one did";
+    EXPECT_EQ(diff(fixed, load("legend_fixed_again.png")).mean, 0.0) << "a fixed range changed on re-entering the view";
+    EXPECT_EQ(diff(fitted, load("legend_refit.png")).mean, 0.0) << "range fit did not fit the range again";
+    // The window's own strip carries the numbers (drawn by the panel's layer, the panel being off).
+    const vk::Rgba8Image window = load("legend_fitted_window.png");
+    std::printf("legend text pixels: window %zu, skelgi render %zu, the window's final view %zu\n", legend_text_pixels(window),
+                legend_text_pixels(fitted), legend_text_pixels(load("legend_final_window.png")));
+    EXPECT_LT(legend_text_pixels(load("legend_final_window.png")), 10u) << "the measure sees text where there is none";
+    EXPECT_GT(legend_text_pixels(window), 30u) << "no legend numbers in the window's strip";
+    EXPECT_GT(legend_text_pixels(fitted), 30u) << "no legend numbers in skelgi render's strip";
 }
 
 // O with no wait after it: the viewer measures each door edit from the request to the end of the first

@@ -43,26 +43,6 @@ struct RenderArgs {
     std::string range;         // --view irradiance and reference: "MIN,MAX" in W/m^2; empty: percentiles
 };
 
-// "MIN,MAX" (W/m^2, 0 < MIN < MAX, finite) as log10 of both.
-Result<Log10Range> parse_range(const std::string& text) {
-    const std::string bad = fmt::format("--range '{}': expected MIN,MAX in W/m^2 with 0 < MIN < MAX", text);
-    const std::size_t comma = text.find(',');
-    if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) return make_error(bad);
-    double v[2];
-    const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
-    for (int i = 0; i < 2; ++i) {
-        std::size_t used = 0;
-        try {
-            v[i] = std::stod(parts[i], &used);
-        } catch (const std::exception&) {
-            return make_error(bad);
-        }
-        if (used != parts[i].size() || !std::isfinite(v[i]) || !(v[i] > 0.0)) return make_error(bad);
-    }
-    if (!(v[0] < v[1])) return make_error(bad);
-    return Log10Range{float(std::log10(v[0])), float(std::log10(v[1]))};
-}
-
 std::string range_note(Log10Range r, bool given) {
     return fmt::format("range {}..{} W/m^2 ({})", legend_number(std::pow(10.0, double(r.min))),
                        legend_number(std::pow(10.0, double(r.max))), given ? "--range" : "2nd-98th percentile");

@@ -47,6 +47,7 @@ struct ViewArgs {
     std::string eye, target;  // a camera from the command line instead of the scene's
     float fov = 60.0f;
     bool no_default_light = false;
+    std::string range;  // window: the irradiance and reference views' range, "MIN,MAX" W/m^2
 };
 
 
@@ -149,6 +150,11 @@ int run_view(const ViewArgs& a) {
     const std::optional<Heuristic> heuristic = parse_heuristic(a.heuristic);
     if (!heuristic) return fail(fmt::format("--heuristic {}: expected backward, forward, reflective or transport", a.heuristic));
     WalkthroughOptions wo;
+    if (!a.range.empty()) {
+        Result<Log10Range> r = parse_range(a.range);
+        if (!r) return fail(r.error());
+        wo.range = *r;
+    }
     if (!a.script.empty()) {
         Result<std::vector<ReplayEvent>> events = load_replay(a.script);
         if (!events) return fail(events.error());
@@ -207,6 +213,9 @@ Command add_view_command(CLI::App& app) {
     eye->needs(target);
     target->needs(eye);
     sub->add_option("--fov", args->fov, "vertical field of view in degrees (with --eye)")->needs(eye)->check(CLI::Range(1.0f, 179.0f));
+    sub->add_option("--range", args->range,
+                    "window: the irradiance and reference views' range MIN,MAX in W/m^2 (default: fitted to the "
+                    "2nd-98th percentile of the view when it is entered, and on R)");
     sub->add_flag("--no-default-light", args->no_default_light,
                   "a scene without lights stays unlit (default: a point light at the first camera, docs/scenes.md)");
     return {sub, [args] { return run_view(*args); }};

@@ -245,6 +245,22 @@ Status parse_command(LineParser& p, ReplayEvent& e) {
         e.on = lower(*w) == "on";
         return p.end();
     }
+    if (cmd == "range") {
+        e.command = ReplayCommand::Range;
+        Result<std::string> w = p.need("'fit' or MIN MAX in W/m^2");
+        if (!w) return w.error();
+        e.on = lower(*w) == "fit";
+        if (!e.on) {
+            --p;
+            Result<double> lo = p.number("MIN (W/m^2)");
+            if (!lo) return lo.error();
+            Result<double> hi = p.number("MAX (W/m^2)");
+            if (!hi) return hi.error();
+            if (!(*lo > 0.0) || !(*hi > *lo)) return p.error("range: expected 0 < MIN < MAX");
+            e.a = glm::vec3(float(std::log10(*lo)), float(std::log10(*hi)), 0.0f);
+        }
+        return p.end();
+    }
     if (cmd == "exposure") {
         e.command = ReplayCommand::Exposure;
         Result<std::string> w = p.need("auto or an EV");

@@ -42,6 +42,7 @@ enum class ReplayCommand {
     Restore,         // restore
     Panel,           // panel on|off
     Exposure,        // exposure auto [COMPENSATION_EV] | exposure EV   (automatic, or fixed at EV)
+    Range,           // range MIN MAX | range fit    (the irradiance view's range in W/m^2, or fitted as R does)
     Quit,            // quit
 };
 

@@ -53,6 +53,7 @@ LightSource source_of(const Light& light) {  // point and spot lights need nothi
 
 Walkthrough::Walkthrough(WalkthroughOptions options) : options_(std::move(options)), heuristic_(options_.heuristic) {
     has_door_ = scene_has_door(*options_.scene);
+    if (options_.range) set_range(*options_.range);
     door_closed_ = options_.scene->source == "builtin:two-rooms?door=closed";
 }
 
@@ -91,7 +92,10 @@ Status Walkthrough::start(vk::Context& ctx) {
     const std::vector<LightSource> sources = light_sources(scene);
     for (std::size_t i = 0; i < scene.lights.size(); ++i) {
         const SkeletonJob::Added a = job_->add_light(sources[i]);
-        WalkLight l{scene.lights[i], sources[i], a.id};
+        WalkLight l;
+        l.light = scene.lights[i];
+        l.source = sources[i];
+        l.id = a.id;
         if (l.light.type == LightType::Area && l.light.mesh < scene.meshes.size()) {
             l.emitter = std::make_shared<const Mesh>(scene.meshes[l.light.mesh]);
             l.loaded_centre = glm::vec3(sources[i].position);
@@ -146,6 +150,7 @@ Status Walkthrough::sync_snapshot() {
         !s)
         return s;
     last_swap_ms_ = ms_since(t0);
+    if (!lights_only) range_fitted_ = false;  // new geometry (the first skeleton, a door): an automatic range refits
     snapshot_ = std::move(next);
     changed_ = true;
     if (move_ticket_ != 0 && snapshot_->ticket >= move_ticket_) {
@@ -252,6 +257,7 @@ void Walkthrough::key_event(int key, int action, int mods) {
         case GLFW_KEY_LEFT_BRACKET: step_exposure(-kExposureStep); break;
         case GLFW_KEY_X: set_auto_exposure(!auto_exposure_); break;
         case GLFW_KEY_0: set_reference(); break;
+        case GLFW_KEY_R: fit_pending_ = true; break;
         case GLFW_KEY_F12:
         case GLFW_KEY_P:  // the first free name: never replaces an earlier screenshot
             if (shift) {
@@ -376,6 +382,29 @@ std::optional<glm::vec3> Walkthrough::marker(const WalkLight& l) const {
     return l.light.position;
 }
 
+// The renderer's irradiance view of this camera at the window's size with the range left to render()'s
+// percentile rule (an extra offscreen frame, only when the range is fitted).
+Status Walkthrough::fit_range(const vk::FrameInput& in) {
+    fit_pending_ = false;
+    range_fitted_ = true;
+    vk::RenderSettings settings{in.width, in.height, vk::View::Irradiance, 0.0f};
+    settings.irradiance_auto_range = true;
+    Result<vk::RenderedImage> img = renderer_->render(fly_.camera(), settings);
+    if (!img) return img.error();
+    range_ = {img->irradiance_log10_min, img->irradiance_log10_max};
+    changed_ = true;
+    say(fmt::format("irradiance range {}..{} W/m^2 (2nd-98th percentile of this view{})",
+                    legend_number(std::pow(10.0, double(range_.min))), legend_number(std::pow(10.0, double(range_.max))),
+                    range_auto_ ? "; refitted on entering the view and on R" : "; R fits it again"));
+    return Ok{};
+}
+
+void Walkthrough::set_range(Log10Range r) {
+    range_ = r;
+    range_auto_ = false;
+    changed_ = true;
+}
+
 SunAngles sun_angles(glm::vec3 direction) {
     const glm::vec3 to_sun = -direction;
     return {std::atan2(to_sun.z, to_sun.x), std::asin(std::clamp(to_sun.y, -1.0f, 1.0f))};
@@ -439,7 +468,11 @@ void Walkthrough::add_light() {
     const LightSource src = source_of(l);
     const SkeletonJob::Added a = job_->add_light(src);
     last_ticket_ = a.ticket;
-    lights_.push_back({l, src, a.id});
+    WalkLight added;
+    added.light = l;
+    added.source = src;
+    added.id = a.id;
+    lights_.push_back(std::move(added));
     selected_ = int(lights_.size()) - 1;
     lights_dirty_ = true;
     say(fmt::format("added light {} at {:.2f} {:.2f} {:.2f}, {:.3g} W/sr ({})", selected_, l.position.x, l.position.y,
@@ -659,8 +692,9 @@ const ReferenceKey& Walkthrough::reference_key(const vk::FrameInput& in) {
     if (id != reference_key_.id) {
         auto traced = std::make_shared<Scene>(posed(*drawn_scene_));
         traced->lights = current;
-        reference_key_ = {id, camera, in.width, in.height, std::move(traced)};
+        reference_key_ = {id, camera, in.width, in.height, std::move(traced), {}};
     }
+    reference_key_.range = {range_.min, range_.max};
     return reference_key_;
 }
 
@@ -673,7 +707,10 @@ Status Walkthrough::screenshot(const std::filesystem::path& name, const vk::Fram
         if (!img) return make_error(fmt::format("{}: the reference image is not traced yet (wait-reference first)", file.string()));
         rgba = *img;
     } else {
-        Result<vk::RenderedImage> img = renderer_->render(fly_.camera(), {in.width, in.height, view_, exposure_ev()});
+        vk::RenderSettings settings{in.width, in.height, view_, exposure_ev()};
+        settings.irradiance_log10_min = range_.min;
+        settings.irradiance_log10_max = range_.max;
+        Result<vk::RenderedImage> img = renderer_->render(fly_.camera(), settings);
         if (!img) return img.error();
         rgba = std::move(img->rgba8);
     }
@@ -740,6 +777,12 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     }
     if (emitter_pending_ && walk_time_ - emitter_moved_at_ >= kEmitterSettle) rebuild_moved_emitters();
     if (Status s = settle(); !s) return s;
+    if (!showing_irradiance()) range_fitted_ = false;  // an automatic range is fitted again on coming back
+    else if (fit_pending_ || (range_auto_ && !range_fitted_))
+        if (Status s = fit_range(in); !s) {
+            if (!options_.script.empty()) return s;
+            say(s.error().message);
+        }
     for (const std::filesystem::path& f : pending_screenshots_)
         if (Status s = screenshot(f, in); !s) {
             if (!options_.script.empty()) return s;
@@ -759,7 +802,9 @@ Status Walkthrough::frame(const vk::FrameInput& in, vk::FrameSetup& out) {
     out.settings.view = mode_ == Mode::Reference ? vk::View::Irradiance : view_;
     out.settings.exposure_ev = exposure_ev();
     out.settings.measure_exposure = auto_exposure_;
-    out.ui = ui_on_;
+    out.settings.irradiance_log10_min = range_.min;
+    out.settings.irradiance_log10_max = range_.max;
+    out.ui = ui_on_ || showing_irradiance();  // the legend's numbers are drawn with the panel's layer
     if (!pending_capture_.empty() && capture_in_flight_.empty()) {
         out.capture = true;
         capture_in_flight_ = std::move(pending_capture_);

@@ -16,6 +16,7 @@
 #include "engine/scene/scene.h"
 #include "engine/vk/renderer.h"
 #include "engine/vk/viewer.h"
+#include "util/legend.h"
 #include "tools/walkthrough/replay.h"
 #include "tools/walkthrough/viewer_reference.h"
 
@@ -31,6 +32,8 @@ struct WalkthroughOptions {
     std::string script_name;
     int reference_spp = 16;
     int reference_downscale = 4;
+    // The irradiance view's range (log10 W/m^2; --range); none: fitted to the view when it is entered.
+    std::optional<Log10Range> range;
     int max_frames = 0;  // quit after this many drawn frames (0: until closed)  // the reference image is traced at 1/N of the window size per axis
 };
 
@@ -128,6 +131,14 @@ private:
     void adapt_exposure(double dt);  // after a frame finished: its measured EV pulls the adapted one
     float exposure_ev() const;       // what this frame is drawn with
     Status set_door(bool closed);
+    // The irradiance view's range, shared by the renderer's irradiance view and the reference view so the two
+    // compare colour for colour. Automatic (the default without --range): fitted to the 2nd-98th percentile of
+    // the renderer's irradiance for this view when an irradiance view is entered and on R, fixed in between
+    // (a light move shows as a change of colour, not of scale); set_range fixes it.
+    bool showing_irradiance() const { return mode_ == Mode::Reference || view_ == vk::View::Irradiance; }
+    Status fit_range(const vk::FrameInput& in);
+    void set_range(Log10Range r);
+    void draw_legend_labels(const vk::FrameInput& in) const;  // viewer_panel.cpp
     void say(std::string message);  // the panel's status line (and stdout in scripted runs)
     std::vector<Light> lights() const;
 
@@ -158,6 +169,8 @@ private:
     bool has_door_ = false;
     bool ui_on_ = true;
     bool auto_exposure_ = true;
+    Log10Range range_;
+    bool range_auto_ = true, range_fitted_ = false, fit_pending_ = false;
     float fixed_ev_ = 0.0f;          // manual
     float compensation_ev_ = 0.0f;   // auto: added to the adapted EV
     std::optional<float> adapted_ev_;  // auto: none until the first radiance frame was measured

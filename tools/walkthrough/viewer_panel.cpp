@@ -1,5 +1,6 @@
 // The walkthrough's on-screen panel (Dear ImGui, F1 toggles it) and the light markers drawn over the frame.
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -38,12 +39,32 @@ const char* kHelp =
     "1-9, V/Shift+V views (V reaches direction); 0 reference\n"
     "H              next heuristic\n"
     "[ / ]          exposure -/+ 0.5 EV; X auto on/off\n"
+    "R              irradiance view: fit its range to the view\n"
     "P or F12       screenshot (Shift: the window, panel included)\n"
     "F1 panel; Esc quit";
 
 }  // namespace
 
+// The legend strip's numbers and unit over the irradiance view, where util/legend.h puts them in an
+// offscreen image (the same layout, in the panel's font), in black.
+void Walkthrough::draw_legend_labels(const vk::FrameInput& in) const {
+    const float rows = float(legend_strip_rows(in.height));
+    const float size = std::clamp(rows * 0.7f, 10.0f, 28.0f);
+    if (rows < size || in.height < legend_strip_rows(in.height)) return;
+    ImFont* font = ImGui::GetFont();
+    const auto width = [&](const std::string& s) { return font->CalcTextSizeA(size, FLT_MAX, 0.0f, s.c_str()).x; };
+    const LegendLayout layout = legend_layout(in.width, range_, width, 2.0f);
+    if (layout.unit.text.empty()) return;
+    ImDrawList* draw = ImGui::GetBackgroundDrawList();
+    const float y = float(in.height) - rows + 0.5f * (rows - size);
+    const ImU32 black = IM_COL32(0, 0, 0, 255);
+    draw->AddText(font, size, ImVec2(layout.unit.x, y), black, "W/m\u00b2");  // the font has Latin-1's superscript two
+    for (const LegendText& t : layout.numbers) draw->AddText(font, size, ImVec2(t.x, y), black, t.text.c_str());
+}
+
 void Walkthrough::ui(const vk::FrameInput& in) {
+    if (showing_irradiance()) draw_legend_labels(in);
+    if (!ui_on_) return;  // the legend alone (F1 hides the panel and the markers)
     // Light markers: a circle at each point or spot light and each area light's centre in view, the
     // selected one in yellow. On the
     // background list, under the panel: a marker the panel hides is not clickable either (clicks on the
@@ -104,6 +125,16 @@ void Walkthrough::ui(const vk::FrameInput& in) {
                            reference_->downscale(), reference_->status().c_str(),
                            reference_image_ ? "" : " (showing the skeleton's irradiance meanwhile)");
     if (has_door_) ImGui::Text("door %s", door_closed_ ? "closed" : "open");
+    if (showing_irradiance()) {
+        // The range in decades of W/m^2; moving a slider fixes it (R fits it to this view again).
+        ImGui::Text("irradiance range %s..%s W/m^2 (%s)", legend_number(std::pow(10.0, double(range_.min))).c_str(),
+                    legend_number(std::pow(10.0, double(range_.max))).c_str(), range_auto_ ? "fitted" : "fixed");
+        float lo = range_.min, hi = range_.max;
+        const bool moved = ImGui::SliderFloat("low (log10 W/m^2)", &lo, -6.0f, 6.0f, "%.2f") |
+                           ImGui::SliderFloat("high (log10 W/m^2)", &hi, -6.0f, 6.0f, "%.2f");
+        if (moved && hi > lo + 0.05f) set_range({lo, hi});
+        if (ImGui::Button("fit to this view (R)")) fit_pending_ = true;
+    }
 
     // Exposure: the EV on screen; auto adapts to the frame's log-average luminance (as `skelgi render`
     // picks it), the slider then sets the compensation.

@@ -24,7 +24,8 @@ std::string reference_id(const Camera& c, std::uint32_t width, std::uint32_t hei
     return id;
 }
 
-std::vector<std::uint8_t> upscaled_irradiance_view(const reference::Image& irr, std::uint32_t width, std::uint32_t height) {
+std::vector<std::uint8_t> upscaled_irradiance_view(const reference::Image& irr, std::uint32_t width, std::uint32_t height,
+                                                   reference::FalseColourRange range) {
     reference::Image big;
     big.width = int(width);
     big.height = int(height);
@@ -36,7 +37,7 @@ std::vector<std::uint8_t> upscaled_irradiance_view(const reference::Image& irr, 
                 const std::size_t sy = std::min<std::size_t>(std::size_t(irr.height) - 1, std::size_t(y) * std::size_t(irr.height) / height);
                 big.pixels[std::size_t(y) * width + x] = irr.pixels[sy * std::size_t(irr.width) + sx];
             }
-    return reference::irradiance_view_rgba8(big, {});
+    return reference::irradiance_view_rgba8(big, range);
 }
 
 BackgroundReference::BackgroundReference(int spp, int downscale)
@@ -53,8 +54,15 @@ BackgroundReference::~BackgroundReference() {
 
 std::shared_ptr<const std::vector<std::uint8_t>> BackgroundReference::get(const ReferenceKey& key, bool start) {
     std::lock_guard lock(mutex_);
-    for (const auto& [id, image] : cache_)
-        if (id == key.id) return image;
+    for (Traced& t : cache_)
+        if (t.id == key.id) {
+            if (t.range.log10_min != key.range.log10_min || t.range.log10_max != key.range.log10_max) {
+                t.range = key.range;  // recoloured, not traced again
+                t.image = std::make_shared<const std::vector<std::uint8_t>>(
+                    upscaled_irradiance_view(t.irradiance, key.width, key.height, t.range));
+            }
+            return t.image;
+        }
     if (start && tracing_ != key.id && failed_id_ != key.id && (!wanted_ || wanted_->id != key.id)) {
         wanted_ = std::make_unique<ReferenceKey>(key);
         cv_.notify_all();
@@ -66,8 +74,8 @@ bool BackgroundReference::wait(const ReferenceKey& key) {
     get(key, true);
     std::unique_lock lock(mutex_);
     for (;;) {
-        for (const auto& entry : cache_)
-            if (entry.first == key.id) return true;
+        for (const Traced& t : cache_)
+            if (t.id == key.id) return true;
         if (failed_id_ == key.id || stop_) return false;
         cv_.wait(lock);
     }
@@ -99,12 +107,13 @@ void BackgroundReference::run() {
         std::string error;
         Result<reference::ReferenceView> traced = reference::reference_irradiance_view(*key.scene, key.camera, w, h, spp_, o);
         if (!traced) error = traced.error().message;
-        else image = std::make_shared<const std::vector<std::uint8_t>>(upscaled_irradiance_view(traced->irradiance, key.width, key.height));
+        else image = std::make_shared<const std::vector<std::uint8_t>>(
+                 upscaled_irradiance_view(traced->irradiance, key.width, key.height, key.range));
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         lock.lock();
         tracing_.clear();
         if (image) {
-            cache_.emplace_front(key.id, std::move(image));
+            cache_.push_front({key.id, std::move(traced->irradiance), key.range, std::move(image)});
             if (cache_.size() > kCacheSize) cache_.pop_back();
             status_ = fmt::format("{}x{} at {} spp, traced in {:.2f} s", w, h, spp_, s);
         } else {

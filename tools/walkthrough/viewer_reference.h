@@ -24,6 +24,7 @@ struct ReferenceKey {
     Camera camera;
     std::uint32_t width = 0, height = 0;
     std::shared_ptr<const Scene> scene;
+    reference::FalseColourRange range;  // how the traced image is coloured (not part of the id: no new trace)
 };
 std::string reference_id(const Camera& camera, std::uint32_t width, std::uint32_t height, const void* geometry,
                          const std::vector<Light>& lights);
@@ -31,7 +32,7 @@ std::string reference_id(const Camera& camera, std::uint32_t width, std::uint32_
 // The irradiance image (any size) nearest-upscaled to width x height and shown as the irradiance view
 // (reference::irradiance_view_rgba8: false colour, legend at the full size, sRGB).
 std::vector<std::uint8_t> upscaled_irradiance_view(const reference::Image& irradiance, std::uint32_t width,
-                                                   std::uint32_t height);
+                                                   std::uint32_t height, reference::FalseColourRange range = {});
 
 class BackgroundReference {
 public:
@@ -40,7 +41,8 @@ public:
     BackgroundReference(const BackgroundReference&) = delete;
     BackgroundReference& operator=(const BackgroundReference&) = delete;
 
-    // The cached image for key, or null; when null and `start`, the key becomes the one traced next.
+    // The cached image for key, coloured with key.range (the same pointer while the range is the same), or
+    // null; when null and `start`, the key becomes the one traced next.
     std::shared_ptr<const std::vector<std::uint8_t>> get(const ReferenceKey& key, bool start);
     // Blocks until the image for key is cached or failed (true when cached).
     bool wait(const ReferenceKey& key);
@@ -55,7 +57,13 @@ private:
     std::condition_variable cv_;
     std::unique_ptr<ReferenceKey> wanted_;  // next to trace
     std::string tracing_;                   // id being traced
-    std::list<std::pair<std::string, std::shared_ptr<const std::vector<std::uint8_t>>>> cache_;  // newest first
+    struct Traced {
+        std::string id;
+        reference::Image irradiance;  // as traced (reduced size)
+        reference::FalseColourRange range;
+        std::shared_ptr<const std::vector<std::uint8_t>> image;  // upscaled and coloured with `range`
+    };
+    std::list<Traced> cache_;  // newest first
     std::string failed_id_, status_;
     bool stop_ = false;
     std::thread worker_;

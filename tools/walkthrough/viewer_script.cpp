@@ -48,6 +48,10 @@ Status Walkthrough::apply_event(const ReplayEvent& e, const vk::FrameInput& in) 
             else script_keys_.erase(GLFW_KEY_LEFT_CONTROL);
             return Ok{};
         case ReplayCommand::LightMove: return at(move_light(e.light, e.a));
+        case ReplayCommand::Range:
+            if (e.on) fit_pending_ = true;
+            else set_range({e.a.x, e.a.y});
+            return Ok{};
         case ReplayCommand::LightTurn: return at(turn_light(e.light, glm::radians(e.a.x), glm::radians(e.a.y)));
         case ReplayCommand::LightIntensity: return at(set_intensity(e.light, e.a));
         case ReplayCommand::LightAdd: add_light(); return Ok{};
