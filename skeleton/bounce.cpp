@@ -1,11 +1,25 @@
 #include "skeleton/bounce.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "skeleton/visibility.h"
 #include "util/config.h"
 
 namespace skelgi {
+
+double sky_fraction(const VoxelGrid& grid, glm::dvec3 p) {
+    // Far enough to leave the grid from anywhere in it (parts outside the grid count as void).
+    const double reach = 2.0 * grid.voxel_size * glm::length(glm::dvec3(grid.dims)) + grid.voxel_size;
+    constexpr double kGolden = 2.399963229728653;  // pi (3 - sqrt 5)
+    int open = 0;
+    for (int i = 0; i < kSkyDirections; ++i) {
+        const double z = 1.0 - (2.0 * i + 1.0) / kSkyDirections, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+        const glm::dvec3 d(r * std::cos(kGolden * i), z, r * std::sin(kGolden * i));  // z: up the y axis
+        open += segment_visible(grid, p, p + reach * d) ? 1 : 0;
+    }
+    return double(open) / kSkyDirections;
+}
 
 BounceGather bounce_gather(const SkeletonGraph& graph, const VoxelGrid& grid, const NodeReflectivity& reflectivity) {
     const std::uint32_t n = graph.node_count();
@@ -21,9 +35,13 @@ BounceGather bounce_gather(const SkeletonGraph& graph, const VoxelGrid& grid, co
     for (double& a : area)
         if (!(a > 0.0)) a = fallback;
 
+    std::vector<double> node_sky(n);
+    for (std::uint32_t k = 0; k < n; ++k) node_sky[k] = sky_fraction(grid, graph.position[k]);
+
     BounceGather g;
     g.offset.reserve(std::size_t(n) + 1);
     g.gain.resize(n);
+    g.sky.resize(n);
     g.offset.push_back(0);
     const double rho_max = config::kMaxEnclosureAlbedo;
     for (std::uint32_t k = 0; k < n; ++k) {
@@ -40,11 +58,14 @@ BounceGather bounce_gather(const SkeletonGraph& graph, const VoxelGrid& grid, co
         double sum = 0.0;
         for (std::size_t i = first; i < g.node.size(); ++i) sum += g.weight[i];
         glm::dvec3 rho(0.0);
+        double sky = 0.0;
         for (std::size_t i = first; i < g.node.size(); ++i) {
             g.weight[i] /= sum;
             rho += g.weight[i] * mean_reflectivity(reflectivity, g.node[i]);
+            sky += g.weight[i] * node_sky[g.node[i]];
         }
-        rho = glm::min(rho, glm::dvec3(rho_max));
+        g.sky[k] = std::clamp(sky, 0.0, 1.0);
+        rho = glm::min(rho, glm::dvec3(rho_max)) * (1.0 - g.sky[k]);  // what each bounce keeps
         g.gain[k] = rho / (glm::dvec3(1.0) - rho);
         g.offset.push_back(std::uint32_t(g.node.size()));
     }

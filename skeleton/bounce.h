@@ -10,6 +10,16 @@
 // neighbour reached by the light but given 0 by the heuristic (behind an emitting panel) gets its
 // enclosure's share. Only nodes that see the light hold direct light; the others keep at least rho times
 // their own value (indirect_share). Nodes no path from the light reaches stay exactly 0.
+//
+// An enclosure open to the sky (a courtyard) keeps only part of each bounce: of the light its surfaces
+// reflect, the share that leaves through the openings never comes back. With s the enclosure's sky
+// fraction (below), each bounce keeps rho (1 - s) and the gain is rho' / (1 - rho') with rho' = rho (1 - s).
+// s is measured per node as the fraction of kSkyDirections directions from the node's centre whose ray
+// leaves the grid without meeting a solid voxel, and averaged over the enclosure with the same area
+// weights. A closed scene has s = 0 everywhere and the gain it always had. (For a box with one face open,
+// the share of diffusely reflected light that escapes is about the open area over the walls' area, 1/5 for
+// a cube; its centre sees the open face under 1/6 of the sphere: the centre's fraction slightly
+// underestimates the escape.)
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -24,14 +34,21 @@
 
 namespace skelgi {
 
+// Directions per node for its sky fraction: a spherical Fibonacci set, the same for every node.
+inline constexpr int kSkyDirections = 64;
+
 // Made once per skeleton and reflectivity: per node its enclosure (itself and the neighbours it sees) with
-// normalised area weights, and the enclosure's bounce gain rho / (1 - rho) (RGB).
+// normalised area weights, its sky fraction, and the enclosure's bounce gain (RGB).
 struct BounceGather {
     std::vector<std::uint32_t> offset;  // CSR: node k's entries are [offset[k], offset[k + 1])
     std::vector<std::uint32_t> node;
     std::vector<double> weight;        // sums to 1 per node
-    std::vector<glm::dvec3> gain;      // rho / (1 - rho), rho clamped to config::kMaxEnclosureAlbedo
+    std::vector<double> sky;           // per node: the enclosure's mean sky fraction s in [0, 1]
+    std::vector<glm::dvec3> gain;      // rho' / (1 - rho'), rho' = rho (1 - s), rho clamped to config::kMaxEnclosureAlbedo
 };
+
+// The fraction of kSkyDirections directions from p whose ray leaves the grid through void.
+double sky_fraction(const VoxelGrid& grid, glm::dvec3 p);
 
 // Neighbours count when the segment between the two node positions runs through the void (segment_visible).
 // Areas are the reflectivity's sampled surface areas; a node without samples weighs as much as the mean.

@@ -11,7 +11,9 @@
 #include "engine/pipeline/scene_grid.h"
 #include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
+#include "skeleton/bounce.h"
 #include "skeleton/heuristics_lights.h"
+#include "skeleton/reflectivity.h"
 #include "util/config.h"
 #include "skeleton/skeleton.h"
 #include "skeleton/voxelize_cpu.h"
@@ -233,6 +235,58 @@ TEST(SceneLights, TheSunEntersWhereTheSkyIsSeen) {
                 EXPECT_GT((*d)[0].E.x, 6.0) << heuristic_name(h) << ": exact direct 6 W/m^2 plus an indirect share";
                 EXPECT_GT((*d)[1].E.x, 0.0) << heuristic_name(h) << ": the wall gets its indirect share";
             }
+        }
+    }
+}
+
+// An enclosure open to the sky keeps only part of each bounce (skeleton/bounce.h): the box without its lid
+// has nodes that see the sky and a smaller gain, rho (1 - s) / (1 - rho (1 - s)) with s its enclosure's sky
+// fraction; with the lid every sky fraction is exactly 0 and the gain is rho / (1 - rho) as before.
+TEST(SceneLights, AnEnclosureOpenToTheSkyKeepsLessOfEachBounce) {
+    for (bool lid : {false, true}) {
+        SCOPED_TRACE(lid ? "closed" : "open");
+        const Scene s = test::box_under_sun(lid);
+        auto built = build_scene_skeleton(s, 48, Heuristic::Backward);
+        ASSERT_TRUE(built) << built.error().message;
+        const SceneSkeleton& sk = **built;
+        const SkeletonGraph& graph = sk.skeleton.graph;
+        const NodeReflectivity refl = scene_reflectivity(s, sk.grid, sk.skeleton.map, graph.node_count());
+        const BounceGather g = bounce_gather(graph, sk.grid, refl);
+        ASSERT_EQ(g.sky.size(), graph.node_count());
+        double most = 0.0;
+        for (std::uint32_t k = 0; k < graph.node_count(); ++k) {
+            const double own = sky_fraction(sk.grid, graph.position[k]);
+            EXPECT_GE(own, 0.0);
+            EXPECT_LE(own, 1.0);
+            // The grid's margin around the box is void too: its nodes are outdoors whatever the lid.
+            const glm::dvec3 p = graph.position[k];
+            const bool inside = std::abs(p.x) < 2.0 && std::abs(p.z) < 2.0 && p.y > 0.0 && p.y < 2.0;
+            if (lid && inside) {
+                EXPECT_EQ(own, 0.0) << "node " << k << " sees the sky through a lid";
+                EXPECT_EQ(g.sky[k], 0.0) << "node " << k;
+            }
+            most = std::max(most, g.sky[k]);
+            // The enclosure's rho from the gain of the closed box's rule, then the open one's.
+            double rho = 0.0, sum = 0.0;
+            for (std::uint32_t i = g.offset[k]; i < g.offset[k + 1]; ++i) {
+                rho += g.weight[i] * mean_reflectivity(refl, g.node[i]).x;
+                sum += g.weight[i];
+            }
+            EXPECT_NEAR(sum, 1.0, 1e-9);
+            const double kept = std::min(rho, config::kMaxEnclosureAlbedo) * (1.0 - g.sky[k]);
+            EXPECT_NEAR(g.gain[k].x, kept / (1.0 - kept), 1e-9) << "node " << k;
+        }
+        if (!lid) {
+            // Open on top, the box and the margin around it are one void that collapses to a node or two
+            // outside a top corner, where most of the sky is open.
+            EXPECT_GT(most, 0.5) << "no node of the open box sees the sky";
+            EXPECT_LT(most, 1.0);
+            // From the box's centre the sky is the open top, a 4 x 4 m rectangle 1 m above: its solid angle
+            // is 4 asin(a b / sqrt((a^2 + 4 d^2)(b^2 + 4 d^2))) = 3.71 sr, 0.295 of the sphere.
+            const double a = 4.0, d = 1.0;
+            const double exact = 4.0 * std::asin(a * a / (a * a + 4.0 * d * d)) / (4.0 * 3.14159265358979);
+            const double centre = sky_fraction(sk.grid, {0.0, 1.0, 0.0});
+            EXPECT_NEAR(centre, exact, 0.05) << "the opening's solid angle over 4 pi is " << exact;
         }
     }
 }
