@@ -181,13 +181,13 @@ void Walkthrough::frame_finished() {
             continue;
         }
         const double ms = std::chrono::duration<double, std::milli>(now - it->at).count();
-        (it->what == "emitter" ? emitter_latencies_ : door_latencies_).push_back({ms, it->shown_frame - it->frame});
+        (it->emitter ? emitter_latencies_ : door_latencies_).push_back({ms, it->shown_frame - it->frame});
         std::string passes;  // that frame's GPU time per pass (the frame is this renderer's, and done)
         for (const vk::PassTiming& t : renderer_->read_timings()) passes += fmt::format(" {} {:.0f}", t.pass, t.gpu_ms);
         say(fmt::format("{}: the new indirect light is on screen {:.0f} ms and {} frames after the request (job "
                         "published at {:.0f} ms, its batch {:.0f} ms with {:.0f} ms of skeleton; uploaded at {:.0f} ms: "
                         "renderer {:.0f} ms, skeleton upload {:.0f} ms; frame done at {:.0f} ms, GPU ms:{})",
-                        it->what == "emitter" ? "emitter rebuilt" : it->what, ms, it->shown_frame - it->frame, it->published_ms, it->job_ms,
+                        it->what, ms, it->shown_frame - it->frame, it->published_ms, it->job_ms,
                         it->skeleton_ms, it->uploaded_ms, it->renderer_ms, it->upload_ms, ms, passes));
         it = geometry_edits_.erase(it);
     }
@@ -333,13 +333,20 @@ Status Walkthrough::turn_light(int index, float yaw, float pitch) {
     return Ok{};
 }
 
-// The emitter's vertices from its loaded mesh: turned about the loaded centre, carried to the current one.
-Status Walkthrough::pose_emitter(WalkLight& l) {
+// An area light's emitter at its pose: the loaded mesh turned about the loaded centre and carried to the
+// current one (its triangles and uvs are the loaded ones).
+void Walkthrough::posed_emitter(const WalkLight& l, std::vector<glm::vec3>& positions, std::vector<glm::vec3>& normals) {
     const Mesh& m = *l.emitter;
     const glm::vec3 centre(l.source.position);
-    std::vector<glm::vec3> positions(m.positions.size()), normals(m.normals.size());
+    positions.resize(m.positions.size());
+    normals.resize(m.normals.size());
     for (std::size_t v = 0; v < positions.size(); ++v) positions[v] = centre + l.rotation * (m.positions[v] - l.loaded_centre);
     for (std::size_t v = 0; v < normals.size(); ++v) normals[v] = glm::normalize(l.rotation * m.normals[v]);
+}
+
+Status Walkthrough::pose_emitter(WalkLight& l) {
+    std::vector<glm::vec3> positions, normals;
+    posed_emitter(l, positions, normals);
     if (Status s = renderer_->set_mesh_vertices(l.light.mesh, positions, normals); !s) return make_error(l.light.name + ": " + s.error().message);
     if (l.source.flat) l.source.normal = glm::normalize(glm::dmat3(l.rotation) * l.loaded_normal);
     ++pose_version_;
@@ -353,12 +360,9 @@ Scene Walkthrough::posed(Scene scene) const {
     for (const WalkLight& l : lights_) {
         if (!l.emitter || l.light.mesh >= scene.meshes.size()) continue;
         Mesh& m = scene.meshes[l.light.mesh];
-        if (m.positions.size() != l.emitter->positions.size()) continue;  // not the mesh it was loaded with
-        const glm::vec3 centre(l.source.position);
-        for (std::size_t v = 0; v < m.positions.size(); ++v)
-            m.positions[v] = centre + l.rotation * (l.emitter->positions[v] - l.loaded_centre);
-        for (std::size_t v = 0; v < m.normals.size() && v < l.emitter->normals.size(); ++v)
-            m.normals[v] = glm::normalize(l.rotation * l.emitter->normals[v]);
+        if (m.positions.size() != l.emitter->positions.size() || m.normals.size() != l.emitter->normals.size())
+            continue;  // not the mesh it was loaded with
+        posed_emitter(l, m.positions, m.normals);
     }
     return scene;
 }
@@ -372,7 +376,7 @@ void Walkthrough::rebuild_moved_emitters() {
     emitter_scenes_.push_back(scene);
     job_scene_ = std::move(scene);
     geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});
-    geometry_edits_.push_back({geometry_ticket_, "emitter", Clock::now(), frames_});
+    geometry_edits_.push_back({geometry_ticket_, "emitter rebuilt", true, Clock::now(), frames_});
     say("emitter moved: rebuilding the skeleton around it (its light follows the emitter meanwhile)");
 }
 
@@ -525,7 +529,7 @@ Status Walkthrough::set_door(bool closed) {
     job_scene_ = std::make_shared<const Scene>(posed(std::move(s).value()));
     emitter_pending_ = false;
     geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});  // the job keeps the lights by id
-    geometry_edits_.push_back({geometry_ticket_, closed ? "door closed" : "door open", Clock::now(), frames_});
+    geometry_edits_.push_back({geometry_ticket_, closed ? "door closed" : "door open", false, Clock::now(), frames_});
     say(closed ? "door closed (skeleton rebuilding)" : "door open (skeleton rebuilding)");
     return Ok{};
 }
@@ -866,7 +870,7 @@ std::string Walkthrough::stats() const {
     }
     for (const Latency& l : emitter_latencies_) emitter_ms.push_back(l.ms);
     std::size_t doors_pending = 0;
-    for (const GeometryEdit& e : geometry_edits_) doors_pending += e.what != "emitter" ? 1 : 0;
+    for (const GeometryEdit& e : geometry_edits_) doors_pending += e.emitter ? 0 : 1;
     return fmt::format("{} frames drawn, frame interval p50 {:.2f} ms p99 {:.2f} ms; {} light moves shown by the indirect "
                        "light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames); {} door edits shown by "
                        "the indirect light after p50 {:.2f} ms / {:.0f} frames (max {:.2f} ms / {:.0f} frames), {} not "

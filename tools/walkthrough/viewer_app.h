@@ -104,6 +104,7 @@ private:
     // An area light's emitter at its pose: the renderer's mesh at once, the job's light; the geometry
     // (voxels, skeleton, the transport's emitter points) follows once the emitter has rested kEmitterSettle.
     Status pose_emitter(WalkLight& l);
+    static void posed_emitter(const WalkLight& l, std::vector<glm::vec3>& positions, std::vector<glm::vec3>& normals);
     void rebuild_moved_emitters();
     // `scene` with every area light's emitter at its current pose (scenes share the loaded mesh indices).
     Scene posed(Scene scene) const;
@@ -217,7 +218,8 @@ private:
     // with its skeleton has finished on the GPU.
     struct GeometryEdit {
         Ticket ticket = 0;
-        std::string what;  // "door closed", "door open", "emitter"
+        std::string what;      // "door closed", "door open", "emitter rebuilt"
+        bool emitter = false;  // a moved emitter's rebuild (else a door)
         std::chrono::steady_clock::time_point at{};
         int frame = 0;        // frames_ at the request
         int shown_frame = -1; // the frame drawn with its snapshot (-1: not uploaded yet)
