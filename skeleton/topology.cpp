@@ -15,24 +15,53 @@ namespace skelgi {
 
 namespace {
 
+// Row (y, z) of a grid as bits 0 .. dims.x - 1 of `out` (w words, the bits above dims.x clear): bit x set
+// when voxel x is solid (`solid`) or void (!`solid`).
+void grid_row(const VoxelGrid& g, int y, int z, bool solid, std::uint64_t* out, std::size_t w) {
+    const std::size_t start = g.index(0, y, z), n = std::size_t(g.dims.x), words = g.solid_bits.size();
+    for (std::size_t k = 0; k < w; ++k) {
+        const std::size_t bit = start + 64 * k;
+        std::uint64_t v = 0;
+        if (64 * k < n) {
+            const std::size_t wi = bit >> 6, sh = bit & 63;
+            v = g.solid_bits[wi] >> sh;
+            if (sh != 0 && wi + 1 < words) v |= g.solid_bits[wi + 1] << (64 - sh);
+            if (!solid) v = ~v;
+            const std::size_t left = n - 64 * k;
+            if (left < 64) v &= (std::uint64_t(1) << left) - 1;
+        }
+        out[k] = v;
+    }
+}
+
+// The first bit at or after `from` that is set (`set`) or clear (!`set`) in w words; w * 64 when none.
+int next_bit(const std::uint64_t* bits, std::size_t w, int from, bool set) {
+    std::size_t k = std::size_t(from) >> 6;
+    if (k >= w) return int(64 * w);
+    std::uint64_t m = (set ? bits[k] : ~bits[k]) & (~std::uint64_t(0) << (from & 63));
+    while (m == 0) {
+        if (++k == w) return int(64 * w);
+        m = set ? bits[k] : ~bits[k];
+    }
+    return int(64 * k) + std::countr_zero(m);
+}
+
 // The grid's rows (fixed y, z) as runs of voxels with the same solid bit, joined by union-find: a
 // component count costs the runs, not the voxels times their neighbours.
 class RowRuns {
 public:
     RowRuns(const VoxelGrid& grid, bool solid) : d_(grid.dims) {
         row_start_.reserve(std::size_t(d_.y) * std::size_t(d_.z) + 1);
+        const std::size_t w = (std::size_t(d_.x) + 63) / 64;
+        std::vector<std::uint64_t> bits(w);
         for (int z = 0; z < d_.z; ++z)
             for (int y = 0; y < d_.y; ++y) {
                 row_start_.push_back(std::uint32_t(runs_.size()));
-                const std::size_t row = grid.index(0, y, z);
-                for (int x = 0; x < d_.x;) {
-                    if (grid.solid(row + std::size_t(x)) != solid) {
-                        ++x;
-                        continue;
-                    }
-                    const int x0 = x;
-                    while (x < d_.x && grid.solid(row + std::size_t(x)) == solid) ++x;
-                    runs_.push_back(Run{x0, x - 1});
+                grid_row(grid, y, z, solid, bits.data(), w);  // a word at a time: the bits above dims.x clear
+                for (int x = next_bit(bits.data(), w, 0, true); x < d_.x;) {
+                    const int end = std::min(next_bit(bits.data(), w, x, false), d_.x);
+                    runs_.push_back(Run{x, end - 1});
+                    x = next_bit(bits.data(), w, end, true);
                 }
             }
         row_start_.push_back(std::uint32_t(runs_.size()));
@@ -72,6 +101,22 @@ public:
     }
     int rows_y() const { return d_.y; }
     int rows_z() const { return d_.z; }
+    // The run holding voxel (x, y, z); -1 when that voxel is not of the runs' kind.
+    std::int64_t run_at(int x, int y, int z) const {
+        const auto b = runs_.begin() + row_start_[row(y, z)], e = runs_.begin() + row_start_[row(y, z) + 1];
+        const auto it = std::partition_point(b, e, [&](const Run& r) { return r.x1 < x; });
+        return (it != e && it->x0 <= x) ? std::int64_t(it - runs_.begin()) : -1;
+    }
+    std::uint32_t root(std::uint32_t i) { return find(i); }
+    std::uint32_t run_count() const { return std::uint32_t(runs_.size()); }
+    // f(run, x0, x1, y, z) for every run, row after row.
+    template <class F>
+    void for_each_run(F&& f) const {
+        for (int z = 0; z < d_.z; ++z)
+            for (int y = 0; y < d_.y; ++y)
+                for (std::uint32_t i = row_start_[row(y, z)]; i < row_start_[row(y, z) + 1]; ++i)
+                    f(i, runs_[i].x0, runs_[i].x1, y, z);
+    }
 
 private:
     struct Run {
@@ -92,10 +137,9 @@ private:
     std::vector<std::uint32_t> parent_;
 };
 
-// Components of the void with 26-adjacency (closed unit cubes that share a corner are connected): a run
+// The void's runs joined with 26-adjacency (closed unit cubes that share a corner are connected): a run
 // touches the runs within one voxel along x in the 8 neighbouring rows (4 of them earlier in the scan).
-std::int64_t void_components(const VoxelGrid& grid) {
-    RowRuns r(grid, false);
+void join_void_runs(RowRuns& r) {
     for (int z = 0; z < r.rows_z(); ++z)
         for (int y = 0; y < r.rows_y(); ++y) {
             r.join_rows(y, z, -1, 0, 1);
@@ -103,7 +147,29 @@ std::int64_t void_components(const VoxelGrid& grid) {
             r.join_rows(y, z, 0, -1, 1);
             r.join_rows(y, z, 1, -1, 1);
         }
+}
+
+std::int64_t void_components(const VoxelGrid& grid) {
+    RowRuns r(grid, false);
+    join_void_runs(r);
     return r.count(false);
+}
+
+// Bits [lo, hi] of a bit vector set, a word at a time in the middle.
+void set_bits(std::vector<std::uint64_t>& bits, std::size_t lo, std::size_t hi) {
+    const std::size_t end = hi + 1;
+    for (; lo < end && (lo & 63) != 0; ++lo) bits[lo >> 6] |= std::uint64_t(1) << (lo & 63);
+    for (; lo + 64 <= end; lo += 64) bits[lo >> 6] = ~std::uint64_t(0);
+    for (; lo < end; ++lo) bits[lo >> 6] |= std::uint64_t(1) << (lo & 63);
+}
+
+// Population count by the parallel bit sums of Hacker's Delight (Warren, section 5-1): the baseline x86-64
+// target has no popcount instruction, and std::popcount would call a library routine.
+int bit_count(std::uint64_t v) {
+    v -= (v >> 1) & 0x5555555555555555ull;
+    v = (v & 0x3333333333333333ull) + ((v >> 2) & 0x3333333333333333ull);
+    v = (v + (v >> 4)) & 0x0f0f0f0f0f0f0f0full;
+    return int((v * 0x0101010101010101ull) >> 56);
 }
 
 // Components of the solid (6-adjacency, the dual of 26) that do not touch the grid border: cavities.
@@ -128,8 +194,62 @@ Topology void_topology_with_euler(const VoxelGrid& grid, std::int64_t euler) {
     return t;
 }
 
-Topology void_topology(const VoxelGrid& grid) {
-    return void_topology_with_euler(grid, euler_characteristic(void_complex(grid)));
+Topology void_topology(const VoxelGrid& grid) { return void_topology_with_euler(grid, void_euler(grid)); }
+
+std::int64_t void_euler(const VoxelGrid& grid) {
+    // A cell of the lattice belongs to the union of the closed void cubes when one of the voxels it
+    // bounds is void. Lattice row (y, z), 0 <= y <= dims.y, 0 <= z <= dims.z, sits between voxel rows
+    // a = (y-1, z-1), b = (y, z-1), c = (y-1, z) and d = (y, z) (outside the grid: solid); bit x of a
+    // row is voxel x, and OR-ing a row with itself shifted up by one gives, at bit x, "voxel x-1 or x":
+    //   cubes at x: d;  squares: xy (normal z) b | d, xz (normal y) c | d, yz (normal x) d | d << 1;
+    //   edges: along x a | b | c | d, along y (b | d) | << 1, along z (c | d) | << 1;
+    //   points: (a | b | c | d) | << 1.
+    const glm::ivec3 d = grid.dims;
+    if (d.x <= 0 || d.y <= 0 || d.z <= 0) return 0;
+    const std::size_t w = (std::size_t(d.x) + 1 + 63) / 64;  // lattice points along x: dims.x + 1
+    std::vector<std::uint64_t> rows(std::size_t(d.y) * std::size_t(d.z) * w);
+    for (int z = 0; z < d.z; ++z)
+        for (int y = 0; y < d.y; ++y) grid_row(grid, y, z, false, &rows[(std::size_t(y) + std::size_t(d.y) * std::size_t(z)) * w], w);
+    const std::vector<std::uint64_t> zero(w, 0);
+    auto row = [&](int y, int z) {
+        return (y < 0 || z < 0 || y >= d.y || z >= d.z) ? zero.data()
+                                                        : &rows[(std::size_t(y) + std::size_t(d.y) * std::size_t(z)) * w];
+    };
+    std::int64_t chi = 0;
+    for (int z = 0; z <= d.z; ++z)
+        for (int y = 0; y <= d.y; ++y) {
+            const std::uint64_t *ra = row(y - 1, z - 1), *rb = row(y, z - 1), *rc = row(y - 1, z), *rd = row(y, z);
+            std::uint64_t carry_d = 0, carry_bd = 0, carry_cd = 0, carry_all = 0;  // bit 63 of the word below
+            for (std::size_t k = 0; k < w; ++k) {
+                const std::uint64_t vd = rd[k], bd = rb[k] | vd, cd = rc[k] | vd, all = ra[k] | bd | cd;
+                auto up = [](std::uint64_t v, std::uint64_t& carry) {
+                    const std::uint64_t s = v | (v << 1) | carry;
+                    carry = v >> 63;
+                    return s;
+                };
+                chi += bit_count(up(all, carry_all));                                              // points
+                chi -= bit_count(all) + bit_count(up(bd, carry_bd)) + bit_count(up(cd, carry_cd));  // edges
+                chi += bit_count(bd) + bit_count(cd) + bit_count(up(vd, carry_d));                 // squares
+                chi -= bit_count(vd);                                                              // cubes
+            }
+        }
+    return chi;
+}
+
+VoxelGrid void_reached_from(const VoxelGrid& grid, std::span<const std::size_t> seeds) {
+    RowRuns r(grid, false);
+    join_void_runs(r);
+    std::vector<std::uint8_t> reached(r.run_count(), 0);
+    const std::size_t wx = std::size_t(grid.dims.x), wy = std::size_t(grid.dims.y);
+    for (std::size_t s : seeds) {
+        const std::int64_t run = r.run_at(int(s % wx), int((s / wx) % wy), int(s / (wx * wy)));
+        if (run >= 0) reached[r.root(std::uint32_t(run))] = 1;
+    }
+    VoxelGrid out = grid;
+    r.for_each_run([&](std::uint32_t i, int x0, int x1, int y, int z) {
+        if (!reached[r.root(i)]) set_bits(out.solid_bits, grid.index(x0, y, z), grid.index(x1, y, z));
+    });
+    return out;
 }
 
 std::int64_t euler_characteristic(const CubicalComplex& c) {

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <span>
 
 #include "skeleton/graph.h"
 #include "skeleton/grid.h"
@@ -24,6 +25,16 @@ struct Topology {
 // Topology of the void of a grid: components with 26-adjacency (closed cubes touching at a corner
 // touch), cavities = components of the solid (6-adjacency) not touching the grid border.
 Topology void_topology(const VoxelGrid& grid);
+
+// chi of the void of a grid, the union of its closed void cubes: equals
+// euler_characteristic(void_complex(grid)), counted from the solid bits 64 lattice points at a time
+// instead of through that complex (a byte per lattice point).
+std::int64_t void_euler(const VoxelGrid& grid);
+
+// The grid with every void component (26-adjacency) that holds none of `seeds` made solid: the void
+// reached from the seeds. Seeds are voxel indices (each < grid.voxel_count()); a solid seed reaches
+// nothing. The components come from runs along x joined by union-find, as void_topology counts them.
+VoxelGrid void_reached_from(const VoxelGrid& grid, std::span<const std::size_t> seeds);
 
 // void_topology with chi already known: the builder takes chi from the void complex it is about to
 // collapse instead of building that complex a second time.

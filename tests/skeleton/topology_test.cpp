@@ -62,6 +62,73 @@ TEST(VoidTopology, KnownShapes) {
     for (const Case& k : cases()) EXPECT_EQ(void_topology(k.grid), k.expected) << k.name;
 }
 
+// Random grids whose rows straddle 64-bit words in every way (x from 1 to 130 voxels).
+std::vector<VoxelGrid> random_grids() {
+    std::vector<VoxelGrid> v;
+    for (unsigned seed = 1; seed <= 24; ++seed) {
+        std::mt19937 rng(seed);
+        std::bernoulli_distribution solid(0.1 + 0.05 * (seed % 9));
+        const glm::ivec3 dims(1 + int(seed * 37 % 130), 1 + int(seed % 7) * 3, 1 + int(seed % 5) * 4);
+        v.push_back(grid_from(dims, [&](int, int, int) { return solid(rng); }));
+    }
+    return v;
+}
+
+TEST(VoidTopology, EulerFromBitsEqualsTheComplexs) {
+    for (const Case& k : cases()) EXPECT_EQ(void_euler(k.grid), euler_characteristic(void_complex(k.grid))) << k.name;
+    for (const VoxelGrid& g : random_grids())
+        EXPECT_EQ(void_euler(g), euler_characteristic(void_complex(g))) << g.dims.x << "x" << g.dims.y << "x" << g.dims.z;
+    EXPECT_EQ(void_euler(grid_from(glm::ivec3(70, 3, 2), [](int, int, int) { return true; })), 0);   // all solid
+    EXPECT_EQ(void_euler(grid_from(glm::ivec3(70, 3, 2), [](int, int, int) { return false; })), 1);  // one box
+}
+
+// void_reached_from against a plain 26-neighbour flood from the same seeds.
+VoxelGrid flood_from(const VoxelGrid& g, const std::vector<std::size_t>& seeds) {
+    std::vector<std::uint8_t> seen(g.voxel_count(), 0);
+    std::vector<glm::ivec3> stack;
+    const std::size_t wx = std::size_t(g.dims.x), wy = std::size_t(g.dims.y);
+    for (std::size_t s : seeds)
+        if (!g.solid(s)) stack.push_back(glm::ivec3(int(s % wx), int((s / wx) % wy), int(s / (wx * wy))));
+    while (!stack.empty()) {
+        const glm::ivec3 v = stack.back();
+        stack.pop_back();
+        if (!g.inside(v) || g.solid(v.x, v.y, v.z) || seen[g.index(v.x, v.y, v.z)]) continue;
+        seen[g.index(v.x, v.y, v.z)] = 1;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) stack.push_back(v + glm::ivec3(dx, dy, dz));
+    }
+    VoxelGrid out = g;
+    for (std::size_t i = 0; i < g.voxel_count(); ++i)
+        if (!seen[i]) out.set_solid(i);
+    return out;
+}
+
+TEST(VoidTopology, ReachedFromSeedsEqualsAFlood) {
+    std::vector<VoxelGrid> grids = random_grids();
+    for (const Case& k : cases()) grids.push_back(k.grid);
+    unsigned n = 0;
+    for (const VoxelGrid& g : grids) {
+        std::mt19937 rng(++n);
+        std::uniform_int_distribution<std::size_t> voxel(0, g.voxel_count() - 1);
+        for (int count : {0, 1, 3}) {
+            std::vector<std::size_t> seeds;
+            for (int i = 0; i < count; ++i) seeds.push_back(voxel(rng));
+            const VoxelGrid got = void_reached_from(g, seeds), want = flood_from(g, seeds);
+            EXPECT_EQ(got.solid_bits, want.solid_bits) << "grid " << n << ", " << count << " seeds";
+        }
+    }
+    // Two rooms with the door closed, one seed in each room in turn: only that room stays void.
+    const VoxelGrid closed = room([](int x, int, int) { return x == 10; });
+    for (int x : {4, 15}) {
+        const std::size_t seed[] = {closed.index(x, 7, 7)};
+        const VoxelGrid r = void_reached_from(closed, seed);
+        EXPECT_EQ(void_topology(r).components, 1) << x;
+        EXPECT_FALSE(r.solid(x, 7, 7));
+        EXPECT_TRUE(r.solid(x < 10 ? 15 : 4, 7, 7));
+    }
+}
+
 // The collapse alone (no punching) must preserve the homotopy type exactly.
 TEST(Collapse, PreservesTopologyExactly) {
     SkeletonOptions opt;
