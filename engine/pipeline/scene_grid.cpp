@@ -1,10 +1,13 @@
 #include "engine/pipeline/scene_grid.h"
 
+#include <map>
 #include <optional>
+#include <utility>
 
 #include <fmt/core.h>
 
 #include "engine/scene/alpha.h"
+#include "skeleton/topology.h"
 #include "skeleton/voxelize_cpu.h"
 
 namespace skelgi {
@@ -42,48 +45,35 @@ std::optional<VoxelGrid> lit_void(const Scene& scene, const VoxelGrid& g, int& i
     }
     for (const Camera& c : scene.cameras) at.emplace_back(glm::dvec3(c.eye), false);
     in_solid = 0;
-    std::vector<std::uint64_t> seen((g.voxel_count() + 63) / 64, 0);
-    std::vector<std::uint32_t> stack;
-    auto visit = [&](glm::ivec3 v) {
-        if (!g.inside(v)) return;
-        const std::size_t i = g.index(v.x, v.y, v.z);
-        if (g.solid(i) || ((seen[i >> 6] >> (i & 63)) & 1)) return;
-        seen[i >> 6] |= std::uint64_t(1) << (i & 63);
-        stack.push_back(std::uint32_t(i));
-    };
-    auto around = [&](glm::ivec3 v, auto&& f) {
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) f(v + glm::ivec3(dx, dy, dz));
+    std::vector<std::size_t> seeds;
+    auto seed = [&](glm::ivec3 v) {
+        if (g.inside(v) && !g.solid(v.x, v.y, v.z)) seeds.push_back(g.index(v.x, v.y, v.z));
     };
     for (const auto& [p, area] : at) {
         glm::ivec3 v = g.voxel_of(p);
         // Outside the grid all is void: such a light or camera reaches the grid's border layer (always
         // void: make_grid's margin) at the voxel nearest it.
         if (!g.inside(v)) v = glm::clamp(v, glm::ivec3(0), g.dims - 1);
-        const bool solid = g.inside(v) && g.solid(v.x, v.y, v.z);
-        if (!solid) visit(v);
-        else if (area) around(v, visit);
-        else ++in_solid;
+        if (!g.solid(v.x, v.y, v.z)) {
+            seed(v);
+        } else if (area) {
+            for (int dz = -1; dz <= 1; ++dz)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) seed(v + glm::ivec3(dx, dy, dz));
+        } else {
+            ++in_solid;
+        }
     }
-    if (sun) visit(glm::ivec3(0));  // the border layer is always void (make_grid's margin) and connected
-    if (stack.empty()) return std::nullopt;
-    const std::size_t wx = std::size_t(g.dims.x), wy = std::size_t(g.dims.y);
-    while (!stack.empty()) {
-        const std::size_t q = stack.back();
-        stack.pop_back();
-        around(glm::ivec3(int(q % wx), int((q / wx) % wy), int(q / (wx * wy))), visit);
-    }
-    VoxelGrid lit = g;
-    for (std::size_t i = 0; i < g.voxel_count(); ++i)
-        if (!((seen[i >> 6] >> (i & 63)) & 1)) lit.set_solid(i);
-    return lit;
+    if (sun) seed(glm::ivec3(0));  // the border layer is always void (make_grid's margin) and connected
+    if (seeds.empty()) return std::nullopt;
+    return void_reached_from(g, seeds);
 }
 
 }  // namespace
 
 Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res, std::size_t memory_budget) {
     ResolutionChoice choice;
+    std::map<int, VoxelGrid> grids;  // each trial's grid, until the choice takes its own
     auto trial = [&](int res) -> Result<Topology> {
         for (const ResolutionTrial& t : choice.trials)
             if (t.res == res) return t.topology;
@@ -94,7 +84,19 @@ Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res, std:
         if (lit) choice.lit = true;
         const Topology t = void_topology(lit ? *lit : *g);
         choice.trials.push_back({res, t, in_solid});
+        grids.emplace(res, std::move(*g));
         return t;
+    };
+    // The chosen resolution's grid: a trial's (every choice below max_res was tried), else voxelized now.
+    auto take_grid = [&](int res) -> Status {
+        if (auto it = grids.find(res); it != grids.end()) {
+            choice.grid = std::move(it->second);
+            return Ok{};
+        }
+        Result<VoxelGrid> g = voxelize_scene(scene, res, memory_budget);
+        if (!g) return g.error();
+        choice.grid = std::move(*g);
+        return Ok{};
     };
     // A doorway narrower than about two voxels at 2r is closed at r and at 2r alike, so one doubling can
     // agree on the wrong topology; r must agree with 4r too where 4r <= max_res.
@@ -120,10 +122,12 @@ Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res, std:
                                     choice.lit ? "lit void (the void around its lights and cameras)" : "void",
                                     a->components, a->tunnels, 2 * r,
                                     4 * r <= max_res ? fmt::format(" and {}", 4 * r) : std::string());
+        if (Status st = take_grid(r); !st) return st.error();
         return choice;
     }
     choice.res = max_res;
     choice.reason = fmt::format("res {}: no coarser resolution kept the topology of twice its resolution", max_res);
+    if (Status st = take_grid(max_res); !st) return st.error();
     return choice;
 }
 

@@ -27,6 +27,9 @@ struct ResolutionChoice {
     std::string reason;                  // one line: why this resolution
     std::vector<ResolutionTrial> trials;  // the resolutions voxelized to decide (topology of the lit void)
     bool lit = false;                     // the trials compared the lit void, not the whole void
+    // The grid at `res`, voxelize_scene(scene, res, memory_budget) bit for bit: the trial's own, handed
+    // over so that the caller builds on it instead of voxelizing the scene again.
+    VoxelGrid grid;
 };
 
 // --res auto: the coarsest resolution r in 16, 32, 64, ... whose lit void has the same components and
@@ -36,7 +39,9 @@ struct ResolutionChoice {
 // appear as resolution grows, and rooms neither reaches do not count); the whole void when the scene has
 // no light or camera in it. A resolution whose walls swallow a point light, a spot light or a camera
 // (its voxel solid) is passed over. Cavities are not compared: they are punched. Falls back to max_res
-// when none agrees.
+// when none agrees. Each trial costs one CPU voxelization and run-based counts (void_reached_from,
+// void_topology: runs along x and 64 lattice points a word), so the trials at 2r and 4r cost about as much
+// as voxelizing there, far less than a skeleton build at r (docs/skeleton.md, "Known limits").
 Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res = 256,
                                            std::size_t memory_budget = config::kGridMemoryBudget);
 

@@ -33,6 +33,10 @@ if(TARGET skelgi)
   # Output safety: an existing file outside the default folder is refused (before any work), --force replaces it.
   skelgi_cli_limit_test(cli.skeleton_out_exists
     "rm -rf $O/sk && mkdir -p $O/sk && echo old > $O/sk/skeleton.json && expect_error 'skeleton.json: exists; pass --force' $S skeleton builtin:cornell --res 16 --cpu-voxelizer --out $O/sk && test \"$(cat $O/sk/skeleton.json)\" = old && $S skeleton builtin:cornell --res 16 --cpu-voxelizer --out $O/sk --force > /dev/null && grep -q edges $O/sk/skeleton.json && ! ls $O/sk | grep -q tmp")
+  # --res auto builds on its trial's grid: the same skeleton.json and grid.vti as one CPU build at the
+  # resolution it picks, the voxelizer line naming the trial; estimate --res auto gives that build's points.
+  skelgi_cli_limit_test(cli.skeleton_res_auto_reuses_its_trial
+    "rm -rf $O/auto $O/one && mkdir -p $O && r=$($S skeleton builtin:two-rooms --res auto --out $O/auto | tee $O/auto.txt | sed -n 's/^resolution auto: res \\([0-9]*\\):.*/\\1/p') && test -n \"$r\" && grep -q \"voxelizer *cpu (the --res auto trial's grid)\" $O/auto.txt && $S skeleton builtin:two-rooms --res $r --cpu-voxelizer --out $O/one > /dev/null && cmp $O/auto/skeleton.json $O/one/skeleton.json && cmp $O/auto/grid.vti $O/one/grid.vti && $S estimate builtin:two-rooms --points $T/two_rooms_points.csv --res auto --heuristic backward --json 2> /dev/null > $O/est_auto.json && $S estimate builtin:two-rooms --points $T/two_rooms_points.csv --res $r --heuristic backward --json > $O/est_one.json && python3 -c \"import json, sys; a, b = (json.load(open(f)) for f in sys.argv[1:]); sys.exit(a['points'] != b['points'])\" $O/est_auto.json $O/est_one.json")
   skelgi_cli_limit_test(cli.sweep_out_exists
     "rm -rf $O/sw && mkdir -p $O/sw && echo old > $O/sw/headline.md && expect_error 'headline.md: exists; pass --force' $S sweep builtin:cornell --out $O/sw && test \"$(cat $O/sw/headline.md)\" = old")
   skelgi_cli_limit_test(cli.compare_out_exists

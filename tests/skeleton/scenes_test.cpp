@@ -36,6 +36,7 @@ void check_scene(const std::string& spec, int res) {
     EXPECT_EQ(c.tunnels, v.tunnels) << spec << " res " << res;
     EXPECT_EQ(c.cavities, v.cavities - std::int64_t(s->stats.punched)) << spec << " res " << res;
     EXPECT_EQ(c.euler, v.euler - std::int64_t(s->stats.punched)) << spec << " res " << res;
+    EXPECT_EQ(void_topology(*grid), v) << spec << " res " << res;  // chi from the bits, as --res auto counts it
     if (s->stats.remaining_squares == 0) {
         EXPECT_EQ(std::int64_t(s->stats.graph_components), v.components) << spec << " res " << res;
         EXPECT_EQ(s->stats.graph_cycles, v.tunnels) << spec << " res " << res;
@@ -189,6 +190,37 @@ TEST(ResolutionAuto, SealedWallInteriorsDoNotCount) {
         }
     }
     EXPECT_LE(c->res, 64);
+}
+
+TEST(ResolutionAuto, HandsBackTheChosenGridBitForBit) {
+    // The caller builds on the trial's grid instead of voxelizing again: it must be the grid voxelize_scene
+    // makes at the chosen resolution (layout and bits), whichever resolution was chosen.
+    LoadOptions lo;
+    for (const char* spec : {"builtin:cornell", "builtin:two-rooms", "builtin:two-rooms?door=closed", "builtin:corridor",
+                             "builtin:atrium"}) {
+        Result<Scene> scene = load_scene(spec, lo);
+        ASSERT_TRUE(scene) << scene.error().message;
+        Result<ResolutionChoice> c = choose_resolution(*scene);
+        ASSERT_TRUE(c) << c.error().message;
+        Result<VoxelGrid> g = voxelize_scene(*scene, c->res);
+        ASSERT_TRUE(g) << g.error().message;
+        EXPECT_EQ(c->grid.dims, g->dims) << spec;
+        EXPECT_EQ(c->grid.origin, g->origin) << spec;
+        EXPECT_EQ(c->grid.voxel_size, g->voxel_size) << spec;
+        EXPECT_EQ(c->grid.solid_bits, g->solid_bits) << spec << " res " << c->res;
+    }
+    // The fallback: a 1.2 m slot closed at 16 and open at 32 leaves no agreement below max_res 40, and 40,
+    // which no trial voxelized, comes back voxelized.
+    const Scene slot = slot_rooms(1.2f);
+    Result<ResolutionChoice> c = choose_resolution(slot, 40);
+    ASSERT_TRUE(c) << c.error().message;
+    ASSERT_EQ(c->trials.size(), 2u);
+    EXPECT_NE(c->trials[0].topology.components, c->trials[1].topology.components);  // the precondition
+    EXPECT_EQ(c->res, 40);
+    Result<VoxelGrid> g = voxelize_scene(slot, 40);
+    ASSERT_TRUE(g);
+    EXPECT_EQ(c->grid.dims, g->dims);
+    EXPECT_EQ(c->grid.solid_bits, g->solid_bits);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -63,11 +64,13 @@ int run_estimate(const EstimateArgs& a) {
     print_scene_warnings(*scene);
     if (scene->lights.empty()) return fail_no_lights(*scene, "every estimate would be 0");
     int res = 0;
+    std::optional<VoxelGrid> trial_grid;  // --res auto: the chosen resolution's trial grid, built on as it is
     if (a.res == "auto") {
         auto choice = choose_resolution(*scene);
         if (!choice) return fail(choice.error());
         fmt::print(stderr, "skelgi: --res auto: {} ({})\n", choice->res, choice->reason);
         res = choice->res;
+        trial_grid = std::move(choice->grid);
     } else {
         std::size_t used = 0;
         try {
@@ -80,6 +83,15 @@ int run_estimate(const EstimateArgs& a) {
     GeometryOptions geometry;
     geometry.res = res;
     geometry.skeleton.node_spacing = a.node_spacing;
+    if (trial_grid)
+        geometry.voxelize = [&](const Scene& s, int r) -> Result<VoxelGrid> {
+            if (trial_grid && r == res) {
+                VoxelGrid out = std::move(*trial_grid);
+                trial_grid.reset();
+                return out;
+            }
+            return voxelize_scene(s, r, geometry.memory_budget);
+        };
     Result<SceneGeometry> g = build_geometry(*scene, geometry);
     if (!g) return fail(g.error());
     const VoxelGrid* grid = &g->grid;

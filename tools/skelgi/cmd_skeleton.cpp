@@ -2,6 +2,7 @@
 // void and print its statistics; --out writes skeleton.json, skeleton.ply and grid.vti.
 #include <charconv>
 #include <filesystem>
+#include <optional>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -51,11 +52,13 @@ int run_skeleton(const SkeletonArgs& a) {
     const std::size_t budget = a.memory_mib << 20;
     int res = 0;
     std::string chosen;
+    std::optional<VoxelGrid> trial_grid;  // --res auto: the chosen resolution's trial grid, built on as it is
     if (a.res == "auto") {
         Result<ResolutionChoice> c = choose_resolution(*scene, 256, budget);
         if (!c) return fail(c.error());
         res = c->res;
         chosen = c->reason;
+        trial_grid = std::move(c->grid);
         if (!a.json) fmt::print("resolution auto: {}\n", chosen);
     } else {
         const char* end = a.res.data() + a.res.size();
@@ -66,7 +69,16 @@ int run_skeleton(const SkeletonArgs& a) {
     GeometryOptions geometry;
     geometry.res = res;
     geometry.memory_budget = budget;
-    geometry.voxelize = [&](const Scene& s, int r) { return voxelize_scene_with(s, r, budget, voxelizer); };
+    geometry.voxelize = [&](const Scene& s, int r) -> Result<VoxelGrid> {
+        if (trial_grid && r == res) {
+            // The CPU voxelizer's grid from the resolution trial (the GPU one has the same bits).
+            voxelizer.used = "cpu (the --res auto trial's grid)";
+            VoxelGrid g = std::move(*trial_grid);
+            trial_grid.reset();
+            return g;
+        }
+        return voxelize_scene_with(s, r, budget, voxelizer);
+    };
     geometry.skeleton.lifespan_scale = a.lifespan_scale;
     geometry.skeleton.threads = a.threads;
     geometry.skeleton.node_spacing = a.node_spacing;
