@@ -1,5 +1,6 @@
 #include "engine/pipeline/scene_grid.h"
 
+#include <chrono>
 #include <map>
 #include <optional>
 #include <utility>
@@ -9,6 +10,7 @@
 #include "engine/scene/alpha.h"
 #include "skeleton/topology.h"
 #include "skeleton/voxelize_cpu.h"
+#include "util/timing.h"
 
 namespace skelgi {
 
@@ -77,13 +79,16 @@ Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res, std:
     auto trial = [&](int res) -> Result<Topology> {
         for (const ResolutionTrial& t : choice.trials)
             if (t.res == res) return t.topology;
+        auto t0 = std::chrono::steady_clock::now();
         Result<VoxelGrid> g = voxelize_scene(scene, res, memory_budget);
         if (!g) return g.error();
+        const double voxelize_ms = ms_since(t0);
+        t0 = std::chrono::steady_clock::now();
         int in_solid = 0;
         const std::optional<VoxelGrid> lit = lit_void(scene, *g, in_solid);
         if (lit) choice.lit = true;
         const Topology t = void_topology(lit ? *lit : *g);
-        choice.trials.push_back({res, t, in_solid});
+        choice.trials.push_back({res, t, in_solid, voxelize_ms, ms_since(t0)});
         grids.emplace(res, std::move(*g));
         return t;
     };

@@ -21,6 +21,7 @@ struct ResolutionTrial {
     int res = 0;
     Topology topology;
     int in_solid = 0;  // point/spot lights and cameras whose voxel is solid at this resolution
+    double voxelize_ms = 0.0, topology_ms = 0.0;  // wall: voxelize_scene; the lit void and its counts
 };
 struct ResolutionChoice {
     int res = 0;
@@ -39,9 +40,10 @@ struct ResolutionChoice {
 // appear as resolution grows, and rooms neither reaches do not count); the whole void when the scene has
 // no light or camera in it. A resolution whose walls swallow a point light, a spot light or a camera
 // (its voxel solid) is passed over. Cavities are not compared: they are punched. Falls back to max_res
-// when none agrees. Each trial costs one CPU voxelization and run-based counts (void_reached_from,
-// void_topology: runs along x and 64 lattice points a word), so the trials at 2r and 4r cost about as much
-// as voxelizing there, far less than a skeleton build at r (docs/skeleton.md, "Known limits").
+// when none agrees. The returned grid is the chosen resolution's trial grid (max_res's when none agrees,
+// voxelized if no trial made it). Each trial is one CPU voxelization and run-based counts
+// (void_reached_from, void_topology: runs along x, 64 lattice points a word); their cost against one
+// build at the chosen resolution: docs/benchmarks.md, "--res auto".
 Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res = 256,
                                            std::size_t memory_budget = config::kGridMemoryBudget);
 

@@ -53,12 +53,16 @@ int run_skeleton(const SkeletonArgs& a) {
     int res = 0;
     std::string chosen;
     std::optional<VoxelGrid> trial_grid;  // --res auto: the chosen resolution's trial grid, built on as it is
+    nlohmann::json trials = nlohmann::json::array();
     if (a.res == "auto") {
         Result<ResolutionChoice> c = choose_resolution(*scene, 256, budget);
         if (!c) return fail(c.error());
         res = c->res;
         chosen = c->reason;
         trial_grid = std::move(c->grid);
+        for (const ResolutionTrial& t : c->trials)
+            trials.push_back({{"res", t.res}, {"components", t.topology.components}, {"tunnels", t.topology.tunnels},
+                              {"in_solid", t.in_solid}, {"voxelize_ms", t.voxelize_ms}, {"topology_ms", t.topology_ms}});
         if (!a.json) fmt::print("resolution auto: {}\n", chosen);
     } else {
         const char* end = a.res.data() + a.res.size();
@@ -100,7 +104,10 @@ int run_skeleton(const SkeletonArgs& a) {
 
     nlohmann::json j = nlohmann::json::parse(skeleton_stats_json(*grid, *sk));
     j["scene"] = scene->source;
-    if (!chosen.empty()) j["resolution_choice"] = chosen;
+    if (!chosen.empty()) {
+        j["resolution_choice"] = chosen;
+        j["resolution_trials"] = trials;  // each trial's lit-void counts and times
+    }
     j["voxelizer"] = voxelizer.used;
     if (a.json) {
         fmt::print("{}\n", j.dump(2));
