@@ -236,20 +236,45 @@ std::int64_t void_euler(const VoxelGrid& grid) {
     return chi;
 }
 
-VoxelGrid void_reached_from(const VoxelGrid& grid, std::span<const std::size_t> seeds) {
+namespace {
+
+// void_reached_from into `out`; returns the number of void components the seeds reach.
+std::int64_t reach(const VoxelGrid& grid, std::span<const std::size_t> seeds, VoxelGrid& out) {
     RowRuns r(grid, false);
     join_void_runs(r);
     std::vector<std::uint8_t> reached(r.run_count(), 0);
+    std::int64_t components = 0;
     const std::size_t wx = std::size_t(grid.dims.x), wy = std::size_t(grid.dims.y);
     for (std::size_t s : seeds) {
         const std::int64_t run = r.run_at(int(s % wx), int((s / wx) % wy), int(s / (wx * wy)));
-        if (run >= 0) reached[r.root(std::uint32_t(run))] = 1;
+        if (run < 0) continue;
+        std::uint8_t& root = reached[r.root(std::uint32_t(run))];
+        components += root == 0 ? 1 : 0;
+        root = 1;
     }
-    VoxelGrid out = grid;
+    out = grid;
     r.for_each_run([&](std::uint32_t i, int x0, int x1, int y, int z) {
         if (!reached[r.root(i)]) set_bits(out.solid_bits, grid.index(x0, y, z), grid.index(x1, y, z));
     });
+    return components;
+}
+
+}  // namespace
+
+VoxelGrid void_reached_from(const VoxelGrid& grid, std::span<const std::size_t> seeds) {
+    VoxelGrid out;
+    reach(grid, seeds, out);
     return out;
+}
+
+Topology reached_void_topology(const VoxelGrid& grid, std::span<const std::size_t> seeds) {
+    VoxelGrid reached;
+    Topology t;
+    t.components = reach(grid, seeds, reached);  // from the union-find that found them: no second count
+    t.euler = void_euler(reached);
+    t.cavities = void_cavities(reached);
+    t.tunnels = t.components + t.cavities - t.euler;
+    return t;
 }
 
 std::int64_t euler_characteristic(const CubicalComplex& c) {

@@ -35,6 +35,9 @@ std::int64_t void_euler(const VoxelGrid& grid);
 // reached from the seeds. Seeds are voxel indices (each < grid.voxel_count()); a solid seed reaches
 // nothing. The components come from runs along x joined by union-find, as void_topology counts them.
 VoxelGrid void_reached_from(const VoxelGrid& grid, std::span<const std::size_t> seeds);
+// void_topology(void_reached_from(grid, seeds)), the components counted by the union-find that finds
+// them instead of a second pass.
+Topology reached_void_topology(const VoxelGrid& grid, std::span<const std::size_t> seeds);
 
 // void_topology with chi already known: the builder takes chi from the void complex it is about to
 // collapse instead of building that complex a second time.

@@ -26,12 +26,12 @@ Result<VoxelGrid> voxelize_scene(const Scene& scene, int res, std::size_t memory
 
 namespace {
 
-// The void components that hold a point light, a spot light or a camera (from its voxel), or touch an
-// area light (from the void voxels around its centre: its quad is solid), 26-adjacency; every other void
-// voxel made solid. Sealed interiors (a wall slab's inside) and rooms no light and no camera reach drop
+// The topology of the lit void: the void components that hold a point light, a spot light or a camera
+// (from its voxel), or touch an area light (from the void voxels around its centre: its quad is solid),
+// 26-adjacency, with every other void voxel made solid. Sealed interiors (a wall slab's inside) and rooms no light and no camera reach drop
 // out. nullopt when no light and no camera lies in or beside the void. in_solid counts the point lights,
 // spot lights and cameras whose voxel is solid: at that resolution the walls have swallowed them.
-std::optional<VoxelGrid> lit_void(const Scene& scene, const VoxelGrid& g, int& in_solid) {
+std::optional<Topology> lit_void_topology(const Scene& scene, const VoxelGrid& g, int& in_solid) {
     std::vector<std::pair<glm::dvec3, bool>> at;  // position, is an area light
     bool sun = false;  // a directional light reaches the void outside the scene: the grid's border layer
     for (const Light& l : scene.lights) {
@@ -68,7 +68,7 @@ std::optional<VoxelGrid> lit_void(const Scene& scene, const VoxelGrid& g, int& i
     }
     if (sun) seed(glm::ivec3(0));  // the border layer is always void (make_grid's margin) and connected
     if (seeds.empty()) return std::nullopt;
-    return void_reached_from(g, seeds);
+    return reached_void_topology(g, seeds);
 }
 
 }  // namespace
@@ -85,9 +85,9 @@ Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res, std:
         const double voxelize_ms = ms_since(t0);
         t0 = std::chrono::steady_clock::now();
         int in_solid = 0;
-        const std::optional<VoxelGrid> lit = lit_void(scene, *g, in_solid);
+        const std::optional<Topology> lit = lit_void_topology(scene, *g, in_solid);
         if (lit) choice.lit = true;
-        const Topology t = void_topology(lit ? *lit : *g);
+        const Topology t = lit ? *lit : void_topology(*g);
         choice.trials.push_back({res, t, in_solid, voxelize_ms, ms_since(t0)});
         grids.emplace(res, std::move(*g));
         return t;

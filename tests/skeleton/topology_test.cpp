@@ -116,6 +116,7 @@ TEST(VoidTopology, ReachedFromSeedsEqualsAFlood) {
             for (int i = 0; i < count; ++i) seeds.push_back(voxel(rng));
             const VoxelGrid got = void_reached_from(g, seeds), want = flood_from(g, seeds);
             EXPECT_EQ(got.solid_bits, want.solid_bits) << "grid " << n << ", " << count << " seeds";
+            EXPECT_EQ(reached_void_topology(g, seeds), void_topology(want)) << "grid " << n << ", " << count << " seeds";
         }
     }
     // Two rooms with the door closed, one seed in each room in turn: only that room stays void.
