@@ -42,7 +42,7 @@ struct ResolutionChoice {
 // (its voxel solid) is passed over. Cavities are not compared: they are punched. Falls back to max_res
 // when none agrees. The returned grid is the chosen resolution's trial grid (max_res's when none agrees,
 // voxelized if no trial made it). Each trial is one CPU voxelization and run-based counts
-// (void_reached_from, void_topology: runs along x, 64 lattice points a word); their cost against one
+// (reached_void_topology: runs along x, 64 lattice points a word); their cost against one
 // build at the chosen resolution: docs/benchmarks.md, "--res auto".
 Result<ResolutionChoice> choose_resolution(const Scene& scene, int max_res = 256,
                                            std::size_t memory_budget = config::kGridMemoryBudget);
