@@ -28,9 +28,10 @@ namespace {
 
 // The topology of the lit void: the void components that hold a point light, a spot light or a camera
 // (from its voxel), or touch an area light (from the void voxels around its centre: its quad is solid),
-// 26-adjacency, with every other void voxel made solid. Sealed interiors (a wall slab's inside) and rooms no light and no camera reach drop
-// out. nullopt when no light and no camera lies in or beside the void. in_solid counts the point lights,
-// spot lights and cameras whose voxel is solid: at that resolution the walls have swallowed them.
+// 26-adjacency, with every other void voxel made solid. Sealed interiors (a wall slab's inside) and rooms
+// no light and no camera reach drop out. nullopt when no light and no camera lies in or beside the void.
+// in_solid counts the point lights, spot lights and cameras whose voxel is solid: at that resolution the
+// walls have swallowed them.
 std::optional<Topology> lit_void_topology(const Scene& scene, const VoxelGrid& g, int& in_solid) {
     std::vector<std::pair<glm::dvec3, bool>> at;  // position, is an area light
     bool sun = false;  // a directional light reaches the void outside the scene: the grid's border layer
