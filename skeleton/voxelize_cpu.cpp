@@ -24,6 +24,61 @@ bool separated(double a, double b, double c, double r) {
     return lo > r || hi < -r;
 }
 
+// Rows of at least this many voxels (less one) are bounded (bound_row) before their voxels are tested:
+// below it the ten bounds per row cost more than the tests they save (the 122 892 small triangles of
+// builtin:atrium?detail=7 voxelized 1.7x slower with every row bounded).
+constexpr int kRowVoxels = 8;
+
+// Rows of voxel centres c along grid axis `run`, the other two coordinates of c fixed at c1 (axis o1) and
+// c2 (axis o2). Along a row, a separating axis A's projections A . (p_k - c) all move with slope -A[run].
+struct RowAxes {
+    int run, o1, o2;
+};
+
+// One separating axis along one row: narrows `outer` to the x whose voxels could pass it and `inner` to
+// the x whose voxels surely pass it, over the projections of the vertices in [k0, k1] (the plane test
+// projects vertex 0 only; the edge tests all three: "not separated" means min <= r and max >= -r). Both
+// ends are moved by a bound on the rounding of the exact test's projections and of this computation (a
+// few ulps of |A|_1 times the coordinates' size `size` per operation, taken 64 times over) plus a voxel:
+// outward for `outer`, inward for `inner`. An axis that does not move along the row (A[run] = 0) is left
+// to the exact test; one whose bounds overflow leaves `outer` alone and empties `inner`.
+void bound_row(const glm::dvec3 (&p)[3], int k0, int k1, glm::dvec3 axis, double r, RowAxes ax, double c1, double c2,
+               double size, double (&outer)[2], double (&inner)[2]) {
+    const double s = axis[ax.run];
+    if (s == 0.0) return;
+    double lo = 0.0, hi = 0.0;
+    for (int k = k0; k <= k1; ++k) {
+        const double b = s * p[k][ax.run] + axis[ax.o1] * (p[k][ax.o1] - c1) + axis[ax.o2] * (p[k][ax.o2] - c2);
+        lo = k == k0 ? b : std::min(lo, b);
+        hi = k == k0 ? b : std::max(hi, b);
+    }
+    // In exact arithmetic the test passes for x + 0.5 between (lo - r) / s and (hi + r) / s.
+    const double t1 = (lo - r) / s - 0.5, t2 = (hi + r) / s - 0.5;
+    const double a1 = std::abs(axis.x) + std::abs(axis.y) + std::abs(axis.z);
+    const double margin = 1.0 + 64.0 * std::numeric_limits<double>::epsilon() * size * (a1 / std::abs(s) + 1.0);
+    const double l = std::floor(std::min(t1, t2) - margin), u = std::ceil(std::max(t1, t2) + margin);
+    const double il = std::ceil(std::min(t1, t2) + margin), iu = std::floor(std::max(t1, t2) - margin);
+    if (!std::isfinite(l) || !std::isfinite(u) || !std::isfinite(il) || !std::isfinite(iu)) {
+        inner[0] = 1.0, inner[1] = 0.0;
+        return;
+    }
+    outer[0] = std::max(outer[0], l), outer[1] = std::min(outer[1], u);
+    inner[0] = std::max(inner[0], il), inner[1] = std::min(inner[1], iu);
+}
+
+// Bits [lo, hi] of a row of the grid along `run` set (a word at a time where the row runs along x).
+void mark_run(VoxelGrid& grid, RowAxes ax, glm::ivec3 v, int lo, int hi) {
+    if (ax.run == 0) {
+        std::size_t a = grid.index(lo, v.y, v.z);
+        const std::size_t end = grid.index(hi, v.y, v.z) + 1;
+        for (; a < end && (a & 63) != 0; ++a) grid.solid_bits[a >> 6] |= std::uint64_t(1) << (a & 63);
+        for (; a + 64 <= end; a += 64) grid.solid_bits[a >> 6] = ~std::uint64_t(0);
+        for (; a < end; ++a) grid.solid_bits[a >> 6] |= std::uint64_t(1) << (a & 63);
+        return;
+    }
+    for (v[ax.run] = lo; v[ax.run] <= hi; ++v[ax.run]) grid.set_solid(grid.index(v.x, v.y, v.z));
+}
+
 }  // namespace
 
 std::size_t estimated_build_bytes(glm::ivec3 dims) {
@@ -76,7 +131,7 @@ Result<VoxelGrid> make_grid(const Aabb& b, int res, std::size_t memory_budget_by
 }
 
 std::size_t voxelize_triangles_counted(VoxelGrid& grid, std::span<const glm::vec3> positions,
-                                       std::span<const std::uint32_t> indices) {
+                                       std::span<const std::uint32_t> indices, bool bound_rows) {
     std::size_t skipped = 0;
     const double h = 0.5;
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
@@ -113,33 +168,91 @@ std::size_t voxelize_triangles_counted(VoxelGrid& grid, std::span<const glm::vec
             hi[a] = int(u);
         }
         if (outside) continue;
-        for (int z = lo.z; z <= hi.z; ++z)
-            for (int y = lo.y; y <= hi.y; ++y)
-                for (int x = lo.x; x <= hi.x; ++x) {
-                    const glm::dvec3 c(double(x) + 0.5, double(y) + 0.5, double(z) + 0.5);
-                    const glm::dvec3 q[3] = {p[0] - c, p[1] - c, p[2] - c};
-                    if (separated(q[0].x, q[1].x, q[2].x, h) || separated(q[0].y, q[1].y, q[2].y, h) ||
-                        separated(q[0].z, q[1].z, q[2].z, h))
-                        continue;
-                    const double d = (n.x * q[0].x + n.y * q[0].y) + n.z * q[0].z;
-                    if (std::abs(d) > plane_r) continue;
-                    bool sep = false;
-                    for (int j = 0; j < 3 && !sep; ++j) {
-                        const glm::dvec3& ej = e[j];
-                        // u_x
-                        sep = separated(ej.z * q[0].y - ej.y * q[0].z, ej.z * q[1].y - ej.y * q[1].z,
-                                        ej.z * q[2].y - ej.y * q[2].z, h * (std::abs(ej.y) + std::abs(ej.z)));
-                        if (sep) break;
-                        // u_y
-                        sep = separated(ej.x * q[0].z - ej.z * q[0].x, ej.x * q[1].z - ej.z * q[1].x,
-                                        ej.x * q[2].z - ej.z * q[2].x, h * (std::abs(ej.x) + std::abs(ej.z)));
-                        if (sep) break;
-                        // u_z
-                        sep = separated(ej.y * q[0].x - ej.x * q[0].y, ej.y * q[1].x - ej.x * q[1].y,
-                                        ej.y * q[2].x - ej.x * q[2].y, h * (std::abs(ej.x) + std::abs(ej.y)));
-                    }
-                    if (!sep) grid.set_solid(grid.index(x, y, z));
+        // The exact test of one voxel: the box axes, the plane, the nine edge axes.
+        auto overlaps = [&](int x, int y, int z) {
+            const glm::dvec3 c(double(x) + 0.5, double(y) + 0.5, double(z) + 0.5);
+            const glm::dvec3 q[3] = {p[0] - c, p[1] - c, p[2] - c};
+            if (separated(q[0].x, q[1].x, q[2].x, h) || separated(q[0].y, q[1].y, q[2].y, h) ||
+                separated(q[0].z, q[1].z, q[2].z, h))
+                return false;
+            const double d = (n.x * q[0].x + n.y * q[0].y) + n.z * q[0].z;
+            if (std::abs(d) > plane_r) return false;
+            for (int j = 0; j < 3; ++j) {
+                const glm::dvec3& ej = e[j];
+                // u_x
+                if (separated(ej.z * q[0].y - ej.y * q[0].z, ej.z * q[1].y - ej.y * q[1].z,
+                              ej.z * q[2].y - ej.y * q[2].z, h * (std::abs(ej.y) + std::abs(ej.z))))
+                    return false;
+                // u_y
+                if (separated(ej.x * q[0].z - ej.z * q[0].x, ej.x * q[1].z - ej.z * q[1].x,
+                              ej.x * q[2].z - ej.z * q[2].x, h * (std::abs(ej.x) + std::abs(ej.z))))
+                    return false;
+                // u_z
+                if (separated(ej.y * q[0].x - ej.x * q[0].y, ej.y * q[1].x - ej.x * q[1].y,
+                              ej.y * q[2].x - ej.x * q[2].y, h * (std::abs(ej.x) + std::abs(ej.y))))
+                    return false;
+            }
+            return true;
+        };
+        // Rows along the box's longest axis. Per row, each axis whose projections move along it (the
+        // plane, the edge axes; bound_row) gives the voxels that could pass it (outer) and those that
+        // surely pass it (inner). Outside the outer range no voxel can be marked. Inside the inner range
+        // every such axis passes, the box axes pass (the box holds the voxels whose cube touches the
+        // triangle's bounds on every axis, and rounding p_k - c keeps that), and every other axis gives
+        // the same value at every voxel of the row (its projection does not read the row's coordinate),
+        // so the exact test has one answer there: it is taken at one voxel and the range marked or not.
+        // The voxels between the two ranges take the exact test each. The grid is the one testing every
+        // voxel of the box gives.
+        const glm::ivec3 ext = hi - lo;
+        const int run = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+        if (!bound_rows || ext[run] < kRowVoxels) {  // short rows: bounding costs more than it saves
+            for (int z = lo.z; z <= hi.z; ++z)
+                for (int y = lo.y; y <= hi.y; ++y)
+                    for (int x = lo.x; x <= hi.x; ++x)
+                        if (overlaps(x, y, z)) grid.set_solid(grid.index(x, y, z));
+            continue;
+        }
+        const RowAxes ax{run, (run + 1) % 3, (run + 2) % 3};
+        double size = 1.0;  // bounds every |p_k - c| component over the grid
+        for (int k = 0; k < 3; ++k)
+            for (int a = 0; a < 3; ++a) size = std::max(size, std::abs(p[k][a]) + double(grid.dims[a]) + 1.0);
+        glm::dvec3 axes[9];
+        double radii[9];
+        for (int j = 0; j < 3; ++j) {  // the exact test's u_x, u_y and u_z projections of edge j
+            const glm::dvec3& ej = e[j];
+            axes[3 * j] = glm::dvec3(0.0, ej.z, -ej.y);
+            radii[3 * j] = h * (std::abs(ej.y) + std::abs(ej.z));
+            axes[3 * j + 1] = glm::dvec3(-ej.z, 0.0, ej.x);
+            radii[3 * j + 1] = h * (std::abs(ej.x) + std::abs(ej.z));
+            axes[3 * j + 2] = glm::dvec3(ej.y, -ej.x, 0.0);
+            radii[3 * j + 2] = h * (std::abs(ej.x) + std::abs(ej.y));
+        }
+        glm::ivec3 v;
+        for (v[ax.o2] = lo[ax.o2]; v[ax.o2] <= hi[ax.o2]; ++v[ax.o2])
+            for (v[ax.o1] = lo[ax.o1]; v[ax.o1] <= hi[ax.o1]; ++v[ax.o1]) {
+                const double c1 = double(v[ax.o1]) + 0.5, c2 = double(v[ax.o2]) + 0.5;
+                double outer[2] = {double(lo[run]), double(hi[run])}, inner[2] = {double(lo[run]), double(hi[run])};
+                bound_row(p, 0, 0, n, plane_r, ax, c1, c2, size, outer, inner);
+                for (int k = 0; k < 9; ++k) bound_row(p, 0, 2, axes[k], radii[k], ax, c1, c2, size, outer, inner);
+                if (!(outer[0] <= outer[1])) continue;
+                const int o0 = int(outer[0]), o1 = int(outer[1]);
+                int i0 = o1 + 1, i1 = o1;  // empty unless the inner range lies within the outer one
+                if (inner[0] <= inner[1]) {
+                    i0 = std::max(int(inner[0]), o0);
+                    i1 = std::min(int(inner[1]), o1);
+                    if (i0 > i1) i0 = o1 + 1, i1 = o1;
                 }
+                auto test = [&](int x) {
+                    v[run] = x;
+                    if (overlaps(v.x, v.y, v.z)) grid.set_solid(grid.index(v.x, v.y, v.z));
+                };
+                for (int x = o0; x < std::min(i0, o1 + 1); ++x) test(x);
+                if (i0 <= i1) {
+                    v[run] = i0;
+                    if (overlaps(v.x, v.y, v.z)) mark_run(grid, ax, v, i0, i1);
+                }
+                for (int x = std::max(i1 + 1, o0); x <= o1; ++x) test(x);
+            }
     }
     return skipped;
 }

@@ -44,10 +44,16 @@ std::size_t estimated_build_bytes(glm::ivec3 dims);
 //   A zero axis (degenerate triangle: repeated or collinear vertices) never separates, so a segment or a
 //   point is voxelized exactly as the segment or point. Triangles with a non-finite coordinate and
 //   indices out of range are skipped (voxelize_triangles_counted returns how many).
-// Cost: one test per voxel of each triangle's bounding box.
+// Cost: the bits are those of testing every voxel of each triangle's bounding box. A box whose longest
+// side spans 8 voxels or more is walked in rows along that side, and per row each axis whose projections
+// move along the row (the plane, the edge axes) bounds the voxels that could pass it and those that
+// surely pass it, with a margin far above the rounding of either side; the voxels between the two take
+// the test, the ones surely passing take one test for all (every axis left gives them the same value),
+// the rest none. So a big triangle costs about its rows and its rim, not its box.
 void voxelize_triangles(VoxelGrid& grid, std::span<const glm::vec3> positions,
                                std::span<const std::uint32_t> indices);
+// bound_rows = false tests every voxel of every box (the bits are the same; the tests compare the two).
 std::size_t voxelize_triangles_counted(VoxelGrid& grid, std::span<const glm::vec3> positions,
-                                       std::span<const std::uint32_t> indices);
+                                       std::span<const std::uint32_t> indices, bool bound_rows = true);
 
 }  // namespace skelgi

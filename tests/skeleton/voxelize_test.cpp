@@ -115,6 +115,53 @@ TEST(Voxelize, ConservativeAndTightOnRandomTriangles) {
     }
 }
 
+// The bounded rows (voxelize_cpu.h, "Cost") must give the bits of testing every voxel of every box: random
+// triangles big and small, in and beyond grids whose rows straddle 64-bit words, lying in lattice planes,
+// nearly axis-aligned (an axis that moves along the row by 1e-7 of a voxel), on the lattice, degenerate,
+// and with vertices 1e30 away.
+TEST(Voxelize, BoundedRowsGiveTheBitsOfTheWholeBox) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-0.2f, 1.2f);
+    std::uniform_int_distribution<int> kind(0, 9);
+    std::size_t solid = 0;
+    for (int g = 0; g < 120; ++g) {
+        const glm::ivec3 dims = g < 60 ? glm::ivec3(9 + g % 37, 3 + g % 23, 4 + g % 29) : glm::ivec3(60 + g % 90, 3 + g % 13, 9 + g % 11);
+        VoxelGrid a = test::grid_from(dims, [](int, int, int) { return false; });
+        a.origin = glm::dvec3(-0.3 * (g % 3), 0.1, 0.7);
+        a.voxel_size = 0.05 + 0.01 * (g % 7);
+        VoxelGrid b = a;
+        std::vector<glm::vec3> pos;
+        std::vector<std::uint32_t> idx;
+        const glm::vec3 ext = glm::vec3(dims) * float(a.voxel_size), org = glm::vec3(a.origin);
+        const float vs = float(a.voxel_size);
+        for (int t = 0; t < 40; ++t) {
+            glm::vec3 p[3];
+            for (glm::vec3& q : p) q = org + ext * glm::vec3(u(rng), u(rng), u(rng));
+            switch (kind(rng)) {
+                case 0: break;
+                case 1: p[1].x = p[2].x = p[0].x; break;                                  // facing x
+                case 2: p[1].x = p[0].x + 1e-7f; p[2].x = p[0].x - 2e-7f; break;          // nearly facing x
+                case 3: p[1].y = p[2].y = p[0].y; break;                                  // facing y
+                case 4: for (glm::vec3& q : p) q = glm::floor((q - org) / vs) * vs + org; break;  // on the lattice
+                case 5: p[1] = p[0] + (p[1] - p[0]) * 1e-4f; p[2] = p[0] + (p[2] - p[0]) * 1e-4f; break;  // tiny
+                case 6: p[2] = p[0] + 1000.0f * (p[1] - p[0]); break;                      // long, far beyond
+                case 7: p[1] = p[2] = p[0]; break;                                         // a point
+                case 8: p[1].z = p[2].z = p[0].z; p[2].x = p[0].x; break;                  // right angle in z
+                default: p[0] *= 1e30f; break;                                             // a far vertex
+            }
+            for (const glm::vec3& q : p) {
+                idx.push_back(std::uint32_t(pos.size()));
+                pos.push_back(q);
+            }
+        }
+        voxelize_triangles_counted(a, pos, idx, true);
+        voxelize_triangles_counted(b, pos, idx, false);
+        EXPECT_EQ(a.solid_bits, b.solid_bits) << "grid " << g;
+        for (std::size_t i = 0; i < a.voxel_count(); ++i) solid += a.solid(i) ? 1 : 0;
+    }
+    EXPECT_GT(solid, 100000u);  // the triangles do mark voxels
+}
+
 TEST(Voxelize, TouchingRuleMarksBothSidesOfAFaceAndAllAroundACorner) {
     VoxelGrid g = test::grid_from(glm::ivec3(6), [](int, int, int) { return false; });
     // a small triangle inside the plane x = 3 (a voxel face), covering part of voxel rows y,z in [2,3]
