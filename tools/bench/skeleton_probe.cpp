@@ -4,6 +4,7 @@
 // keeps the distance and opening fields), the graph's statistics, the phase timings and the build's
 // peak resident set above what was resident before it (VmHWM reset through /proc/self/clear_refs, as
 // `skelgi bench` measures it).
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -45,7 +46,9 @@ int main(int argc, char** argv) {
     if (const char* root = std::getenv("SKELGI_SHARED_SCENES")) lo.shared_root = root;
     Result<Scene> scene = load_scene(spec, lo);
     if (!scene) return std::fprintf(stderr, "%s\n", scene.error().message.c_str()), 1;
+    const auto v0 = std::chrono::steady_clock::now();
     Result<VoxelGrid> grid = voxelize_scene(*scene, res);
+    const double voxelize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - v0).count();
     if (!grid) return std::fprintf(stderr, "%s\n", grid.error().message.c_str()), 1;
     SkeletonOptions opt;
     opt.keep_fields = hash;
@@ -60,8 +63,10 @@ int main(int argc, char** argv) {
         const std::uint32_t node = sk->map.node_of(i);
         map = fnv(&node, 4, map);
     }
-    std::printf("%s res %d dims %dx%dx%d json %016llx map %016llx", spec.c_str(), res, grid->dims.x, grid->dims.y,
-                grid->dims.z, (unsigned long long)fnv(js.data(), js.size()), (unsigned long long)map);
+    std::printf("%s res %d dims %dx%dx%d grid %016llx json %016llx map %016llx", spec.c_str(), res, grid->dims.x,
+                grid->dims.y, grid->dims.z,
+                (unsigned long long)fnv(grid->solid_bits.data(), grid->solid_bits.size() * sizeof(std::uint64_t)),
+                (unsigned long long)fnv(js.data(), js.size()), (unsigned long long)map);
     if (hash) {
         const std::vector<unsigned char> vti = grid_vti(*grid, *sk);
         std::printf(" vti %016llx", (unsigned long long)fnv(vti.data(), vti.size()));
@@ -72,6 +77,7 @@ int main(int argc, char** argv) {
                 st.endpoints, st.punched, (long long)st.void_topology.components, (long long)st.void_topology.tunnels,
                 (long long)st.void_topology.cavities);
     const SkeletonTimings& t = sk->timings;
+    std::printf("  voxelize %.1f ms (CPU)\n", voxelize_ms);
     std::printf("  ms distance %.0f opening %.0f collapse %.0f graph %.0f mapping %.0f total %.0f | peak %.1f MiB, "
                 "resident growth %.1f MiB, result %.2f MiB\n",
                 t.distance, t.opening, t.collapse, t.graph, t.mapping, t.total, double(peak - before) / 1024.0,
