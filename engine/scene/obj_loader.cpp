@@ -1,9 +1,12 @@
 // Wavefront OBJ + MTL through tinyobjloader. tinyobjloader parses; we triangulate (ear clipping: its own
 // triangulation is a fan, wrong for the corridor's non-convex 12-gons), confine MTL and texture paths to
-// the scene's folder, and give materials that a file names but does not define the default albedo.
+// the scene's folder, give materials that a file names but does not define the default albedo, and read MTL
+// dissolve (d, Tr, map_d) as a cut-out (apply_dissolve).
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <string_view>
 
@@ -220,6 +223,124 @@ struct MeshBuilder {
     bool all_normals = true, all_uvs = true;
 };
 
+// MTL dissolve (docs/scenes.md "OBJ + MTL"): a material with d < 1 (tinyobjloader reads `Tr` as 1 - d
+// when no `d` is given) or a map_d becomes a cut-out, masked at 0.5 with alpha = d times map_d's value, as
+// glTF's BLEND is read. map_d is folded into the alpha channel of the material's one texture (alpha.h).
+//
+// The mask images map_d names, decoded once per resolved path (nullopt: missing or undecodable, warned once).
+using AlphaMaps = std::map<std::string, std::optional<Texture>>;
+
+// A map_d texel's value in [0, 255]: the channel -imfchan names (r, g, b, l for luminance); by default
+// (tinyobjloader's 'm') the image's alpha channel when it has one that is not all opaque (an RGBA map_d,
+// often the map_Kd file itself, as Blender writes it), else its luminance (a grey mask, as most MTL files
+// carry).
+std::vector<std::uint8_t> mask_values(const Texture& t, char channel) {
+    const std::size_t n = std::size_t(t.width) * std::size_t(t.height);
+    bool has_alpha = false;
+    for (std::size_t i = 0; i < n && !has_alpha; ++i) has_alpha = t.rgba8[4 * i + 3] != 255;
+    std::vector<std::uint8_t> out(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint8_t* p = &t.rgba8[4 * i];
+        if (channel == 'r' || channel == 'g' || channel == 'b') {
+            out[i] = p[channel == 'r' ? 0 : channel == 'g' ? 1 : 2];
+        } else if (channel != 'l' && has_alpha) {
+            out[i] = p[3];
+        } else {
+            out[i] = std::uint8_t(std::lround(0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]));
+        }
+    }
+    return out;
+}
+
+// The material's texture with `mask` as its alpha (or opaque alpha when there is no mask), so that a
+// map_Kd's own alpha never cuts: the size is the larger of the two per axis, each image read at the
+// nearest texel to a texel centre (exact when each side is a multiple of the other's, as with powers of two).
+Texture masked_texture(const Texture* colour, const std::vector<std::uint8_t>* mask, int mask_w, int mask_h,
+                       std::string name) {
+    Texture t;
+    t.name = std::move(name);
+    t.width = std::max(colour ? colour->width : 1, mask ? mask_w : 1);
+    t.height = std::max(colour ? colour->height : 1, mask ? mask_h : 1);
+    t.rgba8.resize(4 * std::size_t(t.width) * std::size_t(t.height));
+    const auto at = [&](int x, int y, int w, int h) {
+        const int sx = std::min(w - 1, int((std::int64_t(2 * x + 1) * w) / (2 * std::int64_t(t.width))));
+        const int sy = std::min(h - 1, int((std::int64_t(2 * y + 1) * h) / (2 * std::int64_t(t.height))));
+        return std::size_t(sy) * std::size_t(w) + std::size_t(sx);
+    };
+    for (int y = 0; y < t.height; ++y)
+        for (int x = 0; x < t.width; ++x) {
+            std::uint8_t* p = &t.rgba8[4 * (std::size_t(y) * std::size_t(t.width) + std::size_t(x))];
+            if (colour) {
+                const std::uint8_t* c = &colour->rgba8[4 * at(x, y, colour->width, colour->height)];
+                p[0] = c[0], p[1] = c[1], p[2] = c[2];
+            } else {
+                p[0] = p[1] = p[2] = 255;  // white: the albedo is Kd
+            }
+            p[3] = mask ? (*mask)[at(x, y, mask_w, mask_h)] : 255;
+        }
+    return t;
+}
+
+Status apply_dissolve(Scene& scene, Material& mat, const tinyobj::material_t& m, const fs::path& folder,
+                      const LoadOptions& options, const std::string& subject, AlphaMaps& maps) {
+    const float d = float(m.dissolve);
+    if (!std::isfinite(d) || d < 0.0f || d > 1.0f)
+        return make_error(fmt::format("{}: material '{}' has dissolve {} outside [0, 1] (d, or 1 - Tr)", subject, m.name, d));
+    const Texture* mask = nullptr;
+    if (!m.alpha_texname.empty()) {
+        Result<fs::path> path = resolve_path(folder, folder, m.alpha_texname, options.allow_outside_paths, subject);
+        if (!path) return path.error();  // a path out of the scene's folder is refused, as for map_Kd
+        const std::string key = path->string();
+        auto it = maps.find(key);
+        if (it == maps.end()) {
+            std::optional<Texture> image;
+            std::string why;
+            Result<std::string> bytes = read_file(*path, subject);
+            if (bytes) {
+                bool over_limit = false;
+                Result<Texture> t = decode_image(std::span(reinterpret_cast<const unsigned char*>(bytes->data()), bytes->size()),
+                                                 key, options.max_texture_size, subject, &over_limit);
+                if (!t && over_limit) return t.error();
+                if (t) image = std::move(*t);
+                else why = t.error().message;
+            } else {
+                why = bytes.error().message;
+            }
+            if (why.starts_with(subject + ": ")) why.erase(0, subject.size() + 2);
+            if (!image)
+                scene.warnings.push_back(fmt::format("{}: map_d '{}' is not read ({}); materials using it are cut out by d alone",
+                                                     subject, m.alpha_texname, why));
+            it = maps.emplace(key, std::move(image)).first;
+        }
+        if (it->second) mask = &*it->second;
+    }
+    if (d >= 1.0f && !mask) return Ok{};  // opaque
+    mat.alpha_mode = AlphaMode::Mask;
+    mat.alpha_cutoff = 0.5f;
+    mat.alpha = d;
+    if (d < 0.5f)
+        scene.warnings.push_back(fmt::format("{}: material '{}' has dissolve {} (d, or 1 - Tr) below the cutoff 0.5: it is "
+                                             "cut out whole", subject, m.name, d));
+    if (!mask && mat.albedo_texture < 0) return Ok{};
+    // One texture carries colour and alpha: combine (or strip map_Kd's own alpha when there is no map_d).
+    const Texture* colour = mat.albedo_texture >= 0 ? &scene.textures[std::size_t(mat.albedo_texture)] : nullptr;
+    const std::vector<std::uint8_t> values = mask ? mask_values(*mask, m.alpha_texopt.imfchan) : std::vector<std::uint8_t>{};
+    const std::string name = fmt::format("{} with alpha {}:{}", colour ? colour->name : std::string("white"),
+                                         mask ? mask->name : std::string("opaque"), mask ? m.alpha_texopt.imfchan : '-');
+    for (std::size_t i = 0; i < scene.textures.size(); ++i)
+        if (scene.textures[i].name == name) {
+            mat.albedo_texture = int(i);
+            return Ok{};
+        }
+    Texture t = masked_texture(colour, mask ? &values : nullptr, mask ? mask->width : 1, mask ? mask->height : 1, name);
+    if (t.width > options.max_texture_size || t.height > options.max_texture_size)
+        return make_error(fmt::format("{}: texture '{}' is {}x{} (max_texture_size is {} per side)", subject, name, t.width,
+                                      t.height, options.max_texture_size));
+    scene.textures.push_back(std::move(t));
+    mat.albedo_texture = int(scene.textures.size() - 1);
+    return Ok{};
+}
+
 }  // namespace
 
 Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
@@ -256,6 +377,7 @@ Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
               nt = int(attrib.texcoords.size() / 2);
 
     Scene scene;
+    AlphaMaps alpha_maps;
     for (const tinyobj::material_t& m : materials) {
         Material mat;
         mat.name = m.name;
@@ -268,6 +390,7 @@ Result<Scene> load_obj(const fs::path& file, const LoadOptions& options) {
             if (!tex) return tex.error();
             mat.albedo_texture = *tex;
         }
+        if (Status cut = apply_dissolve(scene, mat, m, folder, options, subject, alpha_maps); !cut) return cut.error();
         scene.materials.push_back(std::move(mat));
     }
     // Faces without a material (no usemtl, or a name no MTL defined) get the default material.

@@ -1,11 +1,15 @@
 // Closed-form checks of the reference path tracer: if these fail, no accuracy figure of the project holds.
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <vector>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include "reference/tracer.h"
+#include "tests/support/cutout_obj.h"
 
 namespace skelgi::reference {
 namespace {
@@ -431,6 +435,25 @@ TEST(Tracer, RejectsBadMeshes) {
 // builtin:cutout: the grille's holes let rays through and its bars stop them, for camera-like rays
 // (first_hit), shadow rays (visible) and the irradiance estimate's streamed and single rays alike; the
 // BLEND panel (alpha 0.3) stops nothing. The grille made opaque stops the same rays.
+// The same scene written as OBJ + MTL (tests/support/cutout_obj.h): map_d cuts the grille's holes and
+// Tr 0.7 the panel, as alphaMode does.
+TEST(Tracer, ObjCutoutSurfacesLetRaysThroughTheirHoles) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("skelgi_tracer_objcut_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    Result<Scene> scene = load_scene(skelgi::test::write_cutout_obj(dir).string());
+    ASSERT_TRUE(scene) << scene.error().message;
+    Result<Tracer> t = Tracer::create(*scene);
+    ASSERT_TRUE(t);
+    const glm::dvec3 up(0, 1, 0);
+    EXPECT_NEAR(t->first_hit({-0.15, 0.5, -0.15}, up).distance, 1.5, 1e-4);  // through a hole to the ceiling
+    EXPECT_NEAR(t->first_hit({0.05, 0.5, 0.05}, up).distance, 0.7, 1e-4);    // stopped by the bars
+    EXPECT_NEAR(t->first_hit({0.0, 0.45, 0.5}, {0, 0, -1}).distance, 1.5, 1e-4);  // through the panel
+    const glm::dvec3 lamp(0, 1.8, 0);
+    EXPECT_TRUE(t->visible(lamp, {-0.45, 0.0, -0.45}));
+    EXPECT_FALSE(t->visible(lamp, {0.15, 0.0, 0.15}));
+    std::filesystem::remove_all(dir);
+}
+
 TEST(Tracer, CutoutSurfacesLetRaysThroughTheirHoles) {
     Result<Scene> scene = load_scene("builtin:cutout");
     ASSERT_TRUE(scene) << scene.error().message;

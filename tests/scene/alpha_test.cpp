@@ -1,5 +1,7 @@
 // The alpha test (engine/scene/alpha.h), the cut-out surfaces both voxelizers read, and glTF's alphaMode.
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -8,6 +10,7 @@
 #include "engine/scene/alpha.h"
 #include "engine/scene/scene.h"
 #include "tests/scene/test_util.h"
+#include "tests/support/cutout_obj.h"
 
 namespace skelgi {
 namespace {
@@ -97,6 +100,28 @@ TEST(Alpha, CutoutSceneVoxelSurfaces) {
     const VoxelSurfaces all = voxel_surfaces(*s, 0.02);
     EXPECT_EQ(all.cut_triangles, 0u);
     for (std::size_t i = 0; i < s->meshes.size(); ++i) EXPECT_EQ(all.soups[i].indices.size(), s->meshes[i].indices.size());
+}
+
+// builtin:cutout as OBJ + MTL (tests/support/cutout_obj.h: the grille's mask as map_d, the panel's alpha
+// as Tr): the same materials' alpha and the same voxel surfaces, position for position.
+TEST(Alpha, ObjCutoutGivesTheBuiltinVoxelSurfaces) {
+    const std::filesystem::path obj = test::write_cutout_obj(test::fresh_dir());
+    Result<Scene> o = load_scene(obj.string());
+    Result<Scene> b = load_scene("builtin:cutout");
+    ASSERT_TRUE(o && b) << (o ? b.error().message : o.error().message);
+    ASSERT_EQ(o->warnings.size(), 1u);  // the panel, d = 0.3: cut out whole
+    EXPECT_NE(o->warnings[0].find("'ghost' has dissolve 0.3"), std::string::npos) << o->warnings[0];
+    const VoxelSurfaces vo = voxel_surfaces(*o, 0.02), vb = voxel_surfaces(*b, 0.02);
+    EXPECT_EQ(vo.cut_triangles, vb.cut_triangles);
+    EXPECT_EQ(vo.kept_subtriangles, vb.kept_subtriangles);
+    std::vector<glm::vec3> po, pb;
+    for (const auto* v : {&vo, &vb})
+        for (const VoxelSurfaces::Soup& soup : v->soups)
+            for (std::uint32_t i : soup.indices) (v == &vo ? po : pb).push_back(soup.positions[i]);
+    EXPECT_EQ(po.size(), pb.size());
+    std::sort(po.begin(), po.end(), [](glm::vec3 a, glm::vec3 c) { return std::tie(a.x, a.y, a.z) < std::tie(c.x, c.y, c.z); });
+    std::sort(pb.begin(), pb.end(), [](glm::vec3 a, glm::vec3 c) { return std::tie(a.x, a.y, a.z) < std::tie(c.x, c.y, c.z); });
+    EXPECT_TRUE(po == pb);
 }
 
 json masked_quad(const json& material) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <stb/stb_image_write.h>
 
+#include "engine/scene/alpha.h"
 #include "engine/scene/geometry.h"
 #include "tests/scene/test_util.h"
 
@@ -193,6 +194,140 @@ TEST(Obj, LimitsOnTrianglesAndTextures) {
     ASSERT_FALSE(s);
     EXPECT_NE(s.error().message.find("8x8"), std::string::npos) << s.error().message;
     EXPECT_TRUE(load_scene((dir / "t.obj").string()));
+}
+
+// MTL dissolve: d < 1 (or Tr, read as 1 - d when no d is given) makes a material masked at 0.5 with
+// alpha d; d 1 or none leaves it opaque; d wins over Tr; below 0.5 the material is cut out whole, with a
+// warning; a dissolve outside [0, 1] is refused.
+TEST(Obj, DissolveAndTrMakeMaskedMaterials) {
+    const auto dir = fresh_dir();
+    write_text(dir / "m.mtl",
+               "newmtl plain\nKd 1 1 1\nnewmtl one\nd 1\nnewmtl glass\nd 0.3\nnewmtl tr\nTr 0.25\n"
+               "newmtl both\nd 0.8\nTr 0.9\n");
+    std::string obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    for (const char* m : {"plain", "one", "glass", "tr", "both"}) obj += std::string("usemtl ") + m + "\nf 1 2 3\n";
+    write_text(dir / "s.obj", obj);
+    Result<Scene> s = load_scene((dir / "s.obj").string());
+    ASSERT_TRUE(s) << s.error().message;
+    const auto material = [&](const char* name) -> const Material& {
+        for (const Material& m : s->materials)
+            if (m.name == name) return m;
+        ADD_FAILURE() << name;
+        return s->materials.front();
+    };
+    EXPECT_EQ(material("plain").alpha_mode, AlphaMode::Opaque);
+    EXPECT_EQ(material("one").alpha_mode, AlphaMode::Opaque);
+    for (const auto& [name, alpha] : {std::pair{"glass", 0.3f}, std::pair{"tr", 0.75f}, std::pair{"both", 0.8f}}) {
+        SCOPED_TRACE(name);
+        const Material& m = material(name);
+        EXPECT_EQ(m.alpha_mode, AlphaMode::Mask);
+        EXPECT_FLOAT_EQ(m.alpha, alpha);
+        EXPECT_FLOAT_EQ(m.cutoff(), 0.5f);
+        EXPECT_EQ(m.albedo_texture, -1);  // no texture is made for a constant alpha
+    }
+    int whole = 0;
+    for (const std::string& w : s->warnings) whole += w.find("'glass'") != std::string::npos && w.find("cut out whole") != std::string::npos;
+    EXPECT_EQ(whole, 1);
+    EXPECT_TRUE(s->textures.empty());
+
+    write_text(dir / "bad.mtl", "newmtl over\nd 1.5\n");
+    write_text(dir / "bad.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl over\nf 1 2 3\n");
+    Result<Scene> bad = load_scene((dir / "bad.obj").string());
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find("'over' has dissolve 1.5 outside [0, 1]"), std::string::npos) << bad.error().message;
+    EXPECT_EQ(bad.error().message.find('\n'), std::string::npos);
+}
+
+// map_d becomes the alpha of the material's one texture: a grey mask gives its grey (luminance), an RGBA
+// one its alpha channel, -imfchan r its red; map_Kd is read at the larger size (nearest texel) and keeps
+// its colour; without map_d a masked material's map_Kd alpha is made opaque (only d cuts).
+TEST(Obj, MapDBecomesTheTexturesAlpha) {
+    const auto dir = fresh_dir();
+    const unsigned char kd[2 * 2 * 4] = {255, 0, 0, 0, 0, 255, 0, 0, 0, 0, 255, 0, 9, 9, 9, 0};  // alpha 0
+    ASSERT_TRUE(stbi_write_png((dir / "kd.png").c_str(), 2, 2, 4, kd, 8));
+    unsigned char grey[4 * 4];
+    for (int i = 0; i < 16; ++i) grey[i] = std::uint8_t(i * 17);  // 0, 17, ..., 255 row by row
+    ASSERT_TRUE(stbi_write_png((dir / "grey.png").c_str(), 4, 4, 1, grey, 4));
+    const unsigned char rgba[2 * 1 * 4] = {10, 20, 30, 0, 200, 20, 30, 255};
+    ASSERT_TRUE(stbi_write_png((dir / "rgba.png").c_str(), 2, 1, 4, rgba, 8));
+    write_text(dir / "m.mtl",
+               "newmtl leaf\nmap_Kd kd.png\nmap_d grey.png\nnewmtl bare\nKd 0.5 0.5 0.5\nmap_d rgba.png\n"
+               "newmtl red\nmap_d -imfchan r rgba.png\nnewmtl veil\nd 0.9\nmap_Kd kd.png\n");
+    std::string obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
+    for (const char* m : {"leaf", "bare", "red", "veil"}) obj += std::string("usemtl ") + m + "\nf 1/1 2/2 3/3\n";
+    write_text(dir / "s.obj", obj);
+    Result<Scene> s = load_scene((dir / "s.obj").string());
+    ASSERT_TRUE(s) << s.error().message;
+    EXPECT_TRUE(s->warnings.empty()) << s->warnings.front();
+    const auto texture = [&](const char* name) -> const Texture* {
+        for (const Material& m : s->materials)
+            if (m.name == name) {
+                EXPECT_EQ(m.alpha_mode, AlphaMode::Mask) << name;
+                if (m.albedo_texture < 0) return nullptr;
+                return &s->textures[std::size_t(m.albedo_texture)];
+            }
+        return nullptr;
+    };
+    const auto texel = [](const Texture& t, int x, int y, int c) { return int(t.rgba8[4 * std::size_t(y * t.width + x) + std::size_t(c)]); };
+    const Texture* leaf = texture("leaf");
+    ASSERT_TRUE(leaf);
+    ASSERT_EQ(leaf->width, 4);
+    ASSERT_EQ(leaf->height, 4);
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) {
+            EXPECT_EQ(texel(*leaf, x, y, 3), (4 * y + x) * 17);          // the mask's grey
+            EXPECT_EQ(texel(*leaf, x, y, 0), kd[4 * ((y / 2) * 2 + x / 2)]);  // map_Kd's nearest texel
+        }
+    const Texture* bare = texture("bare");
+    ASSERT_TRUE(bare);
+    EXPECT_EQ(bare->width, 2);
+    EXPECT_EQ(texel(*bare, 0, 0, 0), 255);  // white: the albedo is Kd
+    EXPECT_EQ(texel(*bare, 0, 0, 3), 0);    // the alpha channel
+    EXPECT_EQ(texel(*bare, 1, 0, 3), 255);
+    const Texture* red = texture("red");
+    ASSERT_TRUE(red);
+    EXPECT_EQ(texel(*red, 0, 0, 3), 10);
+    EXPECT_EQ(texel(*red, 1, 0, 3), 200);
+    const Texture* veil = texture("veil");
+    ASSERT_TRUE(veil);
+    EXPECT_EQ(texel(*veil, 1, 1, 0), 9);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(texel(*veil, i % 2, i / 2, 3), 255);
+    // The alpha test reads it: leaf's texel (0, 0) has grey 0 (cut), texel (3, 3) 255 (kept).
+    for (const Material& m : s->materials)
+        if (m.name == "leaf") {
+            EXPECT_FALSE(alpha_test(m, leaf, {0.1f, 0.1f}));
+            EXPECT_TRUE(alpha_test(m, leaf, {0.9f, 0.9f}));
+        }
+}
+
+// A map_d that is missing or cannot be decoded is one warning per file, however many materials use it, and
+// the material is cut by d alone (opaque at d 1); a map_d path out of the scene's folder is refused.
+TEST(Obj, MissingOrUndecodableMapDWarnsOnce) {
+    const auto dir = fresh_dir();
+    write_text(dir / "junk.png", "not an image");
+    write_text(dir / "m.mtl", "newmtl a\nmap_d gone.png\nnewmtl b\nd 0.7\nmap_d gone.png\nnewmtl c\nmap_d junk.png\n");
+    std::string obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
+    for (const char* m : {"a", "b", "c"}) obj += std::string("usemtl ") + m + "\nf 1/1 2/2 3/3\n";
+    write_text(dir / "s.obj", obj);
+    Result<Scene> s = load_scene((dir / "s.obj").string());
+    ASSERT_TRUE(s) << s.error().message;
+    ASSERT_EQ(s->warnings.size(), 2u);
+    EXPECT_NE(s->warnings[0].find("map_d 'gone.png' is not read"), std::string::npos) << s->warnings[0];
+    EXPECT_NE(s->warnings[1].find("map_d 'junk.png' is not read"), std::string::npos) << s->warnings[1];
+    for (const std::string& w : s->warnings) EXPECT_EQ(w.find('\n'), std::string::npos) << w;
+    for (const Material& m : s->materials) {
+        if (m.name == "a" || m.name == "c") {
+            EXPECT_EQ(m.alpha_mode, AlphaMode::Opaque) << m.name;
+        } else if (m.name == "b") {
+            EXPECT_EQ(m.alpha_mode, AlphaMode::Mask);
+            EXPECT_FLOAT_EQ(m.alpha, 0.7f);
+        }
+    }
+    write_text(dir / "out.mtl", "newmtl a\nmap_d ../../mask.png\n");
+    write_text(dir / "out.obj", "mtllib out.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
+    Result<Scene> out = load_scene((dir / "out.obj").string());
+    ASSERT_FALSE(out);
+    EXPECT_NE(out.error().message.find("leaves the folder"), std::string::npos) << out.error().message;
 }
 
 TEST(Scene, MissingFileAndUnknownExtension) {

@@ -6,10 +6,13 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "engine/pipeline/scene_grid.h"
 #include "engine/scene/alpha.h"
 #include "engine/scene/geometry.h"
 #include "engine/scene/scene.h"
+#include "tests/support/cutout_obj.h"
 #include "tests/voxelizer/vox_test.h"
 
 namespace skelgi::vk::test {
@@ -356,6 +359,26 @@ TEST_F(VoxelizerTest, CutoutHolesAreVoidOnBoth) {
     const glm::ivec3 panel = g->voxel_of({0.0, 0.45, -0.425});
     EXPECT_TRUE(g->solid(hole.x, hole.y, hole.z));
     EXPECT_TRUE(g->solid(panel.x, panel.y, panel.z));
+}
+
+// builtin:cutout written as OBJ + MTL (map_d for the grille, Tr for the panel; tests/support/cutout_obj.h)
+// voxelizes to the built-in scene's grid on both voxelizers: the MTL cut-outs are the glTF-style ones.
+TEST_F(VoxelizerTest, ObjCutoutVoxelizesAsTheBuiltinOnBoth) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("skelgi_vox_objcut_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    Result<Scene> obj = load_scene(skelgi::test::write_cutout_obj(dir).string());
+    Result<Scene> builtin = load_scene("builtin:cutout");
+    ASSERT_TRUE(obj && builtin) << (obj ? builtin.error().message : obj.error().message);
+    for (int res : {64, 128}) {
+        SCOPED_TRACE(res);
+        Result<VoxelGrid> cpu = voxelize_scene(*obj, res);
+        Result<VoxelGrid> g = voxelize_scene_gpu(*gpu, *obj, res, kBudget);
+        Result<VoxelGrid> b = voxelize_scene(*builtin, res);
+        ASSERT_TRUE(cpu && g && b);
+        EXPECT_EQ(grid_difference(*g, *cpu), "");
+        EXPECT_EQ(grid_difference(*cpu, *b), "");
+    }
+    std::filesystem::remove_all(dir);
 }
 
 // builtin:atrium at res 128, walls of 0.6-0.9 voxel: on both voxelizers the void is one piece from the
