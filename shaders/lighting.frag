@@ -142,10 +142,36 @@ uint surface_node(vec3 p, vec3 n, out vec3 q) {
     return found;
 }
 
+// The thin-wall check (engine/pipeline/indirect_lookup.h): w, the first voxel with a node at half-voxel
+// steps from p toward the camera, is on p's side of every wall; the answer of surface_node stands when it
+// is w's node or when the lattice line from w to its voxel runs through voxels with nodes only (26-adjacent
+// void voxels share their piece of free space); else w's node is read.
+uint checked_node(vec3 p, vec3 toward_eye, uint node, inout vec3 q) {
+    float voxel = skel.origin_voxel.w;
+    ivec3 v = voxel_of(p), w = ivec3(0);
+    uint seen = SKELGI_NO_NODE;
+    for (int i = 1; i <= SKELGI_LOOKUP_VIEW_STEPS && seen == SKELGI_NO_NODE; ++i) {
+        w = voxel_of(p + toward_eye * (0.5 * float(i) * voxel));
+        if (!inside_grid(w)) break;
+        seen = cells[cell_index(w)].node;
+    }
+    if (seen == SKELGI_NO_NODE || seen == node) return node;
+    ivec3 d = voxel_of(q) - w;
+    int steps = max(abs(d.x), max(abs(d.y), abs(d.z)));
+    bool open = true;
+    for (int k = 1; k < steps && open; ++k) {
+        ivec3 u = w + ivec3(floor(vec3(d) * (float(k) / float(steps)) + 0.5));
+        open = node_at(u) != SKELGI_NO_NODE;
+    }
+    if (open) return node;
+    q = p + vec3(w - v) * voxel;
+    return seen;
+}
 vec3 indirect_irradiance(vec3 p, vec3 n, out uint node) {
     vec3 q;
     node = skel.dims.w == 0u ? SKELGI_NO_NODE : surface_node(p, n, q);
     if (node == SKELGI_NO_NODE) return vec3(0.0);
+    node = checked_node(p, normalize(pc.eye.xyz - p), node, q);
     if ((pc.info.z & SKELGI_LIGHTING_SMOOTH) == 0u) return node_indirect(node, n);
     // Trilinear blend over the 8 voxel centres around q, skipping voxels without a node (weights
     // renormalised). They are all within one voxel of q's void voxel, so a wall (at least one voxel thick,

@@ -14,6 +14,11 @@
 // nearest voxel with a node in front of the surface within this many voxels per axis: two covers the
 // conservative voxelization's corner fillets at the resolutions used; the search costs only those pixels.
 #define SKELGI_LOOKUP_FALLBACK_REACH 2
+// The lookup's check against thin walls: half-voxel steps from a surface point toward its viewer (the
+// camera, a ray's origin) in search of the void it is seen from (engine/pipeline/indirect_lookup.h): 16
+// voxels, so that a wall seen at a grazing 4 degrees is still left behind (1 / sin 4 deg = 14 voxels along
+// the ray to one voxel off it); the steps cost a cell read each, most pixels one to three.
+#define SKELGI_LOOKUP_VIEW_STEPS 32
 
 #ifdef __cplusplus
 #include <cstddef>

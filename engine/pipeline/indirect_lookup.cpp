@@ -154,8 +154,11 @@ std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const
     return field;
 }
 
-LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
-                      glm::vec3 p, glm::vec3 n) {
+namespace {
+
+// The walk and the fallback (lookup_node without the thin-wall check).
+LookupHit lookup_by_normal(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
+                           glm::vec3 p, glm::vec3 n) {
     LookupHit hit;
     const glm::ivec3 v(glm::floor((p - origin) / voxel));
     if (!inside(dims, v) || field.size() != std::size_t(dims.x) * dims.y * dims.z) return hit;
@@ -190,6 +193,34 @@ LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<
                 hit.q = p + glm::vec3(o) * voxel;
             }
     return hit;
+}
+
+}  // namespace
+
+LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
+                      glm::vec3 p, glm::vec3 n, glm::vec3 toward_viewer) {
+    const LookupHit hit = lookup_by_normal(dims, origin, voxel, field, p, n);
+    if (hit.node == SKELGI_NO_NODE || toward_viewer == glm::vec3(0.0f)) return hit;
+    // The thin-wall check (indirect_lookup.h), step for step as the shader's.
+    const glm::ivec3 v(glm::floor((p - origin) / voxel));
+    glm::ivec3 w(0);
+    std::uint32_t seen = SKELGI_NO_NODE;
+    for (int i = 1; i <= SKELGI_LOOKUP_VIEW_STEPS && seen == SKELGI_NO_NODE; ++i) {
+        w = glm::ivec3(glm::floor((p + toward_viewer * (0.5f * float(i) * voxel) - origin) / voxel));
+        if (!inside(dims, w)) break;
+        seen = field[index(dims, w)].node;
+    }
+    if (seen == SKELGI_NO_NODE || seen == hit.node) return hit;
+    const glm::ivec3 c(glm::floor((hit.q - origin) / voxel));
+    const glm::ivec3 d = c - w;
+    const int steps = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+    bool open = true;
+    for (int k = 1; k < steps && open; ++k) {
+        const glm::ivec3 u = w + glm::ivec3(glm::floor(glm::vec3(d) * (float(k) / float(steps)) + 0.5f));
+        open = inside(dims, u) && field[index(dims, u)].node != SKELGI_NO_NODE;
+    }
+    if (open) return hit;
+    return {seen, p + glm::vec3(w - v) * voxel};
 }
 
 glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n) {

@@ -24,6 +24,17 @@
 // SKELGI_LOOKUP_FALLBACK_REACH voxels whose offset o from v lies in front of the surface (o . n > 0: never the
 // wall's other side); else no node. The
 // lookup point q is p moved by the same whole-voxel offset (so smoothing stays continuous across a wall).
+// Thin walls: a wall thinner than a voxel fills one layer of solid voxels holding both its faces, so for
+// a point on a surface that meets it (a floor at its foot) neither the walk nor the fallback can tell its
+// sides apart, and either may come out in the room beyond. When the point's viewer is known (the camera
+// for a pixel, the origin of a ray that hit it: `toward_viewer`, the unit direction from p to it), the
+// rule checks its answer: w = the first voxel with a node met at SKELGI_LOOKUP_VIEW_STEPS half-voxel
+// steps from p toward the viewer. That stretch of the view ray lies in free space, and a void voxel (its
+// closed box meets no triangle) lies wholly in one piece of free space, so w is on the point's side of
+// every wall. The answer stands when its node is w's, or when the voxels on the straight lattice line
+// from w to it (Chebyshev steps, each 26-adjacent to the last) all have a node: void voxels that share a
+// corner are in the same piece of free space. Otherwise w's node is read, with q = p + (w - v) voxel.
+// No voxel with a node in reach toward the viewer: the answer stands unchecked.
 #pragma once
 #include <cstdint>
 #include <span>
@@ -64,8 +75,9 @@ struct LookupHit {
     glm::vec3 q{0.0f};  // the lookup point (valid when node is set)
 };
 // The rule above on the CPU, in float like the shader.
+// toward_viewer 0 (points without a viewer): the rule without the thin-wall check.
 LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
-                      glm::vec3 p, glm::vec3 n);
+                      glm::vec3 p, glm::vec3 n, glm::vec3 toward_viewer = glm::vec3(0.0f));
 // The node term at unit normal n: sum_i n_i^2 face(sign n_i, i).
 glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n);
 

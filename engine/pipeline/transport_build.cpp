@@ -61,9 +61,10 @@ struct Build {
     RegionTransport& out;
     double eps = 0.0;  // ray offsets off a surface
 
-    // The region a surface point reads (the renderer's lookup).
-    std::uint32_t region_of(glm::dvec3 p, glm::dvec3 n) const {
-        return lookup_node(grid.dims, out.origin, out.voxel, out.field, glm::vec3(p), glm::vec3(n)).node;
+    // The region a surface point reads (the renderer's lookup; toward_viewer: to the origin of the ray that
+    // hit it, so the thin-wall check keeps it on the ray's side).
+    std::uint32_t region_of(glm::dvec3 p, glm::dvec3 n, glm::dvec3 toward_viewer = glm::dvec3(0.0)) const {
+        return lookup_node(grid.dims, out.origin, out.voxel, out.field, glm::vec3(p), glm::vec3(n), glm::vec3(toward_viewer)).node;
     }
     // A receiver's region, when the void voxel the lookup reads is in sight of it: a face buried in another
     // solid (the end of a wall box inside its neighbour) reads the room beyond through the voxels, but the
@@ -263,9 +264,10 @@ std::vector<std::vector<Entry>> trace_form_factors(const Build& c, const std::ve
         for (int k = 0; k < R; ++k) {
             const double u = std::fmod((double(k) + 0.5) / double(R) + shift_u, 1.0);
             const double v = std::fmod(double(k) * kGoldenFraction + shift_v, 1.0);
-            const SurfaceRays::Hit h = c.rays.closest(r.p, cosine_direction(r.n, u, v));
+            const glm::dvec3 dir = cosine_direction(r.n, u, v);
+            const SurfaceRays::Hit h = c.rays.closest(r.p, dir);
             if (!h.hit) continue;
-            const std::uint32_t region = c.region_of(h.position, h.normal);
+            const std::uint32_t region = c.region_of(h.position, h.normal, -dir);
             const std::uint32_t p =
                 region == SKELGI_NO_NODE ? SKELGI_NO_NODE : c.out.patch_lookup[Build::key_of(region, h.normal)];
             if (p == SKELGI_NO_NODE) {

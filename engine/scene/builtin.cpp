@@ -3,6 +3,7 @@
 // room. Lengths in metres, point-light intensity in W/sr.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <utility>
 #include <vector>
 
@@ -111,6 +112,102 @@ Scene two_rooms(bool door_closed) {
     s.cameras.push_back(camera("default", {-3.6f, 1.6f, 1.6f}, {0.0f, 1.1f, 0.0f}, 60.0f));
     s.cameras.push_back(camera("dark", {3.6f, 1.6f, -1.6f}, {0.0f, 1.1f, 0.0f}, 60.0f));
     return s;
+}
+
+// The options of builtin:thin-wall (docs/scenes.md).
+struct ThinWallOptions {
+    float wall = 0.03f;   // every wall's thickness, metres
+    float shift = 0.0f;   // the divider's centre x, metres
+    float tilt = 0.0f;    // degrees: the divider leans by this along z and along y
+    bool sun = false;     // the lit room open to the sky under a sun (else closed, with a point light)
+};
+
+// Two 4 x 3 x 4 m rooms side by side along x (interior x in [-4, 4], y in [0, 3], z in [-2, 2]) split by a
+// divider with no opening, every wall `wall` thick. The divider's mid-plane is x = shift + tan(tilt) (z +
+// y - 1.5): with a tilt its normal has three non-zero components, so it crosses the voxel lattice
+// diagonally. The room at x < divider is lit (a point light, or with `sun` open to the sky under a sun);
+// the other is sealed: the exact irradiance there is 0.
+Scene thin_wall(const ThinWallOptions& o) {
+    Scene s;
+    const auto white = add_material(s, "white", {0.75f, 0.75f, 0.75f});
+    const auto floor = add_material(s, "floor", {0.5f, 0.45f, 0.4f});
+    const float t = o.wall;
+    const glm::vec3 lo(-4, 0, -2), hi(4, 3, 2);
+    add_box_minmax(add_mesh(s, "floor", floor), {lo.x - t, lo.y - t, lo.z - t}, {hi.x + t, lo.y, hi.z + t});
+    Mesh& walls = add_mesh(s, "walls", white);
+    add_box_minmax(walls, {lo.x - t, lo.y - t, lo.z - t}, {hi.x + t, hi.y + t, lo.z});  // back (-z)
+    add_box_minmax(walls, {lo.x - t, lo.y - t, hi.z}, {hi.x + t, hi.y + t, hi.z + t});  // front (+z)
+    add_box_minmax(walls, {lo.x - t, lo.y - t, lo.z - t}, {lo.x, hi.y + t, hi.z + t});  // -x
+    add_box_minmax(walls, {hi.x, lo.y - t, lo.z - t}, {hi.x + t, hi.y + t, hi.z + t});  // +x
+    // The divider: a sheared box from the floor's underside to the ceiling's top, into both long walls.
+    const float k = std::tan(glm::radians(o.tilt));
+    const auto mid = [&](float y, float z) { return o.shift + k * (z + y - 1.5f); };
+    Mesh& divider = add_mesh(s, "divider", white);
+    glm::vec3 corner[8];
+    float top_min = hi.x;
+    for (int c = 0; c < 8; ++c) {  // corner c: bit 0 the +x side, bit 1 the top, bit 2 the +z end
+        const float y = (c & 2) ? hi.y + t : lo.y - t, z = (c & 4) ? hi.z + t : lo.z - t;
+        corner[c] = {mid(y, z) + ((c & 1) ? 0.5f * t : -0.5f * t), y, z};
+        if (c & 2) top_min = std::min(top_min, corner[c].x);
+    }
+    // Faces wound counter-clockwise seen from outside, four vertices each with the face's normal.
+    const int quads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+    for (const auto& q : quads) {
+        const auto base = std::uint32_t(divider.positions.size());
+        const glm::vec3 n = glm::normalize(glm::cross(corner[q[1]] - corner[q[0]], corner[q[2]] - corner[q[1]]));
+        for (int i : q) {
+            divider.positions.push_back(corner[i]);
+            divider.normals.push_back(n);
+        }
+        for (std::uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) divider.indices.push_back(base + i);
+    }
+    // The ceiling: over both rooms, or with a sun over the sealed room only (from the divider's top on).
+    const float roof_x0 = o.sun ? top_min : lo.x - t;
+    add_box_minmax(add_mesh(s, "ceiling", white), {roof_x0, hi.y, lo.z - t}, {hi.x + t, hi.y + t, hi.z + t});
+    if (o.sun) {
+        Light sun;
+        sun.name = "sun";
+        sun.type = LightType::Directional;
+        sun.direction = -glm::normalize(glm::vec3(-0.35f, 0.86f, 0.37f));  // the atrium's
+        sun.intensity = glm::vec3(20.0f, 19.0f, 17.0f);
+        sun.angular_radius = glm::radians(0.27f);
+        s.lights.push_back(sun);
+    } else {
+        s.lights.push_back(point_light("lamp", {-2.0f, 2.6f, 0.0f}, {20.0f, 19.0f, 17.0f}));
+    }
+    s.cameras.push_back(camera("default", {-3.6f, 1.6f, 1.6f}, {0.0f, 1.1f, 0.0f}, 60.0f));
+    s.cameras.push_back(camera("dark", {3.6f, 1.6f, -1.6f}, {0.0f, 1.1f, 0.0f}, 60.0f));
+    return s;
+}
+
+Result<ThinWallOptions> parse_thin_wall(const std::string& spec, const std::string& query) {
+    ThinWallOptions o;
+    std::size_t at = 0;
+    while (at < query.size()) {
+        const std::size_t end = std::min(query.find('&', at), query.size());
+        const std::string item = query.substr(at, end - at);
+        at = end + 1;
+        const std::size_t eq = item.find('=');
+        const std::string key = item.substr(0, eq), value = eq == std::string::npos ? std::string() : item.substr(eq + 1);
+        if (key == "light") {
+            if (value != "point" && value != "sun")
+                return make_error(fmt::format("{}: light '{}': expected point or sun", spec, value));
+            o.sun = value == "sun";
+            continue;
+        }
+        float* target = key == "wall" ? &o.wall : key == "shift" ? &o.shift : key == "tilt" ? &o.tilt : nullptr;
+        if (!target)
+            return make_error(fmt::format("{}: unknown option '{}' (expected wall=M, shift=M, tilt=DEG or light=point|sun)", spec, item));
+        char* stop = nullptr;
+        const float v = std::strtof(value.c_str(), &stop);
+        const bool number = !value.empty() && stop == value.c_str() + value.size() && std::isfinite(v);
+        const bool in_range = key == "wall" ? v > 0.0f && v <= 0.5f : key == "shift" ? std::abs(v) <= 0.5f : v >= 0.0f && v <= 30.0f;
+        if (!number || !in_range)
+            return make_error(fmt::format("{}: {} '{}': expected {}", spec, key, value,
+                                          key == "wall" ? "metres in (0, 0.5]" : key == "shift" ? "metres in [-0.5, 0.5]" : "degrees in [0, 30]"));
+        *target = v;
+    }
+    return o;
 }
 
 // An S-shaped corridor: three 3 m wide legs along x joined by two U-turns, in a 10 x 3 x 9.2 m shell.
@@ -342,6 +439,10 @@ Result<Scene> load_builtin(const std::string& spec) {
             return make_error(fmt::format("{}: unknown option '{}' (expected detail=N)", spec, query));
         if (!query.empty()) return make_error(fmt::format("{}: builtin:{} takes no options", spec, name));
         s = name == "cornell" ? cornell() : name == "cutout" ? cutout() : name == "atrium" ? atrium() : corridor();
+    } else if (name == "thin-wall") {
+        Result<ThinWallOptions> o = parse_thin_wall(spec, query);
+        if (!o) return o.error();
+        s = thin_wall(*o);
     } else if (name == "two-rooms") {
         bool closed = false;
         if (query == "door=closed") {
@@ -351,7 +452,7 @@ Result<Scene> load_builtin(const std::string& spec) {
         }
         s = two_rooms(closed);
     } else {
-        return make_error(fmt::format("{}: unknown built-in scene (expected cornell, two-rooms, corridor, cutout or atrium)", spec));
+        return make_error(fmt::format("{}: unknown built-in scene (expected cornell, two-rooms, thin-wall, corridor, cutout or atrium)", spec));
     }
     s.source = spec;
     return s;
