@@ -53,6 +53,7 @@ public:
             tinyobj::material_t m{};  // value-initialised: the struct has no constructor
             m.name = name;
             for (int c = 0; c < 3; ++c) m.diffuse[c] = config::kDefaultAlbedo;
+            m.dissolve = 1.0;  // opaque (value-initialised it would read d = 0: cut out whole)
             (*mat_map)[name] = int(materials->size());
             materials->push_back(m);
         }

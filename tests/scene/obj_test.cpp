@@ -144,6 +144,8 @@ TEST(Obj, MissingMtlGivesDefaultAlbedo) {
     ASSERT_TRUE(s) << s.error().message;
     EXPECT_EQ(s->materials[s->meshes[0].material].name, "paint");
     EXPECT_EQ(s->materials[s->meshes[0].material].albedo, glm::vec3(config::kDefaultAlbedo));
+    EXPECT_EQ(s->materials[s->meshes[0].material].alpha_mode, AlphaMode::Opaque);  // not cut out by a zero d
+    EXPECT_TRUE(s->warnings.empty());
 }
 
 struct BadObj {
