@@ -103,8 +103,9 @@ vec3 node_indirect(uint node, vec3 n) {
 // normal's sign, the first voxel with a node within 4 steps (never past the void it entered); else the
 // nearest voxel with a node in front of the surface.
 // q: p moved by the same whole-voxel offset (the smoothing's centre).
-uint surface_node(vec3 p, vec3 n, out vec3 q) {
+uint surface_node(vec3 p, vec3 n, out vec3 q, out bool through_solid) {
     q = p;
+    through_solid = false;
     ivec3 v = voxel_of(p);
     if (!inside_grid(v)) return SKELGI_NO_NODE;
     uint walk = cells[cell_index(v)].walk;
@@ -121,12 +122,14 @@ uint surface_node(vec3 p, vec3 n, out vec3 q) {
         ivec3 offset = ivec3(0);
         offset[axis] = (n[axis] < 0.0 ? -1 : 1) * int(k);
         q = p + vec3(offset) * skel.origin_voxel.w;
+        through_solid = k >= 2u;
         return cells[cell_index(v + offset)].node;
     }
     // No walk found one (a pixel in the solid corner of two walls): the nearest voxel with a node in front of
     // the surface (o . n > 0, never the wall's other side) within SKELGI_LOOKUP_FALLBACK_REACH; ties: scan order.
     uint found = SKELGI_NO_NODE;
     int best = 1 << 30;
+    through_solid = true;
     for (int dz = -SKELGI_LOOKUP_FALLBACK_REACH; dz <= SKELGI_LOOKUP_FALLBACK_REACH; ++dz)
         for (int dy = -SKELGI_LOOKUP_FALLBACK_REACH; dy <= SKELGI_LOOKUP_FALLBACK_REACH; ++dy)
             for (int dx = -SKELGI_LOOKUP_FALLBACK_REACH; dx <= SKELGI_LOOKUP_FALLBACK_REACH; ++dx) {
@@ -142,8 +145,9 @@ uint surface_node(vec3 p, vec3 n, out vec3 q) {
     return found;
 }
 
-// The thin-wall check (engine/pipeline/indirect_lookup.h): w, the first voxel with a node at half-voxel
-// steps from p toward the camera, is on p's side of every wall; the answer of surface_node stands when it
+// The thin-wall check (engine/pipeline/indirect_lookup.h), for an answer found past solid voxels: w, the
+// first voxel with a node at half-voxel steps from p toward the camera, is on p's side of every wall; the
+// answer of surface_node stands when it
 // is w's node or when the lattice line from w to its voxel runs through voxels with nodes only (26-adjacent
 // void voxels share their piece of free space); else w's node is read.
 uint checked_node(vec3 p, vec3 toward_eye, uint node, inout vec3 q) {
@@ -169,9 +173,10 @@ uint checked_node(vec3 p, vec3 toward_eye, uint node, inout vec3 q) {
 }
 vec3 indirect_irradiance(vec3 p, vec3 n, out uint node) {
     vec3 q;
-    node = skel.dims.w == 0u ? SKELGI_NO_NODE : surface_node(p, n, q);
+    bool through_solid;
+    node = skel.dims.w == 0u ? SKELGI_NO_NODE : surface_node(p, n, q, through_solid);
     if (node == SKELGI_NO_NODE) return vec3(0.0);
-    node = checked_node(p, normalize(pc.eye.xyz - p), node, q);
+    if (through_solid) node = checked_node(p, normalize(pc.eye.xyz - p), node, q);
     if ((pc.info.z & SKELGI_LIGHTING_SMOOTH) == 0u) return node_indirect(node, n);
     // Trilinear blend over the 8 voxel centres around q, skipping voxels without a node (weights
     // renormalised). They are all within one voxel of q's void voxel, so a wall (at least one voxel thick,

@@ -175,6 +175,7 @@ LookupHit lookup_by_normal(glm::ivec3 dims, glm::vec3 origin, float voxel, std::
         const glm::ivec3 offset = int(k) * kAxisStep[dir];
         hit.node = field[index(dims, v + offset)].node;
         hit.q = p + glm::vec3(offset) * voxel;
+        hit.through_solid = k >= 2;
         return hit;
     }
     // Fallback, as the shader: within SKELGI_LOOKUP_FALLBACK_REACH voxels, the nearest voxel with a node whose
@@ -191,6 +192,7 @@ LookupHit lookup_by_normal(glm::ivec3 dims, glm::vec3 origin, float voxel, std::
                 best = d2;
                 hit.node = node;
                 hit.q = p + glm::vec3(o) * voxel;
+                hit.through_solid = true;
             }
     return hit;
 }
@@ -200,7 +202,7 @@ LookupHit lookup_by_normal(glm::ivec3 dims, glm::vec3 origin, float voxel, std::
 LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
                       glm::vec3 p, glm::vec3 n, glm::vec3 toward_viewer) {
     const LookupHit hit = lookup_by_normal(dims, origin, voxel, field, p, n);
-    if (hit.node == SKELGI_NO_NODE || toward_viewer == glm::vec3(0.0f)) return hit;
+    if (hit.node == SKELGI_NO_NODE || !hit.through_solid || toward_viewer == glm::vec3(0.0f)) return hit;
     // The thin-wall check (indirect_lookup.h), step for step as the shader's.
     const glm::ivec3 v(glm::floor((p - origin) / voxel));
     glm::ivec3 w(0);
@@ -220,7 +222,7 @@ LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<
         open = inside(dims, u) && field[index(dims, u)].node != SKELGI_NO_NODE;
     }
     if (open) return hit;
-    return {seen, p + glm::vec3(w - v) * voxel};
+    return {seen, p + glm::vec3(w - v) * voxel, true};
 }
 
 glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n) {

@@ -26,9 +26,11 @@
 // lookup point q is p moved by the same whole-voxel offset (so smoothing stays continuous across a wall).
 // Thin walls: a wall thinner than a voxel fills one layer of solid voxels holding both its faces, so for
 // a point on a surface that meets it (a floor at its foot) neither the walk nor the fallback can tell its
-// sides apart, and either may come out in the room beyond. When the point's viewer is known (the camera
-// for a pixel, the origin of a ray that hit it: `toward_viewer`, the unit direction from p to it), the
-// rule checks its answer: w = the first voxel with a node met at SKELGI_LOOKUP_VIEW_STEPS half-voxel
+// sides apart, and either may come out in the room beyond. Such an answer is found past solid voxels
+// beyond p's own: a walk of 2 or more steps (along inside the wall), or the fallback. When the point's
+// viewer is known (the camera for a pixel, the origin of a ray that hit it: `toward_viewer`, the unit
+// direction from p to it), the rule checks those answers (a walk of one step, the void right in front of
+// p's voxel, is left as it is): w = the first voxel with a node met at SKELGI_LOOKUP_VIEW_STEPS half-voxel
 // steps from p toward the viewer. That stretch of the view ray lies in free space, and a void voxel (its
 // closed box meets no triangle) lies wholly in one piece of free space, so w is on the point's side of
 // every wall. The answer stands when its node is w's, or when the voxels on the straight lattice line
@@ -73,6 +75,7 @@ std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const
 struct LookupHit {
     std::uint32_t node = SKELGI_NO_NODE;
     glm::vec3 q{0.0f};  // the lookup point (valid when node is set)
+    bool through_solid = false;  // found past a solid voxel beyond p's own (a walk of 2+ steps, the fallback)
 };
 // The rule above on the CPU, in float like the shader.
 // toward_viewer 0 (points without a viewer): the rule without the thin-wall check.

@@ -365,5 +365,66 @@ TEST_F(Indirect, ASealedRoomGetsNoIndirectLight) {
     }
 }
 
+// builtin:thin-wall: the divider between the lit room and the sealed one is 3 cm (0.47 voxel at res 128)
+// or 1 cm thick, on a voxel boundary, half a voxel off it, or leaning 7 or 20 degrees on two axes; the lit
+// room has a point light or is open to a sun. The sealed room's nodes (or regions) hold exactly 0 and
+// camera `dark` reads exactly 0 indirect at every surface pixel, smoothed and not. Before the lookup's
+// thin-wall check, floor, ceiling and wall pixels at the divider's foot read the lit room's node
+// (docs/heuristics.md, "Thin walls"). The transport is left out under the sun: it still lights the
+// sealed room there (docs/transport.md, "Known limits").
+TEST_F(Indirect, ThinWallsLetNoIndirectLightThrough) {
+    const char* specs[] = {"builtin:thin-wall",          "builtin:thin-wall?shift=0.032",
+                           "builtin:thin-wall?tilt=20",  "builtin:thin-wall?tilt=7&wall=0.01",
+                           "builtin:thin-wall?light=sun", "builtin:thin-wall?light=sun&tilt=20"};
+    for (const char* spec : specs) {
+        Result<Scene> scene = load_scene(spec);
+        ASSERT_TRUE(scene) << scene.error().message;
+        const Camera* dark = find_camera(*scene, "dark");
+        ASSERT_NE(dark, nullptr);
+        const bool sun = std::string(spec).find("light=sun") != std::string::npos;
+        Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
+        ASSERT_TRUE(r) << r.error().message;
+        for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective, Heuristic::Transport}) {
+            if (sun && h == Heuristic::Transport) continue;
+            SCOPED_TRACE(std::string(spec) + " " + std::string(heuristic_name(h)));
+            TransportSetup transport;
+            transport.rays = reference::make_surface_rays;
+            Result<std::unique_ptr<SceneSkeleton>> sk = build_scene_skeleton(*scene, 128, h, &transport);
+            ASSERT_TRUE(sk) << sk.error().message;
+            // The divider lies within x < 1.4 at every tilt here: nodes beyond are the sealed room's.
+            const SkeletonGraph& graph = (*sk)->lookup_graph();
+            std::size_t sealed = 0, lit_sealed = 0, lit = 0;
+            for (const NodeIrradiance* values : (*sk)->indirect())
+                for (std::uint32_t k = 0; k < graph.node_count(); ++k) {
+                    const glm::dvec3 x = graph.position[k];
+                    const bool inside = x.x > 1.6 && x.x < 4.0 && x.y > 0.0 && x.y < 3.0 && std::abs(x.z) < 2.0;
+                    const bool any = glm::length(values->irradiance[k]) > 0.0f;
+                    sealed += inside;
+                    lit_sealed += inside && any;
+                    lit += !inside && any;
+                }
+            EXPECT_GT(sealed, 0u);
+            EXPECT_EQ(lit_sealed, 0u);
+            EXPECT_GT(lit, 0u);
+            ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->lookup_map(), (*sk)->lookup_graph(), (*sk)->indirect()));
+            for (bool smooth : {false, true}) {
+                RenderSettings st{160, 120, View::Indirect, 0.0f};  // the compare --pixels size: a leak is a few pixels
+                st.smooth_indirect = smooth;
+                st.irradiance_output = true;
+                Result<RenderedImage> img = (*r)->render(*dark, st);
+                ASSERT_TRUE(img) << img.error().message;
+                std::size_t surface = 0, lit_pixels = 0;
+                for (std::size_t i = 0; i < img->rgb.size(); i += 3) {
+                    if (img->rgb[i] == float(SKELGI_NOT_SURFACE)) continue;
+                    ++surface;
+                    if (img->rgb[i] != 0.0f || img->rgb[i + 1] != 0.0f || img->rgb[i + 2] != 0.0f) ++lit_pixels;
+                }
+                EXPECT_GT(surface, std::size_t(160) * 120 / 2);
+                EXPECT_EQ(lit_pixels, 0u) << (smooth ? "smoothed: " : "") << lit_pixels << " of " << surface << " pixels lit";
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace skelgi::vk::test

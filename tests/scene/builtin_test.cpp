@@ -39,7 +39,8 @@ TEST(Builtin, BoxIsClosedWithOutwardNormals) {
 }
 
 TEST(Builtin, AllScenesLoadWithLightsAndCameras) {
-    for (const char* spec : {"builtin:cornell", "builtin:two-rooms", "builtin:two-rooms?door=closed", "builtin:corridor", "builtin:cutout"}) {
+    for (const char* spec : {"builtin:cornell", "builtin:two-rooms", "builtin:two-rooms?door=closed", "builtin:corridor", "builtin:cutout",
+                             "builtin:thin-wall", "builtin:thin-wall?wall=0.01&shift=0.032&tilt=20"}) {
         SCOPED_TRACE(spec);
         Result<Scene> s = load_scene(spec);
         ASSERT_TRUE(s) << s.error().message;
@@ -131,8 +132,37 @@ TEST(Builtin, ClosedDoorAddsOneDoorMesh) {
     EXPECT_EQ(closed->triangle_count(), open->triangle_count() + 12);
 }
 
+// builtin:thin-wall: the divider is `wall` thick across its mid-plane's x at every corner, leans by `tilt`
+// on z and y, and with `light=sun` the lit room has no ceiling above it and a sun.
+TEST(Builtin, ThinWallDividerHasItsThicknessShiftAndTilt) {
+    Result<Scene> s = load_scene("builtin:thin-wall?wall=0.02&shift=0.1&tilt=10");
+    ASSERT_TRUE(s) << s.error().message;
+    const Mesh* divider = nullptr;
+    for (const Mesh& m : s->meshes)
+        if (m.name == "divider") divider = &m;
+    ASSERT_NE(divider, nullptr);
+    const float k = std::tan(glm::radians(10.0f));
+    for (const glm::vec3& p : divider->positions) {
+        const float mid = 0.1f + k * (p.z + p.y - 1.5f);
+        EXPECT_NEAR(std::abs(p.x - mid), 0.01f, 1e-5f);
+    }
+    EXPECT_GT(signed_volume(*divider), 0.0);
+    EXPECT_EQ(s->lights[0].type, LightType::Point);
+    Result<Scene> sun = load_scene("builtin:thin-wall?light=sun");
+    ASSERT_TRUE(sun) << sun.error().message;
+    ASSERT_EQ(sun->lights.size(), 1u);
+    EXPECT_EQ(sun->lights[0].type, LightType::Directional);
+    for (const Mesh& m : sun->meshes)
+        if (m.name == "ceiling") {
+            for (const glm::vec3& p : m.positions) EXPECT_GE(p.x, -0.0151f);  // over the sealed room only
+        }
+}
+
 TEST(Builtin, UnknownNamesAndOptionsAreErrors) {
-    for (const char* spec : {"builtin:nope", "builtin:two-rooms?door=ajar", "builtin:cornell?x=1", "builtin:"}) {
+    for (const char* spec : {"builtin:nope", "builtin:two-rooms?door=ajar", "builtin:cornell?x=1", "builtin:",
+                             "builtin:thin-wall?wall=0", "builtin:thin-wall?wall=0.6", "builtin:thin-wall?shift=1",
+                             "builtin:thin-wall?tilt=45", "builtin:thin-wall?tilt=x", "builtin:thin-wall?light=spot",
+                             "builtin:thin-wall?depth=2"}) {
         Result<Scene> s = load_scene(spec);
         ASSERT_FALSE(s) << spec;
         EXPECT_NE(s.error().message.find(spec), std::string::npos) << s.error().message;
