@@ -52,9 +52,7 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
         ++st.light_rays;
         const SurfaceRays::Hit h = rays.closest(from, dir);
         if (!h.hit) return;
-        const std::uint32_t region =
-            lookup_node(tr.dims, tr.origin, tr.voxel, tr.field, glm::vec3(h.position), glm::vec3(h.normal),
-                        -glm::normalize(glm::vec3(dir))).node;  // the thin-wall check: on the ray's side
+        const std::uint32_t region = hit_region(tr, rays, h.position, h.normal, -glm::normalize(dir), 1e-4 * diag);
         if (region == SKELGI_NO_NODE || region >= nodes) return;
         const std::uint32_t p = tr.patch_lookup[6 * region + normal_class(h.normal)];
         if (p == SKELGI_NO_NODE) return;

@@ -61,10 +61,9 @@ struct Build {
     RegionTransport& out;
     double eps = 0.0;  // ray offsets off a surface
 
-    // The region a surface point reads (the renderer's lookup; toward_viewer: to the origin of the ray that
-    // hit it, so the thin-wall check keeps it on the ray's side).
-    std::uint32_t region_of(glm::dvec3 p, glm::dvec3 n, glm::dvec3 toward_viewer = glm::dvec3(0.0)) const {
-        return lookup_node(grid.dims, out.origin, out.voxel, out.field, glm::vec3(p), glm::vec3(n), glm::vec3(toward_viewer)).node;
+    // The region a ray's hit reads (hit_region: the renderer's lookup, kept on the ray's side of thin walls).
+    std::uint32_t region_of(glm::dvec3 p, glm::dvec3 n, glm::dvec3 toward_viewer) const {
+        return hit_region(out, rays, p, n, toward_viewer, eps);
     }
     // A receiver's region, when the void voxel the lookup reads is in sight of it: a face buried in another
     // solid (the end of a wall box inside its neighbour) reads the room beyond through the voxels, but the

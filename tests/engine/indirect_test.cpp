@@ -370,8 +370,8 @@ TEST_F(Indirect, ASealedRoomGetsNoIndirectLight) {
 // room has a point light or is open to a sun. The sealed room's nodes (or regions) hold exactly 0 and
 // camera `dark` reads exactly 0 indirect at every surface pixel, smoothed and not. Before the lookup's
 // thin-wall check, floor, ceiling and wall pixels at the divider's foot read the lit room's node
-// (docs/heuristics.md, "Thin walls"). The transport is left out under the sun: it still lights the
-// sealed room there (docs/transport.md, "Known limits").
+// (docs/heuristics.md, "Thin walls"), and the transport's rays that hit there counted their light for the
+// sealed room's regions (all of camera `dark` lit under the sun, and at a 20 degree tilt).
 TEST_F(Indirect, ThinWallsLetNoIndirectLightThrough) {
     const char* specs[] = {"builtin:thin-wall",          "builtin:thin-wall?shift=0.032",
                            "builtin:thin-wall?tilt=20",  "builtin:thin-wall?tilt=7&wall=0.01",
@@ -385,7 +385,6 @@ TEST_F(Indirect, ThinWallsLetNoIndirectLightThrough) {
         Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
         ASSERT_TRUE(r) << r.error().message;
         for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective, Heuristic::Transport}) {
-            if (sun && h == Heuristic::Transport) continue;
             SCOPED_TRACE(std::string(spec) + " " + std::string(heuristic_name(h)));
             TransportSetup transport;
             transport.rays = reference::make_surface_rays;
@@ -405,7 +404,10 @@ TEST_F(Indirect, ThinWallsLetNoIndirectLightThrough) {
                 }
             EXPECT_GT(sealed, 0u);
             EXPECT_EQ(lit_sealed, 0u);
-            EXPECT_GT(lit, 0u);
+            // Under the sun the lit room and the sky are one piece of void whose skeleton is a single node at
+            // the building's outer corner (maxball 1.7 voxels: a thin component, left out of the lookup), so
+            // the transport, which builds its regions on the lookup, has none there to light.
+            if (!(sun && h == Heuristic::Transport)) EXPECT_GT(lit, 0u);
             ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->lookup_map(), (*sk)->lookup_graph(), (*sk)->indirect()));
             for (bool smooth : {false, true}) {
                 RenderSettings st{160, 120, View::Indirect, 0.0f};  // the compare --pixels size: a leak is a few pixels
