@@ -179,8 +179,9 @@ vec3 indirect_irradiance(vec3 p, vec3 n, out uint node) {
     if (through_solid) node = checked_node(p, normalize(pc.eye.xyz - p), node, q);
     if ((pc.info.z & SKELGI_LIGHTING_SMOOTH) == 0u) return node_indirect(node, n);
     // Trilinear blend over the 8 voxel centres around q, skipping voxels without a node (weights
-    // renormalised). They are all within one voxel of q's void voxel, so a wall (at least one voxel thick,
-    // conservative voxelization) never lets a node from its other side in.
+    // renormalised). They are all within one voxel of q's void voxel: those with a node share at least a
+    // corner with it, so they are in its piece of free space (closed boxes that meet no triangle, the
+    // conservative voxelization), and no node from a wall's other side comes in, however thin the wall.
     vec3 g = (q - skel.origin_voxel.xyz) / skel.origin_voxel.w - 0.5;
     ivec3 base = ivec3(floor(g));
     // Away from region borders the 8 voxels share q's node: the blend is that node's value.

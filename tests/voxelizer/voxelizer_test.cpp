@@ -98,6 +98,8 @@ const SceneCase kScenes[] = {
     {"builtin:corridor", 32, false},         {"builtin:corridor", 128, false},
     {"builtin:corridor", 256, false},
     {"builtin:atrium", 128, false},
+    {"builtin:thin-wall?shift=0.032", 128, false}, {"builtin:thin-wall?tilt=20", 128, false},
+    {"builtin:thin-wall?tilt=7&wall=0.01", 128, false},
     {"builtin:cutout", 32, false},           {"builtin:cutout", 128, false},
     {"builtin:cutout", 256, false},
     {SKELGI_TEST_SCENES "/corridor.json", 32, true},   {SKELGI_TEST_SCENES "/corridor.json", 128, true},
