@@ -169,6 +169,13 @@ def obj_cases():
         mtl = f"obj_texture_{i}.mtl"
         sides[mtl] = f"newmtl a\nKd 0.5 0.5 0.5\nmap_Kd {ref}\n".encode()
         add(f"obj_texture_{i}.obj", f"mtllib {mtl}\n" + tri + "usemtl a\nf 1 2 3\n", expect)
+    # MTL dissolve: a map_d path out of the folder, and a d (or 1 - Tr) outside [0, 1].
+    for i, (line, expect) in enumerate([("map_d ../tex.png", "leaves the folder"), ("map_d /etc/hostname", "absolute path"),
+                                        ("d 1.5", "outside [0, 1]"), ("d -0.1", "outside [0, 1]"),
+                                        ("Tr -0.5", "outside [0, 1]"), ("Tr 2", "outside [0, 1]")]):
+        mtl = f"obj_dissolve_{i}.mtl"
+        sides[mtl] = f"newmtl a\nKd 0.5 0.5 0.5\n{line}\n".encode()
+        add(f"obj_dissolve_{i}.obj", f"mtllib {mtl}\n" + tri + "usemtl a\nf 1 2 3\n", expect)
     sides["obj_emission.mtl"] = b"newmtl glow\nKd 0.5 0.5 0.5\nKe -5 1 1\n"
     add("obj_negative_emission.obj", "mtllib obj_emission.mtl\n" + tri + "usemtl glow\nf 1 2 3\n", "negative")
     ring = "".join(f"v {x} {y} 0\n" for x, y in [(1000 * (i % 2) + i, i) for i in range(300)])
@@ -394,7 +401,7 @@ def json_cases():
                                         ("obj_nonfinite_0_0.obj", "NaN or infinite"), ("gltf_node_cycle_2.gltf", "cycle"),
                                         ("", "missing 'path'")]):
         mutated(f"json_mesh_path_{i}.json", lambda d, path=path: d["meshes"][0].update(path=path), expect)
-    mutated("json_light_type.json", lambda d: d["lights"][0].update(type="laser"), "expected point, spot or quad")
+    mutated("json_light_type.json", lambda d: d["lights"][0].update(type="laser"), "expected point, spot, sun or quad")
     mutated("json_light_negative.json", lambda d: d["lights"][0].update(intensity=[-1, 1, 1]), "negative")
     mutated("json_light_no_position.json", lambda d: d["lights"][0].pop("position"), "missing 'position'")
     mutated("json_light_position_2.json", lambda d: d["lights"][0].update(position=[0, 0]), "3 numbers")
