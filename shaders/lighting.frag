@@ -103,8 +103,9 @@ vec3 node_indirect(uint node, vec3 n) {
 // normal's sign, the first voxel with a node within 4 steps (never past the void it entered); else the
 // nearest voxel with a node in front of the surface.
 // q: p moved by the same whole-voxel offset (the smoothing's centre).
-uint surface_node(vec3 p, vec3 n, out vec3 q) {
+uint surface_node(vec3 p, vec3 n, out vec3 q, out bool through_solid) {
     q = p;
+    through_solid = false;
     ivec3 v = voxel_of(p);
     if (!inside_grid(v)) return SKELGI_NO_NODE;
     uint walk = cells[cell_index(v)].walk;
@@ -121,12 +122,14 @@ uint surface_node(vec3 p, vec3 n, out vec3 q) {
         ivec3 offset = ivec3(0);
         offset[axis] = (n[axis] < 0.0 ? -1 : 1) * int(k);
         q = p + vec3(offset) * skel.origin_voxel.w;
+        through_solid = k >= 2u;
         return cells[cell_index(v + offset)].node;
     }
     // No walk found one (a pixel in the solid corner of two walls): the nearest voxel with a node in front of
     // the surface (o . n > 0, never the wall's other side) within SKELGI_LOOKUP_FALLBACK_REACH; ties: scan order.
     uint found = SKELGI_NO_NODE;
     int best = 1 << 30;
+    through_solid = true;
     for (int dz = -SKELGI_LOOKUP_FALLBACK_REACH; dz <= SKELGI_LOOKUP_FALLBACK_REACH; ++dz)
         for (int dy = -SKELGI_LOOKUP_FALLBACK_REACH; dy <= SKELGI_LOOKUP_FALLBACK_REACH; ++dy)
             for (int dx = -SKELGI_LOOKUP_FALLBACK_REACH; dx <= SKELGI_LOOKUP_FALLBACK_REACH; ++dx) {
@@ -142,14 +145,43 @@ uint surface_node(vec3 p, vec3 n, out vec3 q) {
     return found;
 }
 
+// The thin-wall check (engine/pipeline/indirect_lookup.h), for an answer found past solid voxels: w, the
+// first voxel with a node at half-voxel steps from p toward the camera, is on p's side of every wall; the
+// answer of surface_node stands when it
+// is w's node or when the lattice line from w to its voxel runs through voxels with nodes only (26-adjacent
+// void voxels share their piece of free space); else w's node is read.
+uint checked_node(vec3 p, vec3 toward_eye, uint node, inout vec3 q) {
+    float voxel = skel.origin_voxel.w;
+    ivec3 v = voxel_of(p), w = ivec3(0);
+    uint seen = SKELGI_NO_NODE;
+    for (int i = 1; i <= SKELGI_LOOKUP_VIEW_STEPS && seen == SKELGI_NO_NODE; ++i) {
+        w = voxel_of(p + toward_eye * (0.5 * float(i) * voxel));
+        if (!inside_grid(w)) break;
+        seen = cells[cell_index(w)].node;
+    }
+    if (seen == SKELGI_NO_NODE || seen == node) return node;
+    ivec3 d = voxel_of(q) - w;
+    int steps = max(abs(d.x), max(abs(d.y), abs(d.z)));
+    bool open = true;
+    for (int k = 1; k < steps && open; ++k) {
+        ivec3 u = w + ivec3(floor(vec3(d) * (float(k) / float(steps)) + 0.5));
+        open = node_at(u) != SKELGI_NO_NODE;
+    }
+    if (open) return node;
+    q = p + vec3(w - v) * voxel;
+    return seen;
+}
 vec3 indirect_irradiance(vec3 p, vec3 n, out uint node) {
     vec3 q;
-    node = skel.dims.w == 0u ? SKELGI_NO_NODE : surface_node(p, n, q);
+    bool through_solid;
+    node = skel.dims.w == 0u ? SKELGI_NO_NODE : surface_node(p, n, q, through_solid);
     if (node == SKELGI_NO_NODE) return vec3(0.0);
+    if (through_solid) node = checked_node(p, normalize(pc.eye.xyz - p), node, q);
     if ((pc.info.z & SKELGI_LIGHTING_SMOOTH) == 0u) return node_indirect(node, n);
     // Trilinear blend over the 8 voxel centres around q, skipping voxels without a node (weights
-    // renormalised). They are all within one voxel of q's void voxel, so a wall (at least one voxel thick,
-    // conservative voxelization) never lets a node from its other side in.
+    // renormalised). They are all within one voxel of q's void voxel: those with a node share at least a
+    // corner with it, so they are in its piece of free space (closed boxes that meet no triangle, the
+    // conservative voxelization), and no node from a wall's other side comes in, however thin the wall.
     vec3 g = (q - skel.origin_voxel.xyz) / skel.origin_voxel.w - 0.5;
     ivec3 base = ivec3(floor(g));
     // Away from region borders the 8 voxels share q's node: the blend is that node's value.
