@@ -263,6 +263,29 @@ TEST_F(Replay, TheIrradianceRangeIsFittedOrFixedAndTheLegendHasItsNumbers) {
     EXPECT_GT(legend_text_pixels(fitted), 30u) << "no legend numbers in skelgi render's strip";
 }
 
+// A spot light turns about its position: the window shows what `skelgi render` gives for the scene with
+// the spot aimed the new way (its axis turned 90 degrees about +y: (x, y, z) -> (z, y, -x)).
+TEST_F(Replay, ASpotLightTurns) {
+    const std::string scene = std::string(SKELGI_REPLAY_DIR) + "/../scenes/spot-room.json";
+    replay(scene, "spot");
+    const fs::path turned = out / "spot-room-turned.json";
+    fs::copy_file(fs::path(SKELGI_REPLAY_DIR) / "../scenes/lamp-room.obj", out / "lamp-room.obj");
+    {
+        std::ofstream f(turned);
+        f << "{\"meshes\": [{\"path\": \"lamp-room.obj\", \"name\": \"room\", \"material\": \"white\"}],"
+          << " \"materials\": {\"white\": {\"albedo\": 0.7}}, \"lights\": [{\"type\": \"spot\", \"name\": \"spot\","
+          << " \"position\": [-1.6, 2.6, -1.6], \"direction\": [0.6, -0.5, -0.6], \"intensity\": 20,"
+          << " \"inner_cone_deg\": 15, \"outer_cone_deg\": 25}], \"cameras\": [{\"name\": \"default\","
+          << " \"eye\": [1.8, 1.3, 1.8], \"target\": [-0.6, 1.0, -0.6], \"up\": [0, 1, 0], \"fov\": 60}]}\n";
+    }
+    const vk::Rgba8Image start = load("spot_start.png"), now = load("spot_turned.png");
+    expect_same(start, render(scene, std::string(kSize) + " --view direct", "r_spot.png"), "the spot room vs skelgi render");
+    expect_same(now, render(turned.string(), std::string(kSize) + " --view direct", "r_spot_turned.png"),
+                "the turned spot vs skelgi render of the scene with the spot aimed that way");
+    EXPECT_GT(diff(start, now).changed, 0.05) << "turning the spot did not move its light";
+    expect_same(start, load("spot_back.png"), "the spot turned back");
+}
+
 // O with no wait after it: the viewer measures each door edit from the request to the end of the first
 // frame drawn with its skeleton and reports it, and the new light does show without a wait-job.
 TEST_F(Replay, TheDoorToIndirectLightLatencyIsMeasuredAndTheNewLightShows) {
