@@ -9,8 +9,7 @@
 namespace skelgi {
 
 double sky_fraction(const VoxelGrid& grid, glm::dvec3 p) {
-    // Far enough to leave the grid from anywhere in it (parts outside the grid count as void).
-    const double reach = 2.0 * grid.voxel_size * glm::length(glm::dvec3(grid.dims)) + grid.voxel_size;
+    const double reach = past_grid(grid);  // parts of a segment outside the grid count as void
     constexpr double kGolden = 2.399963229728653;  // pi (3 - sqrt 5)
     int open = 0;
     for (int i = 0; i < kSkyDirections; ++i) {

@@ -35,6 +35,13 @@ struct VoxelGrid {
     bool solid(std::size_t i) const { return (solid_bits[i >> 6] >> (i & 63)) & 1u; }
     bool solid(int x, int y, int z) const { return solid(index(x, y, z)); }
     void set_solid(std::size_t i) { solid_bits[i >> 6] |= std::uint64_t(1) << (i & 63); }
+    // Voxels first .. last (linear indices, inclusive) solid, a word at a time in the middle.
+    void set_solid_run(std::size_t first, std::size_t last) {
+        const std::size_t end = last + 1;
+        for (; first < end && (first & 63) != 0; ++first) set_solid(first);
+        for (; first + 64 <= end; first += 64) solid_bits[first >> 6] = ~std::uint64_t(0);
+        for (; first < end; ++first) set_solid(first);
+    }
     glm::dvec3 voxel_center(glm::ivec3 v) const { return origin + voxel_size * (glm::dvec3(v) + 0.5); }
     // The voxel containing a world point (may be outside the grid; check with inside()). Coordinates are
     // clamped to +-2^30 voxels before the conversion to int, and NaN goes to -2^30: converting a NaN or

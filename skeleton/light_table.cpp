@@ -94,11 +94,6 @@ void shortest_paths(const SkeletonGraph& graph, LightTable& table) {
     }
 }
 
-// How far beyond a point a sun ray is followed: past the grid from anywhere in it.
-double sun_reach(const VoxelGrid& grid) {
-    return 2.0 * grid.voxel_size * glm::length(glm::dvec3(grid.dims)) + grid.voxel_size;
-}
-
 // A directional light enters the void where a node's centre sees the sky against its direction: those
 // nodes are the table's sources, each at distance 0 (LightTable::entry_share above 0).
 LightTable sun_table(const SkeletonGraph& graph, const VoxelGrid& grid, const LightSource& light,
@@ -124,7 +119,7 @@ LightTable sun_table(const SkeletonGraph& graph, const VoxelGrid& grid, const Li
     shortest_paths(graph, table);
     if (table.light_node == kNoNode) {
         table.warning = label(light) + ": the sun reaches no skeleton node (the scene is closed to it)";
-        table.light_position = -light.direction * sun_reach(grid);
+        table.light_position = -light.direction * past_grid(grid);
     } else {
         table.light_position = light_point(table, grid, graph.position[table.light_node]);
     }
@@ -135,7 +130,7 @@ LightTable sun_table(const SkeletonGraph& graph, const VoxelGrid& grid, const Li
 
 glm::dvec3 light_point(const LightTable& table, const VoxelGrid& grid, glm::dvec3 p) {
     if (table.travel == glm::dvec3(0.0)) return table.light_position;
-    return p - table.travel * sun_reach(grid);
+    return p - table.travel * past_grid(grid);
 }
 
 bool sees_light(const LightTable& table, const VoxelGrid& grid, glm::dvec3 p) {

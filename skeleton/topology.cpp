@@ -155,14 +155,6 @@ std::int64_t void_components(const VoxelGrid& grid) {
     return r.count(false);
 }
 
-// Bits [lo, hi] of a bit vector set, a word at a time in the middle.
-void set_bits(std::vector<std::uint64_t>& bits, std::size_t lo, std::size_t hi) {
-    const std::size_t end = hi + 1;
-    for (; lo < end && (lo & 63) != 0; ++lo) bits[lo >> 6] |= std::uint64_t(1) << (lo & 63);
-    for (; lo + 64 <= end; lo += 64) bits[lo >> 6] = ~std::uint64_t(0);
-    for (; lo < end; ++lo) bits[lo >> 6] |= std::uint64_t(1) << (lo & 63);
-}
-
 // Population count by the parallel bit sums of Hacker's Delight (Warren, section 5-1): the baseline x86-64
 // target has no popcount instruction, and std::popcount would call a library routine.
 int bit_count(std::uint64_t v) {
@@ -254,7 +246,7 @@ std::int64_t reach(const VoxelGrid& grid, std::span<const std::size_t> seeds, Vo
     }
     out = grid;
     r.for_each_run([&](std::uint32_t i, int x0, int x1, int y, int z) {
-        if (!reached[r.root(i)]) set_bits(out.solid_bits, grid.index(x0, y, z), grid.index(x1, y, z));
+        if (!reached[r.root(i)]) out.set_solid_run(grid.index(x0, y, z), grid.index(x1, y, z));
     });
     return components;
 }

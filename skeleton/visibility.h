@@ -12,4 +12,10 @@ namespace skelgi {
 // the grid count as void (the grid border is not a wall: docs/method.md step 2 on open scenes).
 bool segment_visible(const VoxelGrid& grid, glm::dvec3 a, glm::dvec3 b);
 
+// A length that takes a segment from any point of the grid past its far side (the sun's rays, the sky
+// fraction's rays): twice the grid's diagonal, plus a voxel.
+inline double past_grid(const VoxelGrid& grid) {
+    return 2.0 * grid.voxel_size * glm::length(glm::dvec3(grid.dims)) + grid.voxel_size;
+}
+
 }  // namespace skelgi

@@ -69,11 +69,7 @@ void bound_row(const glm::dvec3 (&p)[3], int k0, int k1, glm::dvec3 axis, double
 // Bits [lo, hi] of a row of the grid along `run` set (a word at a time where the row runs along x).
 void mark_run(VoxelGrid& grid, RowAxes ax, glm::ivec3 v, int lo, int hi) {
     if (ax.run == 0) {
-        std::size_t a = grid.index(lo, v.y, v.z);
-        const std::size_t end = grid.index(hi, v.y, v.z) + 1;
-        for (; a < end && (a & 63) != 0; ++a) grid.solid_bits[a >> 6] |= std::uint64_t(1) << (a & 63);
-        for (; a + 64 <= end; a += 64) grid.solid_bits[a >> 6] = ~std::uint64_t(0);
-        for (; a < end; ++a) grid.solid_bits[a >> 6] |= std::uint64_t(1) << (a & 63);
+        grid.set_solid_run(grid.index(lo, v.y, v.z), grid.index(hi, v.y, v.z));
         return;
     }
     for (v[ax.run] = lo; v[ax.run] <= hi; ++v[ax.run]) grid.set_solid(grid.index(v.x, v.y, v.z));

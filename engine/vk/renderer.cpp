@@ -133,8 +133,31 @@ Renderer::Impl::~Impl() {
     vkDestroyCommandPool(d, command_pool, nullptr);
 }
 
+namespace {
+
+// The vertex buffer's contents: every drawn mesh's vertices (those with triangles), in mesh order, as
+// upload_scene's draws address them.
+std::vector<Vertex> interleaved_vertices(std::span<const Mesh> meshes) {
+    std::vector<Vertex> out;
+    for (const Mesh& mesh : meshes) {
+        if (mesh.indices.empty()) continue;
+        for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+            out.push_back({mesh.positions[v], mesh.normals[v], mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[v]});
+    }
+    return out;
+}
+
+}  // namespace
+
+std::shared_ptr<const Buffer> vertex_buffer(const Context& ctx, std::span<const Mesh> meshes) {
+    const std::vector<Vertex> vertices = interleaved_vertices(meshes);
+    return std::make_shared<const Buffer>(
+        create_buffer_with_data(ctx, std::as_bytes(std::span(vertices)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT));
+}
+
 Status Renderer::Impl::upload_scene(const Scene& scene) {
     std::vector<std::uint32_t> index_data;
+    std::int32_t vertex_count = 0;
     for (const Mesh& mesh : scene.meshes) {
         if (mesh.material >= scene.materials.size())
             return make_error("mesh " + mesh.name + ": material " + std::to_string(mesh.material) + " does not exist");
@@ -142,21 +165,18 @@ Status Renderer::Impl::upload_scene(const Scene& scene) {
             return make_error("mesh " + mesh.name + ": normals/uvs do not match the positions");
         for (std::uint32_t i : mesh.indices)
             if (i >= mesh.positions.size()) return make_error("mesh " + mesh.name + ": index out of range");
-        mesh_first_vertex.push_back(mesh.indices.empty() ? -1 : std::int32_t(vertex_data.size()));
         if (mesh.indices.empty()) continue;
         const Material& mat = scene.materials[mesh.material];
         const bool texture_alpha = mat.albedo_texture >= 0 && std::size_t(mat.albedo_texture) < scene.textures.size() &&
                                    !mesh.uvs.empty();
         draws.push_back({std::uint32_t(index_data.size()), std::uint32_t(mesh.indices.size()),
-                         std::int32_t(vertex_data.size()), mesh.material,
+                         vertex_count, mesh.material,
                          glm::vec4(mat.cutoff(), mat.alpha, texture_alpha ? 1.0f : 0.0f, 0.0f)});
-        for (std::size_t v = 0; v < mesh.positions.size(); ++v)
-            vertex_data.push_back({mesh.positions[v], mesh.normals[v], mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[v]});
+        vertex_count += std::int32_t(mesh.positions.size());
         index_data.insert(index_data.end(), mesh.indices.begin(), mesh.indices.end());
     }
     auto next = data ? std::make_shared<FrameData>(*data) : std::make_shared<FrameData>();
-    next->vertices = std::make_shared<const Buffer>(
-        create_buffer_with_data(*ctx, std::as_bytes(std::span(vertex_data)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT));
+    next->vertices = vertex_buffer(*ctx, scene.meshes);
     data = std::move(next);
     indices = create_buffer_with_data(*ctx, std::as_bytes(std::span(index_data)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
 

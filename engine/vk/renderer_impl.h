@@ -116,8 +116,6 @@ struct Renderer::Impl {
     Scene geometry;  // the scene's meshes and materials (no textures, no lights): area lights name its meshes
 
     Buffer indices;
-    std::vector<Vertex> vertex_data;             // what data->vertices holds, for set_mesh_vertices
-    std::vector<std::int32_t> mesh_first_vertex;  // per mesh of `geometry`: its offset in vertex_data (-1: not drawn)
     std::vector<Draw> draws;
     std::vector<gpu::GBufferPush> materials;  // view_proj filled per frame
     std::vector<std::size_t> material_texture;  // index into textures (the white one when untextured)
@@ -185,6 +183,10 @@ struct Renderer::Impl {
     // the data or the targets changed since it was written).
     VkDescriptorSet lighting_set_for_frame();
 };
+
+// A device-local vertex buffer of the meshes' vertices as upload_scene's draws address them (the meshes with
+// triangles, in order).
+std::shared_ptr<const Buffer> vertex_buffer(const Context& ctx, std::span<const Mesh> meshes);
 
 void set_viewport(VkCommandBuffer cb, VkExtent2D e);
 VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkClearValue clear);

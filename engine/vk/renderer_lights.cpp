@@ -290,14 +290,9 @@ Status Renderer::set_mesh_vertices(std::uint32_t mesh, std::span<const glm::vec3
             return make_error("mesh " + target.name + ": vertex " + std::to_string(v) + " is not finite");
     target.positions.assign(positions.begin(), positions.end());
     target.normals.assign(normals.begin(), normals.end());
-    if (const std::int32_t first = m.mesh_first_vertex[mesh]; first >= 0) {
-        for (std::size_t v = 0; v < positions.size(); ++v) {
-            m.vertex_data[std::size_t(first) + v].position = positions[v];
-            m.vertex_data[std::size_t(first) + v].normal = normals[v];
-        }
+    if (!target.indices.empty()) {  // drawn: a new buffer from the meshes as they now are
         auto next = std::make_shared<FrameData>(*m.data);
-        next->vertices = std::make_shared<const Buffer>(
-            create_buffer_with_data(*m.ctx, std::as_bytes(std::span(m.vertex_data)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT));
+        next->vertices = vertex_buffer(*m.ctx, m.geometry.meshes);
         m.data = std::move(next);
     }
     m.bounds = m.geometry.bounds();

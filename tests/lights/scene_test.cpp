@@ -250,8 +250,8 @@ TEST(SceneLights, AnEnclosureOpenToTheSkyKeepsLessOfEachBounce) {
         ASSERT_TRUE(built) << built.error().message;
         const SceneSkeleton& sk = **built;
         const SkeletonGraph& graph = sk.skeleton.graph;
-        const NodeReflectivity refl = scene_reflectivity(s, sk.grid, sk.skeleton.map, graph.node_count());
-        const BounceGather g = bounce_gather(graph, sk.grid, refl);
+        const NodeReflectivity& refl = sk.lighting.reflectivity;  // what the lighting sampled and gathered
+        const BounceGather& g = sk.lighting.bounce;
         ASSERT_EQ(g.sky.size(), graph.node_count());
         double most = 0.0;
         for (std::uint32_t k = 0; k < graph.node_count(); ++k) {

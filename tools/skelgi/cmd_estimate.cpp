@@ -84,14 +84,9 @@ int run_estimate(const EstimateArgs& a) {
     geometry.res = res;
     geometry.skeleton.node_spacing = a.node_spacing;
     if (trial_grid)
-        geometry.voxelize = [&](const Scene& s, int r) -> Result<VoxelGrid> {
-            if (trial_grid && r == res) {
-                VoxelGrid out = std::move(*trial_grid);
-                trial_grid.reset();
-                return out;
-            }
+        geometry.voxelize = reuse_trial_grid(trial_grid, res, [&](const Scene& s, int r) {
             return voxelize_scene(s, r, geometry.memory_budget);
-        };
+        });
     Result<SceneGeometry> g = build_geometry(*scene, geometry);
     if (!g) return fail(g.error());
     const VoxelGrid* grid = &g->grid;

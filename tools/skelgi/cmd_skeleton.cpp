@@ -73,16 +73,11 @@ int run_skeleton(const SkeletonArgs& a) {
     GeometryOptions geometry;
     geometry.res = res;
     geometry.memory_budget = budget;
-    geometry.voxelize = [&](const Scene& s, int r) -> Result<VoxelGrid> {
-        if (trial_grid && r == res) {
-            // The CPU voxelizer's grid from the resolution trial (the GPU one has the same bits).
-            voxelizer.used = "cpu (the --res auto trial's grid)";
-            VoxelGrid g = std::move(*trial_grid);
-            trial_grid.reset();
-            return g;
-        }
+    // --res auto builds on the CPU voxelizer's grid from its resolution trial (the GPU one has the same bits).
+    if (trial_grid) voxelizer.used = "cpu (the --res auto trial's grid)";
+    geometry.voxelize = reuse_trial_grid(trial_grid, res, [&](const Scene& s, int r) {
         return voxelize_scene_with(s, r, budget, voxelizer);
-    };
+    });
     geometry.skeleton.lifespan_scale = a.lifespan_scale;
     geometry.skeleton.threads = a.threads;
     geometry.skeleton.node_spacing = a.node_spacing;

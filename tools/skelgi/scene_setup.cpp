@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include <fmt/core.h>
 
@@ -84,6 +85,15 @@ void light_dark_scene(Scene& scene, const Camera& camera, bool no_default_light)
                                       "(docs/scenes.md); --no-default-light renders it unlit",
                                       l.position.x, l.position.y, l.position.z, l.intensity.x));
     scene.lights.push_back(l);
+}
+
+VoxelizeFn reuse_trial_grid(std::optional<VoxelGrid>& trial, int res, VoxelizeFn otherwise) {
+    return [&trial, res, otherwise = std::move(otherwise)](const Scene& s, int r) -> Result<VoxelGrid> {
+        if (!trial || r != res) return otherwise(s, r);
+        VoxelGrid g = std::move(*trial);
+        trial.reset();
+        return g;
+    };
 }
 
 const TransportSetup& embree_transport() {

@@ -1,9 +1,11 @@
 // What the commands do with a loaded scene before they use it: print the loader's warnings, say when it
 // has no lights, and (render, view) pick a camera and light a dark scene the way a viewer would.
 #pragma once
+#include <optional>
 #include <string>
 #include <string_view>
 
+#include "engine/pipeline/pipeline.h"
 #include "engine/pipeline/transport.h"
 #include "engine/scene/scene.h"
 #include "util/result.h"
@@ -27,6 +29,10 @@ Result<Camera> choose_camera(const Scene& scene, const std::string& name, const 
 // For render and view: a scene without lights gets default_light at `camera` unless `no_default_light`;
 // either way one warning line says what was done.
 void light_dark_scene(Scene& scene, const Camera& camera, bool no_default_light);
+
+// --res auto: a voxelizer that hands over `trial` (the chosen resolution's trial grid, voxelize_scene's
+// bits) the first time `res` is asked for, and calls `otherwise` for anything else. `trial` must outlive it.
+VoxelizeFn reuse_trial_grid(std::optional<VoxelGrid>& trial, int res, VoxelizeFn otherwise);
 
 // The region transport's set-up for every command: traced with the reference's Embree scene.
 const TransportSetup& embree_transport();

@@ -139,7 +139,7 @@ private:
     bool showing_irradiance() const { return mode_ == Mode::Reference || view_ == vk::View::Irradiance; }
     Status fit_range(const vk::FrameInput& in);
     void set_range(Log10Range r);
-    void draw_legend_labels(const vk::FrameInput& in) const;  // viewer_panel.cpp
+    void draw_window_legend(const vk::FrameInput& in) const;  // the strip's numbers over the window (viewer_panel.cpp)
     void say(std::string message);  // the panel's status line (and stdout in scripted runs)
     std::vector<Light> lights() const;
 

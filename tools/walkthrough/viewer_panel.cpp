@@ -47,7 +47,7 @@ const char* kHelp =
 
 // The legend strip's numbers and unit over the irradiance view, where util/legend.h puts them in an
 // offscreen image (the same layout, in the panel's font), in black.
-void Walkthrough::draw_legend_labels(const vk::FrameInput& in) const {
+void Walkthrough::draw_window_legend(const vk::FrameInput& in) const {
     const float rows = float(legend_strip_rows(in.height));
     const float size = std::clamp(rows * 0.7f, 10.0f, 28.0f);
     if (rows < size || in.height < legend_strip_rows(in.height)) return;
@@ -63,7 +63,7 @@ void Walkthrough::draw_legend_labels(const vk::FrameInput& in) const {
 }
 
 void Walkthrough::ui(const vk::FrameInput& in) {
-    if (showing_irradiance()) draw_legend_labels(in);
+    if (showing_irradiance()) draw_window_legend(in);
     if (!ui_on_) return;  // the legend alone (F1 hides the panel and the markers)
     // Light markers: a circle at each point or spot light and each area light's centre in view, the
     // selected one in yellow. On the
