@@ -16,11 +16,13 @@ using namespace transport_detail;
 std::size_t RegionTransport::bytes() const {
     std::size_t b = 0;
     b += field.size() * sizeof(gpu::LookupCell);
-    b += (bounce_offset.size() + bounce_region.size()) * sizeof(std::uint32_t) + bounce_value.size() * sizeof(glm::vec3);
-    b += gather_weight.size() * sizeof(float) + patch_class.size();
+    b += (bounce_offset.size() + bounce_region.size()) * sizeof(std::uint32_t) + gather_weight.size() * sizeof(float);
+    b += (patch_albedo.size() + patch_centre.size()) * sizeof(glm::vec3) + patch_class.size();
     b += (stand_in.size() + patch_lookup.size() + patch_region.size() + region_component.size()) * sizeof(std::uint32_t) +
          patch_area.size() * sizeof(float);
     b += region_area.size() * sizeof(float);
+    b += (coarse_of.size() + coarse_offset.size() + coarse_column.size()) * sizeof(std::uint32_t) +
+         coarse_area.size() * sizeof(float) + coarse_value.size() * sizeof(glm::vec3);
     for (const Emitter& e : emitters) b += (e.position.size() + e.normal.size() + e.power.size()) * sizeof(glm::vec3);
     if (partition) {  // the region graph and map the renderer reads
         const SkeletonGraph& g = partition->graph;
@@ -143,26 +145,90 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     // the regions' order, down a corridor, moves as fast as light along it), until no region's radiosity
     // changed by more than the tolerance of itself (regions under 1e-9 of the brightest aside). A criterion
     // on the sum would stop while the far end of a corridor, dim and still filling, is far from converged.
-    std::vector<glm::dvec3> B = bd;
+    // In single precision: the tolerance is 1 %, a row has a few hundred terms.
+    std::vector<glm::vec3> B(patches), Bd(patches), gathered(patches, glm::vec3(0.0f));
+    for (std::uint32_t q = 0; q < patches; ++q) Bd[q] = B[q] = glm::vec3(bd[q]);
     // A moved light starts from its last solution's bounced part (B - Bd) on top of its new direct part:
     // the bounced light changes little with a small move, the direct part near the light a lot, and a
     // patch the light left would otherwise take many sweeps to dim.
-    if (previous != nullptr && previous->radiosity.size() == patches)
-        for (std::uint32_t q = 0; q < patches; ++q) B[q] += glm::dvec3(previous->radiosity[q]);
+    const bool warm = previous != nullptr && previous->radiosity.size() == patches;
+    if (warm)
+        for (std::uint32_t q = 0; q < patches; ++q) B[q] += previous->radiosity[q];
     std::vector<std::uint8_t> lit_part(nodes, 0);  // per component root: some patch of it got flux
     for (std::uint32_t q = 0; q < patches; ++q)
         if (bd[q] != glm::dvec3(0.0)) lit_part[tr.region_component[tr.patch_region[q]]] = 1;
     std::vector<std::uint32_t> active;
     for (std::uint32_t q = 0; q < patches; ++q)
         if (lit_part[tr.region_component[tr.patch_region[q]]]) active.push_back(q);
-    std::vector<double> change(patches, 0.0);
+    // sum over q of G_pq B_q: the patch's mean irradiance by bounced light (M_pq = rho_p G_pq).
+    auto gather = [&](std::uint32_t j) {
+        glm::vec3 g(0.0f);
+        for (std::uint32_t i = tr.bounce_offset[j]; i < tr.bounce_offset[j + 1]; ++i)
+            g += tr.gather_weight[i] * B[tr.bounce_region[i]];
+        return g;
+    };
+    // After a sweep that did not converge, a correction on the coarse level (transport_build.cpp,
+    // coarse_level): the residual r = Bd + M B - B, its area-weighted mean per group r_c, the groups'
+    // corrections e = r_c + Mc e (Mc = R M P: P copies a group's value to its patches, R takes the
+    // area-weighted mean) solved by sweeps until no group's e moves by more than a tenth of the tolerance
+    // of the group's mean radiosity, and each patch's B raised by its group's e. What the fine sweeps leave
+    // slowest is the smooth, room-wide level of the bounced light (with albedo rho a sweep removes little
+    // more than a factor rho of its error), which is what a group's constant correction is made of.
+    const std::uint32_t coarse = tr.coarse_count;
+    std::vector<glm::dvec3> rc(coarse), ec(coarse), level(coarse);
+    std::vector<double> moved(coarse, 0.0);
+    std::vector<std::uint32_t> coarse_active;  // empty: no corrections
+    // A start from the last solution (a moved light) is near the answer already in its smooth part; there
+    // the residual pass a correction needs costs more sweeps than it saves (bench: transport_move).
+    if (coarse > 0 && !warm) {
+        std::vector<std::uint8_t> seen(coarse, 0);
+        for (std::uint32_t q : active)
+            if (!seen[tr.coarse_of[q]]) {
+                seen[tr.coarse_of[q]] = 1;
+                coarse_active.push_back(tr.coarse_of[q]);
+            }
+        std::sort(coarse_active.begin(), coarse_active.end());
+    }
+    auto correct = [&] {
+        for (std::uint32_t P : coarse_active) rc[P] = ec[P] = level[P] = glm::dvec3(0.0);
+        for (std::uint32_t j : active) {
+            const glm::vec3 r = Bd[j] + tr.patch_albedo[j] * gather(j) - B[j];
+            const double w = double(tr.patch_area[j]) / double(tr.coarse_area[tr.coarse_of[j]]);
+            rc[tr.coarse_of[j]] += glm::dvec3(r) * w;
+            level[tr.coarse_of[j]] += glm::dvec3(B[j]) * w;
+        }
+        double largest = 0.0;
+        for (std::uint32_t P : coarse_active) largest = std::max(largest, level[P].x + level[P].y + level[P].z);
+        for (int it = 0; it < tr.options.max_iterations; ++it) {
+            auto relax = [&](std::uint32_t P) {
+                glm::dvec3 e = rc[P];
+                for (std::uint32_t k = tr.coarse_offset[P]; k < tr.coarse_offset[P + 1]; ++k)
+                    e += glm::dvec3(tr.coarse_value[k]) * ec[tr.coarse_column[k]];
+                const glm::dvec3 d = glm::abs(e - ec[P]);
+                moved[P] = d.x + d.y + d.z;
+                ec[P] = e;
+            };
+            if (it % 2 == 0)
+                for (std::uint32_t P : coarse_active) relax(P);
+            else
+                for (std::size_t i = coarse_active.size(); i-- > 0;) relax(coarse_active[i]);
+            double worst = 0.0;
+            for (std::uint32_t P : coarse_active) {
+                const double m = level[P].x + level[P].y + level[P].z;
+                if (m > 1e-9 * largest) worst = std::max(worst, moved[P] / m);
+            }
+            if (worst <= 0.1 * tr.options.tolerance) break;
+        }
+        for (std::uint32_t j : active) B[j] = glm::max(B[j] + glm::vec3(ec[tr.coarse_of[j]]), glm::vec3(0.0f));
+        ++st.coarse_corrections;
+    };
+    std::vector<float> change(patches, 0.0f);
     for (int it = 0; !active.empty() && it < tr.options.max_iterations; ++it) {
         double worst = 0.0, brightest = 0.0;
         auto relax = [&](std::uint32_t j) {
-            glm::dvec3 b = bd[j];
-            for (std::uint32_t i = tr.bounce_offset[j]; i < tr.bounce_offset[j + 1]; ++i)
-                b += glm::dvec3(tr.bounce_value[i]) * B[tr.bounce_region[i]];
-            const glm::dvec3 diff = glm::abs(b - B[j]);
+            gathered[j] = gather(j);
+            const glm::vec3 b = Bd[j] + tr.patch_albedo[j] * gathered[j];
+            const glm::vec3 diff = glm::abs(b - B[j]);
             change[j] = diff.x + diff.y + diff.z;
             B[j] = b;
         };
@@ -170,36 +236,34 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
             for (std::uint32_t j : active) relax(j);
         else
             for (std::size_t i = active.size(); i-- > 0;) relax(active[i]);
-        for (std::uint32_t j : active) brightest = std::max(brightest, B[j].x + B[j].y + B[j].z);
+        for (std::uint32_t j : active) brightest = std::max(brightest, double(B[j].x + B[j].y + B[j].z));
         for (std::uint32_t j : active) {
-            const double b = B[j].x + B[j].y + B[j].z;
-            if (b > 1e-9 * brightest) worst = std::max(worst, change[j] / b);
+            const double b = double(B[j].x + B[j].y + B[j].z);
+            if (b > 1e-9 * brightest) worst = std::max(worst, double(change[j]) / b);
         }
         st.iterations = it + 1;
         if (worst <= tr.options.tolerance) break;
+        if (!coarse_active.empty()) correct();
     }
 
     st.solve_ms = ms_since(t_solve);
     const auto t_terms = std::chrono::steady_clock::now();
     // The terms: each region's ambient cube, a face per normal class, read from the patch that light
     // arriving on that class is counted in (its own, else its stand-in's nearest): that patch's receivers'
-    // mean indirect irradiance.
-    std::vector<glm::dvec3> E(patches, glm::dvec3(0.0));
-    for (std::uint32_t p : active)
-        for (std::uint32_t i = tr.bounce_offset[p]; i < tr.bounce_offset[p + 1]; ++i)
-            E[p] += double(tr.gather_weight[i]) * B[tr.bounce_region[i]];
+    // mean indirect irradiance, sum_q G_pq B_q, as the last sweep gathered it (within the tolerance).
+    const std::vector<glm::vec3>& E = gathered;
     NodeIrradiance out;
     out.irradiance.assign(nodes, glm::vec3(0.0f));
     out.direction.assign(nodes, glm::vec3(0.0f));
     out.faces.assign(nodes, {});
     out.radiosity.assign(patches, glm::vec3(0.0f));
-    for (std::uint32_t q : active) out.radiosity[q] = glm::vec3(glm::max(B[q] - bd[q], glm::dvec3(0.0)));
+    for (std::uint32_t q : active) out.radiosity[q] = glm::max(B[q] - Bd[q], glm::vec3(0.0f));
     for (std::uint32_t k = 0; k < nodes; ++k) {
         if (!lit_part[tr.region_component[k]]) continue;  // no light in this part of the void: exactly 0
         glm::dvec3 mean(0.0), dir(0.0);
         for (std::uint32_t c = 0; c < 6; ++c) {
             const std::uint32_t p = tr.patch_lookup[6 * k + c];
-            const glm::dvec3 e = p == SKELGI_NO_NODE ? glm::dvec3(0.0) : E[p];
+            const glm::dvec3 e = p == SKELGI_NO_NODE ? glm::dvec3(0.0) : glm::dvec3(E[p]);
             out.faces[k][c] = glm::vec3(e);
             mean += e / 6.0;
             dir += class_axis(c) * (e.x + e.y + e.z);

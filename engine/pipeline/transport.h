@@ -17,15 +17,19 @@
 //   gather     from each receiver, cosine-weighted rays traced with Embree: F_sq, the fraction that first
 //              hits a surface of patch q (the form factor from the receiver to patch q);
 //   bounce     M_pq = sum_{s in p} a_s rho_s F_sq / A_p: the radiosity patch p reflects per unit
-//              radiosity of patch q (A_p = the area of p's receivers); sparse, RGB;
+//              radiosity of patch q (A_p = the area of p's receivers), stored as rho_p G_pq (G below, rho_p
+//              the patch's albedo: exact where its receivers share one albedo, and for every row's sum);
 //   terms      per region an ambient cube (shaders/gpu_types.h), a face per axis direction: the mean
 //              indirect irradiance of its patch of that class, E_p = sum_q G_pq B_q with G_pq = sum_{s in p}
 //              a_s F_sq / A_p (a face without receivers reads the nearest class's, or a neighbouring
 //              region's).
+//   coarse     patches grouped by cells of 32 voxels (and class and part of the void), with Mc = R M P over
+//              the groups: where the later bounces' smooth level is corrected.
 // Per light (transport_irradiance): rays from the light carry its flux to the first surface they hit, so
 // each patch gets the flux Phi_p it receives directly and reflects Bd_p = rho Phi_p / A_p; symmetric
 // Gauss-Seidel sweeps of B = Bd + M B until no patch's radiosity changes by more than the tolerance of
-// itself; then the terms. Regions the light never reaches (a sealed room) stay exactly 0.
+// itself, each followed (from no previous solution) by a correction solved on the coarse level; then the
+// terms. Regions the light never reaches (a sealed room) stay exactly 0.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -62,6 +66,9 @@ struct TransportOptions {
     int light_rays = 4096;
     // Points on an area light (its emitting mesh when it comes from the scene, else a disc of its area).
     int area_light_points = 1024;
+    // The coarse level the later bounces are corrected on: patches grouped by cells of this many voxels a
+    // side (and by normal class and part of the void); 0: none, plain sweeps.
+    int coarse_cell_voxels = 32;
     // Stop the bounces when no region's radiosity changed by more than this fraction of itself in a sweep.
     double tolerance = 0.01;
     int max_iterations = 200;
@@ -88,10 +95,20 @@ struct RegionTransport {
     std::vector<std::uint32_t> patch_region;      // per patch
     std::vector<std::uint32_t> region_component;  // per region: a representative of its part of the void
     std::vector<std::uint8_t> patch_class;        // per patch: 0 +x, 1 -x, 2 +y, 3 -y, 4 +z, 5 -z
-    // M and G (CSR over patches, one column list): entries (patch q, RGB M_pq, G_pq).
+    std::vector<glm::vec3> patch_centre;          // per patch: its receivers' centroid
+    // G (CSR over patches): entries (patch q, G_pq); M_pq = rho_p G_pq with rho_p the patch's albedo (the
+    // mean of its receivers' albedos weighted by what they gather, so that M's row sums are exact).
     std::vector<std::uint32_t> bounce_offset, bounce_region;
-    std::vector<glm::vec3> bounce_value;
     std::vector<float> gather_weight;
+    std::vector<glm::vec3> patch_albedo;
+    // The coarse level: per patch its coarse patch (coarse_of), per coarse patch its area, and the coarse
+    // bounce matrix Mc = R M P (P copies a coarse value to each of its patches, R takes the area-weighted
+    // mean over them), CSR, RGB.
+    std::uint32_t coarse_count = 0;
+    std::vector<std::uint32_t> coarse_of;
+    std::vector<float> coarse_area;
+    std::vector<std::uint32_t> coarse_offset, coarse_column;
+    std::vector<glm::vec3> coarse_value;
     // Per region: its receivers' area (0: none).
     std::vector<float> region_area;
     // Per region the region that stands in for it: itself when it has receivers, else the nearest one that
@@ -127,6 +144,7 @@ struct TransportLightStats {
     double ms = 0.0;               // wall, the whole step
     double rays_ms = 0.0, solve_ms = 0.0, terms_ms = 0.0;  // its parts: light rays, bounces, terms
     int iterations = 0;            // Gauss-Seidel sweeps
+    int coarse_corrections = 0;    // of them, followed by a correction on the coarse level
     std::uint64_t light_rays = 0;
 };
 

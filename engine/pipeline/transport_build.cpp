@@ -1,6 +1,7 @@
 // The region transport's build, once per geometry (engine/pipeline/transport.h has the method): regions,
 // receivers, patches and their stand-ins, form factors, the sparse rows, the emitters' points.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -157,9 +158,13 @@ Patches group_patches(const Build& c, std::vector<Receiver>& rec) {
     c.out.patch_count = std::uint32_t(p.key.size());
     c.out.patch_region.resize(p.key.size());
     c.out.patch_class.resize(p.key.size());
+    c.out.patch_centre.resize(p.key.size());
     for (std::size_t q = 0; q < p.key.size(); ++q) {
         c.out.patch_region[q] = p.key[q] / 6;
         c.out.patch_class[q] = std::uint8_t(p.key[q] % 6);
+        glm::dvec3 centre(0.0);
+        for (std::uint32_t s = p.first[q]; s < p.first[q + 1]; ++s) centre += rec[s].p;
+        c.out.patch_centre[q] = glm::vec3(centre / double(p.first[q + 1] - p.first[q]));
     }
     return p;
 }
@@ -289,38 +294,44 @@ std::vector<std::vector<Entry>> trace_form_factors(const Build& c, const std::ve
     return gather;
 }
 
-// Per patch its bounce row M_p (RGB: the receivers' albedos) and its gather row G_p (the receivers' mean
-// form factors: the patch's mean indirect irradiance is sum_q G_pq B_q), one sparse column list for both.
+// Per patch its gather row G_p (the receivers' mean form factors: the patch's mean indirect irradiance is
+// sum_q G_pq B_q) and its albedo rho_p = sum_q M_pq / sum_q G_pq, M_pq = sum_{s in p} a_s rho_s F_sq / A_p
+// (the receivers' albedos weighted by what each gathers; a patch that gathers nothing: their mean).
 void transfer_rows(const Build& c, const std::vector<Receiver>& rec, const Patches& patches,
                    const std::vector<std::vector<Entry>>& gather, double area_each) {
     RegionTransport& out = c.out;
     const std::uint32_t count = out.patch_count;
-    std::vector<glm::dvec3> m_row(count, glm::dvec3(0.0));
     std::vector<double> g_row(count, 0.0);
     std::vector<std::uint8_t> touched(count, 0);
     std::vector<std::uint32_t> touched_list;
     out.bounce_offset.push_back(0);
     out.patch_area.assign(count, 0.0f);
+    out.patch_albedo.assign(count, glm::vec3(0.0f));
     out.region_area.assign(out.region_count, 0.0f);
     for (std::uint32_t p = 0; p < count; ++p) {
         const double area_p = area_each * double(patches.first[p + 1] - patches.first[p]);
         out.patch_area[p] = float(area_p);
         out.region_area[out.patch_region[p]] += float(area_p);
-        for (std::uint32_t s = patches.first[p]; s < patches.first[p + 1]; ++s)
+        glm::dvec3 reflected(0.0), mean_albedo(0.0);
+        double gathered = 0.0;
+        for (std::uint32_t s = patches.first[p]; s < patches.first[p + 1]; ++s) {
+            mean_albedo += rec[s].albedo;
             for (const Entry& e : gather[s]) {
                 if (!touched[e.patch]) {
                     touched[e.patch] = 1;
                     touched_list.push_back(e.patch);
                 }
-                m_row[e.patch] += rec[s].albedo * (area_each * double(e.fraction) / area_p);
                 g_row[e.patch] += area_each * double(e.fraction) / area_p;
+                reflected += rec[s].albedo * double(e.fraction);
+                gathered += double(e.fraction);
             }
+        }
+        out.patch_albedo[p] = glm::vec3(gathered > 0.0 ? reflected / gathered
+                                                       : mean_albedo / double(patches.first[p + 1] - patches.first[p]));
         std::sort(touched_list.begin(), touched_list.end());
         for (std::uint32_t k : touched_list) {
             out.bounce_region.push_back(k);
-            out.bounce_value.push_back(glm::vec3(m_row[k]));
             out.gather_weight.push_back(float(g_row[k]));
-            m_row[k] = glm::dvec3(0.0);
             g_row[k] = 0.0;
             touched[k] = 0;
         }
@@ -328,6 +339,66 @@ void transfer_rows(const Build& c, const std::vector<Receiver>& rec, const Patch
         out.bounce_offset.push_back(std::uint32_t(out.bounce_region.size()));
     }
     for (std::uint32_t k = 0; k < out.region_count; ++k) out.regions += out.region_area[k] > 0.0f ? 1u : 0u;
+}
+
+// The coarse level: patches grouped by their receivers' centroid in cells of coarse_cell_voxels, by normal
+// class and by part of the void (light never crosses between parts, so a group must not either), and the
+// coarse bounce matrix over the groups.
+void coarse_level(const Build& c, const std::vector<Receiver>& rec, const Patches& patches) {
+    RegionTransport& out = c.out;
+    const std::uint32_t count = out.patch_count;
+    if (c.o.coarse_cell_voxels <= 0 || count == 0) return;
+    const double cell = double(c.o.coarse_cell_voxels) * c.grid.voxel_size;
+    using Key = std::array<std::int64_t, 5>;  // part of the void, class, cell x, y, z
+    std::vector<std::pair<Key, std::uint32_t>> keys(count);
+    for (std::uint32_t p = 0; p < count; ++p) {
+        const glm::dvec3 at = glm::floor((glm::dvec3(out.patch_centre[p]) - c.grid.origin) / cell);
+        keys[p] = {{out.region_component[out.patch_region[p]], out.patch_class[p], std::int64_t(at.x), std::int64_t(at.y),
+                    std::int64_t(at.z)},
+                   p};
+    }
+    std::stable_sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    out.coarse_of.assign(count, 0);
+    out.coarse_count = 0;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        if (i > 0 && keys[i - 1].first < keys[i].first) ++out.coarse_count;
+        out.coarse_of[keys[i].second] = out.coarse_count;
+    }
+    ++out.coarse_count;
+    out.coarse_area.assign(out.coarse_count, 0.0f);
+    std::vector<std::vector<std::uint32_t>> members(out.coarse_count);
+    for (std::uint32_t p = 0; p < count; ++p) {
+        out.coarse_area[out.coarse_of[p]] += out.patch_area[p];
+        members[out.coarse_of[p]].push_back(p);
+    }
+    // Rows of Mc: sum over p in P of (A_p / A_P) rho_p sum over q in Q of G_pq.
+    std::vector<glm::dvec3> row(out.coarse_count, glm::dvec3(0.0));
+    std::vector<std::uint8_t> touched(out.coarse_count, 0);
+    std::vector<std::uint32_t> touched_list;
+    out.coarse_offset.assign(1, 0);
+    for (std::uint32_t P = 0; P < out.coarse_count; ++P) {
+        const double area_P = double(out.coarse_area[P]);
+        for (std::uint32_t p : members[P]) {
+            const glm::dvec3 w = glm::dvec3(out.patch_albedo[p]) * (area_P > 0.0 ? double(out.patch_area[p]) / area_P : 0.0);
+            for (std::uint32_t i = out.bounce_offset[p]; i < out.bounce_offset[p + 1]; ++i) {
+                const std::uint32_t Q = out.coarse_of[out.bounce_region[i]];
+                if (!touched[Q]) {
+                    touched[Q] = 1;
+                    touched_list.push_back(Q);
+                }
+                row[Q] += w * double(out.gather_weight[i]);
+            }
+        }
+        std::sort(touched_list.begin(), touched_list.end());
+        for (std::uint32_t Q : touched_list) {
+            out.coarse_column.push_back(Q);
+            out.coarse_value.push_back(glm::vec3(row[Q]));
+            row[Q] = glm::dvec3(0.0);
+            touched[Q] = 0;
+        }
+        touched_list.clear();
+        out.coarse_offset.push_back(std::uint32_t(out.coarse_column.size()));
+    }
 }
 
 // The scene's area lights: points on their emitting meshes, stratified by area, found again by name and
@@ -366,7 +437,8 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
     const auto t0 = std::chrono::steady_clock::now();
     if (o.rays_per_receiver < 1 || o.rays_per_receiver > 4096 || o.light_rays < 1 || o.light_rays > (1 << 22) ||
         o.area_light_points < 1 || !(o.tolerance > 0.0) || o.max_iterations < 1 || o.max_receivers < 1 ||
-        !(o.receivers_per_region > 0.0) || o.cell_voxels < 1)
+        !(o.receivers_per_region > 0.0) || o.cell_voxels < 1 || o.coarse_cell_voxels < 0 ||
+        o.coarse_cell_voxels > 4096)
         return make_error("transport: options out of range");
     if (skeleton.map.dims != grid.dims || skeleton.map.palette_index.size() != grid.voxel_count())
         return make_error("transport: the skeleton's voxel map does not match the grid");
@@ -391,6 +463,7 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
     choose_stand_ins(c, rec, patches);
     const std::vector<std::vector<Entry>> gather = trace_form_factors(c, rec);
     transfer_rows(c, rec, patches, gather, area_each);
+    coarse_level(c, rec, patches);
     sample_emitters(c);
     out.build_ms = ms_since(t0);
     return out;

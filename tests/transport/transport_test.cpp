@@ -27,7 +27,7 @@ struct Built {
     SceneTransport transport;
 };
 
-Built build(Scene scene, int res, double albedo = -1.0) {
+Built build(Scene scene, int res, double albedo = -1.0, const TransportOptions& options = {}) {
     Built b;
     b.scene = std::move(scene);
     if (albedo >= 0.0)
@@ -39,16 +39,17 @@ Built build(Scene scene, int res, double albedo = -1.0) {
     b.geometry = std::move(*geo);
     TransportSetup setup;
     setup.rays = reference::make_surface_rays;
+    setup.options = options;
     Result<SceneTransport> t = build_scene_transport(b.scene, b.geometry.grid, b.geometry.skeleton, setup);
     EXPECT_TRUE(t) << t.error().message;
     b.transport = std::move(*t);
     return b;
 }
 
-Built build(const std::string& spec, int res, double albedo = -1.0) {
+Built build(const std::string& spec, int res, double albedo = -1.0, const TransportOptions& options = {}) {
     Result<Scene> s = load_scene(spec);
     EXPECT_TRUE(s) << s.error().message;
-    return build(s ? std::move(*s) : Scene{}, res, albedo);
+    return build(s ? std::move(*s) : Scene{}, res, albedo, options);
 }
 
 // In a closed enclosure of one albedo rho, all of a light's flux Phi lands on the walls, and what they
@@ -77,8 +78,9 @@ TEST(Transport, ClosedBoxKeepsEnergy) {
     }
     const double flux = 4.0 * kPi * lights[0].intensity.x;
     const double expected = rho / (1.0 - rho) * flux / area;
-    std::printf("closed box: mean indirect %.3f W/m^2, energy balance %.3f, %zu receivers, %u regions, %d sweeps\n",
-                sum / area, expected, tr.receivers, tr.region_count, stats.iterations);
+    std::printf("closed box: mean indirect %.3f W/m^2, energy balance %.3f, %zu receivers, %u regions, %d sweeps, "
+                "%d coarse corrections\n",
+                sum / area, expected, tr.receivers, tr.region_count, stats.iterations, stats.coarse_corrections);
     EXPECT_NEAR(sum / area, expected, 0.05 * expected) << "receiver area " << area << " m^2, " << stats.iterations
                                                         << " sweeps";
     // What the receivers cover: the box's 6 walls of 2 x 2 m and the blocks' faces in the room (1.8 and
@@ -187,6 +189,46 @@ TEST(Transport, AMovedLightStartsFromItsLastSolution) {
     TransportLightStats foreign_stats;
     transport_irradiance(tr, *b.transport.rays, *moved_table, moved, &foreign_stats, &foreign);
     EXPECT_EQ(foreign_stats.iterations, cold_stats.iterations);
+}
+
+// The coarse level changes how the bounces are solved, not what they solve: the same patches and transfers
+// (same seed) give the same terms to within the tolerance, with fewer passes over the transfers (sweeps plus
+// the corrections' residual passes) in a closed room of high albedo, where plain sweeps are slowest.
+TEST(Transport, TheCoarseLevelSolvesTheSameBouncesInFewerPasses) {
+    TransportOptions plain;
+    plain.coarse_cell_voxels = 0;
+    Built fine = build("builtin:cornell", 64, 0.8, plain);
+    Built coarse = build("builtin:cornell", 64, 0.8);
+    const RegionTransport& a = *fine.transport.transport;
+    const RegionTransport& c = *coarse.transport.transport;
+    ASSERT_EQ(a.patch_count, c.patch_count);
+    ASSERT_EQ(a.coarse_count, 0u);
+    ASSERT_GT(c.coarse_count, 1u);
+    ASSERT_LT(c.coarse_count, c.patch_count / 4);
+    const LightSource light = light_sources(fine.scene)[0];
+    Result<LightTable> table = build_light_table(fine.geometry.skeleton, fine.geometry.grid, light);
+    ASSERT_TRUE(table) << table.error().message;
+    TransportLightStats plain_stats, coarse_stats;
+    const NodeIrradiance x = transport_irradiance(a, *fine.transport.rays, *table, light, &plain_stats);
+    const NodeIrradiance y = transport_irradiance(c, *coarse.transport.rays, *table, light, &coarse_stats);
+    double diff = 0.0, sum = 0.0, worst = 0.0;
+    for (std::uint32_t k = 0; k < a.region_count; ++k)
+        for (std::size_t f = 0; f < 6; ++f) {
+            const double u = double(x.faces[k][f].y), v = double(y.faces[k][f].y);
+            diff += std::abs(u - v);
+            sum += u;
+            if (u > 0.0) worst = std::max(worst, std::abs(u - v) / u);
+        }
+    ASSERT_GT(sum, 0.0);
+    std::printf("coarse level: %u groups of %u patches; %d sweeps plain, %d sweeps + %d corrections; mean "
+                "difference %.4f, largest %.4f\n",
+                c.coarse_count, c.patch_count, plain_stats.iterations, coarse_stats.iterations,
+                coarse_stats.coarse_corrections, diff / sum, worst);
+    EXPECT_EQ(plain_stats.coarse_corrections, 0);
+    EXPECT_GT(coarse_stats.coarse_corrections, 0);
+    EXPECT_LT(coarse_stats.iterations + coarse_stats.coarse_corrections, plain_stats.iterations);
+    EXPECT_LT(diff / sum, 0.02);
+    EXPECT_LT(worst, 0.1);
 }
 
 // A job in transport mode at res 32, with the reference's rays or none.

@@ -26,6 +26,7 @@ struct BenchContext {
     int frames = 0;                          // bench_frames: frames per phase (0: section skipped)
     std::uint32_t width = 1280, height = 720;  // bench_frames: image size
     int transport_cell = TransportOptions{}.cell_voxels;  // lights: the region transport's cells (voxels a side)
+    int transport_coarse = TransportOptions{}.coarse_cell_voxels;  // lights: its coarse level's cells (0: none)
 };
 
 // Median of a sample (the middle value; the mean of the two middle ones for an even count).

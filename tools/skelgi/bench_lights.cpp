@@ -104,6 +104,7 @@ void bench_transport(nlohmann::json& j, const Skeleton& skeleton, const VoxelGri
             }
             j["per_light_ms"]["transport_move"] = median(move);
             j["transport_move_sweeps"] = move_stats.iterations;
+            j["transport_move_coarse_corrections"] = move_stats.coarse_corrections;
         }
     }
     j["transport_build_ms"] = tr.build_ms + setup.rays_ms;
@@ -117,6 +118,9 @@ void bench_transport(nlohmann::json& j, const Skeleton& skeleton, const VoxelGri
                       {"embree_scene_ms", setup.rays_ms},
                       {"light_rays", stats.light_rays},
                       {"sweeps", stats.iterations},
+                      {"coarse_corrections", stats.coarse_corrections},
+                      {"coarse_patches", tr.coarse_count},
+                      {"coarse_entries", tr.coarse_column.size()},
                       {"step_ms", {{"light_rays", stats.rays_ms}, {"bounces", stats.solve_ms}, {"terms", stats.terms_ms}}},
                       {"lost_gather_fraction", tr.lost_gather_fraction}};
 }

@@ -62,6 +62,7 @@ struct BenchArgs {
     int frames = 0;
     std::uint32_t width = 1280, height = 720;
     int transport_cell = TransportOptions{}.cell_voxels;
+    int transport_coarse = TransportOptions{}.coarse_cell_voxels;
 };
 
 }  // namespace
@@ -147,6 +148,7 @@ int run_bench(const BenchArgs& a) {
     ctx.frames = a.frames;
     ctx.width = a.width;
     ctx.transport_cell = a.transport_cell;
+    ctx.transport_coarse = a.transport_coarse;
     ctx.height = a.height;
     ctx.memory_budget = config::kGridMemoryBudget;
     nlohmann::json report;
@@ -173,6 +175,7 @@ int run_bench(const BenchArgs& a) {
              const int counts[] = {1, 8, 64};
              TransportSetup setup = embree_transport();
              setup.options.cell_voxels = c.transport_cell;
+             setup.options.coarse_cell_voxels = c.transport_coarse;
              Result<SceneTransport> t = build_scene_transport(*c.scene, c.grid, *c.skeleton, setup);
              nlohmann::json j = bench_lights_case(*c.scene, c.grid, *c.skeleton, c.runs, counts, t ? &*t : nullptr);
              if (!t) j["transport_error"] = t.error().message;
@@ -226,6 +229,9 @@ Command add_bench_command(CLI::App& app) {
     cmd->add_option("--frames", args->frames, "Frames per phase of the frame_ms section (default 0: skipped)")->check(CLI::Range(1, 100000));
     cmd->add_option("--transport-cell", args->transport_cell,
                     "the region transport's cell, in voxels a side (default 8; docs/transport.md)")->check(CLI::Range(1, 64));
+    cmd->add_option("--transport-coarse", args->transport_coarse,
+                    "the region transport's coarse level, cells in voxels a side (default 32, 0: none; docs/transport.md)")
+        ->check(CLI::Range(0, 4096));
     cmd->add_option("--width", args->width, "frame_ms image width (default 1280)")->check(CLI::Range(1u, 16384u));
     cmd->add_option("--height", args->height, "frame_ms image height (default 720)")->check(CLI::Range(1u, 16384u));
     return {cmd, [args]() { return run_bench(*args); }};

@@ -342,6 +342,9 @@ Command add_compare_command(CLI::App& app) {
     sub->add_option("--transport-cell", args->pixel.transport_cell,
                     "--pixels: the region transport's cell, in voxels a side (docs/transport.md)")
         ->needs(pixels)->check(CLI::Range(1, 64))->capture_default_str();
+    sub->add_option("--transport-coarse", args->pixel.transport_coarse,
+                    "--pixels: the region transport's coarse level, cells in voxels a side (0: none; docs/transport.md)")
+        ->needs(pixels)->check(CLI::Range(0, 4096))->capture_default_str();
     sub->add_option("--cache-dir", args->pixel.cache_dir, "--pixels: reference image cache (default: the reference view's)")
         ->needs(pixels);
     return {sub, [args, spp] {
