@@ -345,6 +345,9 @@ Command add_compare_command(CLI::App& app) {
     sub->add_option("--transport-coarse", args->pixel.transport_coarse,
                     "--pixels: the region transport's coarse level, cells in voxels a side (0: none; docs/transport.md)")
         ->needs(pixels)->check(CLI::Range(0, 4096))->capture_default_str();
+    sub->add_option("--transport-seed", args->pixel.transport_seed,
+                    "--pixels: the region transport's random numbers (receivers, gather and light rays), to see its own variance")
+        ->needs(pixels)->capture_default_str();
     sub->add_option("--cache-dir", args->pixel.cache_dir, "--pixels: reference image cache (default: the reference view's)")
         ->needs(pixels);
     return {sub, [args, spp] {

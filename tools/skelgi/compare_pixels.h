@@ -34,6 +34,7 @@ struct PixelCompareOptions {
     std::filesystem::path image_dir;  // side-by-side PNGs (method | reference | log2 error); empty: none
     int transport_cell = TransportOptions{}.cell_voxels;  // the region transport's cells (voxels a side)
     int transport_coarse = TransportOptions{}.coarse_cell_voxels;  // its coarse level's cells (0: none)
+    std::uint64_t transport_seed = TransportOptions{}.seed;  // its receivers' and rays' random numbers
 };
 
 // Per method, over the comparison units (pixels or blocks) where the reference is lit.
