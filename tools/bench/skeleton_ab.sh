@@ -15,10 +15,9 @@ git -C "$root" archive "$old" skeleton | tar -x -C "$work/old"
 libs=("$root/$build/engine/scene/libskelgi_scene.a" /usr/lib/x86_64-linux-gnu/libtinyobjloader.so.2rc10
       /usr/lib/x86_64-linux-gnu/libtinygltf.so.2.7.0 -lstb -lfmt -lpthread)
 probe() {  # $1 source root of skeleton/, $2 output
-    local srcs=()
-    for f in "$1"/skeleton/*.cpp; do
-        case $(basename "$f") in heuristics*|light_table*|visibility*|reflectivity*|node_surfaces*) ;; *) srcs+=("$f") ;; esac
-    done
+    # Every skeleton/ source: the build reaches into most of them (the node surfaces, the visibility
+    # walks), and a list of exclusions went stale as it grew.
+    local srcs=("$1"/skeleton/*.cpp)
     g++ -std=c++20 -O2 -g -DNDEBUG -I"$1" -I"$root" "$root/tools/bench/skeleton_probe.cpp" \
         "$root/engine/pipeline/scene_grid.cpp" "$root"/util/*.cpp "${srcs[@]}" "${libs[@]}" -o "$2"
 }
