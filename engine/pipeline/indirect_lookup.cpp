@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
 
 namespace skelgi {
 namespace {
@@ -157,16 +158,33 @@ std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const
 namespace {
 
 // The walk and the fallback (lookup_node without the thin-wall check).
+// The fallback's offsets within SKELGI_LOOKUP_FALLBACK_REACH, by squared length, ties in the shader's scan
+// order (z, then y, then x, each from -reach up).
+const std::vector<glm::ivec3>& fallback_offsets() {
+    static const std::vector<glm::ivec3> offsets = [] {
+        std::vector<glm::ivec3> o;
+        const int r = SKELGI_LOOKUP_FALLBACK_REACH;
+        for (int dz = -r; dz <= r; ++dz)
+            for (int dy = -r; dy <= r; ++dy)
+                for (int dx = -r; dx <= r; ++dx) o.emplace_back(dx, dy, dz);
+        auto d2 = [](glm::ivec3 a) { return a.x * a.x + a.y * a.y + a.z * a.z; };
+        std::stable_sort(o.begin(), o.end(), [&](glm::ivec3 a, glm::ivec3 b) { return d2(a) < d2(b); });
+        return o;
+    }();
+    return offsets;
+}
+
 LookupHit lookup_by_normal(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
                            glm::vec3 p, glm::vec3 n) {
     LookupHit hit;
     const glm::ivec3 v(glm::floor((p - origin) / voxel));
     if (!inside(dims, v) || field.size() != std::size_t(dims.x) * dims.y * dims.z) return hit;
     const gpu::LookupCell& cell = field[index(dims, v)];
-    // Axes by decreasing |n| (ties: x, y, z), as the shader orders them.
+    // Axes by decreasing |n| (ties: x, y, z), as the shader orders them (an insertion sort: stable).
     std::array<int, 3> axes = {0, 1, 2};
     const glm::vec3 a = glm::abs(n);
-    std::stable_sort(axes.begin(), axes.end(), [&](int i, int j) { return a[i] > a[j]; });
+    for (int i = 1; i < 3; ++i)
+        for (int j = i; j > 0 && a[axes[j]] > a[axes[j - 1]]; --j) std::swap(axes[j], axes[j - 1]);
     for (int axis : axes) {
         if (!(a[axis] >= kLookupAxisMin)) continue;
         const int dir = 2 * axis + (n[axis] < 0.0f ? 1 : 0);
@@ -179,21 +197,17 @@ LookupHit lookup_by_normal(glm::ivec3 dims, glm::vec3 origin, float voxel, std::
         return hit;
     }
     // Fallback, as the shader: within SKELGI_LOOKUP_FALLBACK_REACH voxels, the nearest voxel with a node whose
-    // offset o lies in front of the surface (o . n > 0; ties: the scan order z, y, x).
-    int best = 1 << 30;
-    for (int dz = -SKELGI_LOOKUP_FALLBACK_REACH; dz <= SKELGI_LOOKUP_FALLBACK_REACH; ++dz)
-        for (int dy = -SKELGI_LOOKUP_FALLBACK_REACH; dy <= SKELGI_LOOKUP_FALLBACK_REACH; ++dy)
-            for (int dx = -SKELGI_LOOKUP_FALLBACK_REACH; dx <= SKELGI_LOOKUP_FALLBACK_REACH; ++dx) {
-                const glm::ivec3 o(dx, dy, dz);
-                const int d2 = dx * dx + dy * dy + dz * dz;
-                if (d2 >= best || !(glm::dot(glm::vec3(o), n) > 0.0f) || !inside(dims, v + o)) continue;
-                const std::uint32_t node = field[index(dims, v + o)].node;
-                if (node == SKELGI_NO_NODE) continue;
-                best = d2;
-                hit.node = node;
-                hit.q = p + glm::vec3(o) * voxel;
-                hit.through_solid = true;
-            }
+    // offset o lies in front of the surface (o . n > 0; ties: the scan order z, y, x). The offsets are visited
+    // by distance, ties in that scan order, so the first match is the shader's answer.
+    for (const glm::ivec3& o : fallback_offsets()) {
+        if (!(glm::dot(glm::vec3(o), n) > 0.0f) || !inside(dims, v + o)) continue;
+        const std::uint32_t node = field[index(dims, v + o)].node;
+        if (node == SKELGI_NO_NODE) continue;
+        hit.node = node;
+        hit.q = p + glm::vec3(o) * voxel;
+        hit.through_solid = true;
+        return hit;
+    }
     return hit;
 }
 
