@@ -52,7 +52,7 @@ std::vector<glm::vec3> node_directions(std::uint32_t node_count, std::span<const
     return out;
 }
 
-std::vector<std::uint8_t> thin_components(const SkeletonGraph& graph, double voxel_size) {
+std::vector<std::uint8_t> thin_components(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph) {
     const std::uint32_t n = graph.node_count();
     std::vector<std::uint32_t> parent(n);
     for (std::uint32_t k = 0; k < n; ++k) parent[k] = k;
@@ -62,21 +62,67 @@ std::vector<std::uint8_t> thin_components(const SkeletonGraph& graph, double vox
     };
     for (const SkeletonGraph::Edge& e : graph.edges)
         if (e.a < n && e.b < n) parent[root(e.a)] = root(e.b);
-    std::vector<double> widest(n, 0.0);
+    std::vector<std::uint8_t> wide(n, 0);
     for (std::uint32_t k = 0; k < n; ++k)
-        widest[root(k)] = std::max(widest[root(k)], k < graph.maxball.size() ? graph.maxball[k] : 0.0);
+        if (k < graph.maxball.size() && graph.maxball[k] >= config::kLookupThinVoxels * grid.voxel_size) wide[root(k)] = 1;
+    // Void voxels at the centre of a void cube of 2 r + 1 voxels: three passes, each keeping the voxels whose
+    // run along one axis reaches r on both sides (a sliding count over the line).
+    const int r = int(std::ceil(config::kLookupThinVoxels));
+    const glm::ivec3 dims = grid.dims;
+    std::vector<std::uint8_t> open(grid.voxel_count());
+    for (std::size_t i = 0; i < open.size(); ++i) open[i] = grid.solid(i) ? 0 : 1;
+    std::vector<std::uint8_t> line, kept;
+    for (int axis = 0; axis < 3; ++axis) {
+        const int len = dims[axis];
+        const int u_axis = (axis + 1) % 3, w_axis = (axis + 2) % 3;
+        line.resize(std::size_t(len));
+        kept.resize(std::size_t(len));
+        for (int w = 0; w < dims[w_axis]; ++w)
+            for (int u = 0; u < dims[u_axis]; ++u) {
+                glm::ivec3 v(0);
+                v[u_axis] = u;
+                v[w_axis] = w;
+                for (int t = 0; t < len; ++t) {
+                    v[axis] = t;
+                    line[std::size_t(t)] = open[index(dims, v)];
+                }
+                int count = 0;  // open voxels in [t - r, t + r]
+                for (int t = 0; t < std::min(len, r); ++t) count += line[std::size_t(t)];
+                for (int t = 0; t < len; ++t) {
+                    if (t + r < len) count += line[std::size_t(t + r)];
+                    if (t - r - 1 >= 0) count -= line[std::size_t(t - r - 1)];
+                    kept[std::size_t(t)] = t - r >= 0 && t + r < len && count == 2 * r + 1 ? 1 : 0;
+                }
+                for (int t = 0; t < len; ++t) {
+                    v[axis] = t;
+                    open[index(dims, v)] = kept[std::size_t(t)];
+                }
+            }
+    }
+    for (std::size_t i = 0; i < open.size(); ++i)
+        if (open[i]) {
+            const std::uint32_t k = map.node_of(i);
+            if (k < n) wide[root(k)] = 1;
+        }
     std::vector<std::uint8_t> thin(n);
-    for (std::uint32_t k = 0; k < n; ++k) thin[k] = widest[root(k)] < config::kLookupThinVoxels * voxel_size ? 1 : 0;
+    for (std::uint32_t k = 0; k < n; ++k) thin[k] = wide[root(k)] ? 0 : 1;
     return thin;
 }
 
 std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph) {
     const std::uint32_t node_count = graph.node_count();
-    const std::vector<std::uint8_t> thin = thin_components(graph, grid.voxel_size);
+    const std::vector<std::uint8_t> thin = thin_components(grid, map, graph);
     const std::size_t voxels = grid.voxel_count();
     std::vector<std::uint32_t> out(voxels, SKELGI_NO_NODE);
+    const glm::ivec3 dims = grid.dims;
     for (std::size_t i = 0; i < voxels; ++i) {
         if (grid.solid(i)) continue;  // the lookup never reads a node through a wall
+        // The grid's outermost layer is its margin (make_grid): no scene there, so nothing a surface should
+        // read. A walk out through an exterior wall thinner than a voxel would otherwise find the sky's
+        // node there.
+        const glm::ivec3 v(int(i % std::size_t(dims.x)), int(i / std::size_t(dims.x) % std::size_t(dims.y)),
+                           int(i / (std::size_t(dims.x) * std::size_t(dims.y))));
+        if (glm::any(glm::equal(v, glm::ivec3(0))) || glm::any(glm::equal(v, dims - 1))) continue;
         const std::uint32_t n = map.node_of(i);
         out[i] = n < node_count && !thin[n] ? n : SKELGI_NO_NODE;
     }

@@ -10,9 +10,10 @@
 // Lookup field, one cell per voxel:
 //   node   the voxel's node when the voxel is void and mapped, lit or not, else SKELGI_NO_NODE. A node no
 //          light reaches reads 0: a sealed room stays dark. The field does not depend on the lights. Nodes
-//          of thin components (thin_components: no maximal ball as wide as config::kLookupThinVoxels, such
-//          as the one-voxel margin of void the grid keeps around the scene, which a lookup at a concave
-//          corner could otherwise reach before the room) are left out, as if their void had no node.
+//          of thin components (thin_components: a pocket a lookup at a concave corner could otherwise
+//          reach before the room) are left out, as if their void had no node, and so is the grid's
+//          outermost layer (its margin: no scene there, but a walk out through a thin exterior wall
+//          would read the sky's node in it).
 //   walk   per axis direction (+x, -x, +y, -y, +z, -z) the steps k = 0..4 from this voxel to the first
 //          voxel with a node along it, through solid voxels only before the first void one (a walk never
 //          crosses a wall: it stops where the void it entered ends; 7: none within 4); bit 28:
@@ -59,8 +60,11 @@ std::vector<gpu::NodeTerm> node_terms(std::uint32_t node_count, std::span<const 
 // Per node 1 when its term is nonzero (some light reaches it).
 std::vector<std::uint8_t> lit_nodes(std::span<const gpu::NodeTerm> terms);
 
-// Per node: 1 when its graph component has no maximal ball of config::kLookupThinVoxels voxels or more.
-std::vector<std::uint8_t> thin_components(const SkeletonGraph& graph, double voxel_size);
+// Per node: 1 when its graph component is thin: no maximal ball of config::kLookupThinVoxels voxels or
+// more among its nodes, and no void voxel of it at the centre of a cube of void 2 r + 1 voxels a side
+// (r = kLookupThinVoxels rounded up; the grid's border counts as solid). The void decides where the
+// nodes cannot: a room open to the sky can collapse, with the sky, to one node in the thin margin.
+std::vector<std::uint8_t> thin_components(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph);
 // Per node, where its light comes from: the mean of the lights' directions weighted by their values' RGB
 // sums, normalised; 0 where no light arrives or the directions cancel. Drawn by the direction view.
 std::vector<glm::vec3> node_directions(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights);

@@ -227,6 +227,12 @@ TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLight) {
     expect_no_dark_surface_facing_lit_void(*this, *ctx, "builtin:corridor");
 }
 
+// A room open to the sky: its void and the sky's are one component, whose skeleton is a single node in the
+// grid's thin margin. The component is still wide (its void is), so the room keeps its lookup.
+TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLightUnderTheSky) {
+    expect_no_dark_surface_facing_lit_void(*this, *ctx, "builtin:thin-wall?light=sun");
+}
+
 TEST_F(Indirect, NoSurfaceFacingLitVoidIsLeftWithoutIndirectLightInTheCorridorScene) {
     if (!std::filesystem::is_directory(SKELGI_SHARED_SCENES))
         GTEST_SKIP() << "needs the shared scenes in " << SKELGI_SHARED_SCENES << " (absent)";
@@ -381,7 +387,6 @@ TEST_F(Indirect, ThinWallsLetNoIndirectLightThrough) {
         ASSERT_TRUE(scene) << scene.error().message;
         const Camera* dark = find_camera(*scene, "dark");
         ASSERT_NE(dark, nullptr);
-        const bool sun = std::string(spec).find("light=sun") != std::string::npos;
         Result<std::unique_ptr<Renderer>> r = Renderer::create(*ctx, *scene);
         ASSERT_TRUE(r) << r.error().message;
         for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective, Heuristic::Transport}) {
@@ -405,11 +410,9 @@ TEST_F(Indirect, ThinWallsLetNoIndirectLightThrough) {
             EXPECT_GT(sealed, 0u);
             EXPECT_EQ(lit_sealed, 0u);
             // Under the sun the lit room and the sky are one piece of void whose skeleton is a single node at
-            // the building's outer corner (maxball 1.7 voxels: a thin component, left out of the lookup), so
-            // the transport, which builds its regions on the lookup, has none there to light.
-            if (!(sun && h == Heuristic::Transport)) {
-                EXPECT_GT(lit, 0u);
-            }
+            // the building's outer corner, 1.7 voxels wide; the piece is wide (thin_components reads its
+            // void), so every method lights the room, the transport included.
+            EXPECT_GT(lit, 0u);
             ASSERT_TRUE((*r)->set_skeleton((*sk)->grid, (*sk)->lookup_map(), (*sk)->lookup_graph(), (*sk)->indirect()));
             for (bool smooth : {false, true}) {
                 RenderSettings st{160, 120, View::Indirect, 0.0f};  // the compare --pixels size: a leak is a few pixels
