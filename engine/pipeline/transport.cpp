@@ -34,6 +34,27 @@ std::size_t RegionTransport::bytes() const {
     return b;
 }
 
+namespace {
+
+// The least rotation that takes unit vector a to unit vector b (Rodrigues' formula about a x b); a half
+// turn about any axis across a when they are opposite.
+glm::dmat3 least_rotation(glm::dvec3 a, glm::dvec3 b) {
+    a = glm::normalize(a);
+    b = glm::normalize(b);
+    const glm::dvec3 v = glm::cross(a, b);
+    const double c = glm::dot(a, b);
+    if (!std::isfinite(c)) return glm::dmat3(1.0);
+    if (c < -1.0 + 1e-12) {
+        glm::dvec3 t, u;
+        basis(a, t, u);
+        return glm::dmat3(2.0 * glm::outerProduct(t, t)) - glm::dmat3(1.0);  // half turn about t
+    }
+    const glm::dmat3 k(glm::dvec3(0.0, v.z, -v.y), glm::dvec3(-v.z, 0.0, v.x), glm::dvec3(v.y, -v.x, 0.0));  // columns
+    return glm::dmat3(1.0) + k + k * k * (1.0 / (1.0 + c));
+}
+
+}  // namespace
+
 NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays& rays, const LightTable& table,
                                     const LightSource& light, TransportLightStats* stats,
                                     const NodeIrradiance* previous) {
@@ -104,10 +125,14 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
         std::vector<Point> pts;
         const RegionTransport::Emitter* match = nullptr;
         for (const RegionTransport::Emitter& e : tr.emitters)
-            if (e.name == light.name && glm::length(e.centre - light.position) <= 1e-6 * diag) match = &e;
+            if (e.name == light.name &&
+                (match == nullptr || glm::length(e.centre - light.position) < glm::length(match->centre - light.position)))
+                match = &e;
         if (match != nullptr) {
+            const glm::dmat3 turn = light.flat ? least_rotation(match->facing, light.normal) : glm::dmat3(1.0);
             for (std::size_t i = 0; i < match->position.size(); ++i)
-                pts.push_back({glm::dvec3(match->position[i]), glm::dvec3(match->normal[i]), glm::dvec3(match->power[i])});
+                pts.push_back({light.position + turn * (glm::dvec3(match->position[i]) - match->centre),
+                               turn * glm::dvec3(match->normal[i]), glm::dvec3(match->power[i])});
         } else if (light.flat) {
             const int K = tr.options.area_light_points;
             glm::dvec3 t, b;

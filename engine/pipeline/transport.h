@@ -114,10 +114,14 @@ struct RegionTransport {
     // Per region the region that stands in for it: itself when it has receivers, else the nearest one that
     // has (over the region graph), SKELGI_NO_NODE when its component has none.
     std::vector<std::uint32_t> stand_in;
-    // Area lights of the scene: the points their emitting meshes are traced with, found by name and centre.
+    // Area lights of the scene: the points their emitting meshes are traced with, found by name (the one
+    // nearest the light's centre among equal names). A light moved or turned since the build (the
+    // walkthrough's drag, before its geometry rebuild; sweep --light-move) carries them along rigidly: moved
+    // by its centre's offset and turned by the least rotation from `facing` to its normal.
     struct Emitter {
         std::string name;
         glm::dvec3 centre{0.0};
+        glm::dvec3 facing{0.0, -1.0, 0.0};  // the light's normal at the build
         std::vector<glm::vec3> position, normal;
         std::vector<glm::vec3> power;  // radiance times the area the point stands for, W/sr
         double point_area = 0.0;

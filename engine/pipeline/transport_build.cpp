@@ -416,6 +416,7 @@ void sample_emitters(const Build& c) {
         RegionTransport::Emitter e;
         e.name = sources[l].name;
         e.centre = sources[l].position;
+        e.facing = sources[l].normal;
         const int K = c.o.area_light_points;
         e.point_area = em.area() / double(K);
         for (int i = 0; i < K; ++i) {

@@ -3,6 +3,7 @@
 // the pipeline.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -229,6 +230,72 @@ TEST(Transport, TheCoarseLevelSolvesTheSameBouncesInFewerPasses) {
     EXPECT_LT(coarse_stats.iterations + coarse_stats.coarse_corrections, plain_stats.iterations);
     EXPECT_LT(diff / sum, 0.02);
     EXPECT_LT(worst, 0.1);
+}
+
+// A closed 4 x 4 x 2 m box lit by a 3.6 x 0.1 m strip under its lid, along x, at depth z.
+Scene strip_room(float z) {
+    Scene s = box_open_to_sky(true);
+    s.source = "test:strip-room";
+    Material lamp{"lamp", glm::vec3(0.0f), -1, {}};
+    lamp.emission = glm::vec3(20.0f);
+    s.materials.push_back(lamp);
+    Mesh m;
+    m.name = "strip";
+    m.material = 1;
+    const float y = 1.9f;  // facing down (counter-clockwise seen from below)
+    m.positions = {{-1.8f, y, z - 0.05f}, {1.8f, y, z - 0.05f}, {1.8f, y, z + 0.05f}, {-1.8f, y, z + 0.05f}};
+    m.normals.assign(4, glm::vec3(0.0f, -1.0f, 0.0f));
+    m.indices = {0, 1, 2, 0, 2, 3};
+    s.meshes.push_back(m);
+    add_emissive_mesh_lights(s);
+    return s;
+}
+
+// The indirect light on the lid's underside (faces of class -y), area-weighted, over its ends (|x| > 1.3 m)
+// and over its middle (|x| < 0.7 m). The floor under a strip is lit along its length and lights the lid
+// above the ends; a disc of its area at its centre lights the floor, and so the lid, mostly in the middle.
+std::array<double, 2> lid_ends_and_middle(const RegionTransport& tr, const NodeIrradiance& e) {
+    std::array<double, 2> sum{0.0, 0.0}, area{0.0, 0.0};
+    for (std::uint32_t p = 0; p < tr.patch_count; ++p) {
+        const std::uint32_t k = tr.patch_region[p], c = tr.patch_class[p];
+        const glm::dvec3 x = tr.partition->graph.position[k];
+        if (c != 3 || x.y < 1.0) continue;
+        const double ax = std::abs(x.x);
+        if (ax > 0.7 && ax < 1.3) continue;
+        const std::size_t i = ax >= 1.3 ? 0 : 1;
+        sum[i] += double(tr.patch_area[p]) * double(e.faces[k][c].y);
+        area[i] += double(tr.patch_area[p]);
+    }
+    return {area[0] > 0.0 ? sum[0] / area[0] : 0.0, area[1] > 0.0 ? sum[1] / area[1] : 0.0};
+}
+
+// A moved area light, before its geometry is rebuilt (the walkthrough's drag; sweep --light-move), is lit
+// from its own emitter's points carried to its new centre: what a transport built with the strip there
+// gives, to within the sampling of two builds, and not what a disc of its area gives.
+TEST(Transport, AMovedAreaLightCarriesItsEmitterAlong) {
+    Built at_back = build(strip_room(-1.5f), 48);
+    Built at_front = build(strip_room(1.5f), 48);
+    const LightSource before = light_sources(at_back.scene)[0], after = light_sources(at_front.scene)[0];
+    ASSERT_EQ(before.name, after.name);
+    ASSERT_GT(glm::length(after.position - before.position), 2.9);
+    const RegionTransport& tr = *at_back.transport.transport;
+    const RegionTransport& ref = *at_front.transport.transport;
+    Result<LightTable> table = build_light_table(at_back.geometry.skeleton, at_back.geometry.grid, after);
+    Result<LightTable> ref_table = build_light_table(at_front.geometry.skeleton, at_front.geometry.grid, after);
+    ASSERT_TRUE(table && ref_table);
+    const std::array<double, 2> moved = lid_ends_and_middle(tr, transport_irradiance(tr, *at_back.transport.rays, *table, after));
+    const std::array<double, 2> built = lid_ends_and_middle(ref, transport_irradiance(ref, *at_front.transport.rays, *ref_table, after));
+    LightSource unknown = after;  // no emitter of this name: a disc of its area
+    unknown.name = "not-in-the-scene";
+    const std::array<double, 2> disc = lid_ends_and_middle(tr, transport_irradiance(tr, *at_back.transport.rays, *table, unknown));
+    std::printf("moved strip, lid's ends and middle: %.4f, %.4f W/m^2; built there %.4f, %.4f; as a disc %.4f, %.4f\n",
+                moved[0], moved[1], built[0], built[1], disc[0], disc[1]);
+    ASSERT_GT(built[0], 0.0);
+    ASSERT_GT(built[1], 0.0);
+    EXPECT_NEAR(moved[0] / built[0], 1.0, 0.08);
+    EXPECT_NEAR(moved[1] / built[1], 1.0, 0.08);
+    // The test can tell the two apart: the disc sends less of the light to the lid's ends.
+    EXPECT_LT((disc[0] / disc[1]) / (built[0] / built[1]), 0.85);
 }
 
 // A job in transport mode at res 32, with the reference's rays or none.
