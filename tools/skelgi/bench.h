@@ -27,6 +27,7 @@ struct BenchContext {
     std::uint32_t width = 1280, height = 720;  // bench_frames: image size
     int transport_cell = TransportOptions{}.cell_voxels;  // lights: the region transport's cells (voxels a side)
     int transport_coarse = TransportOptions{}.coarse_cell_voxels;  // lights: its coarse level's cells (0: none)
+    int transport_light_rays = TransportOptions{}.light_rays;  // lights: its rays from each light per light change
 };
 
 // Median of a sample (the middle value; the mean of the two middle ones for an even count).

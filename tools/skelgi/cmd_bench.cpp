@@ -63,6 +63,7 @@ struct BenchArgs {
     std::uint32_t width = 1280, height = 720;
     int transport_cell = TransportOptions{}.cell_voxels;
     int transport_coarse = TransportOptions{}.coarse_cell_voxels;
+    int transport_light_rays = TransportOptions{}.light_rays;
 };
 
 }  // namespace
@@ -149,6 +150,7 @@ int run_bench(const BenchArgs& a) {
     ctx.width = a.width;
     ctx.transport_cell = a.transport_cell;
     ctx.transport_coarse = a.transport_coarse;
+    ctx.transport_light_rays = a.transport_light_rays;
     ctx.height = a.height;
     ctx.memory_budget = config::kGridMemoryBudget;
     nlohmann::json report;
@@ -176,6 +178,7 @@ int run_bench(const BenchArgs& a) {
              TransportSetup setup = embree_transport();
              setup.options.cell_voxels = c.transport_cell;
              setup.options.coarse_cell_voxels = c.transport_coarse;
+             setup.options.light_rays = c.transport_light_rays;
              Result<SceneTransport> t = build_scene_transport(*c.scene, c.grid, *c.skeleton, setup);
              nlohmann::json j = bench_lights_case(*c.scene, c.grid, *c.skeleton, c.runs, counts, t ? &*t : nullptr);
              if (!t) j["transport_error"] = t.error().message;
@@ -232,6 +235,9 @@ Command add_bench_command(CLI::App& app) {
     cmd->add_option("--transport-coarse", args->transport_coarse,
                     "the region transport's coarse level, cells in voxels a side (default 32, 0: none; docs/transport.md)")
         ->check(CLI::Range(0, 4096));
+    cmd->add_option("--transport-light-rays", args->transport_light_rays,
+                    "the region transport's rays from each light per light change (default 4096; docs/transport.md)")
+        ->check(CLI::Range(1, 1 << 22));
     cmd->add_option("--width", args->width, "frame_ms image width (default 1280)")->check(CLI::Range(1u, 16384u));
     cmd->add_option("--height", args->height, "frame_ms image height (default 720)")->check(CLI::Range(1u, 16384u));
     return {cmd, [args]() { return run_bench(*args); }};

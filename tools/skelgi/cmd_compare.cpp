@@ -348,6 +348,9 @@ Command add_compare_command(CLI::App& app) {
     sub->add_option("--transport-seed", args->pixel.transport_seed,
                     "--pixels: the region transport's random numbers (receivers, gather and light rays), to see its own variance")
         ->needs(pixels)->capture_default_str();
+    sub->add_option("--transport-light-rays", args->pixel.transport_light_rays,
+                    "--pixels: the region transport's rays from each light per light change (default 4096; docs/transport.md)")
+        ->needs(pixels)->check(CLI::Range(1, 1 << 22))->capture_default_str();
     sub->add_option("--cache-dir", args->pixel.cache_dir, "--pixels: reference image cache (default: the reference view's)")
         ->needs(pixels);
     return {sub, [args, spp] {

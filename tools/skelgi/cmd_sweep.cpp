@@ -317,6 +317,9 @@ Command add_sweep_command(CLI::App& app) {
         ->needs(move)->check(CLI::Range(1, 100))->capture_default_str();
     sub->add_option("--transport-cell", args->move.pixel.transport_cell, "--light-move: the region transport's cell (voxels)")
         ->needs(move)->check(CLI::Range(1, 64))->capture_default_str();
+    sub->add_option("--transport-light-rays", args->move.pixel.transport_light_rays,
+                    "--light-move: the region transport's rays from the light per update (default 4096)")
+        ->needs(move)->check(CLI::Range(1, 1 << 22))->capture_default_str();
     sub->add_option("--cache-dir", args->move.pixel.cache_dir, "--light-move: reference image cache")->needs(move);
     sub->add_flag("--json", args->json, "--light-move: print light-move.json to stdout")->needs(move);
     return {sub, [args, res, spp] {

@@ -267,6 +267,7 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
             setup.options.cell_voxels = o.transport_cell;
             setup.options.coarse_cell_voxels = o.transport_coarse;
             setup.options.seed = o.transport_seed;
+            setup.options.light_rays = o.transport_light_rays;
             Result<SceneTransport> t = build_scene_transport(scene, g->grid, g->skeleton, setup);
             if (!t) return t.error();
             transport_ms = t->rays_ms + t->transport->build_ms;

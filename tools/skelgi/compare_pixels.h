@@ -35,6 +35,7 @@ struct PixelCompareOptions {
     int transport_cell = TransportOptions{}.cell_voxels;  // the region transport's cells (voxels a side)
     int transport_coarse = TransportOptions{}.coarse_cell_voxels;  // its coarse level's cells (0: none)
     std::uint64_t transport_seed = TransportOptions{}.seed;  // its receivers' and rays' random numbers
+    int transport_light_rays = TransportOptions{}.light_rays;  // its rays from each light per light change
 };
 
 // Per method, over the comparison units (pixels or blocks) where the reference is lit.

@@ -150,6 +150,7 @@ Result<LightMoveReport> sweep_light_move(const Scene& scene0, const Camera& came
     ts.options.threads = px.threads;
     ts.options.cell_voxels = px.transport_cell;
     ts.options.coarse_cell_voxels = px.transport_coarse;
+    ts.options.light_rays = px.transport_light_rays;
     Result<SceneTransport> transport = build_scene_transport(scene0, grid, skeleton, ts);
     if (!transport) return transport.error();
     const RegionTransport& tr = *transport->transport;
