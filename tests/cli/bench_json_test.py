@@ -3,7 +3,8 @@
 the run's facts and one key per section, and no object of two or more keys appears under two top-level keys
 (a section copied to the top level would; within one section equal values can be a coincidence: with one
 light, per_light_ms equals total_ms), and the light section carries the region transport's per-light time,
-build time and resident bytes. Usage: bench_json_test.py SKELGI. Standard library only.
+build time and resident bytes; `--transport-light-rays` and `--transport-coarse` reach the transport (its
+light ray count, no coarse level). Usage: bench_json_test.py SKELGI. Standard library only.
 """
 import json
 import subprocess
@@ -53,6 +54,17 @@ def main():
     repeated = [paths for paths in seen.values() if len({top(p) for p in paths}) > 1]
     if repeated:
         sys.exit(f"blocks printed more than once: {repeated}")
+    if not lights["transport"].get("coarse_patches", 0) > 0:
+        sys.exit(f"lights.transport.coarse_patches missing or 0 by default: {lights['transport']}")
+    # The transport's knobs reach it.
+    cmd = [sys.argv[1], "bench", "builtin:cornell", "--res", "16", "--runs", "1", "--json", "--transport-light-rays", "512",
+           "--transport-coarse", "0"]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    if p.returncode != 0:
+        sys.exit(f"{' '.join(cmd)}: exit code {p.returncode}\n{p.stderr}")
+    t = json.loads(p.stdout)["lights"]["transport"]
+    if t.get("light_rays") != 512 or t.get("coarse_patches") != 0 or t.get("coarse_corrections") != 0:
+        sys.exit(f"--transport-light-rays 512 --transport-coarse 0 not applied: {t}")
     print(f"ok: {len(doc)} top-level keys, {len(seen)} distinct blocks")
 
 
