@@ -53,6 +53,28 @@ glm::dmat3 least_rotation(glm::dvec3 a, glm::dvec3 b) {
     return glm::dmat3(1.0) + k + k * k * (1.0 / (1.0 + c));
 }
 
+// One symmetric Gauss-Seidel sweep over `order`: forward on even sweeps, backward on odd ones (light that must
+// travel against the order, down a corridor, then moves as fast as light along it).
+template <class Relax>
+void sweep(int it, const std::vector<std::uint32_t>& order, Relax&& relax) {
+    if (it % 2 == 0)
+        for (std::uint32_t j : order) relax(j);
+    else
+        for (std::size_t i = order.size(); i-- > 0;) relax(order[i]);
+}
+
+// The largest change(j) / value(j) over `order`, entries under 1e-9 of the largest value aside.
+template <class Value, class Change>
+double worst_relative_change(const std::vector<std::uint32_t>& order, Value&& value, Change&& change) {
+    double largest = 0.0, worst = 0.0;
+    for (std::uint32_t j : order) largest = std::max(largest, value(j));
+    for (std::uint32_t j : order) {
+        const double v = value(j);
+        if (v > 1e-9 * largest) worst = std::max(worst, change(j) / v);
+    }
+    return worst;
+}
+
 }  // namespace
 
 NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays& rays, const LightTable& table,
@@ -222,26 +244,18 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
             rc[tr.coarse_of[j]] += glm::dvec3(r) * w;
             level[tr.coarse_of[j]] += glm::dvec3(B[j]) * w;
         }
-        double largest = 0.0;
-        for (std::uint32_t P : coarse_active) largest = std::max(largest, level[P].x + level[P].y + level[P].z);
         for (int it = 0; it < tr.options.max_iterations; ++it) {
-            auto relax = [&](std::uint32_t P) {
+            sweep(it, coarse_active, [&](std::uint32_t P) {
                 glm::dvec3 e = rc[P];
                 for (std::uint32_t k = tr.coarse_offset[P]; k < tr.coarse_offset[P + 1]; ++k)
                     e += glm::dvec3(tr.coarse_value[k]) * ec[tr.coarse_column[k]];
                 const glm::dvec3 d = glm::abs(e - ec[P]);
                 moved[P] = d.x + d.y + d.z;
                 ec[P] = e;
-            };
-            if (it % 2 == 0)
-                for (std::uint32_t P : coarse_active) relax(P);
-            else
-                for (std::size_t i = coarse_active.size(); i-- > 0;) relax(coarse_active[i]);
-            double worst = 0.0;
-            for (std::uint32_t P : coarse_active) {
-                const double m = level[P].x + level[P].y + level[P].z;
-                if (m > 1e-9 * largest) worst = std::max(worst, moved[P] / m);
-            }
+            });
+            const double worst = worst_relative_change(
+                coarse_active, [&](std::uint32_t P) { return level[P].x + level[P].y + level[P].z; },
+                [&](std::uint32_t P) { return moved[P]; });
             if (worst <= 0.1 * tr.options.tolerance) break;
         }
         for (std::uint32_t j : active) B[j] = glm::max(B[j] + glm::vec3(ec[tr.coarse_of[j]]), glm::vec3(0.0f));
@@ -249,23 +263,16 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     };
     std::vector<float> change(patches, 0.0f);
     for (int it = 0; !active.empty() && it < tr.options.max_iterations; ++it) {
-        double worst = 0.0, brightest = 0.0;
-        auto relax = [&](std::uint32_t j) {
+        sweep(it, active, [&](std::uint32_t j) {
             gathered[j] = gather(j);
             const glm::vec3 b = Bd[j] + tr.patch_albedo[j] * gathered[j];
             const glm::vec3 diff = glm::abs(b - B[j]);
             change[j] = diff.x + diff.y + diff.z;
             B[j] = b;
-        };
-        if (it % 2 == 0)
-            for (std::uint32_t j : active) relax(j);
-        else
-            for (std::size_t i = active.size(); i-- > 0;) relax(active[i]);
-        for (std::uint32_t j : active) brightest = std::max(brightest, double(B[j].x + B[j].y + B[j].z));
-        for (std::uint32_t j : active) {
-            const double b = double(B[j].x + B[j].y + B[j].z);
-            if (b > 1e-9 * brightest) worst = std::max(worst, double(change[j]) / b);
-        }
+        });
+        const double worst = worst_relative_change(
+            active, [&](std::uint32_t j) { return double(B[j].x + B[j].y + B[j].z); },
+            [&](std::uint32_t j) { return double(change[j]); });
         st.iterations = it + 1;
         if (worst <= tr.options.tolerance) break;
         if (!coarse_active.empty()) correct();
