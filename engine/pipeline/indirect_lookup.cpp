@@ -203,7 +203,6 @@ std::vector<gpu::LookupCell> lookup_field(const VoxelGrid& grid, std::span<const
 
 namespace {
 
-// The walk and the fallback (lookup_node without the thin-wall check).
 // The fallback's offsets within SKELGI_LOOKUP_FALLBACK_REACH, by squared length, ties in the shader's scan
 // order (z, then y, then x, each from -reach up).
 const std::vector<glm::ivec3>& fallback_offsets() {
@@ -220,6 +219,7 @@ const std::vector<glm::ivec3>& fallback_offsets() {
     return offsets;
 }
 
+// The walk and the fallback (lookup_node without the thin-wall check).
 LookupHit lookup_by_normal(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
                            glm::vec3 p, glm::vec3 n) {
     LookupHit hit;
