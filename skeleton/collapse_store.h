@@ -45,7 +45,12 @@ public:
     // from a step) the drain returns and the queue must not be used again.
     template <class Step>
     void drain(std::uint32_t from, Step&& step) {
-        for (std::size_t key = from; key < buckets_.size() && !abandoned_; ++key) {
+        drain_below(from, ~std::size_t(0), step);
+    }
+    // The same for the keys below `limit` only: later keys stay queued.
+    template <class Step>
+    void drain_below(std::uint32_t from, std::size_t limit, Step&& step) {
+        for (std::size_t key = from; key < buckets_.size() && key < limit && !abandoned_; ++key) {
             if (buckets_[key].head == kNil) continue;
             std::uint32_t c = buckets_[key].head;
             std::size_t pos = 0;
@@ -229,6 +234,32 @@ private:
     std::vector<std::uint64_t> words_;
     unsigned shift_ = 0;  // log2 of the bits per label
     std::uint64_t mask_ = 1;
+};
+
+// The same map for an edit's collapse (collapse_edited), which replays every birth of the collapse before
+// it: a flat array of one deadline per lattice edge (12 bytes per lattice point), because hundreds of
+// thousands of births into DeadlineTable cost more than the rest of the replay (measured on two-rooms at
+// 128: 437 700 births). Removed edges keep their entry: an absent face is never looked up again.
+class FlatDeadlines {
+public:
+    static constexpr float kProtected = DeadlineTable::kProtected;
+    explicit FlatDeadlines(std::size_t lattice_points) : v_(3 * lattice_points, kNone) {}
+    float* find(std::uint32_t id) {
+        float& d = v_[slot(id)];
+        return d == kNone ? nullptr : &d;
+    }
+    void set(std::uint32_t id, float value) { v_[slot(id)] = value; }
+    void erase(std::uint32_t) {}
+    // A replayed birth keeps its time (as -(3 + time), exact below 2^24) until the deadline is asked for.
+    void set_birth(std::uint32_t id, std::uint32_t time) { v_[slot(id)] = -3.0f - float(time); }
+    static bool is_birth(float v) { return v <= -3.0f; }
+    static double birth_time(float v) { return -double(v) - 3.0; }
+    std::size_t peak_bytes() const { return v_.size() * sizeof(float); }
+
+private:
+    static constexpr float kNone = -2.0f;
+    static std::size_t slot(std::uint32_t id) { return std::size_t(id >> 3) * 3 + ((id & 7u) - 1u); }  // edges: bits 1-3
+    std::vector<float> v_;
 };
 
 }  // namespace skelgi::collapse_store

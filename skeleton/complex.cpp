@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
+#include <limits>
 #include <numeric>
 #include <type_traits>
 #include <utility>
@@ -168,14 +169,19 @@ private:
     static constexpr std::size_t kBase = std::size_t(1) << 40;  // any index far from 0: offsets are differences
 };
 
+// Edited: the collapse of an edit (collapse_edited), which replays a history where it still holds and marks
+// the faces it handles itself live; a template parameter so that the whole-grid collapse's inner loop has
+// no extra work.
+template <bool Edited>
 class Collapser {
-    // kNone: no bounded complement component, nothing to punch; kUntold: too many to label, every
-    // remaining sheet is punched; kLabelled: comp_ holds them.
+    // kNone: no bounded complement component, nothing to punch; kUntold: too many to label (or, confined,
+    // not labelled), every remaining sheet is punched; kLabelled: comp_ holds them.
     enum class Cavities { kNone, kUntold, kLabelled };
 public:
     Collapser(CubicalComplex& c, const std::vector<std::uint16_t>& d, const std::vector<std::uint16_t>& o,
-              const SkeletonOptions& opt)
-        : c_(c), d_(d), o_(o), lat_(c.layout), ft_(lat_), scale_(opt.lifespan_scale), cancel_(opt.cancel) {}
+              const SkeletonOptions& opt, CollapseHistory* record, std::uint8_t* live = nullptr)
+        : c_(c), d_(d), o_(o), lat_(c.layout), ft_(lat_), scale_(opt.lifespan_scale), cancel_(opt.cancel),
+          record_(record), live_(live), deadlines_(make_deadlines(c.bits.size())) {}
 
     // Complement components, to punch only sheets that enclose a cavity: every cube cell outside the
     // complex gets the component of the solid it belongs to (0: the unbounded one, touching the grid
@@ -250,24 +256,34 @@ public:
         return Cavities::kLabelled;
     }
 
-    CollapseResult run(bool punch) {
-        const Cavities cavities = punch ? label_complement() : Cavities::kNone;
-        // Initially only squares on the void's boundary are free (every edge and point lies in a cube).
+    CollapseResult run(bool punch, const CollapseHistory* history = nullptr) {
+        const Cavities cavities = !punch ? Cavities::kNone : Edited ? Cavities::kUntold : label_complement();
         const std::size_t n = c_.bits.size();
+        // Initially only squares on the void's boundary are free (every edge and point lies in a cube); an
+        // edit starts with its live squares.
         for (std::size_t p = 0; p < n; ++p) {
-            const std::uint8_t b = c_.bits[p];
+            std::uint8_t b = c_.bits[p];
+            if constexpr (Edited) b &= live_[p];
             if (!(b & (kSquareXY | kSquareYZ | kSquareXZ))) continue;
             for (int t = 4; t <= 6; ++t)
                 if (b & (1u << t)) check(p, t, 0);
         }
-        drain(0);
+        if constexpr (Edited) {
+            replay(*history);
+            if (result_.cancelled) return result_;
+        } else {
+            drain(0);
+        }
         if (cavities != Cavities::kNone && !cancelled()) {
             // Punch the remaining closed sheets, thinnest first; a fresh fire front starts at each hole.
             std::vector<std::uint64_t> sheets;
-            for (std::size_t p = 0; p < n; ++p)
+            for (std::size_t p = 0; p < n; ++p) {
+                std::uint8_t b = c_.bits[p];
+                if constexpr (Edited) b &= live_[p];
                 for (int t = 4; t <= 6; ++t)
-                    if (c_.bits[p] & (1u << t))
+                    if (b & (1u << t))
                         sheets.push_back((std::uint64_t(lat_.field_max(d_, p, t)) << 40) | (p << 3) | unsigned(t));
+            }
             if (cancelled()) return result_;
             std::sort(sheets.begin(), sheets.end());
             for (std::uint64_t s : sheets) {
@@ -286,6 +302,7 @@ public:
                 const std::uint32_t now = std::uint32_t(s >> 40);
                 c_.bits[p] &= std::uint8_t(~bit);
                 ++result_.punched;
+                if (record_) record_->events.push_back(CollapseHistory::event(CollapseHistory::kPunch, p * 8 + unsigned(t), now));
                 const FaceList fs = lat_.facets(p, t);
                 for (int i = 0; i < fs.n; ++i) check(fs.f[i].p, bit_index(fs.f[i].bit), now);
                 drain(now);
@@ -299,6 +316,13 @@ public:
         }
         result_.working_bytes = comp_.bytes() + queue_.peak_bytes() + deadlines_.peak_bytes();
         return result_;
+    }
+
+    std::size_t replayed() const { return replayed_; }
+
+    static auto make_deadlines(std::size_t lattice_points) {
+        if constexpr (Edited) return collapse_store::FlatDeadlines(lattice_points);
+        else return collapse_store::DeadlineTable();
     }
 
 private:
@@ -340,6 +364,7 @@ private:
     void check_t(std::size_t p, std::uint32_t now) {
         const std::uint8_t* bits = c_.bits.data();
         if (!(bits[p] & (1u << T))) return;
+        if constexpr (Edited) mark_live(p, std::uint8_t(1u << T));
         int k = 0, which = 0;
         for (int i = 0; i < FaceTables::coface_count(T); ++i)
             if (bits[std::ptrdiff_t(p) + ft_.co[T][i]] & ft_.co_bit[T][i]) ++k, which = i;
@@ -354,10 +379,140 @@ private:
                 dim_of(T) <= 1 ? std::max(dg, now + std::uint32_t(kDistanceScale)) : std::max(dg, now);
             queue_.push(key, id);
         } else if (k == 0 && dim_of(T) == 1) {
-            const double de = field_max<4>(d_.data(), p, T), oe = field_max<4>(o_.data(), p, T);
-            const double deadline = double(now) + scale_ * (oe - de + double(now));
-            deadlines_.set(id, float(deadline));
+            born(id, field_max<4>(d_.data(), p, T), field_max<4>(o_.data(), p, T), now);
         }
+    }
+    // An edge with no square left becomes a curve at `now`: its protection deadline.
+    void born(std::uint32_t id, double de, double oe, std::uint32_t now) {
+        const double deadline = double(now) + scale_ * (oe - de + double(now));
+        deadlines_.set(id, float(deadline));
+        if (record_) record_->events.push_back(CollapseHistory::event(CollapseHistory::kBirth, id, now));
+    }
+    // collapse_edited: the history's events in order, each applied where it still holds, the live faces'
+    // queue drained up to each event's time first (keys below it), and wholly before each punch and at the end.
+    void replay(const CollapseHistory& h) {
+        std::uint8_t* bits = c_.bits.data();
+        std::uint32_t cur = 0;
+        auto live = [&](std::size_t p, std::uint8_t bit) { return (live_[p] & bit) != 0; };
+        // A face whose coface set shrank under a replayed step: the live ones learn it now.
+        auto touch_live_facets = [&](std::size_t p, int t, std::uint32_t now) {
+            for (int i = 0; i < FaceTables::facet_count(t); ++i) {
+                const std::size_t q = std::size_t(std::ptrdiff_t(p) + ft_.fa[t][i]);
+                // one test, nearly always false: present and live
+                if (bits[q] & live_[q] & ft_.fa_bit[t][i]) check(q, bit_index(ft_.fa_bit[t][i]), now);
+            }
+        };
+        auto go_live = [&](std::size_t p, int t, std::uint32_t now) {
+            mark_live(p, std::uint8_t(1u << t));
+            check(p, t, now);
+        };
+        for (std::size_t p = 0; p < c_.bits.size(); ++p)
+            if (live_[p]) live_lo_ = std::min(live_lo_, p), live_hi_ = std::max(live_hi_, p);
+        // Far from every live face (beyond two steps of the lattice in index order) a step's faces and their
+        // cofaces and facets are all replayed ones, whose state is the history's: the step holds as recorded.
+        const std::size_t reach = 2 * (1 + c_.layout.sy + c_.layout.sz);
+        auto far = [&](std::size_t p) { return p + reach < live_lo_ || p > live_hi_ + reach; };
+        for (std::uint64_t e : h.events) {
+            if (cancelled()) return;
+            const std::uint32_t id = std::uint32_t(e);
+            const std::uint32_t time = std::uint32_t((e >> 32) & 0xFFFFFFu);
+            const auto kind = CollapseHistory::Kind((e >> 56) & 3u);
+            const std::size_t p = id >> 3;
+            const int t = int(id & 7);
+            const std::uint8_t bit = std::uint8_t(1u << t);
+            if (kind == CollapseHistory::kPunch) {
+                drain(cur);
+                if (result_.cancelled) return;
+                cur = time;
+                if (!(bits[p] & bit) || live(p, bit)) continue;
+                if (count_present(lat_.cofaces(p, t)) != 0) {
+                    go_live(p, t, time);
+                    continue;
+                }
+                bits[p] &= std::uint8_t(~bit);
+                ++result_.punched;
+                ++replayed_;
+                if (record_) record_->events.push_back(e);
+                touch_live_facets(p, t, time);
+                continue;
+            }
+            if (time > cur) {
+                queue_.drain_below(cur, time, [this](std::uint32_t i, std::uint32_t now) { step(i, now); });
+                if (result_.cancelled) return;
+                cur = time;
+            }
+            if (kind != CollapseHistory::kProtect && far(p)) {
+                if (kind == CollapseHistory::kPair) {
+                    const int which = int((e >> 58) & 7u);
+                    bits[p] &= std::uint8_t(~bit);
+                    bits[std::ptrdiff_t(p) + ft_.co[t][which]] &= std::uint8_t(~ft_.co_bit[t][which]);
+                    ++result_.removed_pairs;
+                    if (record_) record_->events.push_back(e);
+                } else {
+                    deadlines_.set_birth(id, time);
+                    if (record_) record_->events.push_back(e);
+                }
+                ++replayed_;
+                continue;
+            }
+            if (!(bits[p] & bit) || live(p, bit)) continue;  // gone, or the live collapse's
+            if (kind == CollapseHistory::kPair) {
+                const int which = int((e >> 58) & 7u);
+                int k = 0, only = 0;
+                for (int i = 0; i < FaceTables::coface_count(t); ++i)
+                    if (bits[std::ptrdiff_t(p) + ft_.co[t][i]] & ft_.co_bit[t][i]) ++k, only = i;
+                const std::size_t gp = std::size_t(std::ptrdiff_t(p) + ft_.co[t][which]);
+                const std::uint8_t gbit = ft_.co_bit[t][which];
+                if (k != 1 || only != which || live(gp, gbit)) {
+                    go_live(p, t, time);
+                    continue;
+                }
+                bits[p] &= std::uint8_t(~bit);
+                bits[gp] &= std::uint8_t(~gbit);
+                ++result_.removed_pairs;
+                ++replayed_;
+                // A removed edge's deadline is not erased: an absent face is never looked up again, and
+                // the probe costs a cache miss per point.
+                if (record_) record_->events.push_back(e);
+                touch_live_facets(gp, bit_index(gbit), time);
+                touch_live_facets(p, t, time);
+            } else if (kind == CollapseHistory::kBirth) {
+                if (count_present(lat_.cofaces(p, t)) != 0) {
+                    go_live(p, t, time);
+                    continue;
+                }
+                deadlines_.set_birth(id, time);
+                if (record_) record_->events.push_back(e);
+                ++replayed_;
+            } else {  // kProtect
+                float* deadline = deadlines_.find(id);
+                if (deadline && *deadline == collapse_store::DeadlineTable::kProtected) continue;
+                deadlines_.set(id, collapse_store::FlatDeadlines::kProtected);
+                ++result_.protected_edges;
+                ++replayed_;
+                if (record_) record_->events.push_back(e);
+            }
+        }
+        drain(cur);
+    }
+    void mark_live(std::size_t p, std::uint8_t bit) {
+        live_[p] |= bit;
+        live_lo_ = std::min(live_lo_, p);
+        live_hi_ = std::max(live_hi_, p);
+    }
+    // The deadline of a live curve edge, or null. An edit's replayed births keep only their time until a
+    // live step asks (collapse_store::FlatDeadlines).
+    float* deadline_of(std::uint32_t id) {
+        float* d = deadlines_.find(id);
+        if constexpr (Edited) {
+            if (d && collapse_store::FlatDeadlines::is_birth(*d)) {
+                const std::size_t p = id >> 3;
+                const int t = int(id & 7);
+                const double now = collapse_store::FlatDeadlines::birth_time(*d);
+                *d = float(now + scale_ * (double(lat_.field_max(o_, p, t)) - double(lat_.field_max(d_, p, t)) + now));
+            }
+        }
+        return d;
     }
     // True once the collapse was cancelled, or when SkeletonOptions::cancel is set now (then marks it).
     bool cancelled() {
@@ -396,11 +551,12 @@ private:
         const std::uint32_t gid = std::uint32_t(gp * 8 + std::size_t(tg));
         if constexpr (T == 0) {
             // Lifespan filter: an old enough curve edge is kept for good.
-            float* deadline = deadlines_.find(gid);
+            float* deadline = deadline_of(gid);
             if (deadline && *deadline == collapse_store::DeadlineTable::kProtected) return;
             if (deadline && double(now) > double(*deadline)) {
                 *deadline = collapse_store::DeadlineTable::kProtected;
                 ++result_.protected_edges;
+                if (record_) record_->events.push_back(CollapseHistory::event(CollapseHistory::kProtect, gid, now));
                 return;
             }
             bits[p] &= std::uint8_t(~bit);
@@ -412,6 +568,8 @@ private:
             bits[gp] &= std::uint8_t(~gbit);
             ++result_.removed_pairs;
         }
+        if (record_) record_->events.push_back(CollapseHistory::event(CollapseHistory::kPair, p * 8 + std::size_t(T), now, which));
+        if constexpr (Edited) mark_live(gp, gbit);
         if (dim_of(T) == 2 && !comp_.empty()) {  // g is a cube: it joins the cell across p
             const std::size_t other = std::size_t(std::ptrdiff_t(p) + ft_.co[T][which == 0 ? 1 : 0]);
             comp_.set(gp, comp_.get(other));
@@ -465,9 +623,13 @@ private:
     FaceTables ft_;
     double scale_;
     const std::atomic<bool>* cancel_;
+    CollapseHistory* record_;
+    std::uint8_t* live_;
+    std::size_t live_lo_ = ~std::size_t(0), live_hi_ = 0;  // index range of the live faces' lattice points
     std::size_t steps_ = 0;
+    std::size_t replayed_ = 0;
     collapse_store::BucketQueue queue_;
-    collapse_store::DeadlineTable deadlines_;
+    std::conditional_t<Edited, collapse_store::FlatDeadlines, collapse_store::DeadlineTable> deadlines_;
     CollapseResult result_;
 };
 
@@ -507,9 +669,39 @@ CubicalComplex void_complex(const VoxelGrid& grid) {
 }
 
 CollapseResult collapse(CubicalComplex& c, const std::vector<std::uint16_t>& distance,
-                        const std::vector<std::uint16_t>& opening, const SkeletonOptions& options) {
-    Collapser k(c, distance, opening, options);
+                        const std::vector<std::uint16_t>& opening, const SkeletonOptions& options,
+                        CollapseHistory* record) {
+    Collapser<false> k(c, distance, opening, options, record);
     return k.run(options.punch_cavities);
+}
+
+EditedCollapse collapse_edited(CubicalComplex& c, const std::vector<std::uint16_t>& distance,
+                               const std::vector<std::uint16_t>& opening, const SkeletonOptions& options,
+                               const CollapseHistory& before, const VoxelBox& changed, CollapseHistory* record) {
+    EditedCollapse out;
+    std::vector<std::uint8_t> live(c.bits.size(), 0);
+    // Live from the start: every face with an incident voxel in the box (its lattice point is in
+    // box.lo .. box.hi + 1 and each face type at it has the voxel at that point, or at one step below it).
+    if (!changed.empty()) {
+        const glm::ivec3 lo = glm::max(changed.lo, glm::ivec3(0)), hi = glm::min(changed.hi + 1, c.layout.dims - 3);
+        for (int z = lo.z; z <= hi.z; ++z)
+            for (int y = lo.y; y <= hi.y; ++y)
+                for (int x = lo.x; x <= hi.x; ++x) live[c.layout.index(x, y, z)] = 0xFF;
+    }
+    if (record) record->events.reserve(record->events.size() + before.events.size() + before.events.size() / 8);
+    Collapser<true> k(c, distance, opening, options, record, live.data());
+    out.result = k.run(options.punch_cavities, &before);
+    out.replayed = k.replayed();
+    VoxelBox box{glm::ivec3(std::numeric_limits<int>::max()), glm::ivec3(std::numeric_limits<int>::min())};
+    for (std::size_t p = 0; p < live.size(); ++p) {
+        if (!live[p]) continue;
+        out.live_faces += std::size_t(std::popcount(unsigned(live[p])));
+        const glm::ivec3 v = c.layout.coords(p);
+        box.lo = glm::min(box.lo, v);
+        box.hi = glm::max(box.hi, v);
+    }
+    out.live_box = box.empty() ? VoxelBox{} : box;
+    return out;
 }
 
 }  // namespace skelgi

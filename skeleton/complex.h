@@ -66,7 +66,43 @@ struct CollapseResult {
 
 // Distance-ordered collapse by free pairs with the lifespan filter (docs/skeleton.md). distance, opening:
 // 16-bit fixed point (kDistanceScale), padded layout, 0 outside the void.
+// What a collapse did, in order, so that an edit can replay it (collapse_edited): each event is the face
+// id (lattice index * 8 + bit index) in bits 0-31, the fire-front time in bits 32-55, the kind in bits
+// 56-57 and, for a pair, which of the free face's cofaces went with it in bits 58-60.
+struct CollapseHistory {
+    enum Kind : std::uint64_t { kPair = 0, kBirth = 1, kProtect = 2, kPunch = 3 };
+    std::vector<std::uint64_t> events;
+    static std::uint64_t event(Kind kind, std::size_t id, std::uint32_t time, int coface = 0) {
+        return std::uint64_t(std::uint32_t(id)) | (std::uint64_t(time & 0xFFFFFFu) << 32) | (std::uint64_t(kind) << 56) |
+               (std::uint64_t(coface) << 58);
+    }
+    std::size_t bytes() const { return events.size() * 8; }
+};
+
+// Distance-ordered collapse by free pairs with the lifespan filter (docs/skeleton.md). distance, opening:
+// 16-bit fixed point (kDistanceScale), padded layout, 0 outside the void. `record`: when set, gets what
+// the collapse did appended (a curve's birth and protection, each pair and punch).
 CollapseResult collapse(CubicalComplex& c, const std::vector<std::uint16_t>& distance,
-                        const std::vector<std::uint16_t>& opening, const SkeletonOptions& options);
+                        const std::vector<std::uint16_t>& opening, const SkeletonOptions& options,
+                        CollapseHistory* record = nullptr);
+
+// The collapse of an edited grid's void complex `c` (docs/skeleton.md, "Edits"), given the history of
+// the collapse before the edit and the box of the voxels that changed. The faces with an incident voxel
+// in the box are live from the start; every other face follows the history at its time while the
+// history's step is still possible there (a pair: the face present, still free and with the same coface;
+// a birth: an edge with no square left), and turns live where it is not. Live faces collapse as in
+// collapse(), and any face a live step touches turns live. Every step taken is an elementary collapse
+// (or a punch), so the complex keeps the void's homotopy type less the punches; with options'
+// punch_cavities the sheets left among live faces are all punched (no complement labels here: callers
+// check the topology). `live_box` gets the bounding box of the live faces' lattice points.
+struct EditedCollapse {
+    CollapseResult result;
+    std::size_t replayed = 0;    // history events applied as recorded
+    std::size_t live_faces = 0;  // faces the live collapse handled
+    VoxelBox live_box;
+};
+EditedCollapse collapse_edited(CubicalComplex& c, const std::vector<std::uint16_t>& distance,
+                               const std::vector<std::uint16_t>& opening, const SkeletonOptions& options,
+                               const CollapseHistory& before, const VoxelBox& changed, CollapseHistory* record = nullptr);
 
 }  // namespace skelgi

@@ -17,6 +17,15 @@ struct Aabb {
     bool empty() const { return !(min.x <= max.x && min.y <= max.y && min.z <= max.z); }
 };
 
+// A box of voxels, inclusive corners (an edit's changed voxels, the part of a grid it re-collapses).
+struct VoxelBox {
+    glm::ivec3 lo{0}, hi{-1};
+    bool empty() const { return hi.x < lo.x || hi.y < lo.y || hi.z < lo.z; }
+    std::size_t voxels() const {
+        return empty() ? 0 : std::size_t(hi.x - lo.x + 1) * std::size_t(hi.y - lo.y + 1) * std::size_t(hi.z - lo.z + 1);
+    }
+};
+
 // Voxel (x, y, z) covers [origin + voxel_size * (x,y,z), origin + voxel_size * (x+1,y+1,z+1)].
 // Linear index: x + dims.x * (y + dims.y * z). Bit i lives in word i / 64 at bit i % 64.
 struct VoxelGrid {

@@ -6,6 +6,8 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -142,9 +144,81 @@ void copy_fields(const VoxelGrid& grid, const PaddedLayout& layout, const std::v
             }
 }
 
-}  // namespace
+std::string fmt_topology_mismatch(const Topology& got, const Topology& want) {
+    return "the replayed collapse left b0 " + std::to_string(got.components) + " b1 " + std::to_string(got.tunnels) +
+           " b2 " + std::to_string(got.cavities) + " where the void has b0 " + std::to_string(want.components) +
+           " b1 " + std::to_string(want.tunnels);
+}
 
-Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& options) {
+// What rebuild_skeleton brings to the build: the previous complex and the voxels that changed.
+struct Edit {
+    const CollapseHistory* before = nullptr;
+    VoxelBox changed;
+    std::string fallback;  // set: collapse the whole grid, for this reason
+};
+
+// The box of the voxels whose solid bit differs between two grids of one geometry (empty: none).
+VoxelBox changed_voxels(const VoxelGrid& a, const VoxelGrid& b) {
+    VoxelBox box{glm::ivec3(std::numeric_limits<int>::max()), glm::ivec3(std::numeric_limits<int>::min())};
+    const std::size_t n = a.voxel_count();
+    for (std::size_t w = 0; w < a.solid_bits.size(); ++w) {
+        std::uint64_t diff = a.solid_bits[w] ^ b.solid_bits[w];
+        while (diff) {
+            const std::size_t i = w * 64 + std::size_t(std::countr_zero(diff));
+            diff &= diff - 1;
+            if (i >= n) break;
+            const int x = int(i % std::size_t(a.dims.x)), y = int((i / std::size_t(a.dims.x)) % std::size_t(a.dims.y)),
+                      z = int(i / (std::size_t(a.dims.x) * std::size_t(a.dims.y)));
+            box.lo = glm::min(box.lo, glm::ivec3(x, y, z));
+            box.hi = glm::max(box.hi, glm::ivec3(x, y, z));
+        }
+    }
+    return box.empty() ? VoxelBox{} : box;
+}
+
+// The collapse of an edit: the previous history replayed wherever it holds, live elsewhere
+// (collapse_edited); accepted when the complex has the topology a whole collapse leaves (the void's
+// components and tunnels, no cavity when punching), else the whole grid's collapse. `want`: the void's.
+struct EditResult {
+    CubicalComplex complex;
+    CollapseResult result;
+    Topology topology;  // of `complex`
+};
+EditResult edited_collapse(const VoxelGrid& grid, const Edit& edit, const std::vector<std::uint16_t>& dist,
+                           const std::vector<std::uint16_t>& open, const SkeletonOptions& options, const Topology& want,
+                           SkeletonRebuild& info, CollapseHistory* history) {
+    info.changed = edit.changed;
+    EditResult out;
+    if (edit.fallback.empty()) {
+        out.complex = void_complex(grid);
+        CollapseHistory record;
+        const EditedCollapse ec =
+            collapse_edited(out.complex, dist, open, options, *edit.before, edit.changed, history ? &record : nullptr);
+        out.result = ec.result;
+        info.replayed = ec.replayed;
+        info.live_faces = ec.live_faces;
+        info.recollapsed = ec.live_box;
+        if (out.result.cancelled) return out;
+        out.topology = complex_topology(out.complex);
+        if (out.topology.components == want.components && out.topology.tunnels == want.tunnels &&
+            out.topology.cavities == (options.punch_cavities ? 0 : want.cavities)) {
+            if (history) *history = std::move(record);
+            info.incremental = true;
+            return out;
+        }
+        info.fallback = fmt_topology_mismatch(out.topology, want);
+    } else {
+        info.fallback = edit.fallback;
+    }
+    out.complex = void_complex(grid);
+    if (history) *history = CollapseHistory{};
+    out.result = collapse(out.complex, dist, open, options, history);
+    out.topology = complex_topology(out.complex);
+    info.recollapsed = VoxelBox{glm::ivec3(0), grid.dims - 1};
+    return out;
+}
+
+Result<Skeleton> build(const VoxelGrid& grid, const SkeletonOptions& options, const Edit* edit) {
     const auto t_total = Clock::now();
     auto cancelled = [&] { return options.cancel && options.cancel->load(std::memory_order_relaxed); };
     const Result<std::size_t> solid = checked_solid_count(grid, options);
@@ -172,12 +246,33 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
     if (cancelled()) return make_error(kSkeletonCancelled);
 
     // Collapse (step 4). The void's chi is read off its complex before the collapse, so that the complex
-    // is built once.
+    // is built once. An edit counts the void's topology first: it decides whether its confined collapse
+    // is accepted.
     t0 = Clock::now();
-    CubicalComplex cx = void_complex(grid);
-    const std::int64_t void_euler = euler_characteristic(cx);
-    if (cancelled()) return make_error(kSkeletonCancelled);
-    const CollapseResult cr = collapse(cx, dist, open, options);
+    CubicalComplex cx;
+    CollapseResult cr;
+    CollapseHistory history;
+    // The history costs 8 bytes per event, about 5.6 events per void voxel (two-rooms at 128: 2.04 M for
+    // 366 k): over the budget it is not kept, and the next edit is a whole build.
+    const bool record = options.keep_history && 6 * 8 * sk.stats.void_voxels <= options.history_budget;
+    if (options.keep_history && !record)
+        sk.stats.history_refused = "the collapse history would take about " +
+                                   std::to_string(6 * 8 * sk.stats.void_voxels >> 20) + " MiB, over the budget of " +
+                                   std::to_string(options.history_budget >> 20) + " MiB";
+    std::optional<Topology> collapsed_topology;
+    if (edit) {
+        sk.stats.void_topology = void_topology_with_euler(grid, void_euler(grid));
+        EditResult ec = edited_collapse(grid, *edit, dist, open, options, sk.stats.void_topology, sk.stats.rebuild,
+                                            record ? &history : nullptr);
+        cx = std::move(ec.complex);
+        cr = ec.result;
+        collapsed_topology = ec.topology;
+    } else {
+        cx = void_complex(grid);
+        sk.stats.void_topology.euler = euler_characteristic(cx);
+        if (cancelled()) return make_error(kSkeletonCancelled);
+        cr = collapse(cx, dist, open, options, record ? &history : nullptr);
+    }
     sk.timings.collapse = ms_since(t0);
     if (cr.cancelled || cancelled()) return make_error(kSkeletonCancelled);
     peak = std::max(peak, 4 * layout.size() + cx.bits.size() + cr.working_bytes);
@@ -190,7 +285,11 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
 
     // Graph (step 5), then the optional merging of overlapping nodes (skeleton/merge.h).
     t0 = Clock::now();
-    sk.stats.complex_topology = complex_topology(cx);
+    sk.stats.complex_topology = collapsed_topology ? *collapsed_topology : complex_topology(cx);
+    if (record) {
+        sk.memory.history = history.bytes();
+        sk.history = std::make_shared<const CollapseHistory>(std::move(history));
+    }
     GraphBuild gb = build_graph(std::move(cx), cr.remaining_squares > 0, std::move(dist), grid, options.node_spacing);
     sk.stats.lattice_nodes = gb.lattice_coord.size();
     SkeletonGraph& g = sk.graph;
@@ -206,7 +305,7 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
 
     // Topology of the void and of the graph. The void's floods run here, once the collapse's per-point
     // arrays are gone, so their stacks add to less.
-    sk.stats.void_topology = void_topology_with_euler(grid, void_euler);
+    if (!edit) sk.stats.void_topology = void_topology_with_euler(grid, sk.stats.void_topology.euler);
     const GraphTopology gt = graph_topology(g);
     sk.stats.graph_components = gt.components;
     sk.stats.endpoints = gt.endpoints;
@@ -238,6 +337,24 @@ Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& op
 #endif
     sk.timings.total = ms_since(t_total);
     return sk;
+}
+
+}  // namespace
+
+Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& options) {
+    return build(grid, options, nullptr);
+}
+
+Result<Skeleton> rebuild_skeleton(const Skeleton& before, const VoxelGrid& before_grid, const VoxelGrid& grid,
+                                  const SkeletonOptions& options) {
+    Edit edit;
+    edit.before = before.history.get();
+    if (!edit.before) edit.fallback = "the previous skeleton kept no collapse history";
+    else if (grid.dims != before_grid.dims || grid.origin != before_grid.origin ||
+             grid.voxel_size != before_grid.voxel_size || grid.solid_bits.size() != before_grid.solid_bits.size())
+        edit.fallback = "the grid's dimensions, origin or voxel size changed";
+    else edit.changed = changed_voxels(before_grid, grid);
+    return build(grid, options, &edit);
 }
 
 }  // namespace skelgi

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -53,8 +54,26 @@ struct SkeletonOptions {
     // hardware threads. The collapse, the opening flood and the map stay on the calling thread. Every
     // step's result is independent of the count (tests/skeleton/determinism_test.cpp builds at 1, 2, 8).
     int threads = 1;
+    // Keep the collapse's history (Skeleton::history: its pairs in order, 4 bytes each, about 2 per void
+    // voxel) so that rebuild_skeleton can start an edit from it. Off: the same skeleton, without it.
+    bool keep_history = false;
+    // Bytes the kept history may take (estimated before the collapse from the void's voxel count); over it
+    // none is kept (SkeletonStats::history_refused says so). 128 MiB: about 2.8 M void voxels.
+    std::size_t history_budget = std::size_t(128) << 20;
 };
 inline constexpr const char* kSkeletonCancelled = "skeleton: cancelled";
+
+// How rebuild_skeleton made a skeleton (docs/skeleton.md, "Edits").
+struct SkeletonRebuild {
+    bool incremental = false;   // the previous collapse was replayed where it held; false: a whole build
+    VoxelBox changed;           // voxels whose solid bit differs from the previous grid's
+    VoxelBox recollapsed;       // lattice points of the faces collapsed anew (the whole grid when not incremental)
+    std::size_t replayed = 0;   // the previous collapse's steps taken as they were
+    std::size_t live_faces = 0; // faces collapsed anew
+    std::string fallback;       // why the whole grid was collapsed instead (empty when incremental)
+};
+
+struct CollapseHistory;  // skeleton/complex.h
 
 struct SkeletonStats {
     std::size_t void_voxels = 0;
@@ -69,6 +88,8 @@ struct SkeletonStats {
     std::size_t graph_components = 0;
     std::int64_t graph_cycles = 0;  // E - V + C
     std::size_t unmapped_void_voxels = 0;  // void voxels whose region holds no node
+    SkeletonRebuild rebuild;               // rebuild_skeleton only
+    std::string history_refused;           // keep_history asked for, and why none was kept
 };
 
 struct SkeletonTimings {  // milliseconds
@@ -78,6 +99,7 @@ struct SkeletonTimings {  // milliseconds
 struct SkeletonMemory {  // bytes
     std::size_t grid = 0;      // solid bits
     std::size_t skeleton = 0;  // graph + voxel->node map (resident after the build)
+    std::size_t history = 0;   // the kept collapse history (SkeletonOptions::keep_history), else 0
     std::size_t peak_estimate = 0;  // largest working set the build allocated at once
 };
 
@@ -93,9 +115,23 @@ struct Skeleton {
     // Only with SkeletonOptions::keep_fields: per voxel, in voxels (0 on solid voxels).
     std::vector<float> distance;  // Euclidean distance from the voxel centre to the nearest solid voxel centre
     std::vector<float> opening;   // radius of the largest void ball (of the distance map) covering the voxel
+    // Only with SkeletonOptions::keep_history: the pairs the collapse removed, in order
+    // (skeleton/complex.h), which rebuild_skeleton replays outside an edit.
+    std::shared_ptr<const CollapseHistory> history;
 };
 
 // Errors: a grid without void or without any solid voxel, inconsistent grid storage, bad options.
 Result<Skeleton> build_skeleton(const VoxelGrid& grid, const SkeletonOptions& options = {});
+
+// The skeleton of `grid`, an edit of `before_grid` (same dims, origin and voxel size) whose skeleton
+// `before` kept its collapse history: the distance and opening maps, the graph and the map are made
+// whole, but the collapse replays `before`'s steps wherever they still hold and collapses anew only the
+// faces of the changed voxels and those whose step no longer holds (skeleton/complex.h, collapse_edited).
+// The result is accepted when its complex has the void's components and tunnels and no cavity left (as a
+// whole build leaves them), otherwise the whole grid is collapsed; stats.rebuild says which. It keeps its
+// own history when the options ask for it. Without a kept history or with another grid geometry it is
+// build_skeleton. Errors: build_skeleton's.
+Result<Skeleton> rebuild_skeleton(const Skeleton& before, const VoxelGrid& before_grid, const VoxelGrid& grid,
+                                  const SkeletonOptions& options = {});
 
 }  // namespace skelgi
