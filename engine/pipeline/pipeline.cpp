@@ -16,7 +16,10 @@ Result<VoxelGrid> voxelize_geometry(const Scene& scene, const GeometryOptions& o
 }
 
 Result<Skeleton> skeletonize_geometry(const Scene& scene, const VoxelGrid& grid, const GeometryOptions& options) {
-    Result<Skeleton> skeleton = build_skeleton(grid, options.skeleton);
+    Result<Skeleton> skeleton =
+        options.edit_of_grid && options.edit_of_skeleton
+            ? rebuild_skeleton(*options.edit_of_skeleton, *options.edit_of_grid, grid, options.skeleton)
+            : build_skeleton(grid, options.skeleton);
     if (!skeleton) return make_error(fmt::format("{}: res {}: {}", scene.source, options.res, skeleton.error().message));
     return skeleton;
 }

@@ -30,6 +30,11 @@ struct GeometryOptions {
     SkeletonOptions skeleton;
     std::size_t memory_budget = config::kGridMemoryBudget;
     VoxelizeFn voxelize;  // empty: voxelize_scene (CPU)
+    // An edit of a geometry built before: its grid and its skeleton (built with skeleton.keep_history).
+    // Set, the skeleton is rebuild_skeleton's (the previous collapse replayed away from the change);
+    // null, build_skeleton's.
+    const VoxelGrid* edit_of_grid = nullptr;
+    const Skeleton* edit_of_skeleton = nullptr;
 };
 
 // Steps 1-6: the grid and the skeleton built on it (which owns its per-node surface statistics).

@@ -252,6 +252,7 @@ bool SkeletonJob::rebuild(const GeometryEdit& edit, SnapshotTimings& timings, st
     geometry.res = options_.res;
     geometry.skeleton = options_.skeleton;
     geometry.skeleton.cancel = &stop_;  // the destructor does not wait for the whole build
+    geometry.skeleton.keep_history = options_.incremental_edits;
     geometry.memory_budget = options_.memory_budget;
     geometry.voxelize = options_.voxelize;
     std::shared_ptr<const VoxelGrid> grid = edit.grid;
@@ -266,6 +267,10 @@ bool SkeletonJob::rebuild(const GeometryEdit& edit, SnapshotTimings& timings, st
         grid = std::make_shared<const VoxelGrid>(std::move(*g));
     }
     if (stopping()) return false;
+    if (options_.incremental_edits && geometry_.skeleton && geometry_.grid) {
+        geometry.edit_of_grid = geometry_.grid.get();
+        geometry.edit_of_skeleton = geometry_.skeleton.get();
+    }
     const auto t = Clock::now();
     Result<Skeleton> skeleton = skeletonize_geometry(*edit.scene, *grid, geometry);
     timings.skeleton = ms_since(t);

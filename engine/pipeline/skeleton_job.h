@@ -43,7 +43,8 @@ struct HeuristicChoice {
     ForwardOptions forward;
 };
 
-// A geometry edit: a full rebuild. The scene supplies the triangles (when no grid is given) and the surface
+// A geometry edit: a new grid and skeleton (the collapse replayed away from the change when the grid has the
+// previous one's dimensions: JobOptions::incremental_edits). The scene supplies the triangles (when no grid is given) and the surface
 // samples of the reflective heuristic; its lights are NOT used (lights are managed with add/update/remove).
 struct GeometryEdit {
     std::shared_ptr<const Scene> scene;
@@ -73,6 +74,10 @@ struct JobOptions {
     // that the transport cannot run. `transport` tunes the build (its threads are light_threads).
     SurfaceRaysFn surface_rays;
     TransportOptions transport;
+    // A geometry edit on the same grid (a door, an object moved) re-collapses only around the voxels that
+    // changed (rebuild_skeleton): each skeleton keeps its collapse history (about 45 bytes per void voxel,
+    // within skeleton.history_budget). false: every edit is a whole build and no history is kept.
+    bool incremental_edits = true;
 };
 
 // One light in a snapshot. `table` and `irradiance` are shared with the snapshots before it as long as they

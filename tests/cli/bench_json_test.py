@@ -10,7 +10,7 @@ import json
 import subprocess
 import sys
 
-TOP_LEVEL = {"scene", "runs", "triangles", "voxelize_cpu_ms", "resolution", "skeleton", "lights", "voxelize", "frame_ms"}
+TOP_LEVEL = {"scene", "runs", "triangles", "voxelize_cpu_ms", "resolution", "skeleton", "door_edit", "lights", "voxelize", "frame_ms"}
 
 
 def no_duplicate_keys(pairs):
@@ -65,6 +65,17 @@ def main():
     t = json.loads(p.stdout)["lights"]["transport"]
     if t.get("light_rays") != 512 or t.get("coarse_patches") != 0 or t.get("coarse_corrections") != 0:
         sys.exit(f"--transport-light-rays 512 --transport-coarse 0 not applied: {t}")
+    if doc["door_edit"].get("skipped") is None:
+        sys.exit(f"door_edit on cornell: {doc['door_edit']}")
+    # The door's edit: replayed and timed both ways, with the whole build's topology.
+    cmd = [sys.argv[1], "bench", "builtin:two-rooms", "--res", "32", "--runs", "1", "--json"]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    if p.returncode != 0:
+        sys.exit(f"{' '.join(cmd)}: exit code {p.returncode}\n{p.stderr}")
+    d = json.loads(p.stdout)["door_edit"]
+    if not (d["door_edit_incremental"] and d["door_edit_same_topology"] and d["door_edit_ms"]["incremental"] > 0
+            and d["door_edit_ms"]["full"] > 0 and [e["to"] for e in d["edits"]] == ["closed", "open"]):
+        sys.exit(f"door_edit on two-rooms: {d}")
     print(f"ok: {len(doc)} top-level keys, {len(seen)} distinct blocks")
 
 

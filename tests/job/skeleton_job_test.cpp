@@ -444,6 +444,10 @@ TEST(SkeletonJob, ClosedDoorLeavesTheOtherRoomExactlyDark) {
     EXPECT_GT(lit, 0u) << "with the door open, light reaches the other room";
 
     ASSERT_TRUE(job.wait(job.set_scene(closed), kTimeout));
+    // The door's edit replayed the open door's collapse away from the doorway (JobOptions::incremental_edits).
+    const SkeletonRebuild& edit = job.latest()->skeleton->stats.rebuild;
+    EXPECT_TRUE(edit.incremental) << edit.fallback;
+    EXPECT_GT(edit.replayed, 0u);
     for (Heuristic h : {Heuristic::Backward, Heuristic::Forward, Heuristic::Reflective}) {
         SCOPED_TRACE(std::string(heuristic_name(h)));
         HeuristicChoice c;
@@ -465,9 +469,22 @@ TEST(SkeletonJob, ClosedDoorLeavesTheOtherRoomExactlyDark) {
     // Opening it again lights the other room again.
     ASSERT_TRUE(job.wait(job.set_scene(open), kTimeout));
     const auto reopened = job.latest();
+    EXPECT_TRUE(reopened->skeleton->stats.rebuild.incremental) << reopened->skeleton->stats.rebuild.fallback;
     lit = 0;
     far_side(*reopened, [&](std::uint32_t n) { lit += reopened->lights[0].irradiance->irradiance[n].x > 0.f; });
     EXPECT_GT(lit, 0u);
+}
+
+// Without incremental edits no history is kept and a door edit is a whole build.
+TEST(SkeletonJob, WithoutIncrementalEditsADoorIsAWholeBuild) {
+    JobOptions options = options_at(kRes);
+    options.incremental_edits = false;
+    SkeletonJob job(options);
+    ASSERT_TRUE(job.wait(job.set_scene(load("builtin:two-rooms")), kTimeout));
+    EXPECT_FALSE(job.latest()->skeleton->history);
+    ASSERT_TRUE(job.wait(job.set_scene(load("builtin:two-rooms?door=closed")), kTimeout));
+    EXPECT_FALSE(job.latest()->skeleton->stats.rebuild.incremental);
+    EXPECT_FALSE(job.latest()->skeleton->history);
 }
 
 TEST(SkeletonJob, ARefusedLightHasNoTableAndOthersAreUnaffected) {

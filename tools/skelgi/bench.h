@@ -37,6 +37,11 @@ double median(std::vector<double> v);
 // the skeleton statistics keys of `skelgi skeleton --json`.
 nlohmann::json bench_skeleton(BenchContext& ctx);
 
+// builtin:two-rooms only ({"skipped": why} otherwise): its door closed and opened again on the same grid,
+// each edit by rebuild_skeleton and by build_skeleton, interleaved (tools/skelgi/bench_edit.cpp): door_edit_ms
+// {incremental, full} (medians over both edits), door_edit_same_topology, door_edit_incremental.
+nlohmann::json bench_door_edit(BenchContext& ctx);
+
 // GPU voxelizer against the CPU reference on ctx.scene at ctx.res (tools/skelgi/bench_voxelize.h has the
 // keys); {"skipped": why} when no Vulkan device can run it.
 nlohmann::json bench_voxelize(BenchContext& ctx);

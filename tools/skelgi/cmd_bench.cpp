@@ -172,6 +172,7 @@ int run_bench(const BenchArgs& a) {
     // Sections, in order; later ones may use what earlier ones left in the context.
     const std::vector<std::pair<const char*, std::function<nlohmann::json(BenchContext&)>>> sections = {
         {"skeleton", bench_skeleton},
+        {"door_edit", bench_door_edit},
         {"lights",
          [](BenchContext& c) {
              const int counts[] = {1, 8, 64};
