@@ -484,10 +484,21 @@ private:
                 deadlines_.set_birth(id, time);
                 if (record_) record_->events.push_back(e);
                 ++replayed_;
-            } else {  // kProtect
-                float* deadline = deadlines_.find(id);
+            } else {  // kProtect: the point popped with one edge left, `which`, past the edge's deadline
+                const int which = int((e >> 58) & 7u);
+                int k = 0, only = 0;
+                for (int i = 0; i < FaceTables::coface_count(0); ++i)
+                    if (bits[std::ptrdiff_t(p) + ft_.co[0][i]] & ft_.co_bit[0][i]) ++k, only = i;
+                const std::size_t gp = std::size_t(std::ptrdiff_t(p) + ft_.co[0][which]);
+                const std::uint8_t gbit = ft_.co_bit[0][which];
+                if (k != 1 || only != which || live(gp, gbit)) {
+                    go_live(p, t, time);  // the live collapse pops it and asks the edge's deadline
+                    continue;
+                }
+                const std::uint32_t gid = std::uint32_t(gp * 8 + std::size_t(bit_index(gbit)));
+                float* deadline = deadlines_.find(gid);
                 if (deadline && *deadline == collapse_store::DeadlineTable::kProtected) continue;
-                deadlines_.set(id, collapse_store::FlatDeadlines::kProtected);
+                deadlines_.set(gid, collapse_store::FlatDeadlines::kProtected);
                 ++result_.protected_edges;
                 ++replayed_;
                 if (record_) record_->events.push_back(e);
@@ -556,7 +567,7 @@ private:
             if (deadline && double(now) > double(*deadline)) {
                 *deadline = collapse_store::DeadlineTable::kProtected;
                 ++result_.protected_edges;
-                if (record_) record_->events.push_back(CollapseHistory::event(CollapseHistory::kProtect, gid, now));
+                if (record_) record_->events.push_back(CollapseHistory::event(CollapseHistory::kProtect, p * 8, now, which));
                 return;
             }
             bits[p] &= std::uint8_t(~bit);
@@ -688,6 +699,10 @@ EditedCollapse collapse_edited(CubicalComplex& c, const std::vector<std::uint16_
             for (int y = lo.y; y <= hi.y; ++y)
                 for (int x = lo.x; x <= hi.x; ++x) live[c.layout.index(x, y, z)] = 0xFF;
     }
+    // Faces whose distance or opening changed (around the door, and through it the rooms' openings) are
+    // not made live: their recorded steps are replayed while they hold. Tried: making every face of such a
+    // voxel live from the start moved a curve end of two-rooms at 128 by 11 voxels from a whole build's
+    // (the live region's border met the recorded curve there), where replaying them leaves 1-voxel shifts.
     if (record) record->events.reserve(record->events.size() + before.events.size() + before.events.size() / 8);
     Collapser<true> k(c, distance, opening, options, record, live.data());
     out.result = k.run(options.punch_cavities, &before);

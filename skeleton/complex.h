@@ -68,7 +68,8 @@ struct CollapseResult {
 // 16-bit fixed point (kDistanceScale), padded layout, 0 outside the void.
 // What a collapse did, in order, so that an edit can replay it (collapse_edited): each event is the face
 // id (lattice index * 8 + bit index) in bits 0-31, the fire-front time in bits 32-55, the kind in bits
-// 56-57 and, for a pair, which of the free face's cofaces went with it in bits 58-60.
+// 56-57 and, for a pair, which of the free face's cofaces went with it in bits 58-60. A birth names its
+// edge; a protection the point whose pop kept its one edge (`which`) for good.
 struct CollapseHistory {
     enum Kind : std::uint64_t { kPair = 0, kBirth = 1, kProtect = 2, kPunch = 3 };
     std::vector<std::uint64_t> events;

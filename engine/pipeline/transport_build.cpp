@@ -344,7 +344,7 @@ void transfer_rows(const Build& c, const std::vector<Receiver>& rec, const Patch
 // The coarse level: patches grouped by their receivers' centroid in cells of coarse_cell_voxels, by normal
 // class and by part of the void (light never crosses between parts, so a group must not either), and the
 // coarse bounce matrix over the groups.
-void coarse_level(const Build& c, const std::vector<Receiver>& rec, const Patches& patches) {
+void coarse_level(const Build& c) {
     RegionTransport& out = c.out;
     const std::uint32_t count = out.patch_count;
     if (c.o.coarse_cell_voxels <= 0 || count == 0) return;
@@ -464,7 +464,7 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
     choose_stand_ins(c, rec, patches);
     const std::vector<std::vector<Entry>> gather = trace_form_factors(c, rec);
     transfer_rows(c, rec, patches, gather, area_each);
-    coarse_level(c, rec, patches);
+    coarse_level(c);
     sample_emitters(c);
     out.build_ms = ms_since(t0);
     return out;

@@ -11,3 +11,12 @@ add_test(NAME accuracy.per_pixel
 set_tests_properties(accuracy.per_pixel PROPERTIES TIMEOUT 900
                      ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/xdg-runtime")
 skelgi_vulkan_tests(accuracy.per_pixel)
+
+# A door edit's skeleton (the collapse replayed away from the door) lights every camera's pixels within 5 %
+# of a whole build's.
+add_test(NAME accuracy.door_edit
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/edit_accuracy_test.py $<TARGET_FILE:skelgi>
+                 ${CMAKE_BINARY_DIR}/pixel-reference)
+set_tests_properties(accuracy.door_edit PROPERTIES TIMEOUT 900
+                     ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/xdg-runtime")
+skelgi_vulkan_tests(accuracy.door_edit)

@@ -351,6 +351,10 @@ Command add_compare_command(CLI::App& app) {
     sub->add_option("--transport-light-rays", args->pixel.transport_light_rays,
                     "--pixels: the region transport's rays from each light per light change (default 4096; docs/transport.md)")
         ->needs(pixels)->check(CLI::Range(1, 1 << 22))->capture_default_str();
+    sub->add_option("--edit-from", args->pixel.edit_from,
+                    "--pixels: build the skeleton as an edit of this scene's (same bounds, e.g. builtin:two-rooms?door=closed; "
+                    "docs/skeleton.md, \"Edits\") instead of from nothing")
+        ->needs(pixels);
     sub->add_option("--cache-dir", args->pixel.cache_dir, "--pixels: reference image cache (default: the reference view's)")
         ->needs(pixels);
     return {sub, [args, spp] {

@@ -244,8 +244,27 @@ Result<std::vector<PixelCameraReport>> compare_pixels(const Scene& scene, std::s
     // The skeleton methods: one geometry, then per heuristic its node values, rendered as the final view does.
     GeometryOptions geometry;
     geometry.res = o.res;
+    std::optional<SceneGeometry> before;  // edit_from's geometry
+    if (!o.edit_from.empty()) {
+        Result<Scene> from = load_scene(o.edit_from);
+        if (!from) return from.error();
+        GeometryOptions first = geometry;
+        first.skeleton.keep_history = true;
+        Result<SceneGeometry> b = build_geometry(*from, first);
+        if (!b) return b.error();
+        before = std::move(*b);
+        geometry.edit_of_grid = &before->grid;
+        geometry.edit_of_skeleton = &before->skeleton;
+    }
     Result<SceneGeometry> g = build_geometry(scene, geometry);
     if (!g) return g.error();
+    if (before) {
+        if (g->grid.dims != before->grid.dims)
+            return make_error(fmt::format("--edit-from {}: its grid ({} x {} x {}) is not {}'s ({} x {} x {})", o.edit_from,
+                                          before->grid.dims.x, before->grid.dims.y, before->grid.dims.z, scene.source,
+                                          g->grid.dims.x, g->grid.dims.y, g->grid.dims.z));
+        for (PixelCameraReport& r : reports) r.edit = g->skeleton.stats.rebuild;
+    }
     // The per-geometry surface data (reflectivity, enclosures) once, shared by the three heuristics and
     // counted in each one's time like the geometry.
     const auto t_surfaces = std::chrono::steady_clock::now();
@@ -372,6 +391,15 @@ nlohmann::json pixel_report_json(const Scene& scene, const PixelCompareOptions& 
     if (!cams.empty()) {
         doc["pixels"] = cams.front()["pixels"];
         doc["block"] = cams.front()["block"];
+    }
+    if (!reports.empty() && reports.front().edit) {
+        const SkeletonRebuild& e = *reports.front().edit;
+        doc["skeleton_edit"] = {{"from", o.edit_from},
+                                {"incremental", e.incremental},
+                                {"changed_voxels", e.changed.voxels()},
+                                {"faces_collapsed_anew", e.live_faces},
+                                {"steps_replayed", e.replayed},
+                                {"fallback", e.fallback}};
     }
     doc["cameras"] = std::move(cams);
     return doc;

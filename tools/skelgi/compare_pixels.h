@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <span>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,9 @@ struct PixelCompareOptions {
     int transport_coarse = TransportOptions{}.coarse_cell_voxels;  // its coarse level's cells (0: none)
     std::uint64_t transport_seed = TransportOptions{}.seed;  // its receivers' and rays' random numbers
     int transport_light_rays = TransportOptions{}.light_rays;  // its rays from each light per light change
+    // A scene of the same bounds (builtin:two-rooms with the other door): the skeleton is an edit of that
+    // scene's (rebuild_skeleton, docs/skeleton.md "Edits") instead of a whole build. Empty: a whole build.
+    std::string edit_from;
 };
 
 // Per method, over the comparison units (pixels or blocks) where the reference is lit.
@@ -66,6 +70,7 @@ struct PixelCameraReport {
     std::size_t surface_pixels = 0, dark_units = 0;
     double reference_seconds = 0.0;
     std::vector<PixelMethodStats> methods;
+    std::optional<SkeletonRebuild> edit;  // PixelCompareOptions::edit_from: how the skeleton was made
 };
 
 // Errors: no camera, a renderer or tracer that cannot be made, a skeleton that cannot be built.
