@@ -112,6 +112,38 @@ TEST(Edit, TheDoorIsCollapsedAnewAroundItAndTheRestReplayed) {
     }
 }
 
+// An object moved: cornell's short block 0.25 m towards the red wall and back (res 64 here; at 128 the same
+// holds, 575 nodes both ways, docs/skeleton.md "Edits").
+TEST(Edit, AMovedBlockIsCollapsedAnewAroundBothPlaces) {
+    Result<Scene> scene = load_scene("builtin:cornell", LoadOptions{});
+    ASSERT_TRUE(scene);
+    Scene moved = *scene;
+    bool found = false;
+    for (Mesh& m : moved.meshes)
+        if (m.name == "short_block") {
+            for (glm::vec3& p : m.positions) p.x -= 0.25f;
+            found = true;
+        }
+    ASSERT_TRUE(found);
+    for (int res : {64}) {
+        Result<VoxelGrid> a = voxelize_scene(*scene, res), b = voxelize_scene(moved, res);
+        ASSERT_TRUE(a && b);
+        ASSERT_EQ(a->dims, b->dims);
+        Result<Skeleton> before = build_skeleton(*a, with_history());
+        ASSERT_TRUE(before);
+        Result<Skeleton> there = rebuild_skeleton(*before, *a, *b, with_history());
+        ASSERT_TRUE(there);
+        EXPECT_TRUE(there->stats.rebuild.incremental) << there->stats.rebuild.fallback;
+        expect_like_a_whole_build(*there, *b, "cornell, the short block moved, res " + std::to_string(res),
+                                  there->stats.rebuild.recollapsed);
+        Result<Skeleton> back = rebuild_skeleton(*there, *b, *a, with_history());
+        ASSERT_TRUE(back);
+        EXPECT_TRUE(back->stats.rebuild.incremental) << back->stats.rebuild.fallback;
+        expect_like_a_whole_build(*back, *a, "cornell, the short block moved back, res " + std::to_string(res),
+                                  hull(there->stats.rebuild.recollapsed, back->stats.rebuild.recollapsed));
+    }
+}
+
 TEST(Edit, NothingChangedReplaysTheWholeCollapse) {
     const VoxelGrid g = grid_of("builtin:cornell", 48);
     Result<Skeleton> a = build_skeleton(g, with_history());
