@@ -302,6 +302,9 @@ TEST_F(Replay, TheDoorToIndirectLightLatencyIsMeasuredAndTheNewLightShows) {
         std::printf("door %s: on screen after %.0f ms, %d frames\n", state, ms, frames);
         EXPECT_GT(ms, 0.0);
         EXPECT_GE(frames, 0);
+        // The bound: the new light within 6 frames of the key (the pacing draws none while the job
+        // rebuilds, so 0 is expected; docs/walkthrough.md, "Door to indirect light").
+        EXPECT_LE(frames, 6);
         ++edits;
     }
     EXPECT_NE(log.find(std::to_string(edits) + " door edits shown by the indirect light"), std::string::npos) << log;
