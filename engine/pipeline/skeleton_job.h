@@ -43,8 +43,8 @@ struct HeuristicChoice {
     ForwardOptions forward;
 };
 
-// A geometry edit: a new grid and skeleton (the collapse replayed away from the change when the grid has the
-// previous one's dimensions: JobOptions::incremental_edits). The scene supplies the triangles (when no grid is given) and the surface
+// A geometry edit: a new grid and skeleton (with JobOptions::incremental_edits, the collapse replayed away
+// from the change when the grid has the previous one's dimensions). The scene supplies the triangles (when no grid is given) and the surface
 // samples of the reflective heuristic; its lights are NOT used (lights are managed with add/update/remove).
 struct GeometryEdit {
     std::shared_ptr<const Scene> scene;
@@ -76,8 +76,10 @@ struct JobOptions {
     TransportOptions transport;
     // A geometry edit on the same grid (a door, an object moved) re-collapses only around the voxels that
     // changed (rebuild_skeleton): each skeleton keeps its collapse history (about 45 bytes per void voxel,
-    // within skeleton.history_budget). false: every edit is a whole build and no history is kept.
-    bool incremental_edits = true;
+    // within skeleton.history_budget). Off by default: an edited skeleton depends on the edits before it
+    // (docs/skeleton.md, "Edits": the lamp room's one node sits 0.8 m from a whole build's after a panel
+    // moved and back), where a whole build is the same for the same scene whatever came before.
+    bool incremental_edits = false;
 };
 
 // One light in a snapshot. `table` and `irradiance` are shared with the snapshots before it as long as they

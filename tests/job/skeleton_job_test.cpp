@@ -424,7 +424,9 @@ TEST(SkeletonJob, DestroyedDuringARes256RebuildReturnsWithinHalfASecond) {
 TEST(SkeletonJob, ClosedDoorLeavesTheOtherRoomExactlyDark) {
     const Scene open = load("builtin:two-rooms");
     const Scene closed = load("builtin:two-rooms?door=closed");
-    SkeletonJob job(options_at(64));
+    JobOptions options = options_at(64);
+    options.incremental_edits = true;
+    SkeletonJob job(options);
     Started s = start(job, open, light_sources(open));  // the lamp, in the room at x < 0
     ASSERT_TRUE(s.snap);
     ASSERT_EQ(s.snap->lights.size(), 1u);
@@ -444,7 +446,7 @@ TEST(SkeletonJob, ClosedDoorLeavesTheOtherRoomExactlyDark) {
     EXPECT_GT(lit, 0u) << "with the door open, light reaches the other room";
 
     ASSERT_TRUE(job.wait(job.set_scene(closed), kTimeout));
-    // The door's edit replayed the open door's collapse away from the doorway (JobOptions::incremental_edits).
+    // With JobOptions::incremental_edits the door's edit replayed the open door's collapse away from the doorway.
     const SkeletonRebuild& edit = job.latest()->skeleton->stats.rebuild;
     EXPECT_TRUE(edit.incremental) << edit.fallback;
     EXPECT_GT(edit.replayed, 0u);
@@ -475,10 +477,10 @@ TEST(SkeletonJob, ClosedDoorLeavesTheOtherRoomExactlyDark) {
     EXPECT_GT(lit, 0u);
 }
 
-// Without incremental edits no history is kept and a door edit is a whole build.
+// Without incremental edits (the default) no history is kept and a door edit is a whole build.
 TEST(SkeletonJob, WithoutIncrementalEditsADoorIsAWholeBuild) {
     JobOptions options = options_at(kRes);
-    options.incremental_edits = false;
+    EXPECT_FALSE(options.incremental_edits);
     SkeletonJob job(options);
     ASSERT_TRUE(job.wait(job.set_scene(load("builtin:two-rooms")), kTimeout));
     EXPECT_FALSE(job.latest()->skeleton->history);

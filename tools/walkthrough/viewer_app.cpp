@@ -86,6 +86,7 @@ Status Walkthrough::start(vk::Context& ctx) {
     jo.res = options_.res;
     jo.heuristic.heuristic = heuristic_;
     jo.surface_rays = reference::make_surface_rays;  // for the transport mode
+    jo.incremental_edits = options_.incremental_edits;
     job_ = std::make_unique<SkeletonJob>(jo);
     job_scene_ = options_.scene;
     geometry_ticket_ = last_ticket_ = job_->set_geometry({job_scene_, nullptr});
