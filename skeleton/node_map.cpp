@@ -9,24 +9,11 @@ namespace skelgi {
 namespace {
 
 // Per voxel, the node whose seeds its breadth-first wave reached first; kNoNode on solid and unreached void.
-// The wave runs on a copy of the grid padded by one voxel on every side, with one byte per cell saying
-// "void and not reached yet", so a neighbour is one load at a fixed offset: no coordinates, no border
-// test and no second load of the solid bit (measured on two-rooms at 128: the coordinates' divisions
-// and the two loads were most of the phase). Same visiting order, so the same labels.
 std::vector<std::uint32_t> nearest_node_labels(const VoxelGrid& grid, const std::vector<glm::ivec3>& lattice_coord,
                                                const std::vector<std::uint32_t>& lattice_node,
                                                const std::vector<std::uint32_t>& merged_id) {
     const glm::ivec3 dims = grid.dims;
-    const std::size_t px = std::size_t(dims.x) + 2, pxy = px * (std::size_t(dims.y) + 2);
-    const std::size_t padded = pxy * (std::size_t(dims.z) + 2);
-    auto at = [&](int x, int y, int z) { return std::size_t(x + 1) + px * std::size_t(y + 1) + pxy * std::size_t(z + 1); };
-    std::vector<std::uint8_t> open(padded, 0);  // void, not reached
-    for (int z = 0; z < dims.z; ++z)
-        for (int y = 0; y < dims.y; ++y) {
-            const std::size_t row = grid.index(0, y, z), prow = at(0, y, z);
-            for (int x = 0; x < dims.x; ++x) open[prow + std::size_t(x)] = grid.solid(row + std::size_t(x)) ? 0 : 1;
-        }
-    std::vector<std::uint32_t> label(padded, kNoNode);
+    std::vector<std::uint32_t> label(grid.voxel_count(), kNoNode);
     std::vector<std::uint32_t> frontier, next;
     for (std::uint32_t i = 0; i < lattice_node.size(); ++i) {
         std::uint32_t node = lattice_node[i];
@@ -35,42 +22,44 @@ std::vector<std::uint32_t> nearest_node_labels(const VoxelGrid& grid, const std:
         for (int k = 0; k < 8; ++k) {
             const glm::ivec3 v = lattice_coord[i] - glm::ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1);
             if (!grid.inside(v)) continue;
-            const std::size_t j = at(v.x, v.y, v.z);
-            if (!open[j]) continue;
-            open[j] = 0;
+            const std::size_t j = grid.index(v.x, v.y, v.z);
+            if (grid.solid(j) || label[j] != kNoNode) continue;
             label[j] = node;
             frontier.push_back(std::uint32_t(j));
         }
     }
-    // The 27 offsets of the neighbourhood in visiting order (z, then y, then x).
+    // The 27 offsets of the neighbourhood in visiting order (z, then y, then x): interior voxels use them
+    // directly, voxels on the grid's outer layer test each neighbour's coordinates.
     std::ptrdiff_t offset[27];
     for (int k = 0; k < 27; ++k)
-        offset[k] = std::ptrdiff_t(k % 3 - 1) + std::ptrdiff_t(px) * std::ptrdiff_t(k / 3 % 3 - 1) +
-                    std::ptrdiff_t(pxy) * std::ptrdiff_t(k / 9 - 1);
+        offset[k] = std::ptrdiff_t(k % 3 - 1) +
+                    std::ptrdiff_t(dims.x) * (std::ptrdiff_t(k / 3 % 3 - 1) + std::ptrdiff_t(dims.y) * std::ptrdiff_t(k / 9 - 1));
+    const std::uint32_t sx = std::uint32_t(dims.x), sxy = std::uint32_t(dims.x) * std::uint32_t(dims.y);
     while (!frontier.empty()) {
         next.clear();
         for (std::uint32_t q : frontier) {
+            const int x = int(q % sx), y = int((q / sx) % std::uint32_t(dims.y)), z = int(q / sxy);
+            const bool interior = x > 0 && y > 0 && z > 0 && x + 1 < dims.x && y + 1 < dims.y && z + 1 < dims.z;
             const std::uint32_t node = label[q];
+            if (interior) {
+                for (int k = 0; k < 27; ++k) {
+                    const std::size_t j = std::size_t(std::ptrdiff_t(q) + offset[k]);
+                    if (label[j] != kNoNode || grid.solid(j)) continue;
+                    label[j] = node;
+                    next.push_back(std::uint32_t(j));
+                }
+                continue;
+            }
             for (int k = 0; k < 27; ++k) {
+                if (!grid.inside(glm::ivec3(x + k % 3 - 1, y + k / 3 % 3 - 1, z + k / 9 - 1))) continue;
                 const std::size_t j = std::size_t(std::ptrdiff_t(q) + offset[k]);
-                if (!open[j]) continue;
-                open[j] = 0;
+                if (label[j] != kNoNode || grid.solid(j)) continue;
                 label[j] = node;
                 next.push_back(std::uint32_t(j));
             }
         }
         frontier.swap(next);
     }
-    std::vector<std::uint8_t>().swap(open);
-    // Back to the grid's layout in place: a voxel's padded index is never below its own, and both grow
-    // together, so each write lands on a cell already read.
-    std::size_t i = 0;
-    for (int z = 0; z < dims.z; ++z)
-        for (int y = 0; y < dims.y; ++y) {
-            const std::size_t prow = at(0, y, z);
-            for (int x = 0; x < dims.x; ++x) label[i++] = label[prow + std::size_t(x)];
-        }
-    label.resize(grid.voxel_count());
     return label;
 }
 
