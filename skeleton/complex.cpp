@@ -174,7 +174,7 @@ private:
 // no extra work.
 template <bool Edited>
 class Collapser {
-    // kNone: no bounded complement component, nothing to punch; kUntold: too many to label (or, confined,
+    // kNone: no bounded complement component, nothing to punch; kUntold: too many to label (or, in an edit,
     // not labelled), every remaining sheet is punched; kLabelled: comp_ holds them.
     enum class Cavities { kNone, kUntold, kLabelled };
 public:

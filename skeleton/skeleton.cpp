@@ -246,7 +246,7 @@ Result<Skeleton> build(const VoxelGrid& grid, const SkeletonOptions& options, co
     if (cancelled()) return make_error(kSkeletonCancelled);
 
     // Collapse (step 4). The void's chi is read off its complex before the collapse, so that the complex
-    // is built once. An edit counts the void's topology first: it decides whether its confined collapse
+    // is built once. An edit counts the void's topology first: it decides whether its replayed collapse
     // is accepted.
     t0 = Clock::now();
     CubicalComplex cx;
