@@ -382,10 +382,12 @@ private:
             born(id, field_max<4>(d_.data(), p, T), field_max<4>(o_.data(), p, T), now);
         }
     }
+    // Lifespan filter: a curve edge born at `birth` is kept for good once a removal is tried after this
+    // time (de, oe: its distance and opening).
+    float deadline_after(double birth, double de, double oe) const { return float(birth + scale_ * (oe - de + birth)); }
     // An edge with no square left becomes a curve at `now`: its protection deadline.
     void born(std::uint32_t id, double de, double oe, std::uint32_t now) {
-        const double deadline = double(now) + scale_ * (oe - de + double(now));
-        deadlines_.set(id, float(deadline));
+        deadlines_.set(id, deadline_after(double(now), de, oe));
         if (record_) record_->events.push_back(CollapseHistory::event(CollapseHistory::kBirth, id, now));
     }
     // collapse_edited: the history's events in order, each applied where it still holds, the live faces'
@@ -405,6 +407,14 @@ private:
         auto go_live = [&](std::size_t p, int t, std::uint32_t now) {
             mark_live(p, std::uint8_t(1u << t));
             check(p, t, now);
+        };
+        // A recorded pair or protection holds when face (p, t) has exactly one coface left, the recorded
+        // one (`which`), and that coface is not live.
+        auto only_coface_is = [&](std::size_t p, int t, int which) {
+            int k = 0, only = 0;
+            for (int i = 0; i < FaceTables::coface_count(t); ++i)
+                if (bits[std::ptrdiff_t(p) + ft_.co[t][i]] & ft_.co_bit[t][i]) ++k, only = i;
+            return k == 1 && only == which && !live(std::size_t(std::ptrdiff_t(p) + ft_.co[t][which]), ft_.co_bit[t][which]);
         };
         for (std::size_t p = 0; p < c_.bits.size(); ++p)
             if (live_[p]) live_lo_ = std::min(live_lo_, p), live_hi_ = std::max(live_hi_, p);
@@ -441,32 +451,27 @@ private:
                 if (result_.cancelled) return;
                 cur = time;
             }
+            const int which = int((e >> 58) & 7u);
             if (kind != CollapseHistory::kProtect && far(p)) {
                 if (kind == CollapseHistory::kPair) {
-                    const int which = int((e >> 58) & 7u);
                     bits[p] &= std::uint8_t(~bit);
                     bits[std::ptrdiff_t(p) + ft_.co[t][which]] &= std::uint8_t(~ft_.co_bit[t][which]);
                     ++result_.removed_pairs;
-                    if (record_) record_->events.push_back(e);
                 } else {
                     deadlines_.set_birth(id, time);
-                    if (record_) record_->events.push_back(e);
                 }
+                if (record_) record_->events.push_back(e);
                 ++replayed_;
                 continue;
             }
             if (!(bits[p] & bit) || live(p, bit)) continue;  // gone, or the live collapse's
             if (kind == CollapseHistory::kPair) {
-                const int which = int((e >> 58) & 7u);
-                int k = 0, only = 0;
-                for (int i = 0; i < FaceTables::coface_count(t); ++i)
-                    if (bits[std::ptrdiff_t(p) + ft_.co[t][i]] & ft_.co_bit[t][i]) ++k, only = i;
-                const std::size_t gp = std::size_t(std::ptrdiff_t(p) + ft_.co[t][which]);
-                const std::uint8_t gbit = ft_.co_bit[t][which];
-                if (k != 1 || only != which || live(gp, gbit)) {
+                if (!only_coface_is(p, t, which)) {
                     go_live(p, t, time);
                     continue;
                 }
+                const std::size_t gp = std::size_t(std::ptrdiff_t(p) + ft_.co[t][which]);
+                const std::uint8_t gbit = ft_.co_bit[t][which];
                 bits[p] &= std::uint8_t(~bit);
                 bits[gp] &= std::uint8_t(~gbit);
                 ++result_.removed_pairs;
@@ -485,19 +490,14 @@ private:
                 if (record_) record_->events.push_back(e);
                 ++replayed_;
             } else {  // kProtect: the point popped with one edge left, `which`, past the edge's deadline
-                const int which = int((e >> 58) & 7u);
-                int k = 0, only = 0;
-                for (int i = 0; i < FaceTables::coface_count(0); ++i)
-                    if (bits[std::ptrdiff_t(p) + ft_.co[0][i]] & ft_.co_bit[0][i]) ++k, only = i;
-                const std::size_t gp = std::size_t(std::ptrdiff_t(p) + ft_.co[0][which]);
-                const std::uint8_t gbit = ft_.co_bit[0][which];
-                if (k != 1 || only != which || live(gp, gbit)) {
+                if (!only_coface_is(p, t, which)) {
                     go_live(p, t, time);  // the live collapse pops it and asks the edge's deadline
                     continue;
                 }
-                const std::uint32_t gid = std::uint32_t(gp * 8 + std::size_t(bit_index(gbit)));
+                const std::size_t gp = std::size_t(std::ptrdiff_t(p) + ft_.co[t][which]);
+                const std::uint32_t gid = std::uint32_t(gp * 8 + std::size_t(bit_index(ft_.co_bit[t][which])));
                 float* deadline = deadlines_.find(gid);
-                if (deadline && *deadline == collapse_store::DeadlineTable::kProtected) continue;
+                if (deadline && *deadline == collapse_store::FlatDeadlines::kProtected) continue;
                 deadlines_.set(gid, collapse_store::FlatDeadlines::kProtected);
                 ++result_.protected_edges;
                 ++replayed_;
@@ -519,8 +519,8 @@ private:
             if (d && collapse_store::FlatDeadlines::is_birth(*d)) {
                 const std::size_t p = id >> 3;
                 const int t = int(id & 7);
-                const double now = collapse_store::FlatDeadlines::birth_time(*d);
-                *d = float(now + scale_ * (double(lat_.field_max(o_, p, t)) - double(lat_.field_max(d_, p, t)) + now));
+                *d = deadline_after(collapse_store::FlatDeadlines::birth_time(*d), lat_.field_max(d_, p, t),
+                                    lat_.field_max(o_, p, t));
             }
         }
         return d;

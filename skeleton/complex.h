@@ -64,8 +64,6 @@ struct CollapseResult {
     bool cancelled = false;         // SkeletonOptions::cancel stopped it: the complex is half collapsed
 };
 
-// Distance-ordered collapse by free pairs with the lifespan filter (docs/skeleton.md). distance, opening:
-// 16-bit fixed point (kDistanceScale), padded layout, 0 outside the void.
 // What a collapse did, in order, so that an edit can replay it (collapse_edited): each event is the face
 // id (lattice index * 8 + bit index) in bits 0-31, the fire-front time in bits 32-55, the kind in bits
 // 56-57 and, for a pair, which of the free face's cofaces went with it in bits 58-60. A birth names its

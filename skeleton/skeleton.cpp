@@ -150,7 +150,7 @@ std::string fmt_topology_mismatch(const Topology& got, const Topology& want) {
            " b1 " + std::to_string(want.tunnels);
 }
 
-// What rebuild_skeleton brings to the build: the previous complex and the voxels that changed.
+// What rebuild_skeleton brings to the build: the previous collapse's history and the voxels that changed.
 struct Edit {
     const CollapseHistory* before = nullptr;
     VoxelBox changed;
@@ -254,11 +254,11 @@ Result<Skeleton> build(const VoxelGrid& grid, const SkeletonOptions& options, co
     CollapseHistory history;
     // The history costs 8 bytes per event, about 5.6 events per void voxel (two-rooms at 128: 2.04 M for
     // 366 k): over the budget it is not kept, and the next edit is a whole build.
-    const bool record = options.keep_history && 6 * 8 * sk.stats.void_voxels <= options.history_budget;
+    const std::size_t history_estimate = 6 * 8 * sk.stats.void_voxels;
+    const bool record = options.keep_history && history_estimate <= options.history_budget;
     if (options.keep_history && !record)
-        sk.stats.history_refused = "the collapse history would take about " +
-                                   std::to_string(6 * 8 * sk.stats.void_voxels >> 20) + " MiB, over the budget of " +
-                                   std::to_string(options.history_budget >> 20) + " MiB";
+        sk.stats.history_refused = "the collapse history would take about " + std::to_string(history_estimate >> 20) +
+                                   " MiB, over the budget of " + std::to_string(options.history_budget >> 20) + " MiB";
     std::optional<Topology> collapsed_topology;
     if (edit) {
         sk.stats.void_topology = void_topology_with_euler(grid, void_euler(grid));

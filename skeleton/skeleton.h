@@ -54,7 +54,7 @@ struct SkeletonOptions {
     // hardware threads. The collapse, the opening flood and the map stay on the calling thread. Every
     // step's result is independent of the count (tests/skeleton/determinism_test.cpp builds at 1, 2, 8).
     int threads = 1;
-    // Keep the collapse's history (Skeleton::history: its pairs in order, 4 bytes each, about 2 per void
+    // Keep the collapse's history (Skeleton::history: its steps in order, 8 bytes each, about 5.6 per void
     // voxel) so that rebuild_skeleton can start an edit from it. Off: the same skeleton, without it.
     bool keep_history = false;
     // Bytes the kept history may take (estimated before the collapse from the void's voxel count); over it
@@ -115,8 +115,8 @@ struct Skeleton {
     // Only with SkeletonOptions::keep_fields: per voxel, in voxels (0 on solid voxels).
     std::vector<float> distance;  // Euclidean distance from the voxel centre to the nearest solid voxel centre
     std::vector<float> opening;   // radius of the largest void ball (of the distance map) covering the voxel
-    // Only with SkeletonOptions::keep_history: the pairs the collapse removed, in order
-    // (skeleton/complex.h), which rebuild_skeleton replays outside an edit.
+    // Only with SkeletonOptions::keep_history: the collapse's steps in order (skeleton/complex.h), which
+    // rebuild_skeleton replays wherever they still hold after an edit.
     std::shared_ptr<const CollapseHistory> history;
 };
 

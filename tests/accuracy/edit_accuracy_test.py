@@ -11,6 +11,8 @@ import json
 import subprocess
 import sys
 
+from pixel_json import FACTOR_KEYS, factor
+
 # The settings of docs/accuracy.md's per-pixel tables (res 128, 160 x 120, 256 spp). On smaller images or
 # skeletons the heuristics at the dark camera (lit only through the door, 8x off either way) move by up to
 # 40 % when a curve end moves by one voxel (docs/skeleton.md, "Edits").
@@ -25,10 +27,6 @@ def compare(skelgi, scene, cache, extra):
     if run.returncode != 0:
         sys.exit(f"{' '.join(cmd)} exited {run.returncode}\n{run.stderr}")
     return json.loads(run.stdout)
-
-
-def factor(v):
-    return float("inf") if v == "inf" else float(v)
 
 
 def main():
@@ -46,7 +44,7 @@ def main():
                 if method == "reference":
                     continue
                 e = ce["pixels"][method]
-                for key in ("median_factor", "p90_factor"):
+                for key in FACTOR_KEYS:
                     a, b = factor(w[key]), factor(e[key])
                     same = a == b or (a > 0 and b > 0 and max(a / b, b / a) <= TOLERANCE)
                     print(f"{scene} from {edit_from}, camera {cw['camera']}, {method} {key}: whole {a:.3f}, edit {b:.3f}"

@@ -11,6 +11,8 @@ import json
 import subprocess
 import sys
 
+from pixel_json import FACTOR_KEYS, factor
+
 MARGIN = 1.10
 
 
@@ -30,8 +32,8 @@ def main():
         pixels = json.loads(run.stdout)["pixels"]
         for method, expected in case["methods"].items():
             got = pixels[method]
-            for key in ("median_factor", "p90_factor"):
-                value = float(got[key]) if got[key] != "inf" else float("inf")
+            for key in FACTOR_KEYS:
+                value = factor(got[key])
                 limit = expected[key] * MARGIN
                 status = "ok" if value <= limit else "REGRESSED"
                 print(f"{case['name']} {method} {key}: {value:.3f} (recorded {expected[key]:.3f}, limit {limit:.3f}) {status}")

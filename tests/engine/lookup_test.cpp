@@ -46,7 +46,8 @@ TEST(Lookup, TheFallbackPicksTheShadersVoxel) {
             field[i].walk = 0x3FFFFu;  // 7 (SKELGI_WALK_NONE) in each of the six 3-bit fields
         }
         for (int k = 0; k < 200; ++k) {
-            const glm::ivec3 v(int(cell(rng) * dims.x) % dims.x, int(cell(rng) * dims.y) % dims.y, int(cell(rng) * dims.z) % dims.z);
+            const glm::ivec3 v(int(cell(rng) * float(dims.x)) % dims.x, int(cell(rng) * float(dims.y)) % dims.y,
+                              int(cell(rng) * float(dims.z)) % dims.z);
             glm::vec3 n(unit(rng), unit(rng), unit(rng));
             if (k % 4 == 0) n = glm::vec3(0.0f, 0.0f, 0.0f) + glm::vec3(k % 8 == 0 ? 1.0f : -1.0f, 0.0f, 0.0f);  // ties
             if (glm::length(n) < 1e-3f) continue;

@@ -286,8 +286,9 @@ TEST_F(Replay, ASpotLightTurns) {
     expect_same(start, load("spot_back.png"), "the spot turned back");
 }
 
-// O with no wait after it, the door's skeleton re-collapsed around it: the viewer measures each door edit from the request to the end of the first
-// frame drawn with its skeleton and reports it, and the new light does show without a wait-job.
+// O with no wait after it, the door's skeleton re-collapsed around it: the viewer measures each door edit
+// from the request to the end of the first frame drawn with its skeleton and reports it, and the new light
+// does show without a wait-job.
 TEST_F(Replay, TheDoorToIndirectLightLatencyIsMeasuredAndTheNewLightShows) {
     // With the job's incremental edits: the door's skeleton is an edit of the other state's (same topology,
     // and at res 32 the same image as skelgi render's whole build, checked below).
