@@ -79,6 +79,7 @@ SkeletonJob::~SkeletonJob() {
         // Under the mutex, so the worker cannot miss the wake-up between its predicate check and its wait.
         std::lock_guard lock(mutex_);
         stop_.store(true, std::memory_order_release);
+        refine_cancel_.store(true, std::memory_order_relaxed);
     }
     work_cv_.notify_all();
     processed_cv_.notify_all();
@@ -93,6 +94,7 @@ Ticket SkeletonJob::enqueue(const std::function<void(Pending&, Ticket)>& change)
         change(pending_, t);
         pending_.ticket = t;
         ++counters_.requests;
+        refine_cancel_.store(true, std::memory_order_relaxed);  // a whole build owed for an edit waits for this
     }
     work_cv_.notify_one();
     return t;
@@ -151,6 +153,13 @@ bool SkeletonJob::wait(Ticket ticket, std::chrono::milliseconds timeout) const {
     return processed_ >= ticket;
 }
 
+bool SkeletonJob::wait_settled(std::chrono::milliseconds timeout) const {
+    std::unique_lock lock(mutex_);
+    auto settled = [&] { return processed_ + 1 >= next_ticket_ && pending_.empty() && !refine_owed_; };
+    processed_cv_.wait_for(lock, timeout, [&] { return settled() || stopping(); });
+    return settled();
+}
+
 std::string SkeletonJob::last_error() const {
     std::lock_guard lock(mutex_);
     return last_error_;
@@ -165,20 +174,31 @@ void SkeletonJob::run() {
     lower_this_thread(options_.worker_nice);
     for (;;) {
         Pending batch;
+        bool refine = false;
         {
             std::unique_lock lock(mutex_);
-            work_cv_.wait(lock, [&] { return stopping() || !pending_.empty(); });
+            work_cv_.wait(lock, [&] { return stopping() || !pending_.empty() || refine_owed_; });
             if (stopping()) break;
-            batch = std::exchange(pending_, Pending{});
-            ++counters_.batches;
+            if (pending_.empty()) {  // idle, and the geometry is an incremental edit: build it whole
+                refine = true;
+                refine_cancel_.store(false, std::memory_order_relaxed);  // under mutex_: no request is lost
+            } else {
+                batch = std::exchange(pending_, Pending{});
+                ++counters_.batches;
+            }
         }
-        process(std::move(batch));
+        if (refine) {
+            batch.geometry = GeometryEdit{geometry_.scene, geometry_.grid};
+            std::lock_guard lock(mutex_);
+            batch.ticket = processed_;  // it answers no request
+        }
+        process(std::move(batch), refine);
         if (stopping()) break;
         trim_retired();
     }
 }
 
-void SkeletonJob::process(Pending batch) {
+void SkeletonJob::process(Pending batch, bool refine) {
     const auto t0 = Clock::now();
     const std::uint64_t generation = generation_ + 1;
     SnapshotTimings timings;
@@ -188,11 +208,29 @@ void SkeletonJob::process(Pending batch) {
     std::optional<HeuristicChoice> late_heuristic;
 
     if (batch.geometry) {
-        const bool built = rebuild(*batch.geometry, timings, error);
+        const bool built = rebuild(*batch.geometry, refine, timings, error);
         if (built) geometry_.generation = generation;
+        if (refine && !built) {
+            // Cancelled by a request or the destructor: owed again once idle. Failed otherwise (the same grid
+            // built before, so only a resource limit): the edit stays as replayed.
+            const bool cancelled = refine_cancel_.load(std::memory_order_relaxed);
+            {
+                std::lock_guard lock(mutex_);
+                if (cancelled)
+                    ++counters_.refinements_cancelled;
+                else
+                    refine_owed_ = false;
+            }
+            if (!cancelled) processed_cv_.notify_all();
+            return;
+        }
         {
             std::lock_guard lock(mutex_);
-            ++counters_.rebuilds;
+            ++(refine ? counters_.refinements : counters_.rebuilds);
+            if (built) {
+                const SkeletonRebuild& r = geometry_.skeleton->stats.rebuild;
+                refine_owed_ = options_.refine_edits && r.incremental && !r.changed.empty();
+            }
             // Light and heuristic requests that arrived during the rebuild join this batch, so they are
             // computed once, on the new skeleton. A newer geometry edit waits for the next batch; the
             // snapshot then reflects only the requests before it.
@@ -243,7 +281,7 @@ void SkeletonJob::process(Pending batch) {
     mark_processed(ticket);
 }
 
-bool SkeletonJob::rebuild(const GeometryEdit& edit, SnapshotTimings& timings, std::string& error) {
+bool SkeletonJob::rebuild(const GeometryEdit& edit, bool whole, SnapshotTimings& timings, std::string& error) {
     if (!edit.scene) {
         error = "geometry edit: no scene given";
         return false;
@@ -251,7 +289,8 @@ bool SkeletonJob::rebuild(const GeometryEdit& edit, SnapshotTimings& timings, st
     GeometryOptions geometry;
     geometry.res = options_.res;
     geometry.skeleton = options_.skeleton;
-    geometry.skeleton.cancel = &stop_;  // the destructor does not wait for the whole build
+    // The destructor does not wait for the whole build, nor does a request wait for a refinement.
+    geometry.skeleton.cancel = whole ? &refine_cancel_ : &stop_;
     geometry.skeleton.keep_history = options_.incremental_edits;
     geometry.memory_budget = options_.memory_budget;
     geometry.voxelize = options_.voxelize;
@@ -267,7 +306,7 @@ bool SkeletonJob::rebuild(const GeometryEdit& edit, SnapshotTimings& timings, st
         grid = std::make_shared<const VoxelGrid>(std::move(*g));
     }
     if (stopping()) return false;
-    if (options_.incremental_edits && geometry_.skeleton && geometry_.grid) {
+    if (options_.incremental_edits && !whole && geometry_.skeleton && geometry_.grid) {
         geometry.edit_of_grid = geometry_.grid.get();
         geometry.edit_of_skeleton = geometry_.skeleton.get();
     }

@@ -44,8 +44,9 @@ struct HeuristicChoice {
 };
 
 // A geometry edit: a new grid and skeleton (with JobOptions::incremental_edits, the collapse replayed away
-// from the change when the grid has the previous one's dimensions). The scene supplies the triangles (when no grid is given) and the surface
-// samples of the reflective heuristic; its lights are NOT used (lights are managed with add/update/remove).
+// from the change when the grid has the previous one's dimensions). The scene supplies the triangles (when
+// no grid is given) and the surface samples of the reflective heuristic; its lights are NOT used (lights are
+// managed with add/update/remove).
 struct GeometryEdit {
     std::shared_ptr<const Scene> scene;
     // A grid already voxelized for this scene (the GPU voxelizer's output); null: JobOptions::voxelize.
@@ -76,10 +77,14 @@ struct JobOptions {
     TransportOptions transport;
     // A geometry edit on the same grid (a door, an object moved) re-collapses only around the voxels that
     // changed (rebuild_skeleton): each skeleton keeps its collapse history (about 45 bytes per void voxel,
-    // within skeleton.history_budget). Off by default: an edited skeleton depends on the edits before it
-    // (docs/skeleton.md, "Edits": the lamp room's one node sits 0.8 m from a whole build's after a panel
-    // moved and back), where a whole build is the same for the same scene whatever came before.
-    bool incremental_edits = false;
+    // within skeleton.history_budget). Off: every edit is a whole build.
+    bool incremental_edits = true;
+    // An edited skeleton depends on the edits before it (docs/skeleton.md, "Edits": the lamp room's one node
+    // sat 0.8 m from a whole build's after a panel moved and back). So once the queue is empty after an
+    // incremental edit, the worker builds the same grid whole and publishes that too: the edit shows first,
+    // and the skeleton every later edit replays is the one a whole build gives whatever came before. Any
+    // new request cancels that build (it is owed again once the queue is empty). Off: edits stay as replayed.
+    bool refine_edits = true;
 };
 
 // One light in a snapshot. `table` and `irradiance` are shared with the snapshots before it as long as they
@@ -140,6 +145,8 @@ struct JobCounters {
     std::uint64_t batches = 0;    // times the worker took the queue
     std::uint64_t rebuilds = 0;   // geometry edits built (successful or not)
     std::uint64_t published = 0;
+    std::uint64_t refinements = 0;  // whole builds that replaced an incremental edit (JobOptions::refine_edits)
+    std::uint64_t refinements_cancelled = 0;  // such builds given up for a newer request (and owed again)
 };
 
 class SkeletonJob {
@@ -173,6 +180,10 @@ public:
     // Blocks until every request up to `ticket` was processed (published, or failed before any geometry
     // existed), or the timeout passes, or the job stops. True when processed.
     bool wait(Ticket ticket, std::chrono::milliseconds timeout) const;
+    // Blocks until every request made so far was processed and no whole build is owed for an edit
+    // (JobOptions::refine_edits), or the timeout passes, or the job stops. True when settled: latest() is
+    // then what a job started on the current requests alone would end with.
+    bool wait_settled(std::chrono::milliseconds timeout) const;
     // A geometry edit that failed while no geometry existed (no snapshot to carry it); empty otherwise.
     std::string last_error() const;
     JobCounters counters() const;
@@ -209,9 +220,10 @@ private:
 
     Ticket enqueue(const std::function<void(Pending&, Ticket)>& change);
     void run();
-    void process(Pending batch);
+    // `refine`: the batch is the whole build owed for the current geometry (JobOptions::refine_edits).
+    void process(Pending batch, bool refine = false);
     void apply_lights(const std::map<LightId, LightRequest>& requests);
-    bool rebuild(const GeometryEdit& edit, SnapshotTimings& timings, std::string& error);
+    bool rebuild(const GeometryEdit& edit, bool whole, SnapshotTimings& timings, std::string& error);
     void compute_dirty_lights(std::uint64_t generation, SnapshotTimings& timings);
     void apply_heuristic(const HeuristicChoice& choice);
     void publish(std::shared_ptr<const SkeletonSnapshot> snapshot);
@@ -230,6 +242,10 @@ private:
     std::string last_error_;
     std::atomic<LightId> next_light_id_{0};
     std::atomic<bool> stop_{false};
+    // The current geometry is an incremental edit that a whole build should replace once the queue is empty.
+    bool refine_owed_ = false;
+    // Cancels that whole build: set by every request and by the destructor.
+    std::atomic<bool> refine_cancel_{false};
 
     // Publication (snapshot_mutex_ guards only the pointer copy; processed_ waiters use mutex_).
     mutable std::mutex snapshot_mutex_;

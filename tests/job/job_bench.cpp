@@ -46,6 +46,7 @@ int bench(const std::string& spec, int res, int moves, int rebuilds, int light_c
     JobOptions o;
     o.res = res;
     o.heuristic.heuristic = h;
+    o.incremental_edits = false;  // the rebuilds below are of the same scene: each a whole build
     SkeletonJob job(o);
     std::vector<LightId> ids;
     for (const LightSource& l : lights) ids.push_back(job.add_light(l).id);

@@ -61,9 +61,12 @@ struct ReleaseOnExit {
     ~ReleaseOnExit() { gate.release(); }
 };
 
+// Whole builds for every edit: these tests count snapshots and compare them with synchronous whole builds.
+// The default (an incremental edit, then the whole build once idle) has tests of its own below.
 JobOptions options_at(int res) {
     JobOptions o;
     o.res = res;
+    o.incremental_edits = false;
     return o;
 }
 
@@ -426,6 +429,7 @@ TEST(SkeletonJob, ClosedDoorLeavesTheOtherRoomExactlyDark) {
     const Scene closed = load("builtin:two-rooms?door=closed");
     JobOptions options = options_at(64);
     options.incremental_edits = true;
+    options.refine_edits = false;  // the edited skeleton is checked, so no whole build may replace it
     SkeletonJob job(options);
     Started s = start(job, open, light_sources(open));  // the lamp, in the room at x < 0
     ASSERT_TRUE(s.snap);
@@ -477,16 +481,85 @@ TEST(SkeletonJob, ClosedDoorLeavesTheOtherRoomExactlyDark) {
     EXPECT_GT(lit, 0u);
 }
 
-// Without incremental edits (the default) no history is kept and a door edit is a whole build.
+// Without incremental edits no history is kept and a door edit is a whole build.
 TEST(SkeletonJob, WithoutIncrementalEditsADoorIsAWholeBuild) {
     JobOptions options = options_at(kRes);
-    EXPECT_FALSE(options.incremental_edits);
     SkeletonJob job(options);
     ASSERT_TRUE(job.wait(job.set_scene(load("builtin:two-rooms")), kTimeout));
     EXPECT_FALSE(job.latest()->skeleton->history);
     ASSERT_TRUE(job.wait(job.set_scene(load("builtin:two-rooms?door=closed")), kTimeout));
     EXPECT_FALSE(job.latest()->skeleton->stats.rebuild.incremental);
     EXPECT_FALSE(job.latest()->skeleton->history);
+    ASSERT_TRUE(job.wait_settled(kTimeout));
+    EXPECT_EQ(job.counters().refinements, 0u);
+}
+
+// By default a door edit is replayed, published, and then built whole once the job is idle: a settled job
+// shows what a whole build of the current scene gives, whatever edits came before (the replay alone keeps
+// earlier runs' tie-breaks far from the edit).
+TEST(SkeletonJob, AnEditIsReplayedThenBuiltWholeOnceIdle) {
+    const std::string spec = "builtin:two-rooms";
+    const Scene open = load(spec), closed = load(spec + "?door=closed");
+    JobOptions options;
+    EXPECT_TRUE(options.incremental_edits);
+    EXPECT_TRUE(options.refine_edits);
+    options.res = 64;
+    SkeletonJob job(options);
+    Started s = start(job, open, test_lights(spec, open));
+    ASSERT_TRUE(s.snap);
+    ASSERT_TRUE(job.wait_settled(kTimeout));
+    EXPECT_TRUE(s.snap->skeleton->history);
+    EXPECT_EQ(job.counters().refinements, 0u);  // the first build was whole: nothing owed
+
+    JobOptions whole = options;
+    whole.incremental_edits = false;
+    for (const Scene* scene : {&closed, &open, &closed}) {
+        const JobCounters c0 = job.counters();
+        const Ticket edit = job.set_scene(*scene);
+        ASSERT_TRUE(job.wait(edit, kTimeout));
+        ASSERT_TRUE(job.wait_settled(kTimeout));
+        const JobCounters c1 = job.counters();
+        // Two snapshots: the replayed edit (only an incremental edit owes a whole build), then the whole one.
+        EXPECT_EQ(c1.rebuilds - c0.rebuilds, 1u);
+        EXPECT_EQ(c1.refinements - c0.refinements, 1u);
+        EXPECT_EQ(c1.published - c0.published, 2u);
+        const auto snap = job.latest();
+        EXPECT_GE(snap->ticket, edit);
+        EXPECT_FALSE(snap->skeleton->stats.rebuild.incremental);
+        EXPECT_TRUE(snap->skeleton->history);  // the next edit replays this whole build's collapse
+        expect_snapshot_matches(*snap, *scene, sync_build(*scene, whole), whole);
+    }
+}
+
+// Requests that arrive while the owed whole build runs cancel it; it is built once the queue is empty again,
+// and the requests' results are on it.
+TEST(SkeletonJob, RequestsDuringTheWholeBuildOfAnEditWin) {
+    const std::string spec = "builtin:two-rooms";
+    const Scene open = load(spec), closed = load(spec + "?door=closed");
+    JobOptions options;
+    options.res = 64;
+    SkeletonJob job(options);
+    Started s = start(job, open, test_lights(spec, open));
+    ASSERT_TRUE(s.snap);
+    ASSERT_TRUE(job.wait(job.set_scene(closed), kTimeout));
+    LightSource src = s.snap->light(s.ids[0])->source;
+    Ticket last = 0;
+    for (int i = 0; i < 200; ++i) {  // a light dragged while the whole build is owed or running
+        src.position.x = -1.2 + 0.002 * i;
+        last = job.update_light(s.ids[0], src);
+        if (i % 20 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ASSERT_TRUE(job.wait(last, kTimeout));
+    ASSERT_TRUE(job.wait_settled(kTimeout));
+    EXPECT_EQ(job.counters().refinements, 1u);  // cancelled attempts are not counted
+    std::printf("whole builds of the edit cancelled by the light's moves: %llu\n",
+                (unsigned long long)job.counters().refinements_cancelled);
+    const auto snap = job.latest();
+    EXPECT_FALSE(snap->skeleton->stats.rebuild.incremental);
+    EXPECT_TRUE(same_bytes(snap->light(s.ids[0])->source.position, src.position));
+    JobOptions whole = options;
+    whole.incremental_edits = false;
+    expect_snapshot_matches(*snap, closed, sync_build(closed, whole), whole);
 }
 
 TEST(SkeletonJob, ARefusedLightHasNoTableAndOthersAreUnaffected) {

@@ -290,9 +290,9 @@ TEST_F(Replay, ASpotLightTurns) {
 // from the request to the end of the first frame drawn with its skeleton and reports it, and the new light
 // does show without a wait-job.
 TEST_F(Replay, TheDoorToIndirectLightLatencyIsMeasuredAndTheNewLightShows) {
-    // With the job's incremental edits: the door's skeleton is an edit of the other state's (same topology,
-    // and at res 32 the same image as skelgi render's whole build, checked below).
-    replay("builtin:two-rooms", "door_latency", "--incremental-edits");
+    // The job's default: the door's skeleton is first an edit of the other state's (same topology, and at
+    // res 32 the same image as skelgi render's whole build, checked below), then built whole once idle.
+    replay("builtin:two-rooms", "door_latency");
     const std::string log = slurp(out / "door_latency.log");
     int edits = 0;
     for (const char* state : {"closed", "open"}) {

@@ -44,7 +44,7 @@ struct ViewArgs {
     int res = config::kDefaultDrawSkeletonRes;
     std::string script;      // window: replay these input events (replay.h)
     int reference_spp = 16;  // window: the reference view's samples per pixel
-    bool incremental_edits = false;
+    bool incremental_edits = true;
     std::string eye, target;  // a camera from the command line instead of the scene's
     float fov = 60.0f;
     bool no_default_light = false;
@@ -210,9 +210,9 @@ Command add_view_command(CLI::App& app) {
     sub->add_option("--script", args->script, "window: replay the input events of FILE (docs/walkthrough.md)");
     sub->add_option("--reference-spp", args->reference_spp, "window: samples per pixel of the reference view")
         ->check(CLI::Range(1, 4096));
-    sub->add_flag("--incremental-edits", args->incremental_edits,
-                  "window: a door or a moved emitter re-collapses the skeleton only around the change (faster; the "
-                  "skeleton then depends on the edits before it: docs/skeleton.md, \"Edits\")");
+    sub->add_flag("--incremental-edits,!--whole-edits", args->incremental_edits,
+                  "window: a door or a moved emitter re-collapses the skeleton only around the change, then the job "
+                  "builds it whole when idle (default); --whole-edits: only the whole build (docs/skeleton_job.md)");
     CLI::Option* eye = sub->add_option("--eye", args->eye, "camera position x,y,z (the only camera headless; the start in a window)");
     CLI::Option* target = sub->add_option("--target", args->target, "point looked at x,y,z (with --eye)");
     eye->needs(target);

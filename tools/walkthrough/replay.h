@@ -33,7 +33,8 @@ enum class ReplayCommand {
     View,            // view NAME   (final, direct, ..., reference)
     Heuristic,       // heuristic backward|forward|reflective|transport
     Door,            // door open|closed              (builtin:two-rooms)
-    WaitJob,         // wait-job: block until the skeleton job has published every request made so far
+    WaitJob,         // wait-job: block until the skeleton job has published every request made so far and
+                     // the whole build owed for an incremental edit
     WaitReference,   // wait-reference: block until the reference image for this camera is done
     Screenshot,      // screenshot FILE.png          (relative to --out; the renderer's image, no panel)
     Capture,         // capture FILE.png             (the presented window, panel included, after this frame)

@@ -152,6 +152,10 @@ Status Walkthrough::sync_snapshot() {
         return s;
     last_swap_ms_ = ms_since(t0);
     if (!lights_only) range_fitted_ = false;  // new geometry (the first skeleton, a door): an automatic range refits
+    if (!lights_only && !new_geometry && snapshot_ && snapshot_->skeleton->stats.rebuild.incremental &&
+        !next->skeleton->stats.rebuild.incremental)
+        say(fmt::format("skeleton job: the edited skeleton is replaced by a whole build of the same grid ({:.0f} ms "
+                        "of skeleton)", next->timings.skeleton));
     snapshot_ = std::move(next);
     changed_ = true;
     if (move_ticket_ != 0 && snapshot_->ticket >= move_ticket_) {

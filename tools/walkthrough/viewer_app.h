@@ -33,8 +33,8 @@ struct WalkthroughOptions {
     int reference_spp = 16;
     int reference_downscale = 4;
     // The job's JobOptions::incremental_edits: a door or a rested emitter re-collapses only around the
-    // change (faster; the skeleton then depends on the edits before it).
-    bool incremental_edits = false;
+    // change, and the job builds it whole once idle.
+    bool incremental_edits = true;
     // The irradiance view's range (log10 W/m^2; --range); none: fitted to the view when it is entered.
     std::optional<Log10Range> range;
     int max_frames = 0;  // quit after this many drawn frames (0: until closed)  // the reference image is traced at 1/N of the window size per axis

@@ -168,7 +168,14 @@ void Walkthrough::ui(const vk::FrameInput& in) {
                     (unsigned long long)(snapshot_ ? snapshot_->generation : 0), (unsigned long long)job_->published_generation());
         ImGui::Text("requests %llu, batches %llu, rebuilds %llu", (unsigned long long)c.requests,
                     (unsigned long long)c.batches, (unsigned long long)c.rebuilds);
+        ImGui::Text("edits built whole when idle %llu (%llu cancelled by newer requests)",
+                    (unsigned long long)c.refinements, (unsigned long long)c.refinements_cancelled);
         if (snapshot_) {
+            const SkeletonRebuild& r = snapshot_->skeleton->stats.rebuild;
+            if (r.incremental)
+                ImGui::Text("skeleton: an edit (%zu faces collapsed anew, %zu steps replayed)", r.live_faces, r.replayed);
+            else
+                ImGui::Text("skeleton: a whole build");
             const SnapshotTimings& t = snapshot_->timings;
             ImGui::Text("res %d: %zu nodes, %zu edges", options_.res, std::size_t(snapshot_->skeleton->graph.node_count()),
                         snapshot_->skeleton->graph.edges.size());

@@ -77,7 +77,7 @@ Status Walkthrough::apply_event(const ReplayEvent& e, const vk::FrameInput& in) 
         case ReplayCommand::Door: return at(set_door(e.text == "closed"));
         case ReplayCommand::WaitJob: {
             const Clock::time_point t0 = Clock::now();
-            if (!job_->wait(last_ticket_, kWaitLimit))
+            if (!job_->wait_settled(kWaitLimit))
                 return at(make_error("wait-job: the skeleton job did not finish: " + job_->last_error()));
             if (Status s = sync_snapshot(); !s) return at(s);
             say(fmt::format("wait-job: generation {} after {:.0f} ms", snapshot_ ? snapshot_->generation : 0, ms_since(t0)));
