@@ -8,17 +8,12 @@ namespace {
 class TracerRays final : public SurfaceRays {
 public:
     explicit TracerRays(std::shared_ptr<const Tracer> tracer) : tracer_(std::move(tracer)) {}
-    Hit closest(glm::dvec3 origin, glm::dvec3 dir) const override {
-        const Tracer::SurfaceHit s = tracer_->surface_hit(origin, dir);
-        Hit h;
-        h.hit = s.hit;
-        h.distance = s.distance;
-        h.position = s.position;
-        h.normal = s.normal;
-        h.albedo = s.albedo;
-        return h;
-    }
+    Hit closest(glm::dvec3 origin, glm::dvec3 dir) const override { return tracer_->surface_hit(origin, dir); }
     bool visible(glm::dvec3 p, glm::dvec3 q) const override { return tracer_->visible(p, q); }
+    void closest(std::span<const Ray> rays, std::span<Hit> hits) const override { tracer_->surface_hits(rays, hits); }
+    void visible(std::span<const Segment> segments, std::span<std::uint8_t> clear) const override {
+        tracer_->visible(segments, clear);
+    }
 
 private:
     std::shared_ptr<const Tracer> tracer_;

@@ -426,6 +426,68 @@ Tracer::SurfaceHit Tracer::surface_hit(glm::dvec3 origin, glm::dvec3 dir) const 
     return s;
 }
 
+namespace {
+// Embree streams are traced in chunks of this many rays: the records stay in cache, the packets full.
+constexpr std::size_t kStreamChunk = 1024;
+}  // namespace
+
+void Tracer::surface_hits(std::span<const SurfaceRays::Ray> rays, std::span<SurfaceHit> out) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    std::vector<RTCRayHit> rh;
+    std::vector<glm::vec3> d;
+    for (std::size_t at = 0; at < rays.size(); at += kStreamChunk) {
+        const std::size_t n = std::min(kStreamChunk, rays.size() - at);
+        rh.resize(n);
+        d.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            d[i] = glm::normalize(glm::vec3(rays[at + i].dir));
+            rh[i] = make_ray_hit(glm::vec3(rays[at + i].origin), d[i]);
+        }
+        rtcIntersect1M(impl_->scene, &ctx, rh.data(), unsigned(n), sizeof(RTCRayHit));
+        for (std::size_t i = 0; i < n; ++i) {
+            SurfaceHit& s = out[at + i];
+            s = SurfaceHit{};
+            if (rh[i].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+            const Hit h = hit_of(rh[i]);
+            const glm::vec3 ng = impl_->meshes[h.geom].face_normal[h.prim];
+            s.hit = true;
+            s.distance = double(h.t);
+            s.position = glm::dvec3(impl_->hit_position(h));
+            s.normal = glm::dvec3(glm::dot(ng, d[i]) < 0.0f ? ng : -ng);
+            s.albedo = glm::dvec3(impl_->albedo(h));
+        }
+    }
+}
+
+void Tracer::visible(std::span<const SurfaceRays::Segment> segments, std::span<std::uint8_t> clear) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    std::vector<RTCRay> rays;
+    std::vector<std::uint8_t> traced;  // false: the segment is too short to hold anything (segment_clear)
+    const float eps = impl_->eps;
+    for (std::size_t at = 0; at < segments.size(); at += kStreamChunk) {
+        const std::size_t n = std::min(kStreamChunk, segments.size() - at);
+        rays.resize(n);
+        traced.assign(n, 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            // As visible(p, q): from p moved eps toward q, to q less eps.
+            const glm::vec3 a(segments[at + i].p), b(segments[at + i].q);
+            const glm::vec3 u = glm::normalize(b - a);
+            const glm::vec3 from = a + u * eps;
+            glm::vec3 dv = b - from;
+            const float len = glm::length(dv);
+            traced[i] = len > 2.0f * eps && len - eps > 0.0f;
+            // An untraced ray gets tnear > tfar, which Embree leaves inactive.
+            rays[i] = traced[i] ? make_ray(from, dv / len, len - eps) : make_ray(from, u, -1.0f);
+        }
+        rtcOccluded1M(impl_->scene, &ctx, rays.data(), unsigned(n), sizeof(RTCRay));
+        for (std::size_t i = 0; i < n; ++i) clear[at + i] = !traced[i] || rays[i].tfar >= 0.0f;
+    }
+}
+
 Result<RenderedImages> Tracer::render(const Camera& camera, const ImageOptions& options, TraceStats* stats) const {
     if (options.width <= 0 || options.height <= 0 || options.width > 16384 || options.height > 16384)
         return make_error(fmt::format("image size {}x{} out of range (1..16384)", options.width, options.height));

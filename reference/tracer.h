@@ -17,6 +17,7 @@
 
 #include "engine/scene/query_points.h"
 #include "engine/scene/scene.h"
+#include "engine/scene/surface_rays.h"
 #include "util/result.h"
 
 namespace skelgi::reference {
@@ -108,15 +109,16 @@ public:
     };
     RayHit first_hit(glm::dvec3 origin, glm::dvec3 dir) const;
     // The first surface along a ray: where, its geometric normal turned toward the ray's origin (the side
-    // the ray sees) and its albedo (texture included). What an irradiance cache needs at a pixel.
-    struct SurfaceHit {
-        bool hit = false;
-        double distance = -1.0;
-        glm::dvec3 position{0.0};
-        glm::dvec3 normal{0.0};
-        glm::dvec3 albedo{0.0};
-    };
+    // the ray sees) and its albedo (texture included). What an irradiance cache needs at a pixel, and the
+    // region transport's ray queries (reference/surface_rays.h).
+    using SurfaceHit = SurfaceRays::Hit;
     SurfaceHit surface_hit(glm::dvec3 origin, glm::dvec3 dir) const;
+    // surface_hit and visible for many rays, traced as one Embree stream each (rtcIntersect1M,
+    // rtcOccluded1M), marked coherent: rays that share an origin go through the scene as packets.
+    // out[i] is what the one-ray call gives for ray i: the same hit, triangle and visibility, the position
+    // within float rounding (Embree's packet kernels round a few barycentrics differently; tests/reference).
+    void surface_hits(std::span<const SurfaceRays::Ray> rays, std::span<SurfaceHit> out) const;
+    void visible(std::span<const SurfaceRays::Segment> segments, std::span<std::uint8_t> clear) const;
 
     // Whether any of up to max_samples irradiance samples at (p, n) carries light (searched in batches
     // of 64, stopping at the first): the reference's own test of a usable point, since it stops a point

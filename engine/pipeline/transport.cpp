@@ -91,23 +91,20 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     const int N = tr.options.light_rays;
     const double diag = tr.grid_diagonal;
     const std::uint32_t patches = tr.patch_count;
-    std::vector<glm::dvec3> bd(patches, glm::dvec3(0.0));
+    // Ray k (of the lattice below, one per k in every branch) is made first, then all are traced as one
+    // batch in tr.light_order, whose neighbours are near each other on the lattice and so point nearly
+    // the same way (coherent packets), then their flux is deposited in the order k.
+    std::vector<SurfaceRays::Ray> light_rays;
+    std::vector<glm::dvec3> ray_flux;
+    light_rays.reserve(std::size_t(N));
+    ray_flux.reserve(std::size_t(N));
     auto deposit = [&](glm::dvec3 from, glm::dvec3 dir, glm::dvec3 flux) {
-        if (flux == glm::dvec3(0.0)) return;
-        ++st.light_rays;
-        const SurfaceRays::Hit h = rays.closest(from, dir);
-        if (!h.hit) return;
-        const std::uint32_t region = hit_region(tr, rays, h.position, h.normal, -glm::normalize(dir), 1e-4 * diag);
-        if (region == SKELGI_NO_NODE || region >= nodes) return;
-        const std::uint32_t p = tr.patch_lookup[6 * region + normal_class(h.normal)];
-        if (p == SKELGI_NO_NODE) return;
-        bd[p] += h.albedo * flux / double(tr.patch_area[p]);
+        light_rays.push_back({from, dir});
+        ray_flux.push_back(flux);
     };
     // A Fibonacci lattice on the unit square with a fixed shift: well spread directions, deterministic.
-    auto lattice = [&](int k, double& u, double& v) {
-        u = (double(k) + 0.5) / double(N);
-        v = std::fmod(double(k) * kGoldenFraction + 0.5 * hash01(tr.options.seed, 3, 0), 1.0);
-    };
+    const double shift = light_lattice_shift(tr.options.seed);
+    auto lattice = [&](int k, double& u, double& v) { light_lattice(k, N, shift, u, v); };
     if (light.kind == LightKind::Directional) {
         // Parallel rays from a disc across the sun's direction that covers the grid, a grid diagonal
         // before it: each carries E_s times its share of the disc's area (what misses the scene is lost).
@@ -130,12 +127,16 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
         const double solid_angle = 2.0 * kPi * (1.0 - cos_max);
         glm::dvec3 axis = spot ? glm::normalize(light.spot_axis) : glm::dvec3(0.0, 0.0, 1.0), t, b;
         basis(axis, t, b);
+        const bool made = !spot && tr.point_directions.size() == std::size_t(N);  // the build's, when they fit
         for (int k = 0; k < N; ++k) {
-            double u, v;
-            lattice(k, u, v);
-            const double z = 1.0 - u * (1.0 - cos_max), r = std::sqrt(std::max(0.0, 1.0 - z * z));
-            const double phi = 2.0 * kPi * v;
-            const glm::dvec3 d = glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + axis * z);
+            glm::dvec3 d;
+            if (made) {
+                d = tr.point_directions[std::size_t(k)];
+            } else {
+                double u, v;
+                lattice(k, u, v);
+                d = cap_direction(u, v, cos_max, axis, t, b);
+            }
             deposit(L, d, intensity_toward(light, d) * (solid_angle / double(N)));
         }
     } else {
@@ -185,6 +186,50 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
                 deposit(light.position + d * (radius * 1.01), d, light.radiance * (kPi * light.area / double(N)));
             }
         }
+    }
+    std::vector<std::uint32_t> traced;  // the rays that carry flux, in the order they are traced
+    traced.reserve(light_rays.size());
+    const bool ordered = tr.light_order.size() == light_rays.size();
+    for (std::size_t i = 0; i < light_rays.size(); ++i) {
+        const std::uint32_t k = ordered ? tr.light_order[i] : std::uint32_t(i);
+        if (ray_flux[k] != glm::dvec3(0.0)) traced.push_back(k);
+    }
+    st.light_rays = traced.size();
+    std::vector<SurfaceRays::Hit> hits(light_rays.size());
+    {
+        std::vector<SurfaceRays::Ray> batch(traced.size());
+        std::vector<SurfaceRays::Hit> got(traced.size());
+        for (std::size_t i = 0; i < traced.size(); ++i) batch[i] = light_rays[traced[i]];
+        rays.closest(batch, got);
+        for (std::size_t i = 0; i < traced.size(); ++i) hits[traced[i]] = got[i];
+    }
+    // The hits' regions (hit_region), the visibility checks of lookups found past solid voxels in one batch;
+    // in the traced order, where neighbouring hits read neighbouring voxels.
+    std::vector<LookupHit> looked(hits.size());
+    std::vector<SurfaceRays::Segment> checks;
+    std::vector<std::uint32_t> checked;
+    const double eps = 1e-4 * diag;
+    for (const std::uint32_t k : traced) {
+        if (!hits[k].hit) continue;
+        looked[k] = hit_lookup(tr, hits[k].position, hits[k].normal);
+        if (looked[k].node == SKELGI_NO_NODE || !looked[k].through_solid) continue;
+        checks.push_back(hit_check(tr, looked[k], hits[k].position, hits[k].normal, eps));
+        checked.push_back(std::uint32_t(k));
+    }
+    std::vector<std::uint8_t> clear(checks.size(), 1);
+    rays.visible(checks, clear);
+    std::vector<std::uint8_t> is_clear(hits.size(), 1);
+    for (std::size_t i = 0; i < checked.size(); ++i) is_clear[checked[i]] = clear[i];
+    std::vector<glm::dvec3> bd(patches, glm::dvec3(0.0));
+    for (std::size_t k = 0; k < hits.size(); ++k) {
+        const SurfaceRays::Hit& h = hits[k];
+        if (!h.hit) continue;
+        const std::uint32_t region =
+            hit_resolve(tr, looked[k], is_clear[k], h.position, h.normal, -glm::normalize(light_rays[k].dir));
+        if (region == SKELGI_NO_NODE || region >= nodes) continue;
+        const std::uint32_t p = tr.patch_lookup[6 * region + normal_class(h.normal)];
+        if (p == SKELGI_NO_NODE) continue;
+        bd[p] += h.albedo * ray_flux[k] / double(tr.patch_area[p]);
     }
     st.rays_ms = ms_since(t0);
     const auto t_solve = std::chrono::steady_clock::now();

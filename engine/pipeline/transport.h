@@ -127,6 +127,10 @@ struct RegionTransport {
         double point_area = 0.0;
     };
     std::vector<Emitter> emitters;
+    // A point light's options.light_rays directions (uniform over the sphere), the same for every step.
+    std::vector<glm::dvec3> point_directions;
+    // Every light step's options.light_rays lattice indices in the order they are traced (coherent packets).
+    std::vector<std::uint32_t> light_order;
     double grid_diagonal = 0.0;
     TransportOptions options;
 
@@ -136,6 +140,9 @@ struct RegionTransport {
     std::uint64_t build_rays = 0;
     double lost_gather_fraction = 0.0;  // gather rays that hit a surface belonging to no region
     double build_ms = 0.0;           // wall
+    struct BuildPhases {             // wall ms of build_ms's parts
+        double regions = 0, receivers = 0, patches = 0, form_factors = 0, rows = 0, coarse = 0, emitters = 0;
+    } phases;
     std::size_t bytes() const;       // resident size of the arrays above
     std::size_t transfer_entries() const { return bounce_region.size(); }
 };

@@ -445,6 +445,13 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
         return make_error("transport: the skeleton's voxel map does not match the grid");
     RegionTransport out;
     out.options = o;
+    RegionTransport::BuildPhases& ph = out.phases;
+    auto t = std::chrono::steady_clock::now();
+    auto lap = [&t](double& phase) {
+        const auto now = std::chrono::steady_clock::now();
+        phase = std::chrono::duration<double, std::milli>(now - t).count();
+        t = now;
+    };
     // The regions (skeleton/regions.h) and the renderer's lookup on them.
     out.partition = std::make_shared<RegionPartition>(partition_regions(
         grid, void_voxel_nodes(grid, skeleton.map, skeleton.graph), skeleton.graph, o.cell_voxels));
@@ -455,17 +462,26 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
     out.voxel = float(grid.voxel_size);
     out.grid_diagonal = glm::length(glm::dvec3(grid.dims) * grid.voxel_size);
     const Build c{scene, grid, rays, o, out, 1e-4 * out.grid_diagonal};
+    lap(ph.regions);
 
     double area_each = 0.0;
     std::vector<Receiver> rec = place_receivers(c, &area_each);
     out.receivers = rec.size();
+    lap(ph.receivers);
     const Patches patches = group_patches(c, rec);
     find_components(c);
     choose_stand_ins(c, rec, patches);
+    lap(ph.patches);
     const std::vector<std::vector<Entry>> gather = trace_form_factors(c, rec);
+    lap(ph.form_factors);
     transfer_rows(c, rec, patches, gather, area_each);
+    lap(ph.rows);
     coarse_level(c);
+    lap(ph.coarse);
     sample_emitters(c);
+    out.point_directions = point_light_directions(o.light_rays, o.seed);
+    out.light_order = light_lattice_order(o.light_rays, o.seed);
+    lap(ph.emitters);
     out.build_ms = ms_since(t0);
     return out;
 }

@@ -1,8 +1,10 @@
 // The region transport's private helpers, shared by its build (transport_build.cpp) and its per-light step
 // (transport.cpp). Not for other modules.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -22,15 +24,28 @@ inline constexpr double kGoldenFraction = 0.6180339887498949;  // the Fibonacci 
 // on the ray's side by the lookup's thin-wall check, or none when that is the same one. Exact where the
 // renderer's check, with no geometry, must work along straight voxel lines: a region there taken from far
 // back along a grazing ray was a wrong one often enough to bias the bounces.
-inline std::uint32_t hit_region(const RegionTransport& tr, const SurfaceRays& rays, glm::dvec3 p, glm::dvec3 n,
-                                glm::dvec3 toward_viewer, double eps) {
-    const LookupHit h = lookup_node(tr.dims, tr.origin, tr.voxel, tr.field, glm::vec3(p), glm::vec3(n));
-    if (h.node == SKELGI_NO_NODE || !h.through_solid) return h.node;
+// In two halves, so that many hits can share one batch of visibility rays (hit_regions): the lookup, and
+// the segment whose visibility decides a lookup found past solid voxels.
+inline LookupHit hit_lookup(const RegionTransport& tr, glm::dvec3 p, glm::dvec3 n) {
+    return lookup_node(tr.dims, tr.origin, tr.voxel, tr.field, glm::vec3(p), glm::vec3(n));
+}
+inline SurfaceRays::Segment hit_check(const RegionTransport& tr, const LookupHit& h, glm::dvec3 p, glm::dvec3 n, double eps) {
     const glm::dvec3 c = (glm::floor((glm::dvec3(h.q) - glm::dvec3(tr.origin)) / double(tr.voxel)) + 0.5) * double(tr.voxel) +
                          glm::dvec3(tr.origin);
-    if (rays.visible(p + n * eps, c)) return h.node;
+    return {p + n * eps, c};
+}
+inline std::uint32_t hit_resolve(const RegionTransport& tr, const LookupHit& h, bool clear, glm::dvec3 p, glm::dvec3 n,
+                                 glm::dvec3 toward_viewer) {
+    if (clear) return h.node;
     const LookupHit side = lookup_node(tr.dims, tr.origin, tr.voxel, tr.field, glm::vec3(p), glm::vec3(n), glm::vec3(toward_viewer));
     return side.node != h.node ? side.node : SKELGI_NO_NODE;
+}
+inline std::uint32_t hit_region(const RegionTransport& tr, const SurfaceRays& rays, glm::dvec3 p, glm::dvec3 n,
+                                glm::dvec3 toward_viewer, double eps) {
+    const LookupHit h = hit_lookup(tr, p, n);
+    if (h.node == SKELGI_NO_NODE || !h.through_solid) return h.node;
+    const SurfaceRays::Segment s = hit_check(tr, h, p, n, eps);
+    return hit_resolve(tr, h, rays.visible(s.p, s.q), p, n, toward_viewer);
 }
 
 // Deterministic per-index random numbers (splitmix64), so that results do not depend on the thread count.
@@ -43,6 +58,56 @@ inline double hash01(std::uint64_t seed, std::uint64_t index, std::uint64_t k) {
 }
 
 inline void basis(glm::dvec3 n, glm::dvec3& t, glm::dvec3& b) { orthonormal_basis(n, t, b); }
+
+// A light step's k-th of N ray parameters: a Fibonacci lattice on the unit square, shifted by the seed's
+// `shift` along v. Well spread and deterministic.
+inline void light_lattice(int k, int N, double shift, double& u, double& v) {
+    u = (double(k) + 0.5) / double(N);
+    v = std::fmod(double(k) * kGoldenFraction + shift, 1.0);
+}
+inline double light_lattice_shift(std::uint64_t seed) { return 0.5 * hash01(seed, 3, 0); }
+// The lattice point (u, v) as a direction uniform over the cap of directions within cos_max of `axis`
+// (t, b: its basis; cos_max -1: the sphere).
+inline glm::dvec3 cap_direction(double u, double v, double cos_max, glm::dvec3 axis, glm::dvec3 t, glm::dvec3 b) {
+    const double z = 1.0 - u * (1.0 - cos_max), r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = 2.0 * kPi * v;
+    return glm::normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + axis * z);
+}
+// A point light's N directions (the sphere about +z), made once per build: every step of every point
+// light reads them.
+inline std::vector<glm::dvec3> point_light_directions(int N, std::uint64_t seed) {
+    const glm::dvec3 axis(0.0, 0.0, 1.0);
+    glm::dvec3 t, b;
+    basis(axis, t, b);
+    const double shift = light_lattice_shift(seed);
+    std::vector<glm::dvec3> d(std::size_t(std::max(N, 0)));
+    for (int k = 0; k < N; ++k) {
+        double u, v;
+        light_lattice(k, N, shift, u, v);
+        d[std::size_t(k)] = cap_direction(u, v, -1.0, axis, t, b);
+    }
+    return d;
+}
+// The N lattice points in an order in which neighbours are near each other on the unit square: by 16 bands
+// of u, each band's points by v, alternate bands backward (a snake, so that the next band starts where the
+// last ended). Every branch maps (u, v) to directions (or points) continuously, so rays from one light
+// traced in this order go through the scene as coherent packets, where the lattice's own order turns by
+// the golden angle from one ray to the next.
+inline std::vector<std::uint32_t> light_lattice_order(int N, std::uint64_t seed) {
+    constexpr int kBands = 16;
+    const double shift = light_lattice_shift(seed);
+    std::vector<double> key(std::size_t(std::max(N, 0)));
+    std::vector<std::uint32_t> order(key.size());
+    for (int k = 0; k < N; ++k) {
+        double u, v;
+        light_lattice(k, N, shift, u, v);
+        const int band = std::min(kBands - 1, int(u * kBands));
+        key[std::size_t(k)] = double(band) + (band % 2 == 0 ? v : 1.0 - v) * 0.999;
+        order[std::size_t(k)] = std::uint32_t(k);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t p, std::uint32_t q) { return key[p] < key[q]; });
+    return order;
+}
 inline glm::dvec3 cosine_direction(glm::dvec3 n, double u, double v) { return skelgi::cosine_direction(n, u, v); }
 
 // The axis direction a unit normal is closest to: 0 +x, 1 -x, 2 +y, 3 -y, 4 +z, 5 -z.

@@ -48,6 +48,15 @@ def main():
             sys.exit(f"lights.per_light_ms.{key} missing or not positive: {lights['per_light_ms']}")
     if not (lights.get("transport_build_ms", 0) > 0 and lights.get("transport_bytes", 0) > 0):
         sys.exit(f"lights.transport_build_ms / transport_bytes missing: {lights.get('transport_error')}")
+    rays_ms = lights.get("transport_light_rays_ms", {})
+    if not (rays_ms.get("batched", 0) > 0 and rays_ms.get("one_at_a_time", 0) > 0):
+        sys.exit(f"lights.transport_light_rays_ms.batched / one_at_a_time missing: {rays_ms}")
+    phases = lights.get("transport_build_phases_ms", {})
+    expected = {"embree_scene", "regions", "receivers", "patches", "form_factors", "rows", "coarse", "emitters"}
+    if set(phases) != expected or min(phases.values()) < 0:
+        sys.exit(f"lights.transport_build_phases_ms: {phases}, expected the keys {sorted(expected)}")
+    if sum(phases.values()) > 1.01 * lights["transport_build_ms"] + 0.1:
+        sys.exit(f"the build's phases {phases} add up to more than transport_build_ms {lights['transport_build_ms']}")
     seen = {}
     blocks(doc, "$", seen)
     top = lambda path: path.split(".")[1].split("[")[0] if "." in path else "$"

@@ -2,6 +2,8 @@
 // irradiance. They draw the same random numbers per sample, so on a real scene they agree far inside
 // their standard errors; the statistical check is the contract, the near-equality shows the mechanism.
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -35,6 +37,75 @@ std::vector<QueryPoint> room_points() {
     return {{"lamp_floor", {-2, 0, 0}, {0, 1, 0}},    {"dark_floor", {2, 0, 0}, {0, 1, 0}},
             {"lit_wall", {-3.9, 1.5, 0.3}, {1, 0, 0}}, {"dark_wall", {3.9, 1.5, -0.7}, {-1, 0, 0}},
             {"ceiling", {-1, 2.95, 1}, {0, -1, 0}},    {"door_side", {0.2, 1, 1.2}, {1, 0, 0}}};
+}
+
+// The batched surface queries (what the region transport traces a light's rays and its checks with) give
+// the one-ray queries' answers, in packets of nearby directions and in scattered ones: the same hits and
+// visibility, the same triangle's normal and albedo, and the position within float rounding (Embree's
+// packet kernels round the barycentrics of a few hits differently: 5 of 5 120 rays on two-rooms).
+TEST(Streams, BatchedSurfaceQueriesAreTheSingleRays) {
+    for (const char* spec : {"builtin:two-rooms", "builtin:cornell"}) {
+        SCOPED_TRACE(spec);
+        auto scene = load_scene(spec);
+        ASSERT_TRUE(scene.ok());
+        auto made = Tracer::create(*scene);
+        ASSERT_TRUE(made.ok());
+        const Tracer& tracer = *made;
+        const glm::dvec3 lo = scene->bounds().min, hi = scene->bounds().max;
+        std::vector<glm::dvec3> origins, dirs, ends;
+        std::uint64_t z = 12345;
+        auto next = [&] {  // splitmix64 in [0, 1)
+            z += 0x9E3779B97F4A7C15ULL;
+            std::uint64_t x = z;
+            x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+            x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+            return double((x ^ (x >> 31)) >> 11) * 0x1p-53;
+        };
+        auto inside = [&] { return lo + (hi - lo) * glm::dvec3(0.05 + 0.9 * next(), 0.05 + 0.9 * next(), 0.05 + 0.9 * next()); };
+        for (int o = 0; o < 4; ++o) {  // 4 points, 1024 directions each, ordered by band then angle
+            const glm::dvec3 from = inside();
+            for (int k = 0; k < 1024; ++k) {
+                const double zc = 1.0 - 2.0 * (k + 0.5) / 1024.0, phi = 0.05 * k, r = std::sqrt(1.0 - zc * zc);
+                origins.push_back(from);
+                dirs.push_back({r * std::cos(phi), r * std::sin(phi), zc});
+            }
+        }
+        for (int k = 0; k < 1024; ++k) {  // scattered rays
+            origins.push_back(inside());
+            dirs.push_back(glm::normalize(glm::dvec3(next() - 0.5, next() - 0.5, next() - 0.5)));
+        }
+        for (std::size_t i = 0; i < origins.size(); ++i) ends.push_back(inside());
+        std::vector<SurfaceRays::Ray> rays;
+        std::vector<SurfaceRays::Segment> segments;
+        for (std::size_t i = 0; i < origins.size(); ++i) {
+            rays.push_back({origins[i], dirs[i]});
+            segments.push_back({origins[i], ends[i]});
+        }
+        std::vector<Tracer::SurfaceHit> batch(origins.size());
+        tracer.surface_hits(rays, batch);
+        std::vector<std::uint8_t> clear(origins.size());
+        tracer.visible(segments, clear);
+        std::size_t hits = 0, blocked = 0, rounded = 0;
+        for (std::size_t i = 0; i < origins.size(); ++i) {
+            const Tracer::SurfaceHit one = tracer.surface_hit(origins[i], dirs[i]);
+            ASSERT_EQ(batch[i].hit, one.hit) << i;
+            hits += one.hit;
+            const double tol = 1e-6 * glm::length(hi - lo);
+            EXPECT_NEAR(batch[i].distance, one.distance, tol) << i;
+            EXPECT_LE(glm::length(batch[i].position - one.position), tol) << i;
+            rounded += batch[i].position != one.position;
+            EXPECT_EQ(batch[i].normal, one.normal) << i;
+            EXPECT_EQ(batch[i].albedo, one.albedo) << i;
+            const bool v = tracer.visible(origins[i], ends[i]);
+            EXPECT_EQ(bool(clear[i]), v) << i;
+            blocked += !v;
+        }
+        std::printf("%s: %zu of %zu hits, %zu positions rounded differently\n", spec, hits, origins.size(), rounded);
+        EXPECT_LT(rounded, origins.size() / 100);
+        EXPECT_GT(hits, origins.size() / 2);  // closed rooms: nearly every ray hits
+        EXPECT_GT(blocked, 0u);
+        EXPECT_LT(blocked, origins.size());
+    }
 }
 
 TEST(Streams, AgreeWithSingleRaysWithinStandardErrors) {

@@ -70,6 +70,17 @@ nlohmann::json times_json(double table, double backward, double forward, double 
             {"total", table + std::max({backward, forward, reflective}) + share}};
 }
 
+// The ray queries one at a time (SurfaceRays' default batch loops), to time the batched ones against.
+class OneRayAtATime final : public SurfaceRays {
+public:
+    explicit OneRayAtATime(const SurfaceRays& rays) : rays_(rays) {}
+    Hit closest(glm::dvec3 origin, glm::dvec3 dir) const override { return rays_.closest(origin, dir); }
+    bool visible(glm::dvec3 p, glm::dvec3 q) const override { return rays_.visible(p, q); }
+
+private:
+    const SurfaceRays& rays_;
+};
+
 // The region transport: its build (one thread, as the job runs it) and, per light move, the step that
 // recomputes a light's terms (light rays, bounces, fit), beside the light table the move also needs.
 void bench_transport(nlohmann::json& j, const Skeleton& skeleton, const VoxelGrid& grid, const LightSource& light,
@@ -86,6 +97,19 @@ void bench_transport(nlohmann::json& j, const Skeleton& skeleton, const VoxelGri
     }
     j["per_light_ms"]["transport"] = median(step);
     j["per_light_ms"]["transport_total"] = j["per_light_ms"]["table"].get<double>() + median(step);
+    // The light's rays traced as batches (the default) and one at a time, interleaved run by run.
+    {
+        const OneRayAtATime single(*setup.rays);
+        std::vector<double> batched, one;
+        for (int i = 0; i < std::max(1, runs); ++i)
+            for (const SurfaceRays* r : {setup.rays.get(), static_cast<const SurfaceRays*>(&single)}) {
+                TransportLightStats s;
+                const NodeIrradiance e = transport_irradiance(tr, *r, *table, light, &s);
+                (r == &single ? one : batched).push_back(s.rays_ms);
+                if (e.irradiance.empty()) return;
+            }
+        j["transport_light_rays_ms"] = {{"batched", median(batched)}, {"one_at_a_time", median(one)}};
+    }
     // A move as the walkthrough makes it (point and spot lights; area lights do not move): 1 % of the
     // grid's diagonal along +x (a sun: turned as far at half the diagonal), the solve started from the
     // light's solution before the move.
@@ -108,6 +132,11 @@ void bench_transport(nlohmann::json& j, const Skeleton& skeleton, const VoxelGri
         }
     }
     j["transport_build_ms"] = tr.build_ms + setup.rays_ms;
+    const RegionTransport::BuildPhases& ph = tr.phases;
+    j["transport_build_phases_ms"] = {{"embree_scene", setup.rays_ms}, {"regions", ph.regions},
+                                      {"receivers", ph.receivers},     {"patches", ph.patches},
+                                      {"form_factors", ph.form_factors}, {"rows", ph.rows},
+                                      {"coarse", ph.coarse},           {"emitters", ph.emitters}};
     j["transport_bytes"] = tr.bytes();
     j["transport"] = {{"regions", tr.region_count},
                       {"regions_with_receivers", tr.regions},
