@@ -285,6 +285,42 @@ LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<
     return {seen, p + glm::vec3(w - v) * voxel, true};
 }
 
+void lookup_nodes(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
+                  std::span<const glm::vec3> p, std::span<const glm::vec3> n, std::span<LookupHit> out) {
+    // Three stages over the points: 2D ahead the voxel's cell is prefetched, D ahead (its cell now in
+    // cache) the cell its first walk reads, and then the lookup itself, all of whose reads are in cache.
+    constexpr std::size_t D = 8;
+    const std::size_t count = p.size();
+    const bool whole = field.size() == std::size_t(dims.x) * dims.y * dims.z;
+    auto voxel_of = [&](std::size_t i, glm::ivec3& v) {
+        v = glm::ivec3(glm::floor((p[i] - origin) / voxel));
+        return whole && inside(dims, v);
+    };
+    auto prefetch_cell = [&](std::size_t i) {
+        glm::ivec3 v;
+        if (voxel_of(i, v)) __builtin_prefetch(&field[index(dims, v)]);
+    };
+    auto prefetch_walk = [&](std::size_t i) {
+        glm::ivec3 v;
+        if (!voxel_of(i, v)) return;
+        const std::uint32_t walk = field[index(dims, v)].walk;
+        const glm::vec3 a = glm::abs(n[i]);
+        const int axis = a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);  // the first axis tried
+        const int dir = 2 * axis + (n[i][axis] < 0.0f ? 1 : 0);
+        const std::uint32_t k = (walk >> (3 * dir)) & 7u;
+        if (k == SKELGI_WALK_NONE) return;
+        const glm::ivec3 u = v + int(k) * kAxisStep[dir];
+        if (inside(dims, u)) __builtin_prefetch(&field[index(dims, u)]);
+    };
+    for (std::size_t i = 0; i < std::min(count, 2 * D); ++i) prefetch_cell(i);
+    for (std::size_t i = 0; i < std::min(count, D); ++i) prefetch_walk(i);
+    for (std::size_t i = 0; i < count; ++i) {
+        if (i + 2 * D < count) prefetch_cell(i + 2 * D);
+        if (i + D < count) prefetch_walk(i + D);
+        out[i] = lookup_by_normal(dims, origin, voxel, field, p[i], n[i]);
+    }
+}
+
 glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n) {
     const glm::vec3 w = n * n;
     return w.x * glm::vec3(t.face[n.x < 0.0f ? 1 : 0]) + w.y * glm::vec3(t.face[n.y < 0.0f ? 3 : 2]) +

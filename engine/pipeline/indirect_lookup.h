@@ -85,6 +85,12 @@ struct LookupHit {
 // toward_viewer 0 (points without a viewer): the rule without the thin-wall check.
 LookupHit lookup_node(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
                       glm::vec3 p, glm::vec3 n, glm::vec3 toward_viewer = glm::vec3(0.0f));
+// lookup_node (without the thin-wall check) for many points at once: out[i] is lookup_node(p[i], n[i])'s.
+// The lookups are independent and the field is tens of MiB at res 128, so one at a time each waits on
+// memory twice (its voxel's cell, then the cell its walk reads); here both are prefetched some lookups
+// ahead.
+void lookup_nodes(glm::ivec3 dims, glm::vec3 origin, float voxel, std::span<const gpu::LookupCell> field,
+                  std::span<const glm::vec3> p, std::span<const glm::vec3> n, std::span<LookupHit> out);
 // The node term at unit normal n: sum_i n_i^2 face(sign n_i, i).
 glm::vec3 node_term_value(const gpu::NodeTerm& t, glm::vec3 n);
 

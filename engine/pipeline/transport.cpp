@@ -206,12 +206,24 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     // The hits' regions (hit_region), the visibility checks of lookups found past solid voxels in one batch;
     // in the traced order, where neighbouring hits read neighbouring voxels.
     std::vector<LookupHit> looked(hits.size());
+    {
+        std::vector<std::uint32_t> landed;
+        std::vector<glm::vec3> at, facing;
+        for (const std::uint32_t k : traced)
+            if (hits[k].hit) {
+                landed.push_back(k);
+                at.push_back(glm::vec3(hits[k].position));
+                facing.push_back(glm::vec3(hits[k].normal));
+            }
+        std::vector<LookupHit> got(landed.size());
+        lookup_nodes(tr.dims, tr.origin, tr.voxel, tr.field, at, facing, got);
+        for (std::size_t i = 0; i < landed.size(); ++i) looked[landed[i]] = got[i];
+    }
     std::vector<SurfaceRays::Segment> checks;
     std::vector<std::uint32_t> checked;
     const double eps = 1e-4 * diag;
     for (const std::uint32_t k : traced) {
         if (!hits[k].hit) continue;
-        looked[k] = hit_lookup(tr, hits[k].position, hits[k].normal);
         if (looked[k].node == SKELGI_NO_NODE || !looked[k].through_solid) continue;
         checks.push_back(hit_check(tr, looked[k], hits[k].position, hits[k].normal, eps));
         checked.push_back(std::uint32_t(k));

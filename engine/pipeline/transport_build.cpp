@@ -260,33 +260,83 @@ std::vector<std::vector<Entry>> trace_form_factors(const Build& c, const std::ve
     std::vector<std::vector<Entry>> gather(rec.size());
     const int R = c.o.rays_per_receiver;
     std::atomic<std::uint64_t> lost{0};  // rays that hit a surface no patch stands for
-    parallel_for(rec.size(), c.o.threads, nullptr, [&](std::size_t s) {
-        const Receiver& r = rec[s];
-        std::vector<std::uint32_t> hit_patches;
-        hit_patches.reserve(std::size_t(R));
-        const double shift_u = hash01(c.o.seed ^ 0x5bd1e995u, s, 0), shift_v = hash01(c.o.seed ^ 0x5bd1e995u, s, 1);
-        for (int k = 0; k < R; ++k) {
-            const double u = std::fmod((double(k) + 0.5) / double(R) + shift_u, 1.0);
-            const double v = std::fmod(double(k) * kGoldenFraction + shift_v, 1.0);
-            const glm::dvec3 dir = cosine_direction(r.n, u, v);
-            const SurfaceRays::Hit h = c.rays.closest(r.p, dir);
-            if (!h.hit) continue;
-            const std::uint32_t region = c.region_of(h.position, h.normal, -dir);
+    // Receivers in blocks (consecutive ones: mostly one triangle's, one normal), each block's rays traced
+    // as one batch ordered by 16 x 16 cells of their (u, v), rows in snake order: rays from nearby points
+    // in nearby directions travel as packets, and their regions' lookups are prefetched (lookup_nodes).
+    constexpr std::size_t kBlock = 64;
+    constexpr int kCells = 16;
+    const std::size_t blocks = (rec.size() + kBlock - 1) / kBlock;
+    parallel_for(blocks, c.o.threads, nullptr, [&](std::size_t b) {
+        const std::size_t first = b * kBlock, last = std::min(rec.size(), first + kBlock);
+        const std::size_t n = (last - first) * std::size_t(R);
+        std::vector<SurfaceRays::Ray> made(n);
+        std::vector<std::uint32_t> cell(n), start(kCells * kCells + 1, 0), order(n);
+        for (std::size_t s = first; s < last; ++s) {
+            const Receiver& r = rec[s];
+            const double shift_u = hash01(c.o.seed ^ 0x5bd1e995u, s, 0), shift_v = hash01(c.o.seed ^ 0x5bd1e995u, s, 1);
+            for (int k = 0; k < R; ++k) {
+                const double u = std::fmod((double(k) + 0.5) / double(R) + shift_u, 1.0);
+                const double v = std::fmod(double(k) * kGoldenFraction + shift_v, 1.0);
+                const std::size_t i = (s - first) * std::size_t(R) + std::size_t(k);
+                made[i] = {r.p, cosine_direction(r.n, u, v)};
+                const int cu = std::min(kCells - 1, int(u * kCells)), cv = std::min(kCells - 1, int(v * kCells));
+                cell[i] = std::uint32_t(cu * kCells + (cu % 2 == 0 ? cv : kCells - 1 - cv));
+                ++start[cell[i] + 1];
+            }
+        }
+        for (int k = 0; k < kCells * kCells; ++k) start[std::size_t(k) + 1] += start[std::size_t(k)];
+        for (std::size_t i = 0; i < n; ++i) order[start[cell[i]]++] = std::uint32_t(i);  // counting sort
+        std::vector<SurfaceRays::Ray> batch(n);
+        for (std::size_t i = 0; i < n; ++i) batch[i] = made[order[i]];
+        std::vector<SurfaceRays::Hit> hits(n);
+        c.rays.closest(batch, hits);
+        // Their regions (hit_region), in the batch's order.
+        std::vector<glm::vec3> at, facing;
+        std::vector<std::uint32_t> landed;
+        for (std::size_t i = 0; i < n; ++i)
+            if (hits[i].hit) {
+                landed.push_back(std::uint32_t(i));
+                at.push_back(glm::vec3(hits[i].position));
+                facing.push_back(glm::vec3(hits[i].normal));
+            }
+        std::vector<LookupHit> looked(landed.size());
+        lookup_nodes(c.out.dims, c.out.origin, c.out.voxel, c.out.field, at, facing, looked);
+        std::vector<SurfaceRays::Segment> checks;
+        std::vector<std::uint32_t> checked;
+        for (std::size_t j = 0; j < landed.size(); ++j) {
+            if (looked[j].node == SKELGI_NO_NODE || !looked[j].through_solid) continue;
+            const SurfaceRays::Hit& h = hits[landed[j]];
+            checks.push_back(hit_check(c.out, looked[j], h.position, h.normal, c.eps));
+            checked.push_back(std::uint32_t(j));
+        }
+        std::vector<std::uint8_t> clear(checks.size(), 1), is_clear(landed.size(), 1);
+        c.rays.visible(checks, clear);
+        for (std::size_t j = 0; j < checked.size(); ++j) is_clear[checked[j]] = clear[j];
+        std::vector<std::vector<std::uint32_t>> hit_patches(last - first);
+        std::uint64_t lost_here = 0;
+        for (std::size_t j = 0; j < landed.size(); ++j) {
+            const std::size_t i = landed[j];
+            const SurfaceRays::Hit& h = hits[i];
+            const std::uint32_t region = hit_resolve(c.out, looked[j], is_clear[j], h.position, h.normal, -batch[i].dir);
             const std::uint32_t p =
                 region == SKELGI_NO_NODE ? SKELGI_NO_NODE : c.out.patch_lookup[Build::key_of(region, h.normal)];
             if (p == SKELGI_NO_NODE) {
-                lost.fetch_add(1, std::memory_order_relaxed);
+                ++lost_here;
                 continue;
             }
-            hit_patches.push_back(p);
+            hit_patches[order[i] / std::uint32_t(R)].push_back(p);
         }
-        std::sort(hit_patches.begin(), hit_patches.end());
-        std::vector<Entry>& g = gather[s];
-        for (std::size_t i = 0; i < hit_patches.size();) {
-            std::size_t j = i;
-            while (j < hit_patches.size() && hit_patches[j] == hit_patches[i]) ++j;
-            g.push_back({hit_patches[i], float(double(j - i) / double(R))});
-            i = j;
+        lost.fetch_add(lost_here, std::memory_order_relaxed);
+        for (std::size_t s = first; s < last; ++s) {
+            std::vector<std::uint32_t>& hp = hit_patches[s - first];
+            std::sort(hp.begin(), hp.end());
+            std::vector<Entry>& g = gather[s];
+            for (std::size_t i = 0; i < hp.size();) {
+                std::size_t j = i;
+                while (j < hp.size() && hp[j] == hp[i]) ++j;
+                g.push_back({hp[i], float(double(j - i) / double(R))});
+                i = j;
+            }
         }
     });
     c.out.build_rays += std::uint64_t(rec.size()) * std::uint64_t(R);
