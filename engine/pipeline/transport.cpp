@@ -203,7 +203,7 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
         rays.closest(batch, got);
         for (std::size_t i = 0; i < traced.size(); ++i) hits[traced[i]] = got[i];
     }
-    // The hits' regions (hit_region), the visibility checks of lookups found past solid voxels in one batch;
+    // The hits' regions (hit_check, hit_resolve), the visibility checks of lookups found past solid voxels in one batch;
     // in the traced order, where neighbouring hits read neighbouring voxels.
     std::vector<LookupHit> looked(hits.size());
     {

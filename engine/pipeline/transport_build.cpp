@@ -62,19 +62,6 @@ struct Build {
     RegionTransport& out;
     double eps = 0.0;  // ray offsets off a surface
 
-    // The region a ray's hit reads (hit_region: the renderer's lookup, kept on the ray's side of thin walls).
-    std::uint32_t region_of(glm::dvec3 p, glm::dvec3 n, glm::dvec3 toward_viewer) const {
-        return hit_region(out, rays, p, n, toward_viewer, eps);
-    }
-    // A receiver's region, when the void voxel the lookup reads is in sight of it: a face buried in another
-    // solid (the end of a wall box inside its neighbour) reads the room beyond through the voxels, but the
-    // triangles hide it, and it must not be a receiver (its rays would start inside the solid).
-    std::uint32_t receiver_region(glm::dvec3 p, glm::dvec3 n) const {
-        const LookupHit h = lookup_node(grid.dims, out.origin, out.voxel, out.field, glm::vec3(p), glm::vec3(n));
-        if (h.node == SKELGI_NO_NODE) return SKELGI_NO_NODE;
-        const glm::dvec3 target = grid.voxel_center(grid.voxel_of(glm::dvec3(h.q)));
-        return rays.visible(p + n * eps, target) ? h.node : SKELGI_NO_NODE;
-    }
     static std::uint32_t key_of(std::uint32_t region, glm::dvec3 n) { return 6 * region + normal_class(n); }
 };
 
@@ -103,23 +90,62 @@ std::vector<Receiver> place_receivers(const Build& c, double* area_each) {
         first_point[t + 1] = placed;
     }
     std::vector<Receiver> sides(2 * placed);
-    parallel_for(placed, c.o.threads, nullptr, [&](std::size_t i) {
-        const std::size_t t =
-            std::size_t(std::upper_bound(first_point.begin(), first_point.end(), i) - first_point.begin()) - 1;
-        const std::size_t local = i - first_point[t], count = first_point[t + 1] - first_point[t];
-        const double u = (double(local) + 0.5) / double(count);
-        const double v = std::fmod(double(local) * kGoldenFraction + hash01(c.o.seed, t, 0), 1.0);
-        const glm::dvec3 p = point_in(tris, t, u, v);
-        const glm::dvec3 ng = glm::normalize(glm::cross(tris.b[t] - tris.a[t], tris.c[t] - tris.a[t]));
-        for (int side = 0; side < 2; ++side) {
-            const glm::dvec3 n = side == 0 ? ng : -ng;
-            const std::uint32_t region = c.receiver_region(p, n);
-            if (region == SKELGI_NO_NODE) continue;
-            // The albedo there (texture included), and whether the surface is there at all (a cut-out texel
-            // lets the ray through to something farther).
-            const SurfaceRays::Hit h = c.rays.closest(p + n * (4.0 * c.eps), -n);
+    // In blocks of points, each block's queries batched: the lookups (prefetched), the visibility of the
+    // voxels they read, then the rays that find the albedo.
+    constexpr std::size_t kBlock = 512;
+    parallel_for((placed + kBlock - 1) / kBlock, c.o.threads, nullptr, [&](std::size_t block) {
+        const std::size_t first = block * kBlock, last = std::min(placed, first + kBlock);
+        const std::size_t n = 2 * (last - first);  // both sides of each point
+        std::vector<glm::dvec3> pos(n), nrm(n);
+        std::vector<glm::vec3> at(n), facing(n);
+        for (std::size_t i = first; i < last; ++i) {
+            const std::size_t t =
+                std::size_t(std::upper_bound(first_point.begin(), first_point.end(), i) - first_point.begin()) - 1;
+            const std::size_t local = i - first_point[t], count = first_point[t + 1] - first_point[t];
+            const double u = (double(local) + 0.5) / double(count);
+            const double v = std::fmod(double(local) * kGoldenFraction + hash01(c.o.seed, t, 0), 1.0);
+            const glm::dvec3 p = point_in(tris, t, u, v);
+            const glm::dvec3 ng = glm::normalize(glm::cross(tris.b[t] - tris.a[t], tris.c[t] - tris.a[t]));
+            for (int side = 0; side < 2; ++side) {
+                const std::size_t j = 2 * (i - first) + std::size_t(side);
+                pos[j] = p;
+                nrm[j] = side == 0 ? ng : -ng;
+                at[j] = glm::vec3(p);
+                facing[j] = glm::vec3(nrm[j]);
+            }
+        }
+        // A receiver's region: the lookup's node, when the void voxel it reads is in sight of the point. A
+        // face buried in another solid (the end of a wall box inside its neighbour) reads the room beyond
+        // through the voxels, but the triangles hide it, and it must not be a receiver (its rays would start
+        // inside the solid).
+        std::vector<LookupHit> looked(n);
+        lookup_nodes(c.grid.dims, c.out.origin, c.out.voxel, c.out.field, at, facing, looked);
+        std::vector<SurfaceRays::Segment> checks;
+        std::vector<std::uint32_t> checked;
+        for (std::size_t j = 0; j < n; ++j) {
+            if (looked[j].node == SKELGI_NO_NODE) continue;
+            checks.push_back({pos[j] + nrm[j] * c.eps, c.grid.voxel_center(c.grid.voxel_of(glm::dvec3(looked[j].q)))});
+            checked.push_back(std::uint32_t(j));
+        }
+        std::vector<std::uint8_t> clear(checks.size());
+        c.rays.visible(checks, clear);
+        // The albedo there (texture included), and whether the surface is there at all (a cut-out texel
+        // lets the ray through to something farther).
+        std::vector<SurfaceRays::Ray> probes;
+        std::vector<std::uint32_t> probed;
+        for (std::size_t k = 0; k < checked.size(); ++k)
+            if (clear[k]) {
+                const std::uint32_t j = checked[k];
+                probes.push_back({pos[j] + nrm[j] * (4.0 * c.eps), -nrm[j]});
+                probed.push_back(j);
+            }
+        std::vector<SurfaceRays::Hit> hits(probes.size());
+        c.rays.closest(probes, hits);
+        for (std::size_t k = 0; k < probed.size(); ++k) {
+            const SurfaceRays::Hit& h = hits[k];
             if (!h.hit || h.distance > 8.0 * c.eps) continue;
-            sides[2 * i + std::size_t(side)] = {p + n * c.eps, n, h.albedo, region};
+            const std::uint32_t j = probed[k];
+            sides[2 * first + j] = {pos[j] + nrm[j] * c.eps, nrm[j], h.albedo, looked[j].node};
         }
     });
     c.out.build_rays += 4 * placed;
@@ -290,7 +316,7 @@ std::vector<std::vector<Entry>> trace_form_factors(const Build& c, const std::ve
         for (std::size_t i = 0; i < n; ++i) batch[i] = made[order[i]];
         std::vector<SurfaceRays::Hit> hits(n);
         c.rays.closest(batch, hits);
-        // Their regions (hit_region), in the batch's order.
+        // Their regions (hit_check, hit_resolve), in the batch's order.
         std::vector<glm::vec3> at, facing;
         std::vector<std::uint32_t> landed;
         for (std::size_t i = 0; i < n; ++i)

@@ -18,17 +18,14 @@ namespace skelgi::transport_detail {
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kGoldenFraction = 0.6180339887498949;  // the Fibonacci lattice's second coordinate step
 
-// The region a ray's hit (p, n; toward_viewer: back to the ray's origin) reads: the renderer's lookup, and
-// where its answer was found past solid voxels (a walk along inside a wall, the fallback: indirect_lookup.h,
-// "Thin walls") only when the voxel it reads is in sight of the hit (eps off the surface); else the region
-// on the ray's side by the lookup's thin-wall check, or none when that is the same one. Exact where the
-// renderer's check, with no geometry, must work along straight voxel lines: a region there taken from far
-// back along a grazing ray was a wrong one often enough to bias the bounces.
-// In two halves, so that many hits can share one batch of visibility rays (hit_regions): the lookup, and
-// the segment whose visibility decides a lookup found past solid voxels.
-inline LookupHit hit_lookup(const RegionTransport& tr, glm::dvec3 p, glm::dvec3 n) {
-    return lookup_node(tr.dims, tr.origin, tr.voxel, tr.field, glm::vec3(p), glm::vec3(n));
-}
+// The region a ray's hit (p, n; toward_viewer: back to the ray's origin) reads: the renderer's lookup
+// (lookup_nodes, batched), and where its answer h was found past solid voxels (h.through_solid: a walk
+// along inside a wall, the fallback: indirect_lookup.h, "Thin walls") only when the voxel it reads is in
+// sight of the hit (the segment hit_check gives, eps off the surface); else the region on the ray's side by
+// the lookup's thin-wall check, or none when that is the same one (hit_resolve, `clear`: that segment's
+// visibility, true when none was needed). Exact where the renderer's check, with no geometry, must work
+// along straight voxel lines: a region there taken from far back along a grazing ray was a wrong one often
+// enough to bias the bounces. The checks of many hits go as one batch of visibility queries.
 inline SurfaceRays::Segment hit_check(const RegionTransport& tr, const LookupHit& h, glm::dvec3 p, glm::dvec3 n, double eps) {
     const glm::dvec3 c = (glm::floor((glm::dvec3(h.q) - glm::dvec3(tr.origin)) / double(tr.voxel)) + 0.5) * double(tr.voxel) +
                          glm::dvec3(tr.origin);
@@ -39,13 +36,6 @@ inline std::uint32_t hit_resolve(const RegionTransport& tr, const LookupHit& h, 
     if (clear) return h.node;
     const LookupHit side = lookup_node(tr.dims, tr.origin, tr.voxel, tr.field, glm::vec3(p), glm::vec3(n), glm::vec3(toward_viewer));
     return side.node != h.node ? side.node : SKELGI_NO_NODE;
-}
-inline std::uint32_t hit_region(const RegionTransport& tr, const SurfaceRays& rays, glm::dvec3 p, glm::dvec3 n,
-                                glm::dvec3 toward_viewer, double eps) {
-    const LookupHit h = hit_lookup(tr, p, n);
-    if (h.node == SKELGI_NO_NODE || !h.through_solid) return h.node;
-    const SurfaceRays::Segment s = hit_check(tr, h, p, n, eps);
-    return hit_resolve(tr, h, rays.visible(s.p, s.q), p, n, toward_viewer);
 }
 
 // Deterministic per-index random numbers (splitmix64), so that results do not depend on the thread count.
