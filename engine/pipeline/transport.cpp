@@ -75,6 +75,39 @@ double worst_relative_change(const std::vector<std::uint32_t>& order, Value&& va
     return worst;
 }
 
+// Each light ray's flux on the patch its first hit belongs to, as reflected radiosity rho Phi_p / A_p: the
+// rays traced as one batch in tr.light_order (neighbours on the lattice point nearly the same way, so the
+// batch travels as coherent packets), the flux added in the rays' own order (the sums do not depend on
+// the batching). A ray of zero flux is not traced.
+std::vector<glm::dvec3> direct_radiosity(const RegionTransport& tr, const SurfaceRays& rays,
+                                         const std::vector<SurfaceRays::Ray>& light_rays,
+                                         const std::vector<glm::dvec3>& ray_flux, TransportLightStats& st) {
+    std::vector<std::uint32_t> traced;  // the rays that carry flux, in the order they are traced
+    traced.reserve(light_rays.size());
+    const bool ordered = tr.light_order.size() == light_rays.size();
+    for (std::size_t i = 0; i < light_rays.size(); ++i) {
+        const std::uint32_t k = ordered ? tr.light_order[i] : std::uint32_t(i);
+        if (ray_flux[k] != glm::dvec3(0.0)) traced.push_back(k);
+    }
+    st.light_rays = traced.size();
+    std::vector<SurfaceRays::Ray> batch(traced.size());
+    for (std::size_t i = 0; i < traced.size(); ++i) batch[i] = light_rays[traced[i]];
+    std::vector<SurfaceRays::Hit> hits(traced.size());
+    rays.closest(batch, hits);
+    const std::vector<std::uint32_t> got = hit_regions(tr, rays, hits, batch, 1e-4 * tr.grid_diagonal);
+    std::vector<std::uint32_t> region(light_rays.size(), SKELGI_NO_NODE), hit_of(light_rays.size(), SKELGI_NO_NODE);
+    for (std::size_t i = 0; i < traced.size(); ++i) region[traced[i]] = got[i], hit_of[traced[i]] = std::uint32_t(i);
+    std::vector<glm::dvec3> bd(tr.patch_count, glm::dvec3(0.0));
+    for (std::size_t k = 0; k < light_rays.size(); ++k) {
+        if (region[k] == SKELGI_NO_NODE || region[k] >= tr.region_count) continue;
+        const SurfaceRays::Hit& h = hits[hit_of[k]];
+        const std::uint32_t p = tr.patch_lookup[6 * region[k] + normal_class(h.normal)];
+        if (p == SKELGI_NO_NODE) continue;
+        bd[p] += h.albedo * ray_flux[k] / double(tr.patch_area[p]);
+    }
+    return bd;
+}
+
 }  // namespace
 
 NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays& rays, const LightTable& table,
@@ -91,9 +124,7 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
     const int N = tr.options.light_rays;
     const double diag = tr.grid_diagonal;
     const std::uint32_t patches = tr.patch_count;
-    // Ray k (of the lattice below, one per k in every branch) is made first, then all are traced as one
-    // batch in tr.light_order, whose neighbours are near each other on the lattice and so point nearly
-    // the same way (coherent packets), then their flux is deposited in the order k.
+    // Ray k of the lattice below (one per k in every branch) is made first; direct_radiosity traces them.
     std::vector<SurfaceRays::Ray> light_rays;
     std::vector<glm::dvec3> ray_flux;
     light_rays.reserve(std::size_t(N));
@@ -187,62 +218,7 @@ NodeIrradiance transport_irradiance(const RegionTransport& tr, const SurfaceRays
             }
         }
     }
-    std::vector<std::uint32_t> traced;  // the rays that carry flux, in the order they are traced
-    traced.reserve(light_rays.size());
-    const bool ordered = tr.light_order.size() == light_rays.size();
-    for (std::size_t i = 0; i < light_rays.size(); ++i) {
-        const std::uint32_t k = ordered ? tr.light_order[i] : std::uint32_t(i);
-        if (ray_flux[k] != glm::dvec3(0.0)) traced.push_back(k);
-    }
-    st.light_rays = traced.size();
-    std::vector<SurfaceRays::Hit> hits(light_rays.size());
-    {
-        std::vector<SurfaceRays::Ray> batch(traced.size());
-        std::vector<SurfaceRays::Hit> got(traced.size());
-        for (std::size_t i = 0; i < traced.size(); ++i) batch[i] = light_rays[traced[i]];
-        rays.closest(batch, got);
-        for (std::size_t i = 0; i < traced.size(); ++i) hits[traced[i]] = got[i];
-    }
-    // The hits' regions (hit_check, hit_resolve), the visibility checks of lookups found past solid voxels in one batch;
-    // in the traced order, where neighbouring hits read neighbouring voxels.
-    std::vector<LookupHit> looked(hits.size());
-    {
-        std::vector<std::uint32_t> landed;
-        std::vector<glm::vec3> at, facing;
-        for (const std::uint32_t k : traced)
-            if (hits[k].hit) {
-                landed.push_back(k);
-                at.push_back(glm::vec3(hits[k].position));
-                facing.push_back(glm::vec3(hits[k].normal));
-            }
-        std::vector<LookupHit> got(landed.size());
-        lookup_nodes(tr.dims, tr.origin, tr.voxel, tr.field, at, facing, got);
-        for (std::size_t i = 0; i < landed.size(); ++i) looked[landed[i]] = got[i];
-    }
-    std::vector<SurfaceRays::Segment> checks;
-    std::vector<std::uint32_t> checked;
-    const double eps = 1e-4 * diag;
-    for (const std::uint32_t k : traced) {
-        if (!hits[k].hit) continue;
-        if (looked[k].node == SKELGI_NO_NODE || !looked[k].through_solid) continue;
-        checks.push_back(hit_check(tr, looked[k], hits[k].position, hits[k].normal, eps));
-        checked.push_back(std::uint32_t(k));
-    }
-    std::vector<std::uint8_t> clear(checks.size(), 1);
-    rays.visible(checks, clear);
-    std::vector<std::uint8_t> is_clear(hits.size(), 1);
-    for (std::size_t i = 0; i < checked.size(); ++i) is_clear[checked[i]] = clear[i];
-    std::vector<glm::dvec3> bd(patches, glm::dvec3(0.0));
-    for (std::size_t k = 0; k < hits.size(); ++k) {
-        const SurfaceRays::Hit& h = hits[k];
-        if (!h.hit) continue;
-        const std::uint32_t region =
-            hit_resolve(tr, looked[k], is_clear[k], h.position, h.normal, -glm::normalize(light_rays[k].dir));
-        if (region == SKELGI_NO_NODE || region >= nodes) continue;
-        const std::uint32_t p = tr.patch_lookup[6 * region + normal_class(h.normal)];
-        if (p == SKELGI_NO_NODE) continue;
-        bd[p] += h.albedo * ray_flux[k] / double(tr.patch_area[p]);
-    }
+    const std::vector<glm::dvec3> bd = direct_radiosity(tr, rays, light_rays, ray_flux, st);
     st.rays_ms = ms_since(t0);
     const auto t_solve = std::chrono::steady_clock::now();
     // Symmetric Gauss-Seidel sweeps of B = Bd + M B (forward, then backward: light that must travel against

@@ -316,36 +316,13 @@ std::vector<std::vector<Entry>> trace_form_factors(const Build& c, const std::ve
         for (std::size_t i = 0; i < n; ++i) batch[i] = made[order[i]];
         std::vector<SurfaceRays::Hit> hits(n);
         c.rays.closest(batch, hits);
-        // Their regions (hit_check, hit_resolve), in the batch's order.
-        std::vector<glm::vec3> at, facing;
-        std::vector<std::uint32_t> landed;
-        for (std::size_t i = 0; i < n; ++i)
-            if (hits[i].hit) {
-                landed.push_back(std::uint32_t(i));
-                at.push_back(glm::vec3(hits[i].position));
-                facing.push_back(glm::vec3(hits[i].normal));
-            }
-        std::vector<LookupHit> looked(landed.size());
-        lookup_nodes(c.out.dims, c.out.origin, c.out.voxel, c.out.field, at, facing, looked);
-        std::vector<SurfaceRays::Segment> checks;
-        std::vector<std::uint32_t> checked;
-        for (std::size_t j = 0; j < landed.size(); ++j) {
-            if (looked[j].node == SKELGI_NO_NODE || !looked[j].through_solid) continue;
-            const SurfaceRays::Hit& h = hits[landed[j]];
-            checks.push_back(hit_check(c.out, looked[j], h.position, h.normal, c.eps));
-            checked.push_back(std::uint32_t(j));
-        }
-        std::vector<std::uint8_t> clear(checks.size(), 1), is_clear(landed.size(), 1);
-        c.rays.visible(checks, clear);
-        for (std::size_t j = 0; j < checked.size(); ++j) is_clear[checked[j]] = clear[j];
+        const std::vector<std::uint32_t> region = hit_regions(c.out, c.rays, hits, batch, c.eps);
         std::vector<std::vector<std::uint32_t>> hit_patches(last - first);
         std::uint64_t lost_here = 0;
-        for (std::size_t j = 0; j < landed.size(); ++j) {
-            const std::size_t i = landed[j];
-            const SurfaceRays::Hit& h = hits[i];
-            const std::uint32_t region = hit_resolve(c.out, looked[j], is_clear[j], h.position, h.normal, -batch[i].dir);
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!hits[i].hit) continue;
             const std::uint32_t p =
-                region == SKELGI_NO_NODE ? SKELGI_NO_NODE : c.out.patch_lookup[Build::key_of(region, h.normal)];
+                region[i] == SKELGI_NO_NODE ? SKELGI_NO_NODE : c.out.patch_lookup[Build::key_of(region[i], hits[i].normal)];
             if (p == SKELGI_NO_NODE) {
                 ++lost_here;
                 continue;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -36,6 +37,40 @@ inline std::uint32_t hit_resolve(const RegionTransport& tr, const LookupHit& h, 
     if (clear) return h.node;
     const LookupHit side = lookup_node(tr.dims, tr.origin, tr.voxel, tr.field, glm::vec3(p), glm::vec3(n), glm::vec3(toward_viewer));
     return side.node != h.node ? side.node : SKELGI_NO_NODE;
+}
+// The region each of many hits reads (SKELGI_NO_NODE where a ray hit nothing), the ray i having come along
+// dir[i]: the lookups batched (lookup_nodes, prefetched; hits in an order where neighbours are near each
+// other read neighbouring voxels), the checks as one batch of visibility queries.
+inline std::vector<std::uint32_t> hit_regions(const RegionTransport& tr, const SurfaceRays& rays,
+                                              std::span<const SurfaceRays::Hit> hits, std::span<const SurfaceRays::Ray> cast,
+                                              double eps) {
+    std::vector<std::uint32_t> landed;
+    std::vector<glm::vec3> at, facing;
+    for (std::size_t i = 0; i < hits.size(); ++i)
+        if (hits[i].hit) {
+            landed.push_back(std::uint32_t(i));
+            at.push_back(glm::vec3(hits[i].position));
+            facing.push_back(glm::vec3(hits[i].normal));
+        }
+    std::vector<LookupHit> looked(landed.size());
+    lookup_nodes(tr.dims, tr.origin, tr.voxel, tr.field, at, facing, looked);
+    std::vector<SurfaceRays::Segment> checks;
+    std::vector<std::uint32_t> checked;
+    for (std::size_t j = 0; j < landed.size(); ++j) {
+        if (looked[j].node == SKELGI_NO_NODE || !looked[j].through_solid) continue;
+        const SurfaceRays::Hit& h = hits[landed[j]];
+        checks.push_back(hit_check(tr, looked[j], h.position, h.normal, eps));
+        checked.push_back(std::uint32_t(j));
+    }
+    std::vector<std::uint8_t> clear(checks.size(), 1), is_clear(landed.size(), 1);
+    rays.visible(checks, clear);
+    for (std::size_t j = 0; j < checked.size(); ++j) is_clear[checked[j]] = clear[j];
+    std::vector<std::uint32_t> region(hits.size(), SKELGI_NO_NODE);
+    for (std::size_t j = 0; j < landed.size(); ++j) {
+        const std::size_t i = landed[j];
+        region[i] = hit_resolve(tr, looked[j], is_clear[j], hits[i].position, hits[i].normal, -glm::normalize(cast[i].dir));
+    }
+    return region;
 }
 
 // Deterministic per-index random numbers (splitmix64), so that results do not depend on the thread count.
