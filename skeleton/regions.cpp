@@ -120,8 +120,10 @@ RegionPartition partition_regions(const VoxelGrid& grid, const std::vector<std::
         const std::uint32_t node = out.node[k];
         out.graph.maxball[k] = node < graph.maxball.size() ? graph.maxball[node] : grid.voxel_size;
     }
-    // Edges between regions whose voxels touch.
+    // Edges between regions whose voxels touch. A border is met at many voxels in a row: per axis, a pair
+    // equal to the last one that axis found is not stored again (the sort below drops the rest).
     std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    std::pair<std::uint32_t, std::uint32_t> last[3] = {{kNoNode, kNoNode}, {kNoNode, kNoNode}, {kNoNode, kNoNode}};
     for (int z = 0; z < d.z; ++z)
         for (int y = 0; y < d.y; ++y)
             for (int x = 0; x < d.x; ++x) {
@@ -133,7 +135,11 @@ RegionPartition partition_regions(const VoxelGrid& grid, const std::vector<std::
                     ++u[axis];
                     if (u[axis] >= d[axis]) continue;
                     const std::uint32_t b = label[grid.index(u.x, u.y, u.z)];
-                    if (b != kNoNode && b != a) pairs.emplace_back(std::min(a, b), std::max(a, b));
+                    if (b == kNoNode || b == a) continue;
+                    const std::pair<std::uint32_t, std::uint32_t> e(std::min(a, b), std::max(a, b));
+                    if (e == last[axis]) continue;
+                    last[axis] = e;
+                    pairs.push_back(e);
                 }
             }
     std::sort(pairs.begin(), pairs.end());
