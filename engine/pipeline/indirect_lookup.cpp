@@ -52,19 +52,7 @@ std::vector<glm::vec3> node_directions(std::uint32_t node_count, std::span<const
     return out;
 }
 
-std::vector<std::uint8_t> thin_components(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph) {
-    const std::uint32_t n = graph.node_count();
-    std::vector<std::uint32_t> parent(n);
-    for (std::uint32_t k = 0; k < n; ++k) parent[k] = k;
-    auto root = [&](std::uint32_t k) {
-        while (parent[k] != k) k = parent[k] = parent[parent[k]];
-        return k;
-    };
-    for (const SkeletonGraph::Edge& e : graph.edges)
-        if (e.a < n && e.b < n) parent[root(e.a)] = root(e.b);
-    std::vector<std::uint8_t> wide(n, 0);
-    for (std::uint32_t k = 0; k < n; ++k)
-        if (k < graph.maxball.size() && graph.maxball[k] >= config::kLookupThinVoxels * grid.voxel_size) wide[root(k)] = 1;
+std::vector<std::uint8_t> centre_voxels(const VoxelGrid& grid) {
     // Void voxels at the centre of a void cube of 2 r + 1 voxels: three passes, each keeping the voxels whose
     // run along one axis reaches r on both sides (a sliding count over the line).
     const int r = int(std::ceil(config::kLookupThinVoxels));
@@ -99,6 +87,25 @@ std::vector<std::uint8_t> thin_components(const VoxelGrid& grid, const VoxelNode
                 }
             }
     }
+    return open;
+}
+
+std::vector<std::uint8_t> thin_components(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
+                                          const std::vector<std::uint8_t>* centres) {
+    const std::uint32_t n = graph.node_count();
+    std::vector<std::uint32_t> parent(n);
+    for (std::uint32_t k = 0; k < n; ++k) parent[k] = k;
+    auto root = [&](std::uint32_t k) {
+        while (parent[k] != k) k = parent[k] = parent[parent[k]];
+        return k;
+    };
+    for (const SkeletonGraph::Edge& e : graph.edges)
+        if (e.a < n && e.b < n) parent[root(e.a)] = root(e.b);
+    std::vector<std::uint8_t> wide(n, 0);
+    for (std::uint32_t k = 0; k < n; ++k)
+        if (k < graph.maxball.size() && graph.maxball[k] >= config::kLookupThinVoxels * grid.voxel_size) wide[root(k)] = 1;
+    const std::vector<std::uint8_t> made = centres ? std::vector<std::uint8_t>{} : centre_voxels(grid);
+    const std::vector<std::uint8_t>& open = centres ? *centres : made;
     for (std::size_t i = 0; i < open.size(); ++i)
         if (open[i]) {
             const std::uint32_t k = map.node_of(i);
@@ -109,9 +116,10 @@ std::vector<std::uint8_t> thin_components(const VoxelGrid& grid, const VoxelNode
     return thin;
 }
 
-std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph) {
+std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
+                                            const std::vector<std::uint8_t>* centres) {
     const std::uint32_t node_count = graph.node_count();
-    const std::vector<std::uint8_t> thin = thin_components(grid, map, graph);
+    const std::vector<std::uint8_t> thin = thin_components(grid, map, graph, centres);
     const std::size_t voxels = grid.voxel_count();
     std::vector<std::uint32_t> out(voxels, SKELGI_NO_NODE);
     const glm::ivec3 dims = grid.dims;

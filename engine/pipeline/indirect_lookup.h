@@ -64,13 +64,20 @@ std::vector<std::uint8_t> lit_nodes(std::span<const gpu::NodeTerm> terms);
 // more among its nodes, and no void voxel of it at the centre of a cube of void 2 r + 1 voxels a side
 // (r = kLookupThinVoxels rounded up; the grid's border counts as solid). The void decides where the
 // nodes cannot: a room open to the sky can collapse, with the sky, to one node in the thin margin.
-std::vector<std::uint8_t> thin_components(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph);
+// `centres`: centre_voxels(grid), when the caller has it already (null: made here).
+std::vector<std::uint8_t> thin_components(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
+                                          const std::vector<std::uint8_t>* centres = nullptr);
+// Per voxel 1 when it is void at the centre of a void cube of 2 r + 1 voxels (r: thin_components'): the grid
+// alone decides it, so callers that map one grid twice make it once.
+std::vector<std::uint8_t> centre_voxels(const VoxelGrid& grid);
 // Per node, where its light comes from: the mean of the lights' directions weighted by their values' RGB
 // sums, normalised; 0 where no light arrives or the directions cancel. Drawn by the direction view.
 std::vector<glm::vec3> node_directions(std::uint32_t node_count, std::span<const NodeIrradiance* const> lights);
 // voxel_node: per voxel the node of a void voxel, SKELGI_NO_NODE for solid or unmapped ones and for nodes
 // of thin components.
-std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph);
+// centres: as thin_components'.
+std::vector<std::uint32_t> void_voxel_nodes(const VoxelGrid& grid, const VoxelNodeMap& map, const SkeletonGraph& graph,
+                                            const std::vector<std::uint8_t>* centres = nullptr);
 // The lookup field (gpu::LookupCell per voxel) from void_voxel_nodes.
 // Walks are computed for voxels with a void voxel among their 26 neighbours (a visible surface point lies
 // in one); the others get none.

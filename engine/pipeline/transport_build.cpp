@@ -506,10 +506,11 @@ Result<RegionTransport> build_region_transport(const Scene& scene, const VoxelGr
         t = now;
     };
     // The regions (skeleton/regions.h) and the renderer's lookup on them.
+    const std::vector<std::uint8_t> centres = centre_voxels(grid);  // read by both mappings below
     out.partition = std::make_shared<RegionPartition>(partition_regions(
-        grid, void_voxel_nodes(grid, skeleton.map, skeleton.graph), skeleton.graph, o.cell_voxels));
+        grid, void_voxel_nodes(grid, skeleton.map, skeleton.graph, &centres), skeleton.graph, o.cell_voxels));
     out.region_count = out.partition->count();
-    out.field = lookup_field(grid, void_voxel_nodes(grid, out.partition->map, out.partition->graph));
+    out.field = lookup_field(grid, void_voxel_nodes(grid, out.partition->map, out.partition->graph, &centres));
     out.dims = grid.dims;
     out.origin = glm::vec3(grid.origin);
     out.voxel = float(grid.voxel_size);
