@@ -227,7 +227,9 @@ void SkeletonJob::process(Pending batch, bool refine) {
         {
             std::lock_guard lock(mutex_);
             ++(refine ? counters_.refinements : counters_.rebuilds);
-            if (built) {
+            // An edit owes a whole build from now; the whole build pays it only once its snapshot is
+            // published (mark_processed), so that wait_settled never returns before it is latest().
+            if (built && !refine) {
                 const SkeletonRebuild& r = geometry_.skeleton->stats.rebuild;
                 refine_owed_ = options_.refine_edits && r.incremental && !r.changed.empty();
             }
@@ -278,7 +280,7 @@ void SkeletonJob::process(Pending batch, bool refine) {
     generation_ = generation;
     snap->published_at = Clock::now();
     publish(std::move(snap));
-    mark_processed(ticket);
+    mark_processed(ticket, refine);
 }
 
 bool SkeletonJob::rebuild(const GeometryEdit& edit, bool whole, SnapshotTimings& timings, std::string& error) {
@@ -494,10 +496,11 @@ void SkeletonJob::publish(std::shared_ptr<const SkeletonSnapshot> snapshot) {
     ++counters_.published;
 }
 
-void SkeletonJob::mark_processed(Ticket ticket) {
+void SkeletonJob::mark_processed(Ticket ticket, bool refined) {
     {
         std::lock_guard lock(mutex_);
         processed_ = std::max(processed_, ticket);
+        if (refined) refine_owed_ = false;
     }
     processed_cv_.notify_all();
 }

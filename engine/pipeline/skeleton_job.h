@@ -227,7 +227,8 @@ private:
     void compute_dirty_lights(std::uint64_t generation, SnapshotTimings& timings);
     void apply_heuristic(const HeuristicChoice& choice);
     void publish(std::shared_ptr<const SkeletonSnapshot> snapshot);
-    void mark_processed(Ticket ticket);
+    // refined: the batch was the whole build owed for an edit, now published (refine_owed_ is paid).
+    void mark_processed(Ticket ticket, bool refined = false);
     void trim_retired();
     bool stopping() const { return stop_.load(std::memory_order_acquire); }
 

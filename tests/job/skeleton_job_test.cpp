@@ -531,6 +531,36 @@ TEST(SkeletonJob, AnEditIsReplayedThenBuiltWholeOnceIdle) {
     }
 }
 
+// Settled means the whole build is latest(): polled while the job works through an edit and its whole
+// build (the window where a waiter could see the debt paid before the snapshot is out is the lights'
+// recomputation after the whole build's skeleton, so many lights widen it).
+TEST(SkeletonJob, ASettledJobShowsTheWholeBuild) {
+    const std::string spec = "builtin:two-rooms";
+    const Scene open = load(spec), closed = load(spec + "?door=closed");
+    JobOptions options;
+    options.res = 48;
+    SkeletonJob job(options);
+    std::vector<LightSource> lights = test_lights(spec, open);
+    for (int i = 0; i < 12; ++i) {
+        LightSource l = lights[std::size_t(i) % lights.size()];
+        l.name += "_" + std::to_string(i);
+        l.position.x += 0.01 * i;
+        lights.push_back(l);
+    }
+    ASSERT_TRUE(start(job, open, lights).snap);
+    ASSERT_TRUE(job.wait_settled(kTimeout));
+    for (int round = 0; round < 6; ++round) {
+        job.set_scene(round % 2 == 0 ? closed : open);
+        const auto t0 = std::chrono::steady_clock::now();
+        while (!job.wait_settled(std::chrono::milliseconds(0))) {
+            ASSERT_LT(std::chrono::steady_clock::now() - t0, kTimeout);
+            std::this_thread::yield();
+        }
+        EXPECT_FALSE(job.latest()->skeleton->stats.rebuild.incremental) << "round " << round;
+    }
+    EXPECT_EQ(job.counters().refinements, 6u);
+}
+
 // Requests that arrive while the owed whole build runs cancel it; it is built once the queue is empty again,
 // and the requests' results are on it.
 TEST(SkeletonJob, RequestsDuringTheWholeBuildOfAnEditWin) {
