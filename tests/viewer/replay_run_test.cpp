@@ -316,7 +316,13 @@ TEST_F(Replay, TheDoorToIndirectLightLatencyIsMeasuredAndTheNewLightShows) {
     expect_same(closed, render("builtin:two-rooms?door=closed", std::string(kSize) + " --camera dark", "r_closed.png"),
                 "the door closed, no wait-job");
     EXPECT_LT(mean_level(closed), mean_level(open)) << "the dark room did not get darker with the door closed";
-    EXPECT_EQ(diff(open, load("l_reopened.png")).mean, 0.0) << "the reopened door did not show without a wait-job";
+    // Without a wait-job the reopened door shows its edit, or already the whole build that follows it
+    // (7 of 255 apart on average here, from where the edit's curve ends sit); settled, the whole build,
+    // which is the first open door's.
+    const vk::Rgba8Image reopened = load("l_reopened.png");
+    EXPECT_GT(mean_level(reopened), 0.8 * mean_level(open)) << "the reopened door did not show without a wait-job";
+    EXPECT_LT(diff(open, reopened).mean, 16.0) << "the reopened door's edit is far from the open door's light";
+    EXPECT_EQ(diff(open, load("l_settled.png")).mean, 0.0) << "settled, the reopened door is not the open door's whole build";
 }
 
 TEST_F(Replay, KeysAddBrightenRemoveAndMoveLights) {
