@@ -401,8 +401,7 @@ std::vector<Tracer::DeltaArrival> Tracer::delta_lights_at(glm::dvec3 p) const {
 
 bool Tracer::visible(glm::dvec3 p, glm::dvec3 q) const {
     const glm::vec3 a(p), b(q);
-    const glm::vec3 u = glm::normalize(b - a);
-    return impl_->segment_clear(a + u * impl_->eps, b);
+    return impl_->segment_clear(impl_->visible_from(a, b), b);
 }
 
 Tracer::RayHit Tracer::first_hit(glm::dvec3 origin, glm::dvec3 dir) const {
@@ -416,14 +415,7 @@ Tracer::SurfaceHit Tracer::surface_hit(glm::dvec3 origin, glm::dvec3 dir) const 
     Hit h;
     const glm::vec3 d = glm::normalize(glm::vec3(dir));
     if (!impl_->intersect(glm::vec3(origin), d, h)) return {};
-    const glm::vec3 ng = impl_->meshes[h.geom].face_normal[h.prim];
-    SurfaceHit s;
-    s.hit = true;
-    s.distance = double(h.t);
-    s.position = glm::dvec3(impl_->hit_position(h));
-    s.normal = glm::dvec3(glm::dot(ng, d) < 0.0f ? ng : -ng);
-    s.albedo = glm::dvec3(impl_->albedo(h));
-    return s;
+    return impl_->surface_of(h, d);
 }
 
 namespace {
@@ -436,27 +428,17 @@ void Tracer::surface_hits(std::span<const SurfaceRays::Ray> rays, std::span<Surf
     rtcInitIntersectContext(&ctx);
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     std::vector<RTCRayHit> rh;
-    std::vector<glm::vec3> d;
     for (std::size_t at = 0; at < rays.size(); at += kStreamChunk) {
         const std::size_t n = std::min(kStreamChunk, rays.size() - at);
         rh.resize(n);
-        d.resize(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            d[i] = glm::normalize(glm::vec3(rays[at + i].dir));
-            rh[i] = make_ray_hit(glm::vec3(rays[at + i].origin), d[i]);
-        }
+        for (std::size_t i = 0; i < n; ++i)
+            rh[i] = make_ray_hit(glm::vec3(rays[at + i].origin), glm::normalize(glm::vec3(rays[at + i].dir)));
         rtcIntersect1M(impl_->scene, &ctx, rh.data(), unsigned(n), sizeof(RTCRayHit));
         for (std::size_t i = 0; i < n; ++i) {
-            SurfaceHit& s = out[at + i];
-            s = SurfaceHit{};
-            if (rh[i].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-            const Hit h = hit_of(rh[i]);
-            const glm::vec3 ng = impl_->meshes[h.geom].face_normal[h.prim];
-            s.hit = true;
-            s.distance = double(h.t);
-            s.position = glm::dvec3(impl_->hit_position(h));
-            s.normal = glm::dvec3(glm::dot(ng, d[i]) < 0.0f ? ng : -ng);
-            s.albedo = glm::dvec3(impl_->albedo(h));
+            const RTCRay& r = rh[i].ray;
+            out[at + i] = rh[i].hit.geomID == RTC_INVALID_GEOMETRY_ID
+                              ? SurfaceHit{}
+                              : impl_->surface_of(hit_of(rh[i]), glm::vec3(r.dir_x, r.dir_y, r.dir_z));
         }
     }
 }
@@ -466,22 +448,16 @@ void Tracer::visible(std::span<const SurfaceRays::Segment> segments, std::span<s
     rtcInitIntersectContext(&ctx);
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     std::vector<RTCRay> rays;
-    std::vector<std::uint8_t> traced;  // false: the segment is too short to hold anything (segment_clear)
-    const float eps = impl_->eps;
+    std::vector<std::uint8_t> traced;  // false: the segment is too short to hold anything (segment_ray)
     for (std::size_t at = 0; at < segments.size(); at += kStreamChunk) {
         const std::size_t n = std::min(kStreamChunk, segments.size() - at);
         rays.resize(n);
         traced.assign(n, 0);
         for (std::size_t i = 0; i < n; ++i) {
-            // As visible(p, q): from p moved eps toward q, to q less eps.
             const glm::vec3 a(segments[at + i].p), b(segments[at + i].q);
-            const glm::vec3 u = glm::normalize(b - a);
-            const glm::vec3 from = a + u * eps;
-            glm::vec3 dv = b - from;
-            const float len = glm::length(dv);
-            traced[i] = len > 2.0f * eps && len - eps > 0.0f;
-            // An untraced ray gets tnear > tfar, which Embree leaves inactive.
-            rays[i] = traced[i] ? make_ray(from, dv / len, len - eps) : make_ray(from, u, -1.0f);
+            const glm::vec3 from = impl_->visible_from(a, b);
+            traced[i] = impl_->segment_ray(from, b, rays[i]);
+            if (!traced[i]) rays[i] = make_ray(from, glm::vec3(0.0f, 0.0f, 1.0f), -1.0f);  // tnear > tfar: inactive
         }
         rtcOccluded1M(impl_->scene, &ctx, rays.data(), unsigned(n), sizeof(RTCRay));
         for (std::size_t i = 0; i < n; ++i) clear[at + i] = !traced[i] || rays[i].tfar >= 0.0f;

@@ -156,14 +156,37 @@ struct Tracer::Impl {
 
     // Whether nothing lies strictly between a and b (the ends shortened by eps against self-hits).
     bool segment_clear(glm::vec3 a, glm::vec3 b) const {
+        RTCRay ray;
+        if (!segment_ray(a, b, ray)) return true;
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        rtcOccluded1(scene, &ctx, &ray);
+        return ray.tfar >= 0.0f;
+    }
+    // Where Tracer::visible(a, b) starts its segment: a moved by eps toward b.
+    glm::vec3 visible_from(glm::vec3 a, glm::vec3 b) const { return a + glm::normalize(b - a) * eps; }
+    // segment_clear's occlusion ray (b's end shortened by eps); false when the segment is too short to hold
+    // anything.
+    bool segment_ray(glm::vec3 a, glm::vec3 b, RTCRay& ray) const {
         glm::vec3 d = b - a;
         const float len = glm::length(d);
-        if (len <= 2.0f * eps) return true;
-        d /= len;
-        return !occluded(a, d, len - eps);
+        if (len <= 2.0f * eps) return false;
+        ray = make_ray(a, d / len, len - eps);
+        return true;
     }
 
     // --- surfaces ---------------------------------------------------------------------------------------
+    // What Tracer::surface_hit reports for hit h of a ray along unit direction d.
+    SurfaceRays::Hit surface_of(const Hit& h, glm::vec3 d) const {
+        const glm::vec3 ng = meshes[h.geom].face_normal[h.prim];
+        SurfaceRays::Hit s;
+        s.hit = true;
+        s.distance = double(h.t);
+        s.position = glm::dvec3(hit_position(h));
+        s.normal = glm::dvec3(glm::dot(ng, d) < 0.0f ? ng : -ng);
+        s.albedo = glm::dvec3(albedo(h));
+        return s;
+    }
     glm::vec3 hit_position(const Hit& h) const {
         const MeshRecord& m = meshes[h.geom];
         const std::uint32_t* tri = &m.indices[3 * std::size_t(h.prim)];

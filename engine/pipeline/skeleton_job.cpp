@@ -182,15 +182,12 @@ void SkeletonJob::run() {
             if (pending_.empty()) {  // idle, and the geometry is an incremental edit: build it whole
                 refine = true;
                 refine_cancel_.store(false, std::memory_order_relaxed);  // under mutex_: no request is lost
+                batch.geometry = GeometryEdit{geometry_.scene, geometry_.grid};
+                batch.ticket = processed_;  // it answers no request
             } else {
                 batch = std::exchange(pending_, Pending{});
                 ++counters_.batches;
             }
-        }
-        if (refine) {
-            batch.geometry = GeometryEdit{geometry_.scene, geometry_.grid};
-            std::lock_guard lock(mutex_);
-            batch.ticket = processed_;  // it answers no request
         }
         process(std::move(batch), refine);
         if (stopping()) break;

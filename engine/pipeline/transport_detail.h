@@ -38,9 +38,9 @@ inline std::uint32_t hit_resolve(const RegionTransport& tr, const LookupHit& h, 
     const LookupHit side = lookup_node(tr.dims, tr.origin, tr.voxel, tr.field, glm::vec3(p), glm::vec3(n), glm::vec3(toward_viewer));
     return side.node != h.node ? side.node : SKELGI_NO_NODE;
 }
-// The region each of many hits reads (SKELGI_NO_NODE where a ray hit nothing), the ray i having come along
-// dir[i]: the lookups batched (lookup_nodes, prefetched; hits in an order where neighbours are near each
-// other read neighbouring voxels), the checks as one batch of visibility queries.
+// The region each of many hits reads (SKELGI_NO_NODE where a ray hit nothing), hit i that of ray cast[i]:
+// the lookups batched (lookup_nodes, prefetched; hits in an order where neighbours are near each other
+// read neighbouring voxels), the checks as one batch of visibility queries.
 inline std::vector<std::uint32_t> hit_regions(const RegionTransport& tr, const SurfaceRays& rays,
                                               std::span<const SurfaceRays::Hit> hits, std::span<const SurfaceRays::Ray> cast,
                                               double eps) {

@@ -69,6 +69,12 @@ JobOptions options_at(int res) {
     o.incremental_edits = false;
     return o;
 }
+// The job's defaults at `res`: edits replayed, then built whole once idle.
+JobOptions defaults_at(int res) {
+    JobOptions o;
+    o.res = res;
+    return o;
+}
 
 struct Started {
     std::vector<LightId> ids;
@@ -500,10 +506,9 @@ TEST(SkeletonJob, WithoutIncrementalEditsADoorIsAWholeBuild) {
 TEST(SkeletonJob, AnEditIsReplayedThenBuiltWholeOnceIdle) {
     const std::string spec = "builtin:two-rooms";
     const Scene open = load(spec), closed = load(spec + "?door=closed");
-    JobOptions options;
+    const JobOptions options = defaults_at(64);
     EXPECT_TRUE(options.incremental_edits);
     EXPECT_TRUE(options.refine_edits);
-    options.res = 64;
     SkeletonJob job(options);
     Started s = start(job, open, test_lights(spec, open));
     ASSERT_TRUE(s.snap);
@@ -511,8 +516,7 @@ TEST(SkeletonJob, AnEditIsReplayedThenBuiltWholeOnceIdle) {
     EXPECT_TRUE(s.snap->skeleton->history);
     EXPECT_EQ(job.counters().refinements, 0u);  // the first build was whole: nothing owed
 
-    JobOptions whole = options;
-    whole.incremental_edits = false;
+    const JobOptions whole = options_at(options.res);
     for (const Scene* scene : {&closed, &open, &closed}) {
         const JobCounters c0 = job.counters();
         const Ticket edit = job.set_scene(*scene);
@@ -537,9 +541,7 @@ TEST(SkeletonJob, AnEditIsReplayedThenBuiltWholeOnceIdle) {
 TEST(SkeletonJob, ASettledJobShowsTheWholeBuild) {
     const std::string spec = "builtin:two-rooms";
     const Scene open = load(spec), closed = load(spec + "?door=closed");
-    JobOptions options;
-    options.res = 48;
-    SkeletonJob job(options);
+    SkeletonJob job(defaults_at(48));
     std::vector<LightSource> lights = test_lights(spec, open);
     for (int i = 0; i < 12; ++i) {
         LightSource l = lights[std::size_t(i) % lights.size()];
@@ -566,9 +568,7 @@ TEST(SkeletonJob, ASettledJobShowsTheWholeBuild) {
 TEST(SkeletonJob, RequestsDuringTheWholeBuildOfAnEditWin) {
     const std::string spec = "builtin:two-rooms";
     const Scene open = load(spec), closed = load(spec + "?door=closed");
-    JobOptions options;
-    options.res = 64;
-    SkeletonJob job(options);
+    SkeletonJob job(defaults_at(64));
     Started s = start(job, open, test_lights(spec, open));
     ASSERT_TRUE(s.snap);
     ASSERT_TRUE(job.wait(job.set_scene(closed), kTimeout));
@@ -587,8 +587,7 @@ TEST(SkeletonJob, RequestsDuringTheWholeBuildOfAnEditWin) {
     const auto snap = job.latest();
     EXPECT_FALSE(snap->skeleton->stats.rebuild.incremental);
     EXPECT_TRUE(same_bytes(snap->light(s.ids[0])->source.position, src.position));
-    JobOptions whole = options;
-    whole.incremental_edits = false;
+    const JobOptions whole = options_at(64);
     expect_snapshot_matches(*snap, closed, sync_build(closed, whole), whole);
 }
 
